@@ -1,0 +1,33 @@
+# The core library: every subsystem folder is compiled into libnmc.
+# LibTorch stays out of it until the nn/ folder arrives (see STYLE.md).
+set(NMC_MODULES core sim render)
+
+set(NMC_SOURCES)
+set(NMC_TEST_SOURCES)
+foreach(module ${NMC_MODULES})
+  file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)
+  foreach(f ${module_sources})
+    if(f MATCHES "_test\\.cc$")
+      list(APPEND NMC_TEST_SOURCES ${f})
+    else()
+      list(APPEND NMC_SOURCES ${f})
+    endif()
+  endforeach()
+endforeach()
+
+add_library(nmc STATIC ${NMC_SOURCES})
+target_include_directories(nmc PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(nmc PUBLIC nlohmann_json::nlohmann_json embree
+                      Threads::Threads PRIVATE PkgConfig::STB)
+
+if(NMC_BUILD_TESTS)
+  # Fast unit tests and slower integration tests (file names ending in
+  # _itest.cc... none yet: integration cases carry the "Slow" prefix and the
+  # label is given per test below).
+  add_executable(nmc_tests ${NMC_TEST_SOURCES})
+  target_link_libraries(nmc_tests PRIVATE nmc GTest::gtest GTest::gtest_main)
+  gtest_discover_tests(nmc_tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS unit
+    DISCOVERY_TIMEOUT 60)
+endif()

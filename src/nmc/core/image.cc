@@ -1,0 +1,151 @@
+#include "nmc/core/image.h"
+
+#include <stb_easy_font.h>
+#include <stb_image.h>
+#include <stb_image_write.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+
+namespace nmc {
+
+Image::Image(int w, int h, Rgb fill) : width(w), height(h) {
+  NMC_CHECK(w >= 0 && h >= 0);
+  data.resize(static_cast<size_t>(w) * h * 3);
+  for (size_t i = 0; i < data.size(); i += 3) {
+    data[i] = fill.r;
+    data[i + 1] = fill.g;
+    data[i + 2] = fill.b;
+  }
+}
+
+Rgb Image::Get(int x, int y) const {
+  const size_t i = (static_cast<size_t>(y) * width + x) * 3;
+  return {data[i], data[i + 1], data[i + 2]};
+}
+
+void Image::Set(int x, int y, Rgb c) {
+  if (x < 0 || y < 0 || x >= width || y >= height) return;
+  const size_t i = (static_cast<size_t>(y) * width + x) * 3;
+  data[i] = c.r;
+  data[i + 1] = c.g;
+  data[i + 2] = c.b;
+}
+
+void Image::Blend(int x, int y, Rgb c, float a) {
+  if (x < 0 || y < 0 || x >= width || y >= height) return;
+  const size_t i = (static_cast<size_t>(y) * width + x) * 3;
+  data[i] = static_cast<uint8_t>(data[i] * (1 - a) + c.r * a);
+  data[i + 1] = static_cast<uint8_t>(data[i + 1] * (1 - a) + c.g * a);
+  data[i + 2] = static_cast<uint8_t>(data[i + 2] * (1 - a) + c.b * a);
+}
+
+static void AppendBytes(void* ctx, void* bytes, int size) {
+  auto* out = static_cast<std::string*>(ctx);
+  out->append(static_cast<const char*>(bytes), size);
+}
+
+void SavePng(const std::string& path, const Image& img) {
+  NMC_CHECK(img.width > 0 && img.height > 0);
+  std::string encoded;
+  if (!stbi_write_png_to_func(AppendBytes, &encoded, img.width, img.height, 3,
+                              img.data.data(), img.width * 3))
+    ThrowInputError(path, "", "PNG encoding failed");
+  WriteFileAtomic(path, encoded);
+}
+
+Image LoadPng(const std::string& path) {
+  int w = 0, h = 0, n = 0;
+  unsigned char* px = stbi_load(path.c_str(), &w, &h, &n, 3);
+  if (!px) ThrowInputError(path, "", "cannot decode PNG");
+  Image img(w, h);
+  std::copy(px, px + static_cast<size_t>(w) * h * 3, img.data.begin());
+  stbi_image_free(px);
+  return img;
+}
+
+void FillRect(Image* img, int x0, int y0, int x1, int y1, Rgb c) {
+  if (x0 > x1) std::swap(x0, x1);
+  if (y0 > y1) std::swap(y0, y1);
+  x0 = std::max(x0, 0);
+  y0 = std::max(y0, 0);
+  x1 = std::min(x1, img->width - 1);
+  y1 = std::min(y1, img->height - 1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) img->Set(x, y, c);
+}
+
+void DrawRect(Image* img, int x0, int y0, int x1, int y1, Rgb c) {
+  DrawLine(img, x0, y0, x1, y0, c);
+  DrawLine(img, x1, y0, x1, y1, c);
+  DrawLine(img, x1, y1, x0, y1, c);
+  DrawLine(img, x0, y1, x0, y0, c);
+}
+
+void DrawLine(Image* img, double x0, double y0, double x1, double y1, Rgb c,
+              int thickness) {
+  const double len = std::hypot(x1 - x0, y1 - y0);
+  const int steps = std::max(1, static_cast<int>(std::ceil(len * 2)));
+  const int r = thickness / 2;
+  for (int i = 0; i <= steps; ++i) {
+    const double t = static_cast<double>(i) / steps;
+    const int x = static_cast<int>(std::lround(x0 + (x1 - x0) * t));
+    const int y = static_cast<int>(std::lround(y0 + (y1 - y0) * t));
+    for (int dy = -r; dy <= r; ++dy)
+      for (int dx = -r; dx <= r; ++dx) img->Set(x + dx, y + dy, c);
+  }
+}
+
+void FillCircle(Image* img, double cx, double cy, double radius, Rgb c) {
+  const int x0 = static_cast<int>(std::floor(cx - radius));
+  const int x1 = static_cast<int>(std::ceil(cx + radius));
+  const int y0 = static_cast<int>(std::floor(cy - radius));
+  const int y1 = static_cast<int>(std::ceil(cy + radius));
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x)
+      if ((x + 0.5 - cx) * (x + 0.5 - cx) + (y + 0.5 - cy) * (y + 0.5 - cy) <=
+          radius * radius)
+        img->Set(x, y, c);
+}
+
+// stb_easy_font emits quads (4 vertices of x, y, z, colour; 16 bytes each).
+void DrawText(Image* img, int x, int y, const std::string& text, Rgb c,
+              int scale) {
+  static thread_local std::vector<char> buffer(1 << 16);
+  std::string t = text;
+  const int quads = stb_easy_font_print(0, 0, t.data(), nullptr, buffer.data(),
+                                        static_cast<int>(buffer.size()));
+  for (int q = 0; q < quads; ++q) {
+    const float* v = reinterpret_cast<const float*>(buffer.data() + q * 64);
+    const float qx0 = v[0], qy0 = v[1], qx1 = v[8], qy1 = v[9];
+    FillRect(img, x + static_cast<int>(qx0 * scale),
+             y + static_cast<int>(qy0 * scale),
+             x + static_cast<int>(qx1 * scale) - 1,
+             y + static_cast<int>(qy1 * scale) - 1, c);
+  }
+}
+
+void TextSize(const std::string& text, int scale, int* w, int* h) {
+  std::string t = text;
+  *w = stb_easy_font_width(t.data()) * scale;
+  *h = stb_easy_font_height(t.data()) * scale;
+}
+
+void Paste(Image* dst, const Image& src, int x, int y) {
+  for (int j = 0; j < src.height; ++j)
+    for (int i = 0; i < src.width; ++i) dst->Set(x + i, y + j, src.Get(i, j));
+}
+
+Image Upscale(const Image& src, int factor) {
+  NMC_CHECK(factor >= 1);
+  Image out(src.width * factor, src.height * factor);
+  for (int y = 0; y < out.height; ++y)
+    for (int x = 0; x < out.width; ++x)
+      out.Set(x, y, src.Get(x / factor, y / factor));
+  return out;
+}
+
+}  // namespace nmc
