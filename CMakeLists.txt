@@ -21,15 +21,14 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
 
-add_subdirectory(src/nmc)
-add_subdirectory(apps/nmc)
-
 if(NMC_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   include(GoogleTest)
-  add_subdirectory(tests)
 endif()
+
+add_subdirectory(src/nmc)
+add_subdirectory(apps/nmc)
 
 if(NMC_BUILD_BENCH)
   find_package(benchmark REQUIRED)

@@ -1,6 +1,6 @@
 # The core library: every subsystem folder is compiled into libnmc.
 # LibTorch stays out of it until the nn/ folder arrives (see STYLE.md).
-set(NMC_MODULES core sim render)
+set(NMC_MODULES core sim render env)
 
 set(NMC_SOURCES)
 set(NMC_TEST_SOURCES)
@@ -15,9 +15,10 @@ foreach(module ${NMC_MODULES})
   endforeach()
 endforeach()
 
-add_library(nmc STATIC ${NMC_SOURCES})
-target_include_directories(nmc PUBLIC ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(nmc PUBLIC nlohmann_json::nlohmann_json embree
+add_library(nmc_lib STATIC ${NMC_SOURCES})
+set_target_properties(nmc_lib PROPERTIES OUTPUT_NAME nmc)
+target_include_directories(nmc_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(nmc_lib PUBLIC nlohmann_json::nlohmann_json embree
                       Threads::Threads PRIVATE PkgConfig::STB)
 
 if(NMC_BUILD_TESTS)
@@ -25,9 +26,10 @@ if(NMC_BUILD_TESTS)
   # _itest.cc... none yet: integration cases carry the "Slow" prefix and the
   # label is given per test below).
   add_executable(nmc_tests ${NMC_TEST_SOURCES})
-  target_link_libraries(nmc_tests PRIVATE nmc GTest::gtest GTest::gtest_main)
+  target_link_libraries(nmc_tests PRIVATE nmc_lib GTest::gtest GTest::gtest_main)
   gtest_discover_tests(nmc_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     PROPERTIES LABELS unit
     DISCOVERY_TIMEOUT 60)
 endif()
+add_library(nmc::lib ALIAS nmc_lib)

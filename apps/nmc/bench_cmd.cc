@@ -1,0 +1,131 @@
+// nmc bench render: renderer, raw Embree and environment throughput as JSON.
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <thread>
+
+#include "apps/nmc/commands.h"
+#include "apps/nmc/common.h"
+#include "nmc/core/rng.h"
+#include "nmc/core/thread_pool.h"
+#include "nmc/env/env.h"
+#include "nmc/render/renderer.h"
+
+namespace nmc::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
+// Random free poses spread over the house, fixed by the seed.
+std::vector<sim::Pose> BenchPoses(const sim::NavMap& nav, int n, uint64_t seed) {
+  Rng rng(seed);
+  std::vector<sim::Pose> poses;
+  const sim::Rect b = nav.house().Bounds();
+  while (static_cast<int>(poses.size()) < n) {
+    const double x = rng.Uniform(b.x0, b.x1), z = rng.Uniform(b.z0, b.z1);
+    if (nav.IsFree(x, z))
+      poses.push_back({x, z, rng.UniformInt(0, nav.config().num_headings - 1)});
+  }
+  return poses;
+}
+
+// Calls fn(i) for i = 0, 1, ... for about `seconds`; returns calls per second.
+template <typename Fn>
+double Rate(double seconds, Fn fn) {
+  for (int i = 0; i < 20; ++i) fn(i);  // warm up
+  const auto t0 = Clock::now();
+  long calls = 0;
+  double elapsed = 0;
+  while (elapsed < seconds) {
+    for (int k = 0; k < 50; ++k) fn(static_cast<int>(calls++));
+    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  return calls / elapsed;
+}
+
+}  // namespace
+
+void RegisterBenchCommands(CLI::App* app) {
+  CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
+  bench->require_subcommand(1);
+  auto* cmd = bench->add_subcommand(
+      "render", "frames/s per core at 64x64, 120x90, 224x224; raw Embree rays/s; env steps/s");
+  auto flags = std::make_shared<SettingsFlags>();
+  auto house_path = std::make_shared<std::string>();
+  auto seed = std::make_shared<uint64_t>(1);
+  auto seconds = std::make_shared<double>(2.0);
+  auto batch = std::make_shared<int>(64);
+  cmd->add_option("--house", *house_path, "house JSON (default: generated from --seed)");
+  cmd->add_option("--seed", *seed, "house seed")->capture_default_str();
+  cmd->add_option("--seconds", *seconds, "time per measurement")->capture_default_str();
+  cmd->add_option("--batch", *batch, "environments in the batch measurement")->capture_default_str();
+  AddSettingsFlags(cmd, flags.get());
+  cmd->callback([=] {
+    const Settings s = ResolveSettings(*flags);
+    const auto world = std::make_shared<env::HouseWorld>(
+        HouseFromFlags(*house_path, *seed, s), s.agent);
+    const std::vector<sim::Pose> poses = BenchPoses(world->nav(), 512, 7);
+    Json out;
+    out["machine"] = {{"cpu", CpuModel()}, {"hardware_threads", HardwareThreads()}};
+    out["house"] = {{"name", world->house().name},
+                    {"rooms", world->house().rooms.size()},
+                    {"objects", world->house().objects.size()},
+                    {"triangles", world->scene().num_triangles()}};
+    Json res = Json::array();
+    const int sizes[3][2] = {{64, 64}, {120, 90}, {224, 224}};
+    for (const auto& wh : sizes) {
+      render::Frame frame;
+      auto camera = [&](int i) {
+        render::Camera c = world->CameraAt(poses[i % poses.size()]);
+        c.width = wh[0];
+        c.height = wh[1];
+        return c;
+      };
+      const double fps = Rate(*seconds, [&](int i) {
+        render::Render(world->scene(), camera(i), render::kRgb | render::kDepth | render::kSemantic, &frame);
+      });
+      double sink = 0;
+      const double raw_fps = Rate(*seconds, [&](int i) { sink += render::TraceOnly(world->scene(), camera(i)); });
+      const double rays = static_cast<double>(wh[0]) * wh[1];
+      res.push_back({{"width", wh[0]},
+                     {"height", wh[1]},
+                     {"frames_per_s_per_core", fps},
+                     {"renderer_rays_per_s_per_core", fps * rays},
+                     {"embree_rays_per_s_per_core", raw_fps * rays},
+                     {"embree_over_renderer", raw_fps / fps},
+                     {"checksum", sink > 0 ? 1 : 0}});
+    }
+    out["render"] = res;
+    // A batch of environments over every core: step + render all outputs.
+    std::vector<env::Env> envs;
+    for (int i = 0; i < *batch; ++i) {
+      envs.emplace_back(world, render::kRgb | render::kDepth | render::kSemantic);
+      envs.back().Reset(poses[i % poses.size()]);
+    }
+    env::EnvBatch eb(std::move(envs), 0);
+    std::vector<env::StepResult> results;
+    Rng rng(3);
+    std::vector<int> actions(*batch);
+    const double batch_rate = Rate(*seconds / 2, [&](int) {
+      for (int& a : actions) a = rng.UniformInt(0, 2);
+      eb.Step(actions, &results);
+    });
+    out["env_batch"] = {{"envs", *batch},
+                        {"threads", HardwareThreads()},
+                        {"image_size", s.agent.image_size},
+                        {"steps_per_s", batch_rate * *batch}};
+    std::printf("%s\n", out.dump(2).c_str());
+  });
+}
+
+}  // namespace nmc::app

@@ -1,0 +1,15 @@
+// Registration of the CLI's command groups (one file each).
+#ifndef NMC_APPS_NMC_COMMANDS_H_
+#define NMC_APPS_NMC_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+namespace nmc::app {
+
+void RegisterHouseCommands(CLI::App* app);
+void RegisterDemoCommand(CLI::App* app);
+void RegisterBenchCommands(CLI::App* app);
+
+}  // namespace nmc::app
+
+#endif  // NMC_APPS_NMC_COMMANDS_H_

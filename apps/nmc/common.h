@@ -1,0 +1,45 @@
+// Shared CLI plumbing: the --config / --set settings every command takes.
+#ifndef NMC_APPS_NMC_COMMON_H_
+#define NMC_APPS_NMC_COMMON_H_
+
+#include <CLI/CLI.hpp>
+#include <string>
+#include <vector>
+
+#include "nmc/core/json_util.h"
+#include "nmc/sim/agent.h"
+#include "nmc/sim/generator.h"
+#include "nmc/sim/house.h"
+
+namespace nmc::app {
+
+// Every setting of the simulator, as one JSON document
+// {"agent": {...}, "generator": {...}}.
+struct Settings {
+  sim::AgentConfig agent;
+  sim::GeneratorConfig generator;
+  Json ToJson() const;
+};
+
+struct SettingsFlags {
+  std::string config_path;         // --config FILE
+  std::vector<std::string> sets;   // --set section.key=value
+};
+
+// Adds --config and --set to `cmd`.
+void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);
+// Defaults, then the config file, then each --set in order. Throws
+// InputError naming the file or the flag on a bad value.
+Settings ResolveSettings(const SettingsFlags& flags);
+
+// Loads a house file, or generates the house of `seed` when path is empty.
+sim::House HouseFromFlags(const std::string& path, uint64_t seed,
+                          const Settings& settings);
+
+// Writes `settings` as config.json in `dir` so a run can be repeated.
+void WriteRunConfig(const std::string& dir, const Settings& settings,
+                    const Json& extra);
+
+}  // namespace nmc::app
+
+#endif  // NMC_APPS_NMC_COMMON_H_
