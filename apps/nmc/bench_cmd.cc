@@ -4,6 +4,10 @@
 #include <fstream>
 #include <memory>
 #include <thread>
+#include <unordered_map>
+#include <algorithm>
+#include <cmath>
+#include <deque>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
@@ -53,11 +57,103 @@ double Rate(double seconds, Fn fn) {
   return calls / elapsed;
 }
 
+// Fewest actions from `start` to any pose within 0.3 m of (gx, gz) facing
+// heading gh, by breadth-first search over the pose lattice (positions
+// merged at 5 cm). -1 if not found within max_actions.
+int ShortestActions(const sim::NavMap& nav, const sim::Pose& start, double gx,
+                    double gz, int gh, int max_actions) {
+  const int nh = nav.config().num_headings;
+  auto key = [&](const sim::Pose& p) {
+    const int64_t i = std::lround(p.x / 0.05), j = std::lround(p.z / 0.05);
+    return (i * 100003 + j) * 64 + p.heading;
+  };
+  std::unordered_map<int64_t, int> seen;
+  std::deque<std::pair<sim::Pose, int>> q{{start, 0}};
+  seen[key(start)] = 0;
+  while (!q.empty()) {
+    const auto [p, d] = q.front();
+    q.pop_front();
+    if (std::hypot(p.x - gx, p.z - gz) < 0.3 && p.heading == gh) return d;
+    if (d >= max_actions) continue;
+    for (int a = 0; a < 3; ++a) {
+      const sim::StepOutcome o = nav.Step(p, a);
+      if (o.collided) continue;
+      const int64_t k = key(o.pose);
+      if (seen.count(k)) continue;
+      seen[k] = d + 1;
+      q.push_back({o.pose, d + 1});
+    }
+  }
+  (void)nh;
+  return -1;
+}
+
 }  // namespace
 
 void RegisterBenchCommands(CLI::App* app) {
   CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
   bench->require_subcommand(1);
+  {
+    auto* cmd = bench->add_subcommand(
+        "paths", "shortest action counts from far spawns to objects (house-size tuning)");
+    auto flags = std::make_shared<SettingsFlags>();
+    auto houses = std::make_shared<int>(30);
+    auto first = std::make_shared<uint64_t>(1);
+    cmd->add_option("--houses", *houses, "houses to sample")->capture_default_str();
+    cmd->add_option("--seed", *first, "first house seed")->capture_default_str();
+    AddSettingsFlags(cmd, flags.get());
+    cmd->callback([=] {
+      const Settings s = ResolveSettings(*flags);
+      std::vector<int> lengths;
+      std::vector<double> geo;
+      std::vector<double> rooms, areas;
+      for (int k = 0; k < *houses; ++k) {
+        const sim::House h = sim::GenerateHouse(*first + k, s.generator);
+        const sim::NavMap nav(h, s.agent);
+        rooms.push_back(h.rooms.size());
+        areas.push_back(h.Bounds().Area());
+        Rng rng(DeriveSeed(*first + k, 99));
+        for (int q = 0; q < 3 && !h.objects.empty(); ++q) {
+          const sim::Object& o = h.objects[rng.UniformInt(0, static_cast<int>(h.objects.size()) - 1)];
+          const std::vector<int> near = nav.CellsNear(o.Footprint(), 0.5);
+          if (near.empty()) continue;
+          const sim::DistanceField f = nav.DistanceTo(near);
+          std::vector<std::pair<float, int>> cells;
+          for (int c = 0; c < static_cast<int>(f.metres.size()); ++c)
+            if (std::isfinite(f.metres[c])) cells.push_back({f.metres[c], c});
+          std::sort(cells.begin(), cells.end());
+          const int pick = static_cast<int>(cells.size() * (0.95 + 0.05 * rng.Uniform())) - 1;
+          const int sc = cells[std::max(0, pick)].second;
+          sim::Pose start;
+          nav.CellCenter(sc % nav.grid_nx(), sc / nav.grid_nx(), &start.x, &start.z);
+          start.heading = rng.UniformInt(0, s.agent.num_headings - 1);
+          double gx, gz;
+          nav.CellCenter(near[0] % nav.grid_nx(), near[0] / nav.grid_nx(), &gx, &gz);
+          const int gh = sim::NearestHeading(o.x - gx, o.z - gz, s.agent.num_headings);
+          const int n = ShortestActions(nav, start, gx, gz, gh, 400);
+          if (n > 0) {
+            lengths.push_back(n + 1);  // + stop
+            geo.push_back(cells[std::max(0, pick)].first);
+          }
+        }
+      }
+      std::sort(lengths.begin(), lengths.end());
+      std::sort(geo.begin(), geo.end());
+      auto pct = [](const auto& v, double p) { return v.empty() ? 0.0 : static_cast<double>(v[static_cast<size_t>(p * (v.size() - 1))]); };
+      int ge50 = 0;
+      for (int l : lengths) ge50 += l >= 50;
+      double mean_rooms = 0, mean_area = 0;
+      for (double r : rooms) mean_rooms += r / rooms.size();
+      for (double a : areas) mean_area += a / areas.size();
+      Json out = {{"paths", lengths.size()},
+                  {"actions_min", pct(lengths, 0)}, {"actions_median", pct(lengths, 0.5)},
+                  {"actions_max", pct(lengths, 1)},
+                  {"share_at_least_50", lengths.empty() ? 0.0 : double(ge50) / lengths.size()},
+                  {"geodesic_m_median", pct(geo, 0.5)},
+                  {"mean_rooms", mean_rooms}, {"mean_bounds_area_m2", mean_area}};
+      std::printf("%s\n", out.dump(2).c_str());
+    });
+  }
   auto* cmd = bench->add_subcommand(
       "render", "frames/s per core at 64x64, 120x90, 224x224; raw Embree rays/s; env steps/s");
   auto flags = std::make_shared<SettingsFlags>();

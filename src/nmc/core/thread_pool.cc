@@ -1,5 +1,7 @@
 #include "nmc/core/thread_pool.h"
 
+#include <algorithm>
+
 namespace nmc {
 
 int HardwareThreads() {
@@ -24,14 +26,19 @@ ThreadPool::~ThreadPool() {
 
 void ThreadPool::RunChunks(int thread_index) {
   for (;;) {
-    int i;
+    int begin, end;
     {
       std::lock_guard<std::mutex> lock(mu_);
       if (next_ >= n_ || error_) return;
-      i = next_++;
+      // Chunks of about an eighth of a thread's share keep the lock cold
+      // while still balancing uneven items.
+      const int chunk = std::max(1, n_ / (8 * num_threads()));
+      begin = next_;
+      end = std::min(n_, begin + chunk);
+      next_ = end;
     }
     try {
-      (*fn_)(i, thread_index);
+      for (int i = begin; i < end; ++i) (*fn_)(i, thread_index);
     } catch (...) {
       std::lock_guard<std::mutex> lock(mu_);
       if (!error_) error_ = std::current_exception();

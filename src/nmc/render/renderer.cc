@@ -63,31 +63,37 @@ inline void FillPacket(const Camera& c, const RayBasis& b, int tx, int ty,
   }
 }
 
+// floor() for the coordinates of a house (|v| < 2^20), without the libm
+// call: truncation of a shifted positive value.
+inline int FastFloor(float v) {
+  return static_cast<int>(v + 1048576.f) - 1048576;
+}
+
 // Floor patterns: a brightness factor from the hit point.
 inline float PatternFactor(uint8_t pattern, float x, float z) {
   switch (static_cast<Pattern>(pattern)) {
     case Pattern::kPlain:
       return 1.f;
     case Pattern::kTiles: {
-      const int i = static_cast<int>(std::floor(x * (1 / 0.4f))) +
-                    static_cast<int>(std::floor(z * (1 / 0.4f)));
+      const int i = (FastFloor(x * (1 / 0.4f))) +
+                    (FastFloor(z * (1 / 0.4f)));
       return (i & 1) ? 0.80f : 1.f;
     }
     case Pattern::kSmallTiles: {
-      const int i = static_cast<int>(std::floor(x * (1 / 0.2f))) +
-                    static_cast<int>(std::floor(z * (1 / 0.2f)));
+      const int i = (FastFloor(x * (1 / 0.2f))) +
+                    (FastFloor(z * (1 / 0.2f)));
       return (i & 1) ? 0.84f : 1.f;
     }
     case Pattern::kPlanks: {
-      const int row = static_cast<int>(std::floor(z * (1 / 0.18f)));
-      const int col = static_cast<int>(std::floor(x * (1 / 1.2f) + 0.37f * row));
+      const int row = (FastFloor(z * (1 / 0.18f)));
+      const int col = (FastFloor(x * (1 / 1.2f) + 0.37f * row));
       const unsigned h = static_cast<unsigned>(row * 73856093) ^
                          static_cast<unsigned>(col * 19349663);
       return 0.82f + 0.18f * ((h >> 4) & 7) / 7.f;
     }
     case Pattern::kStone: {
-      const int i = static_cast<int>(std::floor(x * (1 / 0.6f)));
-      const int j = static_cast<int>(std::floor(z * (1 / 0.6f) + 0.5f * i));
+      const int i = (FastFloor(x * (1 / 0.6f)));
+      const int j = (FastFloor(z * (1 / 0.6f) + 0.5f * i));
       const unsigned h = static_cast<unsigned>(i * 83492791) ^
                          static_cast<unsigned>(j * 2654435761u);
       return 0.80f + 0.2f * ((h >> 5) & 3) / 3.f;

@@ -171,8 +171,7 @@ struct Candidate {
 };
 
 // Tries one floor plan; returns false if it breaks a rule.
-bool TryLayout(const GeneratorConfig& cfg, Rng* rng, House* house) {
-  const int n = rng->UniformInt(cfg.min_rooms, cfg.max_rooms);
+bool TryLayout(const GeneratorConfig& cfg, int n, Rng* rng, House* house) {
   const std::vector<RT> types = DrawRoomTypes(n, rng);
   std::vector<double> area(n);
   double total = 0;
@@ -181,7 +180,7 @@ bool TryLayout(const GeneratorConfig& cfg, Rng* rng, House* house) {
     area[i] = rng->Uniform(s.min_area, s.max_area) * cfg.area_scale;
     total += area[i];
   }
-  const double aspect = rng->Uniform(1.0, 1.7);
+  const double aspect = rng->Uniform(1.0, cfg.max_house_aspect);
   const double w = Snap(std::sqrt(total * aspect));
   const double d = Snap(total / w);
   std::vector<int> ids(n);
@@ -592,6 +591,7 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
     else if (k == "max_rooms") c.max_rooms = static_cast<int>(f.GetInt());
     else if (k == "area_scale") c.area_scale = f.GetDouble();
     else if (k == "max_aspect") c.max_aspect = f.GetDouble();
+    else if (k == "max_house_aspect") c.max_house_aspect = f.GetDouble();
     else if (k == "min_side_m") c.min_side_m = f.GetDouble();
     else if (k == "door_width_m") c.door_width_m = f.GetDouble();
     else if (k == "extra_door_prob") c.extra_door_prob = f.GetDouble();
@@ -606,6 +606,7 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
   if (c.min_rooms < 1 || c.max_rooms > 16 || c.min_rooms > c.max_rooms)
     r.Fail("expected 1 <= min_rooms <= max_rooms <= 16");
   if (!(c.area_scale > 0.3 && c.area_scale < 5)) r.Field("area_scale").Fail("expected (0.3, 5)");
+  if (!(c.max_house_aspect >= 1 && c.max_house_aspect <= 4)) r.Field("max_house_aspect").Fail("expected [1, 4]");
   if (!(c.door_width_m > 0.5 && c.door_width_m < 3)) r.Field("door_width_m").Fail("expected (0.5, 3) m");
   if (!(c.extra_door_prob >= 0 && c.extra_door_prob <= 1)) r.Field("extra_door_prob").Fail("expected [0, 1]");
   if (!(c.object_density >= 0 && c.object_density <= 5)) r.Field("object_density").Fail("expected [0, 5]");
@@ -617,6 +618,7 @@ Json GeneratorConfigToJson(const GeneratorConfig& c) {
               {"max_rooms", c.max_rooms},
               {"area_scale", c.area_scale},
               {"max_aspect", c.max_aspect},
+              {"max_house_aspect", c.max_house_aspect},
               {"min_side_m", c.min_side_m},
               {"door_width_m", c.door_width_m},
               {"extra_door_prob", c.extra_door_prob},
@@ -635,9 +637,13 @@ House GenerateHouse(uint64_t seed, const GeneratorConfig& config) {
   h.name = "house_" + std::to_string(seed);
   h.wall_height_m = config.wall_height_m;
   h.wall_thickness_m = config.wall_thickness_m;
+  // The room count is drawn once; only if no plan of that size works within
+  // the attempts does the house get a room fewer.
+  int n = rng.UniformInt(config.min_rooms, config.max_rooms);
   bool ok = false;
-  for (int attempt = 0; attempt < config.max_layout_attempts && !ok; ++attempt)
-    ok = TryLayout(config, &rng, &h);
+  for (; n >= config.min_rooms && !ok; --n)
+    for (int attempt = 0; attempt < config.max_layout_attempts && !ok; ++attempt)
+      ok = TryLayout(config, n, &rng, &h);
   NMC_CHECK_MSG(ok, "no valid floor plan for seed " << seed << " in "
                                                     << config.max_layout_attempts
                                                     << " attempts");

@@ -12,11 +12,12 @@ namespace nmc::sim {
 struct GeneratorConfig {
   int min_rooms = 3;               // rooms per house, drawn uniformly
   int max_rooms = 10;              //   from [min_rooms, max_rooms]
-  double area_scale = 1.0;         // multiplies every room's drawn area
+  double area_scale = 1.6;         // multiplies every room's drawn area
   double max_aspect = 2.6;         // longest/shortest side of a room
+  double max_house_aspect = 2.4;   // footprint aspect drawn from [1, this]
   double min_side_m = 2.2;         // shortest side of any room cell
   double door_width_m = 1.0;       // opening width (centre line)
-  double extra_door_prob = 0.35;   // chance of each loop-closing door
+  double extra_door_prob = 0.2;    // chance of each loop-closing door
   double object_density = 1.0;     // multiplies every room prior
   double wall_height_m = 2.7;
   double wall_thickness_m = 0.15;

@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# One entry point for a fresh Debian 12 machine:
+#   scripts/bootstrap.sh demo   install what is missing, build, run the main job
+#   scripts/bootstrap.sh test   install what is missing, build, run the tests
+#   scripts/bootstrap.sh build  install what is missing, build
+# Safe to run any number of times: packages already installed are skipped and
+# the build is incremental.
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+
+# Every Debian package the build needs. LibTorch (libtorch-dev,
+# libopenblas0-openmp) joins this list with the first neural-network code.
+PACKAGES=(
+  g++ cmake ninja-build pkg-config
+  libembree-dev nlohmann-json3-dev libcli11-dev libstb-dev
+  libgtest-dev libbenchmark-dev
+)
+
+install_packages() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
+      missing+=("$p")
+  done
+  if [ ${#missing[@]} -eq 0 ]; then
+    echo "bootstrap: all ${#PACKAGES[@]} packages present"
+    return
+  fi
+  echo "bootstrap: installing ${missing[*]}"
+  local sudo=""
+  [ "$(id -u)" -eq 0 ] || sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake --preset release >/dev/null
+  cmake --build --preset release
+}
+
+mode="${1:-demo}"
+case "$mode" in
+  demo)
+    install_packages
+    build
+    ./build/release/apps/nmc/nmc demo --out out/demo
+    ;;
+  test)
+    install_packages
+    build
+    ctest --preset release
+    ;;
+  build)
+    install_packages
+    build
+    ;;
+  *)
+    echo "usage: scripts/bootstrap.sh demo|test|build" >&2
+    exit 2
+    ;;
+esac
