@@ -216,10 +216,20 @@ bool TryLayout(const GeneratorConfig& cfg, int n, Rng* rng, House* house) {
   std::function<int(int)> find = [&](int x) {
     return parent[x] == x ? x : parent[x] = find(parent[x]);
   };
+  auto dead_end = [&](int r) {
+    return types[r] == RT::kBathroom || types[r] == RT::kBalcony ||
+           types[r] == RT::kLaundryRoom;
+  };
+  std::vector<int> degree(n, 0);
   std::vector<Candidate> chosen, rest;
   for (const Candidate& c : cands) {
     const int ra = find(c.a), rb = find(c.b);
+    // Dead-end rooms get exactly one door: never a way through.
+    if ((dead_end(c.a) && degree[c.a] > 0) || (dead_end(c.b) && degree[c.b] > 0))
+      continue;
     if (ra != rb) {
+      ++degree[c.a];
+      ++degree[c.b];
       parent[ra] = rb;
       chosen.push_back(c);
     } else {
@@ -227,10 +237,6 @@ bool TryLayout(const GeneratorConfig& cfg, int n, Rng* rng, House* house) {
     }
   }
   if (static_cast<int>(chosen.size()) != n - 1) return false;
-  auto dead_end = [&](int r) {
-    return types[r] == RT::kBathroom || types[r] == RT::kBalcony ||
-           types[r] == RT::kLaundryRoom;
-  };
   for (const Candidate& c : rest)
     if (!dead_end(c.a) && !dead_end(c.b) && rng->Bernoulli(cfg.extra_door_prob))
       chosen.push_back(c);
