@@ -9,6 +9,7 @@ namespace nmc::app {
 void RegisterHouseCommands(CLI::App* app);
 void RegisterDemoCommand(CLI::App* app);
 void RegisterBenchCommands(CLI::App* app);
+void RegisterDataCommands(CLI::App* app);
 
 }  // namespace nmc::app
 

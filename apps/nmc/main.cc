@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterHouseCommands(&app);
   nmc::app::RegisterDemoCommand(&app);
   nmc::app::RegisterBenchCommands(&app);
+  nmc::app::RegisterDataCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

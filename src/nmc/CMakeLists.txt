@@ -1,6 +1,6 @@
 # The core library: every subsystem folder is compiled into libnmc.
 # LibTorch stays out of it until the nn/ folder arrives (see STYLE.md).
-set(NMC_MODULES core sim render env)
+set(NMC_MODULES core sim render env eqa expert)
 
 set(NMC_SOURCES)
 set(NMC_TEST_SOURCES)

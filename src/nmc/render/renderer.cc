@@ -87,15 +87,15 @@ inline float PatternFactor(uint8_t pattern, float x, float z) {
     case Pattern::kPlanks: {
       const int row = (FastFloor(z * (1 / 0.18f)));
       const int col = (FastFloor(x * (1 / 1.2f) + 0.37f * row));
-      const unsigned h = static_cast<unsigned>(row * 73856093) ^
-                         static_cast<unsigned>(col * 19349663);
+      const unsigned h = static_cast<unsigned>(row) * 73856093u ^
+                         static_cast<unsigned>(col) * 19349663u;
       return 0.82f + 0.18f * ((h >> 4) & 7) / 7.f;
     }
     case Pattern::kStone: {
       const int i = (FastFloor(x * (1 / 0.6f)));
       const int j = (FastFloor(z * (1 / 0.6f) + 0.5f * i));
-      const unsigned h = static_cast<unsigned>(i * 83492791) ^
-                         static_cast<unsigned>(j * 2654435761u);
+      const unsigned h = static_cast<unsigned>(i) * 83492791u ^
+                         static_cast<unsigned>(j) * 2654435761u;
       return 0.80f + 0.2f * ((h >> 5) & 3) / 3.f;
     }
   }
@@ -132,8 +132,9 @@ void Render(const Scene& scene, const Camera& c, int outputs, Frame* f) {
   const TriangleInfo* info = scene.triangle_info().data();
   const Rgb sky = SkyColor();
   const float far = static_cast<float>(c.far_m);
-  // Mild distance falloff: a depth cue a person (and a CNN) can use.
-  const float falloff = 0.03f;
+  // Mild distance falloff (1% per metre, at most 10%): a depth cue that
+  // leaves colours readable.
+  const float falloff = 0.01f;
   const bool want_rgb = outputs & kRgb, want_depth = outputs & kDepth,
              want_sem = outputs & kSemantic, want_inst = outputs & kInstance;
   alignas(64) RTCRayHit16 rh;
@@ -161,7 +162,7 @@ void Render(const Scene& scene, const Camera& c, int outputs, Frame* f) {
         }
         const TriangleInfo& ti = info[rh.hit.primID[k]];
         if (want_rgb) {
-          float s = 1.f - std::min(0.3f, falloff * t);
+          float s = 1.f - std::min(0.1f, falloff * t);
           if (ti.pattern)
             s *= PatternFactor(ti.pattern, rh.ray.org_x[k] + t * rh.ray.dir_x[k],
                                rh.ray.org_z[k] + t * rh.ray.dir_z[k]);

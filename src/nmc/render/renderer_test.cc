@@ -32,8 +32,8 @@ constexpr double kFridgeFrontUz = 0.49;
 // +z. Its door face is the plane x = x - 0.49 * depth, spanning z in
 // [z - 0.4, z + 0.4] and y in [0.036, 1.152] (lower door) and up to 1.8.
 sim::Object WestFacingFridge(double x, double z, int color) {
-  return MakeObject("refrigerator", 0, x, z, /*quarter_turns=*/1, 0.8, 1.8,
-                    0.7, color);
+  return MakeObject("refrigerator", 0, x, z, /*quarter_turns=*/1, 0.8, 1.8, 0.7,
+                    color);
 }
 
 Camera EastCamera(int size = 64) {
@@ -325,26 +325,20 @@ TEST(RendererTest, CentrePixelColourIsTheObjectColourUnderShading) {
       ASSERT_EQ(f.instance[p], 1) << turns;
       const Rgb px = RgbAt(f, p);
       EXPECT_EQ(NearestShadedColor(px, 0.55), color)
-          << "turns " << turns << " " << sim::ColorName(color) << " renders as ("
-          << int(px.r) << ", " << int(px.g) << ", " << int(px.b) << ")";
+          << "turns " << turns << " " << sim::ColorName(color)
+          << " renders as (" << int(px.r) << ", " << int(px.g) << ", "
+          << int(px.b) << ")";
     }
   }
 }
 
 TEST(RendererTest, CentrePixelColourIsNearestToTheObjectColour) {
-  // BUG: the rendered colour of an object is not nearest (in RGB) to its
-  // own palette colour. A white refrigerator 1.56 m in front of the camera
-  // renders as (160, 160, 160), nearest to grey; red renders as (140, 20,
-  // 20), nearest to maroon. The west-facing face is shaded by 0.70 and the
-  // distance falloff takes another 4.7%, so it keeps 67% of its albedo;
-  // faces facing north keep 0.62 and far faces (falloff down to 0.7) as
-  // little as 43%. types.cc says the palette was "chosen so that each reads
-  // unambiguously as its name under the renderer's shading (which darkens
-  // faces by up to about 40%)", but with the falloff the darkening reaches
-  // 57%, and 9 of the 15 colours (grey, orange, peach, pink, red, tan,
-  // white, yellow and, on other faces, more) come out nearest to another
-  // name. Visually too: the white fridge looks mid-grey.
-  for (int color : sim::ObjectCatalog()[sim::ObjectTypeId("refrigerator")].colors) {
+  // The centre pixel of an object is nearest (in RGB) to its own palette
+  // colour: shading keeps faces at 75-100% of their albedo and the palette
+  // keeps neighbours (peach/tan, white/grey, red/maroon) apart under it.
+  // (Regression: with the first shading, 9 of 15 colours read as another.)
+  for (int color :
+       sim::ObjectCatalog()[sim::ObjectTypeId("refrigerator")].colors) {
     sim::House h = sim::testing::OneRoom();
     h.objects.push_back(WestFacingFridge(2.5, 1.5, color));
     const Scene scene(h);
@@ -357,6 +351,52 @@ TEST(RendererTest, CentrePixelColourIsNearestToTheObjectColour) {
         << sim::ColorName(color) << " renders as (" << int(px.r) << ", "
         << int(px.g) << ", " << int(px.b) << "), nearest to "
         << sim::ColorName(NearestColor(px));
+  }
+}
+
+TEST(RendererTest, PatternedFloorsFarFromTheOrigin) {
+  // Patterns far from the origin (the plank and stone hashes once
+  // overflowed signed ints there; they are unsigned now: run the debug
+  // preset's UBSan to check).
+  sim::House h = sim::testing::EmptyHouse("far_floors");
+  h.rooms.push_back({sim::RoomType::kLivingRoom, {20, 10, 24, 16}});  // planks
+  h.rooms.push_back({sim::RoomType::kPatio, {24, 10, 28, 16}});       // stone
+  h.doors.push_back(sim::testing::MakeDoor(0, 1, 24, 11, 24, 12));
+  ASSERT_NO_THROW(sim::ValidateHouse(h, h.name));
+  const Scene scene(h);
+  struct Case {
+    double x;
+    sim::RoomType type;
+  };
+  for (const Case c : {Case{22, sim::RoomType::kLivingRoom},
+                       Case{26, sim::RoomType::kPatio}}) {
+    Camera cam;
+    cam.x = c.x;
+    cam.z = 10.6;
+    cam.y = 1.0;
+    cam.yaw_rad = M_PI / 2;  // south, along the floor
+    cam.width = cam.height = 64;
+    Frame f;
+    Render(scene, cam, kAllOutputs, &f);
+    const Rgb floor = FloorColor(c.type);
+    int floor_pixels = 0;
+    std::vector<int> reds;
+    // The lower rows, away from the side walls.
+    for (int y = f.height - 12; y < f.height; ++y)
+      for (int x = 8; x < f.width - 8; ++x) {
+        const size_t p = Pixel(f, x, y);
+        ASSERT_EQ(f.semantic[p], sim::kClassFloor) << x << " " << y;
+        ++floor_pixels;
+        const Rgb px = RgbAt(f, p);
+        // Albedo x top-face light x falloff x pattern factor (>= 0.8).
+        EXPECT_LE(px.r, floor.r);
+        EXPECT_GE(px.r, 0.5 * floor.r) << sim::RoomTypeName(c.type);
+        reds.push_back(px.r);
+      }
+    EXPECT_EQ(floor_pixels, 12 * 48);
+    // The pattern shows: the floor is not one flat colour.
+    const auto [lo, hi] = std::minmax_element(reds.begin(), reds.end());
+    EXPECT_GT(*hi - *lo, 0.08 * floor.r) << sim::RoomTypeName(c.type);
   }
 }
 

@@ -35,14 +35,17 @@ V3 Cross(V3 a, V3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
-// Fixed directional light plus ambient; faces keep a constant colour.
+// Fixed directional light plus a strong ambient term; faces keep a constant
+// colour. The range is narrow (0.84 .. 1.0) on purpose: an object's colour
+// must still read as its name (the answer to "what color is the X?") on
+// every face.
 float Shade(V3 n) {
   const float len = std::sqrt(n.x * n.x + n.y * n.y + n.z * n.z);
-  if (len <= 0) return 0.7f;
+  if (len <= 0) return 0.9f;
   const float lx = 0.36f, ly = 0.80f, lz = 0.48f;  // normalised
   const float d = (n.x * lx + n.y * ly + n.z * lz) / len;
-  // Ambient 0.62 keeps ceilings and shadowed walls readable.
-  return 0.62f + 0.38f * std::max(0.f, d) + 0.08f * std::abs(n.x / len);
+  return std::min(1.f, 0.84f + 0.16f * std::max(0.f, d) +
+                           0.06f * std::abs(n.x / len));
 }
 
 class MeshBuilder {

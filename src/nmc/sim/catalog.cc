@@ -111,7 +111,7 @@ std::vector<ObjectTypeInfo> BuildCatalog() {
 
   {  // A free-standing pole stand: weighted base, pole, backboard and rim.
     ObjectTypeInfo t =
-        Type("basketball_hoop", 1.2f, 2.6f, 1.2f, P::kAgainstWall);
+        Type("basketball_hoop", 1.2f, 2.5f, 1.2f, P::kAgainstWall);
     t.size_jitter = 0.05f;
     t.parts = {
         Box(-0.4f, 0.4f, 0.0f, 0.08f, -0.5f, 0.2f),

@@ -527,6 +527,7 @@ class ObjectPlacer {
           }
           continue;
       }
+      if (o.TopY() > h_->wall_height_m - 0.02) continue;  // under the ceiling
       if (info.placement == Placement::kWallMounted) {
         if (!WallSpotFree(o, zones)) continue;
       } else if (!FloorSpotFree(o, in, zones, true)) {

@@ -92,11 +92,8 @@ TEST(GeneratorTest, ThousandHousesAreValidConnectedAndReachable) {
   for (uint64_t seed = 1; seed <= 1000; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const House& h = HouseOfSeed(seed);
-    // BUG: about 1% of the houses (11 or 12 of these 1000, e.g. seeds 9,
-    // 155, 175, 282 with the current defaults) fail ValidateHouse: a
-    // basketball_hoop, up to 2.73 m tall, stands under the 2.7 m ceiling
-    // ("objects[N].base_y: the object must fit between floor and
-    // ceiling"). See ObjectsFitUnderTheCeiling.
+    // Every generated house must load back: objects fit under the ceiling,
+    // rooms don't overlap, doors lie on shared walls.
     EXPECT_NO_THROW(ValidateHouse(h, h.name));
     const int n = static_cast<int>(h.rooms.size());
     EXPECT_GE(n, 3);
@@ -175,9 +172,9 @@ TEST(GeneratorTest, ThousandHousesAreValidConnectedAndReachable) {
   ASSERT_GT(with_four, 500);
   EXPECT_GE(2 * dead_end, with_four) << dead_end << " of " << with_four;
   EXPECT_GE(2 * junction, with_four) << junction << " of " << with_four;
-  const double seconds = std::chrono::duration<double>(
-                             std::chrono::steady_clock::now() - start)
-                             .count();
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   RecordProperty("seconds", std::to_string(seconds));
   // Release builds take a few seconds; the bound only catches a blow-up
   // (sanitizer builds are slower).
@@ -247,12 +244,9 @@ TEST(GeneratorTest, ObjectsFitTheirRooms) {
 }
 
 TEST(GeneratorTest, ObjectsFitUnderTheCeiling) {
-  // BUG: the generator never checks a floor object's top against
-  // wall_height_m. The basketball_hoop type is 2.6 m tall with a 5% size
-  // jitter, so instances reach 2.73 m > 2.7 m (found in garages and
-  // patios), and such a house fails ValidateHouse: it cannot be saved and
-  // loaded back. 11 to 12 of seeds 1..1000 have one (seed 66 under the
-  // original defaults, seed 9 under the current ones).
+  // Regression: the generator once let a basketball_hoop (2.6 m, 5% size
+  // jitter) stand taller than the 2.7 m ceiling, so about 1% of houses
+  // failed ValidateHouse. Every floor object must fit under the ceiling.
   std::vector<uint64_t> bad;
   for (uint64_t seed = 1; seed <= 1000; ++seed) {
     const House& h = HouseOfSeed(seed);
@@ -260,8 +254,8 @@ TEST(GeneratorTest, ObjectsFitUnderTheCeiling) {
       if (h.objects[k].TopY() > h.wall_height_m) {
         if (bad.size() < 5)
           ADD_FAILURE() << "seed " << seed << " object " << k << " ("
-                        << ObjectCatalog()[h.objects[k].type].name
-                        << ") is " << h.objects[k].TopY() << " m tall, wall "
+                        << ObjectCatalog()[h.objects[k].type].name << ") is "
+                        << h.objects[k].TopY() << " m tall, wall "
                         << h.wall_height_m << " m";
         bad.push_back(seed);
       }

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 
 // A fresh, empty directory under the test temp dir.
 std::string FreshDir(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("house_io_test_" + name);
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("house_io_test_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
@@ -119,12 +120,9 @@ TEST(HouseIoTest, SaveLeavesNoTemporaryFile) {
 }
 
 TEST(HouseIoTest, GeneratedHousesSurviveTheRoundTrip) {
-  // BUG: about 1% of generated houses hold a basketball hoop taller than
-  // the 2.7 m ceiling (see GeneratorTest.ObjectsFitUnderTheCeiling), so the
-  // house the generator made cannot be read back: HouseFromJson (and
-  // LoadHouse) throw InputError "objects[N].base_y: the object must fit
-  // between floor and ceiling". Seeds 9, 155 and 175 under the current
-  // generator defaults (66, 168 and 173 under the original ones).
+  // Every generated house survives HouseToJson -> HouseFromJson, and the
+  // first through SaveHouse/LoadHouse too (once, ~1% failed: see
+  // GeneratorTest.ObjectsFitUnderTheCeiling).
   int failures = 0;
   uint64_t first_bad = 0;
   for (uint64_t seed = 1; seed <= 300; ++seed) {
@@ -204,30 +202,54 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
       {"unknown_room_type",
        [](Json* j) { (*j)["rooms"][0]["type"] = "ballroom"; }, "rooms[0].type"},
       {"cell_x0_ge_x1",
-       [](Json* j) { (*j)["rooms"][1]["cell"] = {8, 0, 4, 3}; },
+       [](Json* j) {
+         (*j)["rooms"][1]["cell"] = {8, 0, 4, 3};
+       },
        "rooms[1].cell"},
       {"cell_x0_eq_x1",
-       [](Json* j) { (*j)["rooms"][1]["cell"] = {4, 0, 4, 3}; },
+       [](Json* j) {
+         (*j)["rooms"][1]["cell"] = {4, 0, 4, 3};
+       },
        "rooms[1].cell"},
       {"cell_three_numbers",
-       [](Json* j) { (*j)["rooms"][0]["cell"] = {0, 0, 4}; }, "rooms[0].cell"},
+       [](Json* j) {
+         (*j)["rooms"][0]["cell"] = {0, 0, 4};
+       },
+       "rooms[0].cell"},
       {"cell_not_numbers",
-       [](Json* j) { (*j)["rooms"][0]["cell"] = {0, 0, "4", 3}; },
+       [](Json* j) {
+         (*j)["rooms"][0]["cell"] = {0, 0, "4", 3};
+       },
        "rooms[0].cell[2]"},
       {"overlapping_rooms",
-       [](Json* j) { (*j)["rooms"][1]["cell"] = {3, 0, 8, 3}; },
+       [](Json* j) {
+         (*j)["rooms"][1]["cell"] = {3, 0, 8, 3};
+       },
        "rooms[1].cell"},
       {"door_to_itself",
-       [](Json* j) { (*j)["doors"][0]["rooms"] = {1, 1}; }, "doors[0]"},
+       [](Json* j) {
+         (*j)["doors"][0]["rooms"] = {1, 1};
+       },
+       "doors[0]"},
       {"door_to_no_room",
-       [](Json* j) { (*j)["doors"][0]["rooms"] = {0, 5}; }, "doors[0]"},
+       [](Json* j) {
+         (*j)["doors"][0]["rooms"] = {0, 5};
+       },
+       "doors[0]"},
       {"door_off_the_shared_wall",
-       [](Json* j) { (*j)["doors"][0]["segment"] = {0, 1, 0, 2}; }, "doors[0]"},
+       [](Json* j) {
+         (*j)["doors"][0]["segment"] = {0, 1, 0, 2};
+       },
+       "doors[0]"},
       {"door_past_the_wall_end",
-       [](Json* j) { (*j)["doors"][0]["segment"] = {4, 2.5, 4, 3.5}; },
+       [](Json* j) {
+         (*j)["doors"][0]["segment"] = {4, 2.5, 4, 3.5};
+       },
        "doors[0]"},
       {"door_not_axis_aligned",
-       [](Json* j) { (*j)["doors"][0]["segment"] = {4, 1, 4.5, 2}; },
+       [](Json* j) {
+         (*j)["doors"][0]["segment"] = {4, 1, 4.5, 2};
+       },
        "doors[0]"},
       {"unknown_object_type",
        [](Json* j) { (*j)["objects"][1]["type"] = "hovercraft"; },
@@ -236,7 +258,9 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
        [](Json* j) { (*j)["objects"][1]["color"] = "chartreuse"; },
        "objects[1].color"},
       {"object_outside_its_room",
-       [](Json* j) { (*j)["objects"][0]["position"] = {2.0, 0.0, 1.5}; },
+       [](Json* j) {
+         (*j)["objects"][0]["position"] = {2.0, 0.0, 1.5};
+       },
        "objects[0].room"},
       {"object_room_out_of_range",
        [](Json* j) { (*j)["objects"][0]["room"] = 9; }, "objects[0].room"},
@@ -244,10 +268,11 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
        [](Json* j) { (*j)["objects"][0]["quarter_turns"] = 4; },
        "objects[0].quarter_turns"},
       {"negative_size",
-       [](Json* j) { (*j)["objects"][0]["size"] = {0.8, -1.8, 0.7}; },
+       [](Json* j) {
+         (*j)["objects"][0]["size"] = {0.8, -1.8, 0.7};
+       },
        "objects[0].size"},
-      {"support_is_itself",
-       [](Json* j) { (*j)["objects"][0]["support"] = 0; },
+      {"support_is_itself", [](Json* j) { (*j)["objects"][0]["support"] = 0; },
        "objects[0].support"},
       {"negative_seed", [](Json* j) { (*j)["seed"] = -3; }, "seed"},
   };

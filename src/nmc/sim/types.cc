@@ -13,12 +13,13 @@ const char* const kColorNames[kNumColors] = {
     "black", "blue", "brown", "green", "grey",  "maroon", "orange", "peach",
     "pink",  "purple", "red", "tan",   "teal", "white",  "yellow"};
 
-// Chosen so that each reads unambiguously as its name under the renderer's
-// shading (which darkens faces by up to about 40%).
+// Chosen so that each stays nearest to its own name under the renderer's
+// shading (faces keep 75% to 100% of their albedo); peach and tan are kept
+// apart in blue for that reason.
 const Rgb kColorRgb[kNumColors] = {
     {25, 25, 28},    {40, 80, 205},   {115, 70, 35},  {50, 150, 55},
-    {135, 135, 135}, {120, 20, 45},   {240, 130, 20}, {250, 200, 165},
-    {245, 140, 190}, {125, 55, 170},  {210, 30, 30},  {205, 175, 125},
+    {135, 135, 135}, {120, 20, 45},   {240, 130, 20}, {255, 212, 182},
+    {245, 140, 190}, {125, 55, 170},  {210, 30, 30},  {192, 152, 96},
     {20, 140, 140},  {240, 240, 240}, {240, 215, 40}};
 }  // namespace
 

@@ -1,0 +1,405 @@
+#include "nmc/eqa/dataset.h"
+
+#include <cstring>
+#include <filesystem>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/sim/house_io.h"
+
+namespace nmc::eqa {
+
+const char* SplitName(Split s) {
+  switch (s) {
+    case Split::kTrain: return "train";
+    case Split::kVal: return "val";
+    case Split::kTest: return "test";
+  }
+  return "?";
+}
+
+DatasetConfig PresetConfig(const std::string& name) {
+  DatasetConfig c;
+  c.preset = name;
+  if (name == "tiny") {
+    c.train_houses = 8;
+    c.val_houses = 2;
+    c.test_houses = 2;
+    c.max_questions_per_house = 4;
+    c.min_houses = 2;
+    c.min_entropy = 0.3;
+  } else if (name == "small") {
+    c.train_houses = 48;
+    c.val_houses = 6;
+    c.test_houses = 6;
+  } else if (name == "paper") {
+    c.train_houses = 648;
+    c.val_houses = 68;
+    c.test_houses = 58;
+    c.max_questions_per_house = 13;
+  } else {
+    ThrowInputError("--preset", "", "unknown preset '" + name +
+                                        "' (expected tiny, small or paper)");
+  }
+  return c;
+}
+
+namespace {
+
+Json TargetToJson(const expert::TargetConfig& t) {
+  return {{"near_m", t.near_m},
+          {"max_candidates", t.max_candidates},
+          {"heading_window", t.heading_window},
+          {"coverage_size", t.coverage_size},
+          {"spawn_quantile", t.spawn_quantile}};
+}
+
+Json PoseToJson(const sim::Pose& p) { return Json{p.x, p.z, p.heading}; }
+
+sim::Pose PoseFromJson(const JsonReader& r, int num_headings) {
+  if (r.ArraySize() != 3) r.Fail("expected [x, z, heading]");
+  sim::Pose p{r.At(0).GetDouble(), r.At(1).GetDouble(),
+              static_cast<int>(r.At(2).GetInt())};
+  if (p.heading < 0 || p.heading >= num_headings)
+    r.At(2).Fail("heading out of range");
+  return p;
+}
+
+void CheckHeader(const JsonReader& r, const std::string& format) {
+  if (!r.json().is_object()) r.Fail("expected a JSON object");
+  if (r.String("format") != format)
+    r.Field("format").Fail("expected \"" + format + "\"");
+  if (r.Int("version") != kDatasetFormatVersion)
+    r.Field("version").Fail("unsupported version (this build reads " +
+                            std::to_string(kDatasetFormatVersion) + ")");
+}
+
+Json Header(const std::string& format) {
+  return {{"format", format}, {"version", kDatasetFormatVersion}};
+}
+
+// --- paths.bin ------------------------------------------------------------
+constexpr char kMagic[8] = {'N', 'M', 'C', 'P', 'A', 'T', 'H', 'S'};
+
+uint64_t Fnv1a(const char* data, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+template <typename T>
+void Put(std::string* out, T v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+class Reader {
+ public:
+  Reader(const std::string& b, size_t end, const std::string& src)
+      : b_(b), end_(end), src_(src) {}
+  template <typename T>
+  T Get(const char* field) {
+    if (pos_ + sizeof(T) > end_)
+      ThrowInputError(src_, field, "file is truncated");
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  size_t pos() const { return pos_; }
+  void Skip(size_t n) { pos_ += n; }
+
+ private:
+  const std::string& b_;
+  size_t end_;
+  const std::string& src_;
+  size_t pos_ = 0;
+};
+
+}  // namespace
+
+Json DatasetConfigToJson(const DatasetConfig& c) {
+  return {{"preset", c.preset},
+          {"first_seed", c.first_seed},
+          {"train_houses", c.train_houses},
+          {"val_houses", c.val_houses},
+          {"test_houses", c.test_houses},
+          {"max_questions_per_house", c.max_questions_per_house},
+          {"min_entropy", c.min_entropy},
+          {"min_houses", c.min_houses},
+          {"max_preposition_share_pct", c.max_preposition_share_pct},
+          {"generator", sim::GeneratorConfigToJson(c.generator)},
+          {"agent", sim::AgentConfigToJson(c.agent)},
+          {"target", TargetToJson(c.target)},
+          {"planner", {{"merge_cell_m", c.planner.merge_cell_m},
+                       {"max_expansions", c.planner.max_expansions}}},
+          {"num_threads", c.num_threads}};
+}
+
+DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
+  DatasetConfig c = PresetConfig(r.Has("preset") ? r.String("preset") : "small");
+  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+    const std::string& k = it.key();
+    const JsonReader f = r.Field(k);
+    if (k == "preset") continue;
+    else if (k == "first_seed") c.first_seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "train_houses") c.train_houses = static_cast<int>(f.GetInt());
+    else if (k == "val_houses") c.val_houses = static_cast<int>(f.GetInt());
+    else if (k == "test_houses") c.test_houses = static_cast<int>(f.GetInt());
+    else if (k == "max_questions_per_house") c.max_questions_per_house = static_cast<int>(f.GetInt());
+    else if (k == "min_entropy") c.min_entropy = f.GetDouble();
+    else if (k == "min_houses") c.min_houses = static_cast<int>(f.GetInt());
+    else if (k == "max_preposition_share_pct") c.max_preposition_share_pct = static_cast<int>(f.GetInt());
+    else if (k == "generator") c.generator = sim::GeneratorConfigFromJson(f);
+    else if (k == "agent") c.agent = sim::AgentConfigFromJson(f);
+    else if (k == "target") {
+      if (f.Has("near_m")) c.target.near_m = f.Double("near_m");
+      if (f.Has("max_candidates")) c.target.max_candidates = static_cast<int>(f.Int("max_candidates"));
+      if (f.Has("heading_window")) c.target.heading_window = static_cast<int>(f.Int("heading_window"));
+      if (f.Has("coverage_size")) c.target.coverage_size = static_cast<int>(f.Int("coverage_size"));
+      if (f.Has("spawn_quantile")) c.target.spawn_quantile = f.Double("spawn_quantile");
+    } else if (k == "planner") {
+      if (f.Has("merge_cell_m")) c.planner.merge_cell_m = f.Double("merge_cell_m");
+      if (f.Has("max_expansions")) c.planner.max_expansions = static_cast<int>(f.Int("max_expansions"));
+    } else if (k == "num_threads") c.num_threads = static_cast<int>(f.GetInt());
+    else f.Fail("unknown dataset setting");
+  }
+  if (c.train_houses < 1 || c.val_houses < 1 || c.test_houses < 1)
+    r.Fail("every split needs at least one house");
+  if (c.max_questions_per_house < 1) r.Field("max_questions_per_house").Fail("expected >= 1");
+  return c;
+}
+
+const sim::House& Dataset::HouseOf(const Question& q) const {
+  for (const sim::House& h : houses)
+    if (h.name == q.house) return h;
+  NMC_CHECK_MSG(false, "question " << q.id << " names unknown house " << q.house);
+  return houses.front();
+}
+
+std::string EncodePaths(const std::vector<QuestionRecord>& records) {
+  std::string out(kMagic, sizeof kMagic);
+  Put<uint32_t>(&out, kDatasetFormatVersion);
+  Put<uint32_t>(&out, static_cast<uint32_t>(records.size()));
+  for (const QuestionRecord& r : records) {
+    Put<int32_t>(&out, r.question.id);
+    Put<uint32_t>(&out, static_cast<uint32_t>(r.path.poses.size()));
+    for (size_t i = 0; i < r.path.poses.size(); ++i) {
+      Put<double>(&out, r.path.poses[i].x);
+      Put<double>(&out, r.path.poses[i].z);
+      Put<int16_t>(&out, static_cast<int16_t>(r.path.poses[i].heading));
+      Put<uint8_t>(&out, static_cast<uint8_t>(r.path.actions[i]));
+    }
+  }
+  Put<uint64_t>(&out, Fnv1a(out.data(), out.size()));
+  return out;
+}
+
+void DecodePaths(const std::string& bytes, const std::string& source,
+                 std::vector<QuestionRecord>* records) {
+  if (bytes.size() < sizeof kMagic + 16 ||
+      std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    ThrowInputError(source, "magic", "not an nmc paths file");
+  const size_t body = bytes.size() - 8;
+  uint64_t stored;
+  std::memcpy(&stored, bytes.data() + body, 8);
+  if (stored != Fnv1a(bytes.data(), body))
+    ThrowInputError(source, "checksum", "the file is damaged (checksum mismatch)");
+  Reader in(bytes, body, source);
+  in.Skip(sizeof kMagic);
+  const uint32_t version = in.Get<uint32_t>("version");
+  if (version != kDatasetFormatVersion)
+    ThrowInputError(source, "version", "unsupported version " + std::to_string(version));
+  const uint32_t count = in.Get<uint32_t>("count");
+  if (count != records->size())
+    ThrowInputError(source, "count", "holds " + std::to_string(count) +
+                                         " paths but questions.json has " +
+                                         std::to_string(records->size()));
+  for (uint32_t k = 0; k < count; ++k) {
+    QuestionRecord& r = (*records)[k];
+    const int32_t id = in.Get<int32_t>("question id");
+    if (id != r.question.id)
+      ThrowInputError(source, "paths[" + std::to_string(k) + "].id",
+                      "expected question " + std::to_string(r.question.id));
+    const uint32_t n = in.Get<uint32_t>("length");
+    if (n == 0 || n > 100000)
+      ThrowInputError(source, "paths[" + std::to_string(k) + "].length", "implausible path length");
+    r.path.poses.resize(n);
+    r.path.actions.resize(n);
+    for (uint32_t i = 0; i < n; ++i) {
+      r.path.poses[i].x = in.Get<double>("x");
+      r.path.poses[i].z = in.Get<double>("z");
+      r.path.poses[i].heading = in.Get<int16_t>("heading");
+      r.path.actions[i] = in.Get<uint8_t>("action");
+      if (r.path.actions[i] > 3)
+        ThrowInputError(source, "paths[" + std::to_string(k) + "].actions", "unknown action");
+    }
+  }
+  if (in.pos() != body) ThrowInputError(source, "", "trailing bytes after the last path");
+}
+
+void SaveDataset(const std::string& dir, const Dataset& d) {
+  MakeDirs(dir + "/houses");
+  Json meta = Header("nmc-eqa-dataset");
+  meta["config"] = DatasetConfigToJson(d.config);
+  Json splits = {{"train", Json::array()}, {"val", Json::array()}, {"test", Json::array()}};
+  for (const sim::House& h : d.houses) {
+    splits[SplitName(d.split_of.at(h.name))].push_back(h.name);
+    sim::SaveHouse(dir + "/houses/" + h.name + ".json", h);
+  }
+  meta["splits"] = splits;
+  Json vocab = Header("nmc-eqa-vocab");
+  vocab["question_tokens"] = d.vocab.ToJson();
+  vocab["answers"] = d.answers.ToJson();
+  Json by_house = Json::object();
+  Json plans = Json::object();
+  for (const QuestionRecord& r : d.questions) {
+    const Question& q = r.question;
+    Json spawns = Json::object();
+    for (const SpawnPoint& s : r.spawns)
+      spawns["T-" + std::to_string(s.k)] = {
+          {"index", s.index}, {"pose", PoseToJson(s.pose)}, {"d0_m", s.d0_m}};
+    by_house[q.house].push_back({{"id", q.id},
+                                 {"type", QuestionTypeName(q.type)},
+                                 {"question", q.text},
+                                 {"answer", q.answer},
+                                 {"target_object", q.target_object},
+                                 {"target_room", q.target_room},
+                                 {"target_pose", PoseToJson(r.target.pose)},
+                                 {"target_coverage", r.target.coverage},
+                                 {"path_length", r.path.size()},
+                                 {"spawns", spawns}});
+    Json steps = Json::array();
+    for (const expert::PlanStep& s : r.plan.steps)
+      steps.push_back({{"subgoal", expert::SubgoalName(s.subgoal)},
+                       {"start", s.start},
+                       {"end", s.end}});
+    plans[std::to_string(q.id)] = steps;
+  }
+  Json questions = Header("nmc-eqa-questions");
+  questions["houses"] = by_house;
+  Json plan_file = Header("nmc-eqa-plans");
+  plan_file["plans"] = plans;
+  WriteFileAtomic(dir + "/paths.bin", EncodePaths(d.questions));
+  SaveJsonFile(dir + "/plans.json", plan_file);
+  SaveJsonFile(dir + "/questions.json", questions);
+  SaveJsonFile(dir + "/vocab.json", vocab);
+  // Written last: a directory without it is an unfinished build.
+  SaveJsonFile(dir + "/dataset.json", meta);
+}
+
+Dataset LoadDataset(const std::string& dir) {
+  Dataset d;
+  const std::string meta_path = dir + "/dataset.json";
+  if (!std::filesystem::exists(meta_path))
+    ThrowInputError(dir, "", "not a dataset directory (no dataset.json)");
+  const Json meta = LoadJsonFile(meta_path);
+  const JsonReader mr(meta, meta_path);
+  CheckHeader(mr, "nmc-eqa-dataset");
+  d.config = DatasetConfigFromJson(mr.Field("config"));
+  const Split order[3] = {Split::kTrain, Split::kVal, Split::kTest};
+  for (Split s : order) {
+    const JsonReader names = mr.Field("splits").Field(SplitName(s));
+    for (size_t i = 0; i < names.ArraySize(); ++i) {
+      const std::string name = names.At(i).GetString();
+      if (d.split_of.count(name))
+        names.At(i).Fail("house '" + name + "' is in two splits");
+      d.split_of[name] = s;
+      d.houses.push_back(sim::LoadHouse(dir + "/houses/" + name + ".json"));
+      if (d.houses.back().name != name)
+        names.At(i).Fail("house file names another house");
+    }
+  }
+  const std::string vocab_path = dir + "/vocab.json";
+  const Json vj = LoadJsonFile(vocab_path);
+  const JsonReader vr(vj, vocab_path);
+  CheckHeader(vr, "nmc-eqa-vocab");
+  d.vocab = Vocabulary::FromJson(vr.Field("question_tokens"));
+  d.answers = AnswerSet::FromJson(vr.Field("answers"));
+
+  const std::string q_path = dir + "/questions.json";
+  const Json qj = LoadJsonFile(q_path);
+  const JsonReader qr(qj, q_path);
+  CheckHeader(qr, "nmc-eqa-questions");
+  const JsonReader houses = qr.Field("houses");
+  if (!houses.json().is_object()) houses.Fail("expected an object of houses");
+  std::map<std::string, const sim::House*> by_name;
+  for (const sim::House& h : d.houses) by_name[h.name] = &h;
+  const int nh = d.config.agent.num_headings;
+  for (auto it = houses.json().begin(); it != houses.json().end(); ++it) {
+    if (!by_name.count(it.key()))
+      houses.Field(it.key()).Fail("house is in no split");
+    const sim::House& house = *by_name[it.key()];
+    const JsonReader list = houses.Field(it.key());
+    for (size_t i = 0; i < list.ArraySize(); ++i) {
+      const JsonReader e = list.At(i);
+      QuestionRecord r;
+      Question& q = r.question;
+      q.id = static_cast<int>(e.Int("id"));
+      q.house = it.key();
+      if (!ParseQuestionType(e.String("type"), &q.type))
+        e.Field("type").Fail("unknown question type");
+      q.text = e.String("question");
+      q.answer = e.String("answer");
+      if (d.answers.Id(q.answer) < 0) e.Field("answer").Fail("not in vocab.json's answers");
+      q.target_object = static_cast<int>(e.Int("target_object"));
+      if (q.target_object < 0 || q.target_object >= static_cast<int>(house.objects.size()))
+        e.Field("target_object").Fail("no such object in the house");
+      q.target_room = static_cast<int>(e.Int("target_room"));
+      if (q.target_room != house.objects[q.target_object].room)
+        e.Field("target_room").Fail("is not the target object's room");
+      r.target.pose = PoseFromJson(e.Field("target_pose"), nh);
+      r.target.coverage = e.Double("target_coverage");
+      for (int k : kSpawnKs) {
+        const JsonReader s = e.Field("spawns").Field("T-" + std::to_string(k));
+        r.spawns.push_back({k, static_cast<int>(s.Int("index")),
+                            PoseFromJson(s.Field("pose"), nh), s.Double("d0_m")});
+      }
+      d.questions.push_back(std::move(r));
+    }
+  }
+  std::sort(d.questions.begin(), d.questions.end(),
+            [](const QuestionRecord& a, const QuestionRecord& b) {
+              return a.question.id < b.question.id;
+            });
+  for (size_t i = 1; i < d.questions.size(); ++i)
+    if (d.questions[i].question.id == d.questions[i - 1].question.id)
+      ThrowInputError(q_path, "id", "question id " + std::to_string(d.questions[i].question.id) +
+                                        " appears twice");
+
+  const std::string p_path = dir + "/plans.json";
+  const Json pj = LoadJsonFile(p_path);
+  const JsonReader pr(pj, p_path);
+  CheckHeader(pr, "nmc-eqa-plans");
+  for (QuestionRecord& r : d.questions) {
+    const JsonReader steps = pr.Field("plans").Field(std::to_string(r.question.id));
+    for (size_t i = 0; i < steps.ArraySize(); ++i) {
+      const JsonReader s = steps.At(i);
+      expert::PlanStep st;
+      st.subgoal = expert::ParseSubgoal(s.String("subgoal"));
+      if (st.subgoal < 0) s.Field("subgoal").Fail("unknown subgoal");
+      st.start = static_cast<int>(s.Int("start"));
+      st.end = static_cast<int>(s.Int("end"));
+      r.plan.steps.push_back(st);
+    }
+  }
+  const std::string paths_path = dir + "/paths.bin";
+  DecodePaths(ReadFile(paths_path), paths_path, &d.questions);
+  // Cross-file consistency: spans and spawns index into the paths.
+  for (const QuestionRecord& r : d.questions) {
+    const int n = r.path.size();
+    const std::string f = "plans." + std::to_string(r.question.id);
+    for (const expert::PlanStep& s : r.plan.steps)
+      if (s.start < 0 || s.end < s.start || s.end >= n)
+        ThrowInputError(p_path, f, "span outside the expert path of " + std::to_string(n) + " poses");
+    for (const SpawnPoint& s : r.spawns)
+      if (s.index < 0 || s.index >= n || !(r.path.poses[s.index] == s.pose))
+        ThrowInputError(q_path, "question " + std::to_string(r.question.id) + ".spawns",
+                        "spawn does not lie on the expert path");
+  }
+  return d;
+}
+
+}  // namespace nmc::eqa

@@ -1,0 +1,62 @@
+// Shortest action sequences between poses with the simulator's own
+// dynamics: A* over (x, z, heading), and an exhaustive breadth-first search
+// to check it against.
+#ifndef NMC_EXPERT_PLANNER_H_
+#define NMC_EXPERT_PLANNER_H_
+
+#include <vector>
+
+#include "nmc/sim/agent.h"
+#include "nmc/sim/nav.h"
+
+namespace nmc::expert {
+
+// An expert path: action i is taken at poses[i]; the last action is stop,
+// and poses[i + 1] == NavMap::Step(poses[i], actions[i]).pose for every
+// earlier i, so replaying the actions from poses[0] reproduces the path
+// pose for pose.
+struct ExpertPath {
+  std::vector<sim::Pose> poses;
+  std::vector<int> actions;
+  int size() const { return static_cast<int>(actions.size()); }
+};
+
+// The goal of a search: any pose within radius_m of (x, z) whose heading is
+// `heading`.
+struct Goal {
+  double x = 0, z = 0;
+  int heading = 0;
+  double radius_m = 0.3;
+};
+
+struct PlannerConfig {
+  double merge_cell_m = 0.05;     // poses closer than this (same heading)
+                                  //   count as one search state
+  int max_expansions = 4000000;   // give up after this many states
+};
+
+// A* from `start` to `goal`. The heuristic is the grid geodesic distance to
+// the goal region divided by the step length (scaled by 0.97 to stay below
+// the true number of forward moves), so the path has the fewest actions up
+// to the merging of nearby states. Returns false if no path is found.
+// `goal_field`, if given, must be NavMap::DistanceTo of GoalCells(goal).
+bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
+              const PlannerConfig& config, ExpertPath* path,
+              const sim::DistanceField* goal_field = nullptr);
+
+// Exhaustive breadth-first search over the same state space (for tests):
+// the fewest actions, no heuristic.
+bool BreadthFirstPath(const sim::NavMap& nav, const sim::Pose& start,
+                      const Goal& goal, const PlannerConfig& config,
+                      ExpertPath* path);
+
+// Free grid cells within the goal radius.
+std::vector<int> GoalCells(const sim::NavMap& nav, const Goal& goal);
+
+// Replays `path.actions` from `path.poses[0]`; returns true iff every pose
+// matches exactly.
+bool ReplayMatches(const sim::NavMap& nav, const ExpertPath& path);
+
+}  // namespace nmc::expert
+
+#endif  // NMC_EXPERT_PLANNER_H_

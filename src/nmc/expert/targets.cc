@@ -1,0 +1,80 @@
+#include "nmc/expert/targets.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nmc/core/check.h"
+
+namespace nmc::expert {
+
+bool FindTargetPose(const env::HouseWorld& world, int object,
+                    const TargetConfig& cfg, TargetPose* out) {
+  const sim::House& h = world.house();
+  const sim::NavMap& nav = world.nav();
+  NMC_CHECK(object >= 0 && object < static_cast<int>(h.objects.size()));
+  const sim::Object& o = h.objects[object];
+  std::vector<int> cells = nav.CellsNear(o.Footprint(), cfg.near_m);
+  // Keep cells in the object's room, spread evenly over the zone.
+  std::vector<int> in_room;
+  for (int c : cells) {
+    double x, z;
+    nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
+    if (h.RoomAt(x, z) == o.room) in_room.push_back(c);
+  }
+  if (in_room.empty()) return false;
+  std::vector<int> picks;
+  const size_t stride = std::max<size_t>(1, in_room.size() / cfg.max_candidates);
+  for (size_t i = 0; i < in_room.size(); i += stride) picks.push_back(in_room[i]);
+
+  const int nh = world.config().num_headings;
+  const uint16_t want = static_cast<uint16_t>(object + 1);
+  render::Frame frame;
+  double best = -1;
+  for (int c : picks) {
+    double x, z;
+    nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
+    const sim::Rect f = o.Footprint();
+    const double tx = std::clamp(x, f.x0, f.x1), tz = std::clamp(z, f.z0, f.z1);
+    const double dx = (tx == x && tz == z) ? o.x - x : tx - x;
+    const double dz = (tx == x && tz == z) ? o.z - z : tz - z;
+    const int facing = sim::NearestHeading(dx, dz, nh);
+    for (int d = -cfg.heading_window; d <= cfg.heading_window; ++d) {
+      const sim::Pose pose{x, z, ((facing + d) % nh + nh) % nh};
+      render::Camera cam = world.CameraAt(pose);
+      cam.width = cam.height = cfg.coverage_size;
+      render::Render(world.scene(), cam, render::kInstance, &frame);
+      int count = 0;
+      for (uint16_t v : frame.instance) count += v == want;
+      const double cov = static_cast<double>(count) / frame.instance.size();
+      if (cov > best) {
+        best = cov;
+        out->pose = pose;
+        out->coverage = cov;
+      }
+    }
+  }
+  return best > 0;
+}
+
+sim::Pose DrawSpawn(const sim::NavMap& nav, const sim::DistanceField& field,
+                    const TargetConfig& cfg, Rng* rng) {
+  std::vector<std::pair<float, int>> cells;
+  for (int c = 0; c < static_cast<int>(field.metres.size()); ++c)
+    if (std::isfinite(field.metres[c])) cells.push_back({field.metres[c], c});
+  NMC_CHECK_MSG(!cells.empty(), "no reachable cell for a spawn");
+  std::sort(cells.begin(), cells.end());
+  const int lo = std::min(static_cast<int>(cells.size()) - 1,
+                          static_cast<int>(cells.size() * cfg.spawn_quantile));
+  const int pick = rng->UniformInt(lo, static_cast<int>(cells.size()) - 1);
+  sim::Pose p;
+  const int c = cells[pick].second;
+  nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &p.x, &p.z);
+  p.heading = rng->UniformInt(0, nav.config().num_headings - 1);
+  return p;
+}
+
+int SpawnIndexBeforeEnd(const ExpertPath& path, int k) {
+  return std::max(0, path.size() - 1 - k);
+}
+
+}  // namespace nmc::expert
