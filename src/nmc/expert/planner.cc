@@ -3,7 +3,9 @@
 #include <cmath>
 #include <deque>
 #include <queue>
-#include <unordered_map>
+#include <algorithm>
+#include <limits>
+#include <tuple>
 
 #include "nmc/core/check.h"
 
@@ -17,12 +19,6 @@ struct Node {
   int action;  // action taken at the parent to get here
   int g;       // actions from the start
 };
-
-int64_t StateKey(const sim::Pose& p, double cell) {
-  const int64_t i = std::llround(p.x / cell) + (1 << 20);
-  const int64_t j = std::llround(p.z / cell) + (1 << 20);
-  return ((i << 21) ^ j) * 512 + p.heading;
-}
 
 bool AtGoal(const sim::Pose& p, const Goal& g) {
   return p.heading == g.heading &&
@@ -42,39 +38,84 @@ void Unwind(const std::vector<Node>& nodes, int last, ExpertPath* path) {
   path->actions.push_back(sim::kStop);
 }
 
+// Search states: poses merged by (grid cell of merge_cell_m, heading), so
+// the best-g table is a dense array.
+class StateIndex {
+ public:
+  StateIndex(const sim::NavMap& nav, double cell)
+      : nav_(nav), cell_(cell), nh_(nav.config().num_headings) {
+    const double w = nav.grid_nx() * nav.grid_cell_m();
+    const double d = nav.grid_nz() * nav.grid_cell_m();
+    nx_ = static_cast<int>(std::ceil(w / cell_)) + 1;
+    nz_ = static_cast<int>(std::ceil(d / cell_)) + 1;
+  }
+  size_t size() const { return static_cast<size_t>(nx_) * nz_ * nh_; }
+  size_t Of(const sim::Pose& p) const {
+    const int i = std::clamp(static_cast<int>((p.x - nav_.grid_x0()) / cell_), 0, nx_ - 1);
+    const int j = std::clamp(static_cast<int>((p.z - nav_.grid_z0()) / cell_), 0, nz_ - 1);
+    return (static_cast<size_t>(j) * nx_ + i) * nh_ + p.heading;
+  }
+
+ private:
+  const sim::NavMap& nav_;
+  double cell_;
+  int nh_, nx_ = 0, nz_ = 0;
+};
+
 // Search with priority g + h (h == 0 gives breadth-first order).
 template <typename Heuristic>
 bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
             const PlannerConfig& cfg, Heuristic h, ExpertPath* path) {
-  std::vector<Node> nodes;
-  std::unordered_map<int64_t, int> best_g;
+  const StateIndex index(nav, cfg.merge_cell_m);
+  // The best-g table is reused across searches on a thread: a stamp per
+  // entry says whether it belongs to this search, so nothing is cleared.
+  thread_local std::vector<int> table_g;
+  thread_local std::vector<uint32_t> table_stamp;
+  thread_local uint32_t stamp = 0;
+  thread_local std::vector<Node> nodes;
+  if (table_g.size() < index.size()) {
+    table_g.resize(index.size());
+    table_stamp.assign(index.size(), 0);
+  }
+  if (++stamp == 0) {
+    std::fill(table_stamp.begin(), table_stamp.end(), 0);
+    stamp = 1;
+  }
+  const uint32_t now = stamp;
+  auto best = [&](size_t key) {
+    return table_stamp[key] == now ? table_g[key] : std::numeric_limits<int>::max();
+  };
+  auto set_best = [&](size_t key, int g) {
+    table_stamp[key] = now;
+    table_g[key] = g;
+  };
+  nodes.clear();
   // (f, -g, node): ties go to the deeper node.
   using Item = std::tuple<int, int, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   nodes.push_back({start, -1, -1, 0});
-  best_g[StateKey(start, cfg.merge_cell_m)] = 0;
+  set_best(index.Of(start), 0);
   open.push({h(start), 0, 0});
   int expansions = 0;
   while (!open.empty()) {
     const auto [f, neg_g, idx] = open.top();
     open.pop();
     const Node node = nodes[idx];
-    if (-neg_g > node.g) continue;
     if (AtGoal(node.pose, goal)) {
       Unwind(nodes, idx, path);
       return true;
     }
+    if (node.g > best(index.Of(node.pose))) continue;  // superseded
     if (++expansions > cfg.max_expansions) return false;
     for (int a = 0; a < 3; ++a) {
       const sim::StepOutcome o = nav.Step(node.pose, a);
       if (o.collided) continue;
-      const int64_t key = StateKey(o.pose, cfg.merge_cell_m);
+      const size_t key = index.Of(o.pose);
       const int g = node.g + 1;
-      auto it = best_g.find(key);
-      if (it != best_g.end() && it->second <= g) continue;
-      best_g[key] = g;
+      if (best(key) <= g) continue;
       const int hv = h(o.pose);
       if (hv < 0) continue;  // unreachable
+      set_best(key, g);
       nodes.push_back({o.pose, idx, a, g});
       open.push({g + hv, -g, static_cast<int>(nodes.size()) - 1});
     }
@@ -97,13 +138,18 @@ bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     goal_field = &local;
   }
   const double inv_step = 0.97 / nav.config().step_m;
+  const int nh = nav.config().num_headings;
   auto h = [&](const sim::Pose& p) {
     const float d = nav.Lookup(*goal_field, p.x, p.z);
     if (!std::isfinite(d)) return -1;
     // Forward moves still needed; the grid distance is measured to the
     // goal region's cells, so subtract a cell for safety.
     const double fwd = std::max(0.0, (d - nav.grid_cell_m()) * inv_step);
-    return static_cast<int>(fwd);
+    // Every turn changes the heading by one step, so at least the circular
+    // heading distance to the goal heading is still to be turned.
+    const int dh = std::abs(p.heading - goal.heading);
+    const int turns = std::min(dh, nh - dh);
+    return static_cast<int>(fwd) + turns;
   };
   return Search(nav, start, goal, cfg, h, path);
 }
