@@ -22,14 +22,24 @@ target_link_libraries(nmc_lib PUBLIC nlohmann_json::nlohmann_json embree
                       Threads::Threads PRIVATE PkgConfig::STB)
 
 if(NMC_BUILD_TESTS)
-  # Fast unit tests and slower integration tests (file names ending in
-  # _itest.cc... none yet: integration cases carry the "Slow" prefix and the
-  # label is given per test below).
+  # One test binary; ctest labels split it into fast unit tests and the
+  # slower integration sweeps (1000 generated houses, dataset builds):
+  #   ctest --preset release -L unit         # seconds
+  #   ctest --preset release -L integration
+  set(NMC_INTEGRATION_TESTS
+      "GeneratorTest.*:HouseIoTest.GeneratedHousesSurviveTheRoundTrip:DatasetTest.*")
   add_executable(nmc_tests ${NMC_TEST_SOURCES})
   target_link_libraries(nmc_tests PRIVATE nmc_lib GTest::gtest GTest::gtest_main)
   gtest_discover_tests(nmc_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    TEST_FILTER "-${NMC_INTEGRATION_TESTS}"
     PROPERTIES LABELS unit
     DISCOVERY_TIMEOUT 60)
+  gtest_discover_tests(nmc_tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    TEST_FILTER "${NMC_INTEGRATION_TESTS}"
+    PROPERTIES LABELS integration
+    DISCOVERY_TIMEOUT 60)
 endif()
+
 add_library(nmc::lib ALIAS nmc_lib)

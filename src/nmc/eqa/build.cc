@@ -21,7 +21,7 @@ bool ComputeExpert(const env::HouseWorld& world, const Question& q,
   goal.x = out->target.pose.x;
   goal.z = out->target.pose.z;
   goal.heading = out->target.pose.heading;
-  goal.radius_m = 0.3;
+  goal.radius_m = cfg.target.goal_radius_m;
   const std::vector<int> goal_cells = expert::GoalCells(nav, goal);
   if (goal_cells.empty()) return false;
   const sim::DistanceField field = nav.DistanceTo(goal_cells);

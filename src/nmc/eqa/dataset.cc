@@ -51,7 +51,8 @@ Json TargetToJson(const expert::TargetConfig& t) {
           {"max_candidates", t.max_candidates},
           {"heading_window", t.heading_window},
           {"coverage_size", t.coverage_size},
-          {"spawn_quantile", t.spawn_quantile}};
+          {"spawn_quantile", t.spawn_quantile},
+          {"goal_radius_m", t.goal_radius_m}};
 }
 
 Json PoseToJson(const sim::Pose& p) { return Json{p.x, p.z, p.heading}; }
@@ -155,14 +156,32 @@ DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
     else if (k == "generator") c.generator = sim::GeneratorConfigFromJson(f);
     else if (k == "agent") c.agent = sim::AgentConfigFromJson(f);
     else if (k == "target") {
-      if (f.Has("near_m")) c.target.near_m = f.Double("near_m");
-      if (f.Has("max_candidates")) c.target.max_candidates = static_cast<int>(f.Int("max_candidates"));
-      if (f.Has("heading_window")) c.target.heading_window = static_cast<int>(f.Int("heading_window"));
-      if (f.Has("coverage_size")) c.target.coverage_size = static_cast<int>(f.Int("coverage_size"));
-      if (f.Has("spawn_quantile")) c.target.spawn_quantile = f.Double("spawn_quantile");
+      for (auto t = f.json().begin(); t != f.json().end(); ++t) {
+        const JsonReader v = f.Field(t.key());
+        if (t.key() == "near_m") c.target.near_m = v.GetDouble();
+        else if (t.key() == "max_candidates") c.target.max_candidates = static_cast<int>(v.GetInt());
+        else if (t.key() == "heading_window") c.target.heading_window = static_cast<int>(v.GetInt());
+        else if (t.key() == "coverage_size") c.target.coverage_size = static_cast<int>(v.GetInt());
+        else if (t.key() == "spawn_quantile") c.target.spawn_quantile = v.GetDouble();
+        else if (t.key() == "goal_radius_m") c.target.goal_radius_m = v.GetDouble();
+        else v.Fail("unknown target setting");
+      }
+      if (!(c.target.near_m > 0 && c.target.near_m < 3)) f.Field("near_m").Fail("expected (0, 3) m");
+      if (!(c.target.goal_radius_m >= 0.05 && c.target.goal_radius_m <= 1))
+        f.Field("goal_radius_m").Fail("expected [0.05, 1] m");
+      if (!(c.target.spawn_quantile >= 0 && c.target.spawn_quantile < 1))
+        f.Field("spawn_quantile").Fail("expected [0, 1)");
+      if (c.target.max_candidates < 1 || c.target.coverage_size < 4)
+        f.Fail("max_candidates must be >= 1 and coverage_size >= 4");
     } else if (k == "planner") {
-      if (f.Has("merge_cell_m")) c.planner.merge_cell_m = f.Double("merge_cell_m");
-      if (f.Has("max_expansions")) c.planner.max_expansions = static_cast<int>(f.Int("max_expansions"));
+      for (auto t = f.json().begin(); t != f.json().end(); ++t) {
+        const JsonReader v = f.Field(t.key());
+        if (t.key() == "merge_cell_m") c.planner.merge_cell_m = v.GetDouble();
+        else if (t.key() == "max_expansions") c.planner.max_expansions = static_cast<int>(v.GetInt());
+        else v.Fail("unknown planner setting");
+      }
+      if (!(c.planner.merge_cell_m >= 0.01 && c.planner.merge_cell_m <= 0.5))
+        f.Field("merge_cell_m").Fail("expected [0.01, 0.5] m");
     } else if (k == "num_threads") c.num_threads = static_cast<int>(f.GetInt());
     else f.Fail("unknown dataset setting");
   }
@@ -242,6 +261,11 @@ void DecodePaths(const std::string& bytes, const std::string& source,
 
 void SaveDataset(const std::string& dir, const Dataset& d) {
   MakeDirs(dir + "/houses");
+  // dataset.json marks a finished dataset: take an old one away first, so
+  // that a crash while overwriting never leaves old and new files mixed
+  // under a valid marker.
+  std::error_code ec;
+  std::filesystem::remove(dir + "/dataset.json", ec);
   Json meta = Header("nmc-eqa-dataset");
   meta["config"] = DatasetConfigToJson(d.config);
   Json splits = {{"train", Json::array()}, {"val", Json::array()}, {"test", Json::array()}};

@@ -79,6 +79,7 @@ DatasetStats ComputeStats(const Dataset& d) {
     const int n = r.path.size();
     for (const expert::PlanStep& st : r.plan.steps) {
       const expert::Task t = expert::SubgoalTask(st.subgoal);
+      ++s.plan_steps[static_cast<int>(t)];
       if (t == expert::Task::kAnswer) continue;
       for (int i = st.start; i < st.end || (i == st.end && t == expert::Task::kFindObject); ++i) {
         const int bin = (n - 1 - i) / kShareBin;
@@ -136,6 +137,13 @@ std::string FormatStats(const DatasetStats& s) {
                   k == 10 ? "1.15" : k == 30 ? "4.87" : "9.64");
     os << buf;
   }
+  const int steps = s.plan_steps[0] + s.plan_steps[1] + s.plan_steps[2] + s.plan_steps[3];
+  std::snprintf(buf, sizeof buf,
+                "plan subgoals: %.1f per question; exit-room %.1f%%, find-room %.1f%%, find-object %.1f%%, answer %.1f%%\n",
+                static_cast<double>(steps) / std::max(1, total), 100.0 * s.plan_steps[0] / std::max(1, steps),
+                100.0 * s.plan_steps[1] / std::max(1, steps), 100.0 * s.plan_steps[2] / std::max(1, steps),
+                100.0 * s.plan_steps[3] / std::max(1, steps));
+  os << buf;
   std::snprintf(buf, sizeof buf, "question-only baseline (test): %.1f%%; answer prior per type: %.1f%%\n",
                 100 * s.question_only_test_acc, 100 * s.answer_prior_test_acc);
   os << buf;

@@ -24,6 +24,8 @@ struct DatasetStats {
   // expert's poses, by actions-to-target bins of 10 (paper Fig. 4b).
   std::vector<std::array<double, 3>> task_share;
   std::vector<int> task_share_counts;
+  // Plan steps by task (exit-room, find-room, find-object, answer).
+  std::array<int, 4> plan_steps = {0, 0, 0, 0};
   // Question-only baseline (most frequent train answer per question string,
   // falling back to the type's) and the answer prior (most frequent train
   // answer per type), accuracy on test.

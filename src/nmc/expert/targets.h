@@ -17,6 +17,7 @@ struct TargetConfig {
   int heading_window = 4;      // headings tried: +-this around facing it
   int coverage_size = 32;      // frame side of the coverage renders
   double spawn_quantile = 0.95;  // spawns among the farthest (1 - this)
+  double goal_radius_m = 0.3;    // the path ends this close to the target
 };
 
 struct TargetPose {
