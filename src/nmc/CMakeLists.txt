@@ -43,3 +43,37 @@ if(NMC_BUILD_TESTS)
 endif()
 
 add_library(nmc::lib ALIAS nmc_lib)
+
+# --- Neural networks (LibTorch) --------------------------------------------
+# nn/ holds the models, train/ the loops that join them with the simulator.
+# They form a second library so that LibTorch's heavy headers (about 20 s a
+# file) never reach the simulator, renderer, dataset or planner code; a
+# precompiled header keeps their own builds tolerable.
+find_package(Torch REQUIRED)
+set(NMC_NN_SOURCES)
+set(NMC_NN_TEST_SOURCES)
+foreach(module nn train)
+  file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)
+  foreach(f ${module_sources})
+    if(f MATCHES "_test\\.cc$")
+      list(APPEND NMC_NN_TEST_SOURCES ${f})
+    else()
+      list(APPEND NMC_NN_SOURCES ${f})
+    endif()
+  endforeach()
+endforeach()
+add_library(nmc_nn STATIC ${NMC_NN_SOURCES})
+target_link_libraries(nmc_nn PUBLIC nmc_lib ${TORCH_LIBRARIES})
+target_compile_options(nmc_nn PUBLIC ${TORCH_CXX_FLAGS})
+target_precompile_headers(nmc_nn PRIVATE <torch/torch.h>)
+add_library(nmc::nn ALIAS nmc_nn)
+
+if(NMC_BUILD_TESTS AND NMC_NN_TEST_SOURCES)
+  add_executable(nmc_nn_tests ${NMC_NN_TEST_SOURCES})
+  target_link_libraries(nmc_nn_tests PRIVATE nmc_nn GTest::gtest GTest::gtest_main)
+  target_precompile_headers(nmc_nn_tests REUSE_FROM nmc_nn)
+  gtest_discover_tests(nmc_nn_tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    PROPERTIES LABELS unit
+    DISCOVERY_TIMEOUT 120)
+endif()

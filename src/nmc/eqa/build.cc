@@ -1,6 +1,7 @@
 #include "nmc/eqa/build.h"
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <memory>
 
@@ -25,18 +26,29 @@ bool ComputeExpert(const env::HouseWorld& world, const Question& q,
   const std::vector<int> goal_cells = expert::GoalCells(nav, goal);
   if (goal_cells.empty()) return false;
   const sim::DistanceField field = nav.DistanceTo(goal_cells);
+  // The path may end anywhere within the goal radius, but only where the
+  // object is still well in view.
+  const double min_cov = std::max(0.05, 0.5 * out->target.coverage);
+  auto in_view = [&](const sim::Pose& p) {
+    return expert::ObjectCoverage(world, q.target_object, p, cfg.target.coverage_size) >= min_cov;
+  };
   for (int attempt = 0; attempt < 4; ++attempt) {
     const sim::Pose spawn = expert::DrawSpawn(nav, field, cfg.target, rng);
     if (!nav.IsFree(spawn.x, spawn.z)) continue;
-    if (!expert::PlanPath(nav, spawn, goal, cfg.planner, &out->path, &field)) continue;
-    // The path ends where the search reached the goal region: that is the
-    // expert's target pose.
+    if (!expert::PlanPath(nav, spawn, goal, cfg.planner, &out->path, &field, in_view)) continue;
+    // The path's end is the expert's target pose; d0 is measured to it.
     out->target.pose = out->path.poses.back();
+    out->target.coverage = expert::ObjectCoverage(world, q.target_object, out->target.pose,
+                                                  cfg.target.coverage_size);
+    const sim::Pose& t = out->target.pose;
+    std::vector<int> target_cells = nav.CellsNear({t.x, t.z, t.x, t.z}, 0.1);
+    if (target_cells.empty()) target_cells = goal_cells;
+    const sim::DistanceField to_target = nav.DistanceTo(target_cells);
     out->spawns.clear();
     for (int k : kSpawnKs) {
       const int idx = expert::SpawnIndexBeforeEnd(out->path, k);
-      out->spawns.push_back({k, idx, out->path.poses[idx],
-                             nav.Lookup(field, out->path.poses[idx].x, out->path.poses[idx].z)});
+      const sim::Pose& p = out->path.poses[idx];
+      out->spawns.push_back({k, idx, p, nav.Lookup(to_target, p.x, p.z)});
     }
     out->plan = expert::LiftPath(world.house(), out->path, q.target_object);
     return true;
@@ -126,7 +138,12 @@ Dataset BuildDataset(const DatasetConfig& cfg, bool progress) {
       ++total;
       prep += r.question.type == QuestionType::kPreposition;
     }
-  int excess = prep - total * cfg.max_preposition_share_pct / 100;
+  // Dropping d prepositions leaves (prep - d) / (total - d) <= pct / 100
+  // for d >= (100 prep - pct total) / (100 - pct).
+  const int pct = cfg.max_preposition_share_pct;
+  int excess = pct >= 100 ? 0
+                          : static_cast<int>(std::ceil(std::max(0.0, 100.0 * prep - pct * total) /
+                                                       (100.0 - pct)));
   for (int i = n - 1; i >= 0 && excess > 0; --i) {
     auto& v = records[i];
     for (size_t k = v.size(); k-- > 0 && excess > 0;)

@@ -65,7 +65,8 @@ class StateIndex {
 // Search with priority g + h (h == 0 gives breadth-first order).
 template <typename Heuristic>
 bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
-            const PlannerConfig& cfg, Heuristic h, ExpertPath* path) {
+            const PlannerConfig& cfg, Heuristic h, ExpertPath* path,
+            const std::function<bool(const sim::Pose&)>& accept = nullptr) {
   const StateIndex index(nav, cfg.merge_cell_m);
   // The best-g table is reused across searches on a thread: a stamp per
   // entry says whether it belongs to this search, so nothing is cleared.
@@ -101,11 +102,11 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     const auto [f, neg_g, idx] = open.top();
     open.pop();
     const Node node = nodes[idx];
-    if (AtGoal(node.pose, goal)) {
+    if (node.g > best(index.Of(node.pose))) continue;  // superseded
+    if (AtGoal(node.pose, goal) && (!accept || accept(node.pose))) {
       Unwind(nodes, idx, path);
       return true;
     }
-    if (node.g > best(index.Of(node.pose))) continue;  // superseded
     if (++expansions > cfg.max_expansions) return false;
     for (int a = 0; a < 3; ++a) {
       const sim::StepOutcome o = nav.Step(node.pose, a);
@@ -131,7 +132,8 @@ std::vector<int> GoalCells(const sim::NavMap& nav, const Goal& goal) {
 
 bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
               const PlannerConfig& cfg, ExpertPath* path,
-              const sim::DistanceField* goal_field) {
+              const sim::DistanceField* goal_field,
+              const std::function<bool(const sim::Pose&)>& accept) {
   sim::DistanceField local;
   if (!goal_field) {
     local = nav.DistanceTo(GoalCells(nav, goal));
@@ -151,7 +153,7 @@ bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     const int turns = std::min(dh, nh - dh);
     return static_cast<int>(fwd) + turns;
   };
-  return Search(nav, start, goal, cfg, h, path);
+  return Search(nav, start, goal, cfg, h, path, accept);
 }
 
 bool BreadthFirstPath(const sim::NavMap& nav, const sim::Pose& start,

@@ -4,6 +4,7 @@
 #ifndef NMC_EXPERT_PLANNER_H_
 #define NMC_EXPERT_PLANNER_H_
 
+#include <functional>
 #include <vector>
 
 #include "nmc/sim/agent.h"
@@ -40,9 +41,12 @@ struct PlannerConfig {
 // the true number of forward moves), so the path has the fewest actions up
 // to the merging of nearby states. Returns false if no path is found.
 // `goal_field`, if given, must be NavMap::DistanceTo of GoalCells(goal).
+// `accept`, if given, must also hold at the final pose (e.g. "the object is
+// in view"); goal poses it rejects are searched past.
 bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
               const PlannerConfig& config, ExpertPath* path,
-              const sim::DistanceField* goal_field = nullptr);
+              const sim::DistanceField* goal_field = nullptr,
+              const std::function<bool(const sim::Pose&)>& accept = nullptr);
 
 // Exhaustive breadth-first search over the same state space (for tests):
 // the fewest actions, no heuristic.

@@ -7,6 +7,18 @@
 
 namespace nmc::expert {
 
+double ObjectCoverage(const env::HouseWorld& world, int object,
+                      const sim::Pose& pose, int size) {
+  thread_local render::Frame frame;
+  render::Camera cam = world.CameraAt(pose);
+  cam.width = cam.height = size;
+  render::Render(world.scene(), cam, render::kInstance, &frame);
+  const uint16_t want = static_cast<uint16_t>(object + 1);
+  int count = 0;
+  for (uint16_t v : frame.instance) count += v == want;
+  return static_cast<double>(count) / frame.instance.size();
+}
+
 bool FindTargetPose(const env::HouseWorld& world, int object,
                     const TargetConfig& cfg, TargetPose* out) {
   const sim::House& h = world.house();
@@ -27,8 +39,6 @@ bool FindTargetPose(const env::HouseWorld& world, int object,
   for (size_t i = 0; i < in_room.size(); i += stride) picks.push_back(in_room[i]);
 
   const int nh = world.config().num_headings;
-  const uint16_t want = static_cast<uint16_t>(object + 1);
-  render::Frame frame;
   double best = -1;
   for (int c : picks) {
     double x, z;
@@ -40,12 +50,7 @@ bool FindTargetPose(const env::HouseWorld& world, int object,
     const int facing = sim::NearestHeading(dx, dz, nh);
     for (int d = -cfg.heading_window; d <= cfg.heading_window; ++d) {
       const sim::Pose pose{x, z, ((facing + d) % nh + nh) % nh};
-      render::Camera cam = world.CameraAt(pose);
-      cam.width = cam.height = cfg.coverage_size;
-      render::Render(world.scene(), cam, render::kInstance, &frame);
-      int count = 0;
-      for (uint16_t v : frame.instance) count += v == want;
-      const double cov = static_cast<double>(count) / frame.instance.size();
+      const double cov = ObjectCoverage(world, object, pose, cfg.coverage_size);
       if (cov > best) {
         best = cov;
         out->pose = pose;

@@ -31,6 +31,10 @@ struct TargetPose {
 bool FindTargetPose(const env::HouseWorld& world, int object,
                     const TargetConfig& config, TargetPose* out);
 
+// Share of a coverage_size^2 render at `pose` that shows object `object`.
+double ObjectCoverage(const env::HouseWorld& world, int object,
+                      const sim::Pose& pose, int size);
+
 // A spawn among the farthest (1 - spawn_quantile) of free cells by geodesic
 // distance in `field` (unreachable cells excluded), with a random heading.
 sim::Pose DrawSpawn(const sim::NavMap& nav, const sim::DistanceField& field,
