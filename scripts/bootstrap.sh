@@ -9,11 +9,13 @@ set -euo pipefail
 
 cd "$(dirname "$0")/.."
 
-# Every Debian package the build needs. LibTorch (libtorch-dev,
-# libopenblas0-openmp) joins this list with the first neural-network code.
+# Every Debian package the build needs. libopenblas0-openmp matters: without
+# it LibTorch falls back to the reference BLAS (a GRU step measured 10x
+# slower).
 PACKAGES=(
   g++ cmake ninja-build pkg-config
   libembree-dev nlohmann-json3-dev libcli11-dev libstb-dev
+  libtorch-dev libopenblas0-openmp
   libgtest-dev libbenchmark-dev
 )
 

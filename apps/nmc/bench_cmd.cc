@@ -93,6 +93,7 @@ int ShortestActions(const sim::NavMap& nav, const sim::Pose& start, double gx,
 void RegisterBenchCommands(CLI::App* app) {
   CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
   bench->require_subcommand(1);
+  RegisterFeatureBench(bench);
   {
     auto* cmd = bench->add_subcommand(
         "paths", "shortest action counts from far spawns to objects (house-size tuning)");

@@ -10,6 +10,9 @@ void RegisterHouseCommands(CLI::App* app);
 void RegisterDemoCommand(CLI::App* app);
 void RegisterBenchCommands(CLI::App* app);
 void RegisterDataCommands(CLI::App* app);
+void RegisterTrainCommands(CLI::App* app);
+// Adds "features" under the bench group.
+void RegisterFeatureBench(CLI::App* bench);
 
 }  // namespace nmc::app
 

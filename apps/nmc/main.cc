@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterDemoCommand(&app);
   nmc::app::RegisterBenchCommands(&app);
   nmc::app::RegisterDataCommands(&app);
+  nmc::app::RegisterTrainCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,5 +1,5 @@
 # The core library: every subsystem folder is compiled into libnmc.
-# LibTorch stays out of it until the nn/ folder arrives (see STYLE.md).
+# LibTorch stays out of it: the nn/ and train/ folders form nmc_nn below.
 set(NMC_MODULES core sim render env eqa expert)
 
 set(NMC_SOURCES)
@@ -49,7 +49,7 @@ add_library(nmc::lib ALIAS nmc_lib)
 # They form a second library so that LibTorch's heavy headers (about 20 s a
 # file) never reach the simulator, renderer, dataset or planner code; a
 # precompiled header keeps their own builds tolerable.
-find_package(Torch REQUIRED)
+
 set(NMC_NN_SOURCES)
 set(NMC_NN_TEST_SOURCES)
 foreach(module nn train)

@@ -1,0 +1,232 @@
+#include "nmc/nn/checkpoint.h"
+
+#include <cstring>
+#include <map>
+#include <sstream>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+
+namespace nmc::nn {
+
+namespace {
+
+constexpr char kMagic[8] = {'N', 'M', 'C', 'C', 'K', 'P', 'T', '1'};
+
+uint64_t Fnv1a(const char* data, size_t n) {
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < n; ++i) {
+    h ^= static_cast<unsigned char>(data[i]);
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+template <typename T>
+void Put(std::string* out, T v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+void PutBytes(std::string* out, const std::string& s) {
+  Put<uint64_t>(out, s.size());
+  out->append(s);
+}
+
+enum DType : uint8_t { kF32 = 0, kF64 = 1, kI64 = 2, kI32 = 3, kU8 = 4 };
+
+DType ToDType(torch::ScalarType t) {
+  switch (t) {
+    case torch::kFloat: return kF32;
+    case torch::kDouble: return kF64;
+    case torch::kLong: return kI64;
+    case torch::kInt: return kI32;
+    case torch::kByte: return kU8;
+    default: NMC_CHECK_MSG(false, "unsupported tensor dtype " << t);
+  }
+  return kF32;
+}
+
+torch::ScalarType FromDType(DType d) {
+  switch (d) {
+    case kF32: return torch::kFloat;
+    case kF64: return torch::kDouble;
+    case kI64: return torch::kLong;
+    case kI32: return torch::kInt;
+    case kU8: return torch::kByte;
+  }
+  return torch::kFloat;
+}
+
+// Every parameter and buffer by name.
+std::map<std::string, torch::Tensor> NamedTensors(const torch::nn::Module& m) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
+  for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
+  return out;
+}
+
+class Reader {
+ public:
+  Reader(const std::string& b, size_t end, const std::string& src)
+      : b_(b), end_(end), src_(src) {}
+  template <typename T>
+  T Get(const char* what) {
+    Need(sizeof(T), what);
+    T v;
+    std::memcpy(&v, b_.data() + pos_, sizeof v);
+    pos_ += sizeof v;
+    return v;
+  }
+  std::string Bytes(size_t n, const char* what) {
+    Need(n, what);
+    std::string s = b_.substr(pos_, n);
+    pos_ += n;
+    return s;
+  }
+  const char* Ptr() const { return b_.data() + pos_; }
+  void Skip(size_t n, const char* what) {
+    Need(n, what);
+    pos_ += n;
+  }
+  size_t pos() const { return pos_; }
+
+ private:
+  void Need(size_t n, const char* what) {
+    if (pos_ + n > end_) ThrowInputError(src_, what, "file is truncated");
+  }
+  const std::string& b_;
+  size_t end_;
+  const std::string& src_;
+  size_t pos_ = 0;
+};
+
+struct Parsed {
+  Checkpoint meta;
+  struct Entry {
+    DType dtype;
+    std::vector<int64_t> shape;
+    size_t offset, bytes;
+  };
+  std::map<std::string, Entry> tensors;
+};
+
+Parsed Parse(const std::string& bytes, const std::string& path) {
+  if (bytes.size() < sizeof kMagic + 8 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    ThrowInputError(path, "magic", "not an nmc checkpoint");
+  const size_t body = bytes.size() - 8;
+  uint64_t stored;
+  std::memcpy(&stored, bytes.data() + body, 8);
+  if (stored != Fnv1a(bytes.data(), body))
+    ThrowInputError(path, "checksum", "the checkpoint is damaged or truncated");
+  Reader in(bytes, body, path);
+  in.Skip(sizeof kMagic, "magic");
+  const uint32_t version = in.Get<uint32_t>("version");
+  if (version != kCheckpointVersion)
+    ThrowInputError(path, "version", "unsupported checkpoint version " + std::to_string(version));
+  Parsed p;
+  const Json header = ParseJson(in.Bytes(in.Get<uint64_t>("header"), "header"), path);
+  const JsonReader hr(header, path);
+  p.meta.kind = hr.String("kind");
+  p.meta.config = header.at("config");
+  p.meta.state = header.at("state");
+  const uint32_t n = in.Get<uint32_t>("tensor count");
+  for (uint32_t i = 0; i < n; ++i) {
+    const std::string name = in.Bytes(in.Get<uint32_t>("tensor name"), "tensor name");
+    Parsed::Entry e;
+    e.dtype = static_cast<DType>(in.Get<uint8_t>("dtype"));
+    if (e.dtype > kU8) ThrowInputError(path, name, "unknown dtype");
+    const uint32_t rank = in.Get<uint32_t>("rank");
+    for (uint32_t r = 0; r < rank; ++r) e.shape.push_back(in.Get<int64_t>("shape"));
+    e.bytes = in.Get<uint64_t>("tensor bytes");
+    e.offset = in.pos();
+    in.Skip(e.bytes, "tensor data");
+    p.tensors[name] = e;
+  }
+  p.meta.optimizer = in.Bytes(in.Get<uint64_t>("optimizer"), "optimizer");
+  return p;
+}
+
+std::string ShapeString(const std::vector<int64_t>& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + "]";
+}
+
+}  // namespace
+
+void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
+                    const Checkpoint& meta) {
+  std::string out(kMagic, sizeof kMagic);
+  Put<uint32_t>(&out, kCheckpointVersion);
+  const Json header = {{"kind", meta.kind}, {"config", meta.config}, {"state", meta.state}};
+  PutBytes(&out, header.dump());
+  const auto tensors = NamedTensors(module);
+  Put<uint32_t>(&out, static_cast<uint32_t>(tensors.size()));
+  for (const auto& [name, t] : tensors) {
+    const torch::Tensor c = t.detach().cpu().contiguous();
+    Put<uint32_t>(&out, static_cast<uint32_t>(name.size()));
+    out.append(name);
+    Put<uint8_t>(&out, ToDType(c.scalar_type()));
+    Put<uint32_t>(&out, static_cast<uint32_t>(c.dim()));
+    for (int64_t d : c.sizes()) Put<int64_t>(&out, d);
+    const size_t bytes = c.numel() * c.element_size();
+    Put<uint64_t>(&out, bytes);
+    out.append(static_cast<const char*>(c.data_ptr()), bytes);
+  }
+  PutBytes(&out, meta.optimizer);
+  Put<uint64_t>(&out, Fnv1a(out.data(), out.size()));
+  WriteFileAtomic(path, out);
+}
+
+Checkpoint ReadCheckpointHeader(const std::string& path) {
+  return Parse(ReadFile(path), path).meta;
+}
+
+Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
+                          torch::nn::Module* module) {
+  const std::string bytes = ReadFile(path);
+  const Parsed p = Parse(bytes, path);
+  if (p.meta.kind != kind)
+    ThrowInputError(path, "kind", "holds a '" + p.meta.kind + "' model, expected '" + kind + "'");
+  auto tensors = NamedTensors(*module);
+  for (const auto& [name, e] : p.tensors)
+    if (!tensors.count(name))
+      ThrowInputError(path, name, "tensor not in this model (different architecture?)");
+  torch::NoGradGuard no_grad;
+  for (auto& [name, t] : tensors) {
+    auto it = p.tensors.find(name);
+    if (it == p.tensors.end())
+      ThrowInputError(path, name, "the model's tensor is missing from the checkpoint (different architecture?)");
+    const Parsed::Entry& e = it->second;
+    const std::vector<int64_t> want(t.sizes().begin(), t.sizes().end());
+    if (e.shape != want)
+      ThrowInputError(path, name, "shape " + ShapeString(e.shape) + " but the model has " +
+                                      ShapeString(want) + " (different architecture?)");
+    if (FromDType(e.dtype) != t.scalar_type())
+      ThrowInputError(path, name, "dtype differs from the model's");
+    const torch::Tensor src =
+        torch::from_blob(const_cast<char*>(bytes.data() + e.offset), e.shape,
+                         torch::TensorOptions().dtype(FromDType(e.dtype)))
+            .clone();
+    t.copy_(src);
+  }
+  return p.meta;
+}
+
+std::string SerializeOptimizer(const torch::optim::Optimizer& opt) {
+  torch::serialize::OutputArchive archive;
+  opt.save(archive);
+  std::ostringstream os;
+  archive.save_to(os);
+  return os.str();
+}
+
+void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt) {
+  if (bytes.empty()) return;
+  torch::serialize::InputArchive archive;
+  std::istringstream is(bytes);
+  archive.load_from(is);
+  opt->load(archive);
+}
+
+}  // namespace nmc::nn

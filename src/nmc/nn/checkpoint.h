@@ -1,0 +1,51 @@
+// One versioned checkpoint format for every model: a JSON header (model
+// kind, architecture config, training state) and every named parameter and
+// buffer, with a checksum; written atomically.
+//
+//   "NMCCKPT1" | u32 version | u64 header bytes | header JSON |
+//   u32 tensor count | per tensor: u32 name bytes, name, u8 dtype,
+//   u32 rank, i64 dims..., u64 data bytes, data | u64 blob bytes, blob |
+//   u64 FNV-1a of everything before
+//
+// The blob carries optimizer state (torch::serialize archive) for resuming.
+#ifndef NMC_NN_CHECKPOINT_H_
+#define NMC_NN_CHECKPOINT_H_
+
+#include <torch/torch.h>
+
+#include <string>
+
+#include "nmc/core/json_util.h"
+
+namespace nmc::nn {
+
+inline constexpr uint32_t kCheckpointVersion = 1;
+
+struct Checkpoint {
+  std::string kind;       // "cnn", "vqa", ...
+  Json config;            // architecture config (to rebuild the model)
+  Json state;             // training state: step, epoch, rng, metrics
+  std::string optimizer;  // serialized optimizer state ("" if none)
+};
+
+// Writes `module`'s parameters and buffers with `meta` to `path` atomically.
+void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
+                    const Checkpoint& meta);
+
+// Reads only the header (kind, config, state); throws InputError naming the
+// path on a damaged or foreign file.
+Checkpoint ReadCheckpointHeader(const std::string& path);
+
+// Loads `path` into `module`: the kind must be `kind` and every parameter
+// and buffer must match by name, dtype and shape (else InputError naming the
+// path and the tensor). Returns the header.
+Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
+                          torch::nn::Module* module);
+
+// Optimizer state to and from a byte string (for Checkpoint::optimizer).
+std::string SerializeOptimizer(const torch::optim::Optimizer& opt);
+void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt);
+
+}  // namespace nmc::nn
+
+#endif  // NMC_NN_CHECKPOINT_H_

@@ -1,0 +1,58 @@
+// EQA's multitask perception CNN: a four-block convolutional encoder whose
+// flattened output is the image feature, and decoder heads for semantic
+// segmentation, depth and RGB reconstruction used only while pretraining.
+#ifndef NMC_NN_CNN_H_
+#define NMC_NN_CNN_H_
+
+#include <torch/torch.h>
+
+#include "nmc/core/json_util.h"
+
+namespace nmc::nn {
+
+struct CnnConfig {
+  int image_size = 64;       // square input side (pixels)
+  int num_classes = 54;      // semantic classes (sim/types.h: 4 + 50 objects)
+  int kernel = 5;            // EQA: 5x5 convolutions
+  // EQA's convolutions are unpadded (224 -> 10x10 after four blocks), which
+  // leaves nothing at 64x64; with `padded` each block halves the side
+  // (64 -> 4x4, 224 -> 14x14) and keeps EQA's four-block shape.
+  bool padded = true;
+  std::vector<int64_t> channels = {8, 16, 32, 32};
+};
+Json CnnConfigToJson(const CnnConfig& c);
+CnnConfig CnnConfigFromJson(const JsonReader& r);
+
+// Side of the encoder's output map for `config`; throws InputError if the
+// input is too small for four blocks.
+int EncoderSide(const CnnConfig& config);
+
+struct CnnOutputs {
+  torch::Tensor seg_logits;  // [B, classes, S, S]
+  torch::Tensor depth;       // [B, 1, S, S] in (0, 1): depth / max_depth_m
+  torch::Tensor rgb;         // [B, 3, S, S] in (0, 1)
+};
+
+class MultitaskCnnImpl : public torch::nn::Module {
+ public:
+  explicit MultitaskCnnImpl(const CnnConfig& config);
+  // rgb: [B, 3, S, S] floats in [0, 1]. Returns [B, feature_dim()].
+  torch::Tensor Encode(const torch::Tensor& rgb);
+  // The encoder's feature map, [B, C, s, s].
+  torch::Tensor EncodeMap(const torch::Tensor& rgb);
+  CnnOutputs Forward(const torch::Tensor& rgb);
+  int64_t feature_dim() const { return feature_dim_; }
+  const CnnConfig& config() const { return config_; }
+
+ private:
+  CnnConfig config_;
+  int64_t feature_dim_ = 0;
+  torch::nn::Sequential encoder_{nullptr};
+  torch::nn::Conv2d seg_head_{nullptr}, depth_head_{nullptr}, rgb_head_{nullptr};
+  torch::nn::Sequential decoder_{nullptr};
+};
+TORCH_MODULE(MultitaskCnn);
+
+}  // namespace nmc::nn
+
+#endif  // NMC_NN_CNN_H_

@@ -1,0 +1,74 @@
+#include "nmc/nn/vqa.h"
+
+#include "nmc/core/check.h"
+
+namespace nmc::nn {
+
+QuestionEncoderImpl::QuestionEncoderImpl(const QuestionEncoderConfig& c) {
+  embed_ = register_module("embed", torch::nn::Embedding(c.vocab_size, c.embed_dim));
+  lstm_ = register_module(
+      "lstm", torch::nn::LSTM(torch::nn::LSTMOptions(c.embed_dim, c.hidden)
+                                  .num_layers(c.layers)
+                                  .batch_first(true)));
+}
+
+torch::Tensor QuestionEncoderImpl::Forward(const torch::Tensor& tokens,
+                                           const torch::Tensor& lengths) {
+  const torch::Tensor out = std::get<0>(lstm_->forward(embed_->forward(tokens)));
+  // Gather the output at position length - 1 of each row.
+  const torch::Tensor idx =
+      (lengths - 1).clamp_min(0).view({-1, 1, 1}).expand({out.size(0), 1, out.size(2)});
+  return out.gather(1, idx).squeeze(1);
+}
+
+Json VqaConfigToJson(const VqaConfig& c) {
+  return {{"vocab_size", c.question.vocab_size}, {"embed_dim", c.question.embed_dim},
+          {"question_hidden", c.question.hidden}, {"question_layers", c.question.layers},
+          {"image_dim", c.image_dim},             {"frames", c.frames},
+          {"hidden", c.hidden},                   {"num_answers", c.num_answers},
+          {"dropout", c.dropout}};
+}
+
+VqaConfig VqaConfigFromJson(const JsonReader& r) {
+  VqaConfig c;
+  c.question.vocab_size = static_cast<int>(r.Int("vocab_size"));
+  c.question.embed_dim = static_cast<int>(r.Int("embed_dim"));
+  c.question.hidden = static_cast<int>(r.Int("question_hidden"));
+  c.question.layers = static_cast<int>(r.Int("question_layers"));
+  c.image_dim = r.Int("image_dim");
+  c.frames = static_cast<int>(r.Int("frames"));
+  c.hidden = static_cast<int>(r.Int("hidden"));
+  c.num_answers = static_cast<int>(r.Int("num_answers"));
+  c.dropout = r.Double("dropout");
+  if (c.question.hidden != c.hidden)
+    r.Field("hidden").Fail("must equal question_hidden (the answer MLP multiplies them)");
+  return c;
+}
+
+VqaModelImpl::VqaModelImpl(const VqaConfig& c) : config_(c) {
+  NMC_CHECK(c.question.hidden == c.hidden);
+  question_ = register_module("question", QuestionEncoder(c.question));
+  image_fc_ = register_module("image_fc", torch::nn::Linear(c.image_dim, c.hidden));
+  image_drop_ = register_module("image_drop", torch::nn::Dropout(c.dropout));
+  attend_ = register_module("attend", torch::nn::Linear(2 * c.hidden, 1));
+  hidden_fc_ = register_module("hidden_fc", torch::nn::Linear(c.hidden, c.hidden));
+  hidden_drop_ = register_module("hidden_drop", torch::nn::Dropout(c.dropout));
+  out_fc_ = register_module("out_fc", torch::nn::Linear(c.hidden, c.num_answers));
+}
+
+VqaOutputs VqaModelImpl::Forward(const torch::Tensor& features,
+                                 const torch::Tensor& tokens,
+                                 const torch::Tensor& lengths) {
+  const torch::Tensor q = question_->Forward(tokens, lengths);            // [B, H]
+  const torch::Tensor img = image_drop_->forward(torch::relu(image_fc_->forward(features)));  // [B, K, H]
+  const torch::Tensor qk = q.unsqueeze(1).expand_as(img);
+  const torch::Tensor scores = attend_->forward(torch::tanh(torch::cat({qk, img}, 2))).squeeze(2);
+  VqaOutputs out;
+  out.attention = torch::softmax(scores, 1);                              // [B, K]
+  const torch::Tensor attended = (out.attention.unsqueeze(2) * img).sum(1);  // [B, H]
+  const torch::Tensor h = hidden_drop_->forward(torch::relu(hidden_fc_->forward(q * attended)));
+  out.logits = out_fc_->forward(h);
+  return out;
+}
+
+}  // namespace nmc::nn

@@ -1,0 +1,217 @@
+#include "nmc/train/cnn_train.h"
+
+#include <filesystem>
+
+#include "nmc/core/check.h"
+#include "nmc/core/image.h"
+#include "nmc/core/progress.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/render/renderer.h"
+
+namespace nmc::train {
+
+namespace F = torch::nn::functional;
+
+Json CnnTrainConfigToJson(const CnnTrainConfig& c) {
+  return {{"cnn", nn::CnnConfigToJson(c.cnn)},
+          {"batch", c.batch},
+          {"steps", c.steps},
+          {"lr", c.lr},
+          {"rgb_weight", c.rgb_weight},
+          {"depth_weight", c.depth_weight},
+          {"max_depth_m", c.max_depth_m},
+          {"path_share", c.path_share},
+          {"checkpoint_every", c.checkpoint_every},
+          {"eval_every", c.eval_every},
+          {"eval_batches", c.eval_batches},
+          {"threads", c.threads},
+          {"seed", c.seed}};
+}
+
+CnnTrainConfig CnnTrainConfigFromJson(const JsonReader& r) {
+  CnnTrainConfig c;
+  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+    const std::string& k = it.key();
+    const JsonReader f = r.Field(k);
+    if (k == "cnn") c.cnn = nn::CnnConfigFromJson(f);
+    else if (k == "batch") c.batch = static_cast<int>(f.GetInt());
+    else if (k == "steps") c.steps = static_cast<int>(f.GetInt());
+    else if (k == "lr") c.lr = f.GetDouble();
+    else if (k == "rgb_weight") c.rgb_weight = f.GetDouble();
+    else if (k == "depth_weight") c.depth_weight = f.GetDouble();
+    else if (k == "max_depth_m") c.max_depth_m = static_cast<float>(f.GetDouble());
+    else if (k == "path_share") c.path_share = f.GetDouble();
+    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(f.GetInt());
+    else if (k == "eval_every") c.eval_every = static_cast<int>(f.GetInt());
+    else if (k == "eval_batches") c.eval_batches = static_cast<int>(f.GetInt());
+    else if (k == "threads") c.threads = static_cast<int>(f.GetInt());
+    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else f.Fail("unknown CNN training setting");
+  }
+  if (c.batch < 1 || c.steps < 0 || !(c.lr > 0)) r.Fail("batch >= 1, steps >= 0 and lr > 0 are required");
+  return c;
+}
+
+Json CnnMetrics::ToJson() const {
+  return {{"loss", loss},
+          {"pixel_accuracy", pixel_accuracy},
+          {"mean_iou", mean_iou},
+          {"depth_error_m", depth_error_m},
+          {"rgb_error", rgb_error}};
+}
+
+namespace {
+
+torch::Tensor Loss(const nn::CnnOutputs& out, const FrameBatch& b,
+                   const CnnTrainConfig& c) {
+  return F::cross_entropy(out.seg_logits, b.semantic) +
+         c.rgb_weight * F::smooth_l1_loss(out.rgb, b.rgb) +
+         c.depth_weight * F::smooth_l1_loss(out.depth, b.depth);
+}
+
+}  // namespace
+
+CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
+                       const CnnTrainConfig& c, uint64_t seed) {
+  torch::NoGradGuard no_grad;
+  const bool was_training = cnn->is_training();
+  cnn->eval();
+  const int64_t k = c.cnn.num_classes;
+  torch::Tensor inter = torch::zeros({k}, torch::kDouble), uni = torch::zeros({k}, torch::kDouble);
+  double loss = 0, correct = 0, pixels = 0, depth_err = 0, rgb_err = 0;
+  for (int i = 0; i < c.eval_batches; ++i) {
+    const FrameBatch b = sampler.Batch(seed, i, c.batch);
+    const nn::CnnOutputs out = cnn->Forward(b.rgb);
+    loss += Loss(out, b, c).item<double>();
+    const torch::Tensor pred = out.seg_logits.argmax(1);
+    correct += (pred == b.semantic).sum().item<double>();
+    pixels += b.semantic.numel();
+    depth_err += (out.depth - b.depth).abs().mean().item<double>() * c.max_depth_m;
+    rgb_err += (out.rgb - b.rgb).abs().mean().item<double>();
+    const torch::Tensor p1 = F::one_hot(pred.flatten(), k).sum(0).to(torch::kDouble);
+    const torch::Tensor t1 = F::one_hot(b.semantic.flatten(), k).sum(0).to(torch::kDouble);
+    const torch::Tensor both = F::one_hot(b.semantic.flatten().masked_select(pred.flatten() == b.semantic.flatten()), k)
+                                   .sum(0)
+                                   .to(torch::kDouble);
+    inter += both;
+    uni += p1 + t1 - both;
+  }
+  CnnMetrics m;
+  const int n = std::max(1, c.eval_batches);
+  m.loss = loss / n;
+  m.pixel_accuracy = correct / std::max(1.0, pixels);
+  const torch::Tensor present = uni > 0;
+  m.mean_iou = (inter.masked_select(present) / uni.masked_select(present)).mean().item<double>();
+  m.depth_error_m = depth_err / n;
+  m.rgb_error = rgb_err / n;
+  if (was_training) cnn->train();
+  return m;
+}
+
+nn::MultitaskCnn LoadCnn(const std::string& path) {
+  const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
+  if (header.kind != "cnn")
+    ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected 'cnn'");
+  nn::MultitaskCnn cnn(nn::CnnConfigFromJson(JsonReader(header.config, path + " config")));
+  nn::LoadCheckpoint(path, "cnn", cnn.ptr().get());
+  cnn->eval();
+  return cnn;
+}
+
+CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
+                    const std::string& ckpt, bool resume, bool progress) {
+  CnnTrainConfig cfg = cfg_in;
+  cfg.cnn.image_size = data.config.agent.image_size;
+  torch::set_num_threads(cfg.threads);
+  torch::manual_seed(static_cast<uint64_t>(cfg.seed));
+  ThreadPool pool(cfg.threads);
+  const FrameSampler train(data, eqa::Split::kTrain, cfg.cnn.image_size, cfg.path_share, cfg.max_depth_m, &pool);
+  const FrameSampler val(data, eqa::Split::kVal, cfg.cnn.image_size, cfg.path_share, cfg.max_depth_m, &pool);
+  nn::MultitaskCnn cnn(cfg.cnn);
+  torch::optim::Adam opt(cnn->parameters(), torch::optim::AdamOptions(cfg.lr));
+  int step = 0;
+  Json history = Json::array();
+  if (resume && std::filesystem::exists(ckpt)) {
+    const nn::Checkpoint c = nn::LoadCheckpoint(ckpt, "cnn", cnn.ptr().get());
+    nn::DeserializeOptimizer(c.optimizer, &opt);
+    step = c.state.value("step", 0);
+    history = c.state.value("history", Json::array());
+    if (progress) std::fprintf(stderr, "resuming %s at step %d\n", ckpt.c_str(), step);
+  }
+  auto save = [&] {
+    nn::Checkpoint c;
+    c.kind = "cnn";
+    c.config = nn::CnnConfigToJson(cfg.cnn);
+    c.state = {{"step", step}, {"history", history}, {"train_config", CnnTrainConfigToJson(cfg)}};
+    c.optimizer = nn::SerializeOptimizer(opt);
+    nn::SaveCheckpoint(ckpt, *cnn, c);
+  };
+  cnn->train();
+  ProgressBar bar("cnn steps", cfg.steps, progress);
+  bar.Add(step);
+  double running = 0;
+  while (step < cfg.steps) {
+    const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch);
+    opt.zero_grad();
+    const torch::Tensor loss = Loss(cnn->Forward(b.rgb), b, cfg);
+    loss.backward();
+    opt.step();
+    running = step == 0 ? loss.item<double>() : 0.98 * running + 0.02 * loss.item<double>();
+    ++step;
+    bar.Add();
+    if (step % cfg.eval_every == 0 || step == cfg.steps) {
+      const CnnMetrics m = EvaluateCnn(cnn, val, cfg, cfg.seed ^ 0x7A1u);
+      Json row = m.ToJson();
+      row["step"] = step;
+      row["train_loss"] = running;
+      history.push_back(row);
+      if (progress)
+        std::fprintf(stderr, "\nstep %d: train loss %.3f, val loss %.3f, pixel acc %.3f, mIoU %.3f, depth err %.3f m\n",
+                     step, running, m.loss, m.pixel_accuracy, m.mean_iou, m.depth_error_m);
+    }
+    if (step % cfg.checkpoint_every == 0 || step == cfg.steps) save();
+  }
+  bar.Finish();
+  if (cfg.steps == 0 || history.empty()) save();
+  return EvaluateCnn(cnn, val, cfg, cfg.seed ^ 0x7A1u);
+}
+
+void WriteCnnPredictions(nn::MultitaskCnn cnn, const FrameSampler& sampler,
+                         const CnnTrainConfig& c, int count,
+                         const std::string& png_path) {
+  torch::NoGradGuard no_grad;
+  cnn->eval();
+  const FrameBatch b = sampler.Batch(c.seed ^ 0x9E11u, 0, count);
+  const nn::CnnOutputs out = cnn->Forward(b.rgb);
+  const int s = static_cast<int>(b.rgb.size(2));
+  const int scale = s < 128 ? 2 : 1;
+  const int cell = s * scale + 4;
+  Image sheet(5 * cell, count * cell + 14, {40, 40, 40});
+  const char* titles[5] = {"input", "segmentation", "depth", "reconstruction", "true seg"};
+  for (int k = 0; k < 5; ++k) DrawText(&sheet, k * cell + 2, 2, titles[k], {230, 230, 230});
+  const torch::Tensor pred = out.seg_logits.argmax(1);
+  for (int i = 0; i < count; ++i) {
+    Image imgs[5] = {Image(s, s), Image(s, s), Image(s, s), Image(s, s), Image(s, s)};
+    auto a_rgb = b.rgb[i].permute({1, 2, 0}).contiguous();
+    auto a_rec = out.rgb[i].permute({1, 2, 0}).contiguous();
+    const float* in = a_rgb.data_ptr<float>();
+    const float* rec = a_rec.data_ptr<float>();
+    const torch::Tensor pi = pred[i].contiguous(), ti = b.semantic[i].contiguous();
+    const torch::Tensor di = out.depth[i][0].contiguous();
+    for (int y = 0; y < s; ++y)
+      for (int x = 0; x < s; ++x) {
+        const int p = y * s + x;
+        auto u8 = [](float v) { return static_cast<uint8_t>(std::clamp(v, 0.f, 1.f) * 255); };
+        imgs[0].Set(x, y, {u8(in[3 * p]), u8(in[3 * p + 1]), u8(in[3 * p + 2])});
+        imgs[1].Set(x, y, render::LabelColor(static_cast<int>(pi.data_ptr<int64_t>()[p])));
+        const uint8_t g = u8(1.f - di.data_ptr<float>()[p]);
+        imgs[2].Set(x, y, {g, g, g});
+        imgs[3].Set(x, y, {u8(rec[3 * p]), u8(rec[3 * p + 1]), u8(rec[3 * p + 2])});
+        imgs[4].Set(x, y, render::LabelColor(static_cast<int>(ti.data_ptr<int64_t>()[p])));
+      }
+    for (int k = 0; k < 5; ++k) Paste(&sheet, Upscale(imgs[k], scale), k * cell + 2, 14 + i * cell);
+  }
+  SavePng(png_path, sheet);
+}
+
+}  // namespace nmc::train

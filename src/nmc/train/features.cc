@@ -1,0 +1,103 @@
+#include "nmc/train/features.h"
+
+#include <chrono>
+#include <cstring>
+
+#include "nmc/core/check.h"
+
+namespace nmc::train {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+uint64_t Bits(double v) {
+  uint64_t b;
+  std::memcpy(&b, &v, sizeof b);
+  return b;
+}
+}  // namespace
+
+torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
+                          ThreadPool* pool) {
+  const int n = static_cast<int>(queries.size());
+  const int s = image_size;
+  torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat);
+  float* data = out.data_ptr<float>();
+  thread_local render::Frame frame;
+  pool->ParallelFor(n, [&](int i, int) {
+    const PoseQuery& q = queries[i];
+    render::Camera cam = q.world->CameraAt(q.pose);
+    cam.width = cam.height = s;
+    render::Render(q.world->scene(), cam, render::kRgb, &frame);
+    float* dst = data + static_cast<size_t>(i) * 3 * s * s;
+    const uint8_t* src = frame.rgb.data();
+    const size_t plane = static_cast<size_t>(s) * s;
+    for (size_t p = 0; p < plane; ++p) {
+      dst[p] = src[3 * p] * (1.f / 255);
+      dst[plane + p] = src[3 * p + 1] * (1.f / 255);
+      dst[2 * plane + p] = src[3 * p + 2] * (1.f / 255);
+    }
+  });
+  return out;
+}
+
+size_t FeatureExtractor::KeyHash::operator()(const Key& k) const {
+  uint64_t h = reinterpret_cast<uintptr_t>(k.world);
+  h = h * 0x9E3779B97F4A7C15ull ^ k.x_bits;
+  h = h * 0x9E3779B97F4A7C15ull ^ k.z_bits;
+  h = h * 0x9E3779B97F4A7C15ull ^ static_cast<uint64_t>(k.heading);
+  return static_cast<size_t>(h ^ (h >> 29));
+}
+
+FeatureExtractor::FeatureExtractor(nn::MultitaskCnn cnn, int num_threads,
+                                   size_t cache_limit)
+    : cnn_(std::move(cnn)), pool_(num_threads), cache_limit_(cache_limit) {
+  cnn_->eval();
+}
+
+torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) {
+  const int64_t f = cnn_->feature_dim();
+  const int n = static_cast<int>(queries.size());
+  torch::Tensor out = torch::empty({n, f}, torch::kFloat);
+  std::vector<int> miss_index;
+  std::vector<PoseQuery> misses;
+  std::vector<Key> keys(n);
+  for (int i = 0; i < n; ++i) {
+    const PoseQuery& q = queries[i];
+    NMC_CHECK(q.world != nullptr);
+    keys[i] = {q.world, Bits(q.pose.x), Bits(q.pose.z), q.pose.heading};
+    auto it = cache_.find(keys[i]);
+    if (it != cache_.end()) {
+      std::memcpy(out[i].data_ptr<float>(), it->second.data(), f * sizeof(float));
+    } else {
+      miss_index.push_back(i);
+      misses.push_back(q);
+    }
+  }
+  stats_.queries += n;
+  stats_.hits += n - static_cast<int64_t>(misses.size());
+  if (misses.empty()) return out;
+  const int size = cnn_->config().image_size;
+  auto t0 = Clock::now();
+  const torch::Tensor frames = RenderBatch(misses, size, &pool_);
+  stats_.render_s += Since(t0);
+  t0 = Clock::now();
+  torch::Tensor feats;
+  {
+    torch::NoGradGuard no_grad;
+    feats = cnn_->Encode(frames).contiguous();
+  }
+  stats_.cnn_s += Since(t0);
+  if (cache_.size() + misses.size() > cache_limit_) cache_.clear();
+  const float* fp = feats.data_ptr<float>();
+  for (size_t k = 0; k < misses.size(); ++k) {
+    const int i = miss_index[k];
+    std::memcpy(out[i].data_ptr<float>(), fp + k * f, f * sizeof(float));
+    cache_[keys[i]] = std::vector<float>(fp + k * f, fp + (k + 1) * f);
+  }
+  return out;
+}
+
+}  // namespace nmc::train
