@@ -48,7 +48,13 @@ bool ComputeExpert(const env::HouseWorld& world, const Question& q,
     for (int k : kSpawnKs) {
       const int idx = expert::SpawnIndexBeforeEnd(out->path, k);
       const sim::Pose& p = out->path.poses[idx];
-      out->spawns.push_back({k, idx, p, nav.Lookup(to_target, p.x, p.z)});
+      // The grid near the final pose can be a pocket the 16-connected grid
+      // does not join (the continuous path passes); then the goal region's
+      // field, finite along the whole path by construction, stands in.
+      float d0 = nav.Lookup(to_target, p.x, p.z);
+      if (!std::isfinite(d0)) d0 = nav.Lookup(field, p.x, p.z);
+      NMC_CHECK_MSG(std::isfinite(d0), "no finite d0 for question " << q.text);
+      out->spawns.push_back({k, idx, p, d0});
     }
     out->plan = expert::LiftPath(world.house(), out->path, q.target_object);
     return true;

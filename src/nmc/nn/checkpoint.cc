@@ -192,7 +192,8 @@ Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
   for (const auto& [name, e] : p.tensors)
     if (!tensors.count(name))
       ThrowInputError(path, name, "tensor not in this model (different architecture?)");
-  torch::NoGradGuard no_grad;
+  // Check every tensor before copying any, so a rejected file leaves the
+  // model untouched.
   for (auto& [name, t] : tensors) {
     auto it = p.tensors.find(name);
     if (it == p.tensors.end())
@@ -204,11 +205,12 @@ Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
                                       ShapeString(want) + " (different architecture?)");
     if (FromDType(e.dtype) != t.scalar_type())
       ThrowInputError(path, name, "dtype differs from the model's");
-    const torch::Tensor src =
-        torch::from_blob(const_cast<char*>(bytes.data() + e.offset), e.shape,
-                         torch::TensorOptions().dtype(FromDType(e.dtype)))
-            .clone();
-    t.copy_(src);
+  }
+  torch::NoGradGuard no_grad;
+  for (auto& [name, t] : tensors) {
+    const Parsed::Entry& e = p.tensors.at(name);
+    t.copy_(torch::from_blob(const_cast<char*>(bytes.data() + e.offset), e.shape,
+                             torch::TensorOptions().dtype(FromDType(e.dtype))));
   }
   return p.meta;
 }

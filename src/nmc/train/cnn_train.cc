@@ -130,26 +130,28 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
   nn::MultitaskCnn cnn(cfg.cnn);
   torch::optim::Adam opt(cnn->parameters(), torch::optim::AdamOptions(cfg.lr));
   int step = 0;
+  double running = 0;  // smoothed training loss, kept across resumes
   Json history = Json::array();
   if (resume && std::filesystem::exists(ckpt)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(ckpt, "cnn", cnn.ptr().get());
     nn::DeserializeOptimizer(c.optimizer, &opt);
     step = c.state.value("step", 0);
     history = c.state.value("history", Json::array());
+    running = c.state.value("running_loss", 0.0);
     if (progress) std::fprintf(stderr, "resuming %s at step %d\n", ckpt.c_str(), step);
   }
   auto save = [&] {
     nn::Checkpoint c;
     c.kind = "cnn";
     c.config = nn::CnnConfigToJson(cfg.cnn);
-    c.state = {{"step", step}, {"history", history}, {"train_config", CnnTrainConfigToJson(cfg)}};
+    c.state = {{"step", step}, {"history", history}, {"running_loss", running},
+               {"train_config", CnnTrainConfigToJson(cfg)}};
     c.optimizer = nn::SerializeOptimizer(opt);
     nn::SaveCheckpoint(ckpt, *cnn, c);
   };
   cnn->train();
   ProgressBar bar("cnn steps", cfg.steps, progress);
   bar.Add(step);
-  double running = 0;
   while (step < cfg.steps) {
     const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch);
     opt.zero_grad();

@@ -1,6 +1,7 @@
 #include "nmc/train/features.h"
 
 #include <chrono>
+#include <algorithm>
 #include <cstring>
 
 #include "nmc/core/check.h"
@@ -79,22 +80,30 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
   stats_.queries += n;
   stats_.hits += n - static_cast<int64_t>(misses.size());
   if (misses.empty()) return out;
+  // Render and encode the misses in chunks, so that a large request (a
+  // whole split's frames) does not hold every activation at once.
+  constexpr size_t kChunk = 256;
   const int size = cnn_->config().image_size;
-  auto t0 = Clock::now();
-  const torch::Tensor frames = RenderBatch(misses, size, &pool_);
-  stats_.render_s += Since(t0);
-  t0 = Clock::now();
-  torch::Tensor feats;
-  {
-    torch::NoGradGuard no_grad;
-    feats = cnn_->Encode(frames).contiguous();
+  torch::Tensor feats = torch::empty({static_cast<int64_t>(misses.size()), f}, torch::kFloat);
+  for (size_t c0 = 0; c0 < misses.size(); c0 += kChunk) {
+    const size_t c1 = std::min(misses.size(), c0 + kChunk);
+    const std::vector<PoseQuery> chunk(misses.begin() + c0, misses.begin() + c1);
+    auto t0 = Clock::now();
+    const torch::Tensor frames = RenderBatch(chunk, size, &pool_);
+    stats_.render_s += Since(t0);
+    t0 = Clock::now();
+    {
+      torch::NoGradGuard no_grad;
+      feats.slice(0, c0, c1).copy_(cnn_->Encode(frames));
+    }
+    stats_.cnn_s += Since(t0);
   }
-  stats_.cnn_s += Since(t0);
-  if (cache_.size() + misses.size() > cache_limit_) cache_.clear();
   const float* fp = feats.data_ptr<float>();
   for (size_t k = 0; k < misses.size(); ++k) {
     const int i = miss_index[k];
     std::memcpy(out[i].data_ptr<float>(), fp + k * f, f * sizeof(float));
+    if (cache_limit_ == 0) continue;  // caching disabled
+    if (cache_.size() >= cache_limit_) cache_.clear();
     cache_[keys[i]] = std::vector<float>(fp + k * f, fp + (k + 1) * f);
   }
   return out;

@@ -195,6 +195,9 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   const int n = train.size();
   while (epoch < cfg.epochs) {
     model->train();
+    // Dropout draws from LibTorch's global generator: seeding it per epoch
+    // makes a resumed run repeat an uninterrupted one exactly.
+    torch::manual_seed(DeriveSeed(cfg.seed, 0xD50u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     std::vector<int64_t> order(n);
     for (int i = 0; i < n; ++i) order[i] = i;

@@ -1,0 +1,720 @@
+// Tests of the perception CNN, the VQA model and the checkpoint format.
+//
+// The scenes are hand-made (sim/test_houses.h) and rendered in the test, so
+// nothing here needs a dataset. Everything runs on the CPU with two LibTorch
+// threads and fixed seeds.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/core/rng.h"
+#include "nmc/env/env.h"
+#include "nmc/eqa/vocab.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/nn/cnn.h"
+#include "nmc/nn/vqa.h"
+#include "nmc/render/renderer.h"
+#include "nmc/sim/test_houses.h"
+#include "nmc/sim/types.h"
+
+namespace nmc::nn {
+namespace {
+
+namespace fs = std::filesystem;
+namespace F = torch::nn::functional;
+using sim::testing::MakeObject;
+using sim::testing::OneRoom;
+
+// This process's scratch root under the test temp dir.
+fs::path ScratchRoot() {
+  return fs::path(::testing::TempDir()) / ("nmc_nn_test_" + std::to_string(getpid()));
+}
+
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = ScratchRoot() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+void WriteBytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+  ASSERT_TRUE(out.good()) << path;
+}
+
+// `fn` throws InputError whose message holds every one of `parts`.
+void ExpectInputError(const std::function<void()>& fn,
+                      const std::vector<std::string>& parts) {
+  try {
+    fn();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const std::string& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+  }
+}
+
+// Every named parameter and buffer of `m`.
+std::map<std::string, torch::Tensor> Tensors(const torch::nn::Module& m) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
+  for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
+  return out;
+}
+
+// Every tensor of `a` equals (bitwise) the tensor of the same name in `b`,
+// and the names agree.
+void ExpectSameTensors(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto ta = Tensors(a), tb = Tensors(b);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (const auto& [name, t] : ta) {
+    auto it = tb.find(name);
+    ASSERT_NE(it, tb.end()) << name;
+    EXPECT_EQ(t.scalar_type(), it->second.scalar_type()) << name;
+    EXPECT_TRUE(torch::equal(t, it->second)) << name << " differs";
+  }
+}
+
+// True if some tensor of `a` differs from its namesake in `b`.
+bool AnyTensorDiffers(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto ta = Tensors(a), tb = Tensors(b);
+  for (const auto& [name, t] : ta)
+    if (!torch::equal(t, tb.at(name))) return true;
+  return false;
+}
+
+// LibTorch threads for these tests: 1 unless NMC_TEST_TORCH_THREADS says
+// otherwise. On the shared 2-core build machine, 2 OpenMP threads next to
+// another busy process spin against each other (libgomp's active wait) and
+// made a small CNN step about 90x slower (4.4 s instead of 50 ms).
+int TorchThreads() {
+  const char* v = std::getenv("NMC_TEST_TORCH_THREADS");
+  return v && std::atoi(v) > 0 ? std::atoi(v) : 1;
+}
+
+class NnTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::set_num_threads(TorchThreads());
+    torch::manual_seed(7);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(ScratchRoot(), ec);
+  }
+};
+
+// --- Rendering helpers ------------------------------------------------------
+
+// OneRoom (4 x 3 m) with a refrigerator of `color` against the north wall,
+// its front facing south, and optionally a sofa and a table.
+sim::House RoomWithFridge(int color, bool furnished) {
+  sim::House h = OneRoom();
+  h.objects.push_back(MakeObject("refrigerator", 0, 2.0, 0.45, 0, 0.8, 1.8, 0.7, color));
+  if (furnished) {
+    h.objects.push_back(MakeObject("sofa", 0, 0.9, 2.4, 2, 1.4, 0.85, 0.8, sim::ParseColor("blue")));
+    h.objects.push_back(MakeObject("table", 0, 3.2, 1.6, 0, 1.0, 0.75, 0.7, sim::ParseColor("brown")));
+  }
+  return h;
+}
+
+struct RenderedFrames {
+  torch::Tensor rgb;       // [N, 3, S, S] in [0, 1]
+  torch::Tensor depth;     // [N, 1, S, S] depth / 10 m, clipped to 1
+  torch::Tensor semantic;  // [N, S, S] int64
+};
+
+// Renders `poses` of `world` at its image size.
+RenderedFrames RenderPoses(const env::HouseWorld& world, const std::vector<sim::Pose>& poses) {
+  const int n = static_cast<int>(poses.size());
+  const int s = world.config().image_size;
+  const size_t plane = static_cast<size_t>(s) * s;
+  RenderedFrames out;
+  out.rgb = torch::empty({n, 3, s, s});
+  out.depth = torch::empty({n, 1, s, s});
+  out.semantic = torch::empty({n, s, s}, torch::kLong);
+  render::Frame frame;
+  for (int i = 0; i < n; ++i) {
+    render::Render(world.scene(), world.CameraAt(poses[i]),
+                   render::kRgb | render::kDepth | render::kSemantic, &frame);
+    float* r = out.rgb[i].data_ptr<float>();
+    float* d = out.depth[i].data_ptr<float>();
+    int64_t* c = out.semantic[i].data_ptr<int64_t>();
+    for (size_t p = 0; p < plane; ++p) {
+      for (int k = 0; k < 3; ++k) r[k * plane + p] = frame.rgb[3 * p + k] / 255.f;
+      d[p] = std::min(1.f, frame.depth[p] / 10.f);
+      c[p] = frame.semantic[p];
+    }
+  }
+  return out;
+}
+
+// Poses in the south half of the room looking north, towards the fridge.
+std::vector<sim::Pose> FridgePoses(const std::vector<double>& xs, const std::vector<double>& zs,
+                                   const std::vector<int>& headings) {
+  std::vector<sim::Pose> poses;
+  for (double x : xs)
+    for (double z : zs)
+      for (int h : headings) poses.push_back({x, z, h});
+  return poses;
+}
+
+// --- MultitaskCnn -----------------------------------------------------------
+
+TEST_F(NnTest, CnnOutputShapesAt64And224) {
+  torch::NoGradGuard no_grad;
+  {
+    CnnConfig c;  // 64, padded
+    EXPECT_EQ(EncoderSide(c), 4);
+    MultitaskCnn cnn(c);
+    EXPECT_EQ(cnn->feature_dim(), 32 * 4 * 4);
+    const torch::Tensor x = torch::rand({2, 3, 64, 64});
+    EXPECT_EQ(cnn->Encode(x).sizes(), (std::vector<int64_t>{2, 512}));
+    EXPECT_EQ(cnn->EncodeMap(x).sizes(), (std::vector<int64_t>{2, 32, 4, 4}));
+    const CnnOutputs out = cnn->Forward(x);
+    EXPECT_EQ(out.seg_logits.sizes(), (std::vector<int64_t>{2, 54, 64, 64}));
+    EXPECT_EQ(out.depth.sizes(), (std::vector<int64_t>{2, 1, 64, 64}));
+    EXPECT_EQ(out.rgb.sizes(), (std::vector<int64_t>{2, 3, 64, 64}));
+    // Sigmoid heads stay inside (0, 1).
+    EXPECT_GT(out.depth.min().item<float>(), 0.f);
+    EXPECT_LT(out.depth.max().item<float>(), 1.f);
+    EXPECT_GT(out.rgb.min().item<float>(), 0.f);
+    EXPECT_LT(out.rgb.max().item<float>(), 1.f);
+  }
+  {
+    CnnConfig c;
+    c.image_size = 224;
+    EXPECT_EQ(EncoderSide(c), 14);
+    MultitaskCnn cnn(c);
+    cnn->eval();
+    EXPECT_EQ(cnn->feature_dim(), 32 * 14 * 14);
+    const torch::Tensor x = torch::rand({1, 3, 224, 224});
+    EXPECT_EQ(cnn->Encode(x).sizes(), (std::vector<int64_t>{1, 32 * 14 * 14}));
+    const CnnOutputs out = cnn->Forward(x);
+    EXPECT_EQ(out.seg_logits.sizes(), (std::vector<int64_t>{1, 54, 224, 224}));
+    EXPECT_EQ(out.depth.sizes(), (std::vector<int64_t>{1, 1, 224, 224}));
+    EXPECT_EQ(out.rgb.sizes(), (std::vector<int64_t>{1, 3, 224, 224}));
+  }
+  {
+    CnnConfig c;  // EQA: unpadded at 224 -> 10x10
+    c.image_size = 224;
+    c.padded = false;
+    EXPECT_EQ(EncoderSide(c), 10);
+    MultitaskCnn cnn(c);
+    cnn->eval();
+    EXPECT_EQ(cnn->feature_dim(), 3200);
+    EXPECT_EQ(cnn->Encode(torch::rand({1, 3, 224, 224})).sizes(),
+              (std::vector<int64_t>{1, 3200}));
+  }
+  {
+    CnnConfig c;  // unpadded at 64: nothing left after four blocks
+    c.padded = false;
+    ExpectInputError([&] { EncoderSide(c); }, {"image_size", "64", "too small", "padded"});
+    ExpectInputError([&] { MultitaskCnn cnn(c); }, {"image_size", "too small"});
+  }
+}
+
+TEST_F(NnTest, CnnConfigJsonRoundTrip) {
+  CnnConfig c;
+  c.image_size = 224;
+  c.padded = false;
+  c.channels = {4, 8, 12, 16};
+  const Json j = CnnConfigToJson(c);
+  const CnnConfig back = CnnConfigFromJson(JsonReader(j, "cnn"));
+  EXPECT_EQ(back.image_size, 224);
+  EXPECT_FALSE(back.padded);
+  EXPECT_EQ(back.channels, c.channels);
+  EXPECT_EQ(CnnConfigToJson(back), j);
+  Json three = j;
+  three["channels"] = {8, 16, 32};
+  ExpectInputError([&] { CnnConfigFromJson(JsonReader(three, "cnn")); }, {"channels", "four"});
+  Json small = j;
+  small["image_size"] = 64;
+  ExpectInputError([&] { CnnConfigFromJson(JsonReader(small, "cnn")); }, {"image_size"});
+}
+
+// A hundred steps of Adam on 8 fixed frames of a furnished room lower
+// cnn_train.cc's loss (CE + 10 smooth-L1 rgb + 10 smooth-L1 depth) well.
+TEST_F(NnTest, CnnTrainingLowersTheLossOnFixedFrames) {
+  sim::AgentConfig agent;
+  agent.image_size = 64;
+  const env::HouseWorld world(RoomWithFridge(sim::ParseColor("red"), true), agent);
+  std::vector<sim::Pose> poses;
+  for (int i = 0; i < 8; ++i)  // around the room, every heading quadrant
+    poses.push_back({0.8 + 0.8 * (i % 4), 1.0 + 1.0 * (i / 4), (i * 11 + 3) % 40});
+  const RenderedFrames f = RenderPoses(world, poses);
+  // The frames show more than one class (walls, floor, objects).
+  EXPECT_GE((torch::bincount(f.semantic.flatten()) > 0).sum().item<int64_t>(), 4);
+
+  MultitaskCnn cnn(CnnConfig{});
+  cnn->train();
+  torch::optim::Adam opt(cnn->parameters(), torch::optim::AdamOptions(1e-3));
+  auto loss_fn = [&](const CnnOutputs& out) {
+    return F::cross_entropy(out.seg_logits, f.semantic) +
+           10 * F::smooth_l1_loss(out.rgb, f.rgb) + 10 * F::smooth_l1_loss(out.depth, f.depth);
+  };
+  const auto t0 = std::chrono::steady_clock::now();
+  double first = 0, last = 0;
+  const int steps = 100;
+  for (int step = 0; step < steps; ++step) {
+    opt.zero_grad();
+    const torch::Tensor loss = loss_fn(cnn->Forward(f.rgb));
+    loss.backward();
+    opt.step();
+    const double v = loss.item<double>();
+    ASSERT_TRUE(std::isfinite(v)) << "step " << step;
+    if (step == 0) first = v;
+    last = v;
+  }
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::printf("[ cnn: loss %.3f -> %.3f in %d steps, %.1f s ]\n", first, last, steps, secs);
+  EXPECT_LT(last, 0.6 * first);
+  // Segmentation has learnt something beyond the majority class.
+  torch::NoGradGuard no_grad;
+  cnn->eval();
+  const CnnOutputs out = cnn->Forward(f.rgb);
+  const double acc = (out.seg_logits.argmax(1) == f.semantic).to(torch::kDouble).mean().item<double>();
+  const torch::Tensor counts = torch::bincount(f.semantic.flatten());
+  const double majority = counts.max().item<double>() / f.semantic.numel();
+  std::printf("[ cnn: pixel accuracy %.3f (majority class %.3f) ]\n", acc, majority);
+  EXPECT_GT(acc, majority + 0.1);
+}
+
+// --- VqaModel ---------------------------------------------------------------
+
+VqaConfig SmallVqa(int vocab, int64_t image_dim, int answers, double dropout) {
+  VqaConfig c;
+  c.question.vocab_size = vocab;
+  c.question.embed_dim = 32;
+  c.question.hidden = 32;
+  c.question.layers = 2;
+  c.hidden = 32;
+  c.image_dim = image_dim;
+  c.frames = 5;
+  c.num_answers = answers;
+  c.dropout = dropout;
+  return c;
+}
+
+// Trains `model` full-batch for `steps` steps of Adam; returns the final
+// train-mode loss.
+double TrainVqaSteps(VqaModel model, const torch::Tensor& feats, const torch::Tensor& tokens,
+                     const torch::Tensor& lengths, const torch::Tensor& answers, int steps,
+                     double lr) {
+  torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(lr));
+  model->train();
+  double last = 0;
+  for (int s = 0; s < steps; ++s) {
+    opt.zero_grad();
+    const torch::Tensor loss = F::cross_entropy(model->Forward(feats, tokens, lengths).logits, answers);
+    loss.backward();
+    opt.step();
+    last = loss.item<double>();
+  }
+  return last;
+}
+
+double Accuracy(VqaModel model, const torch::Tensor& feats, const torch::Tensor& tokens,
+                const torch::Tensor& lengths, const torch::Tensor& answers) {
+  torch::NoGradGuard no_grad;
+  model->eval();
+  const torch::Tensor pred = model->Forward(feats, tokens, lengths).logits.argmax(1);
+  return (pred == answers).to(torch::kDouble).mean().item<double>();
+}
+
+// "What color is the refrigerator?" over rendered views of a fridge in six
+// colours, encoded by an untrained, frozen CNN: the answer is only in the
+// image, so a model that reads the features learns it and one that sees
+// the question alone cannot beat the 1/6 prior.
+TEST_F(NnTest, VqaLearnsTheColourOfARenderedFridge) {
+  const std::vector<std::string> colours = {"red", "blue", "green", "yellow", "white", "black"};
+  const int k = static_cast<int>(colours.size());
+  sim::AgentConfig agent;
+  agent.image_size = 64;
+  MultitaskCnn cnn(CnnConfig{});
+  cnn->eval();
+  // Views: train poses and held-out poses between them.
+  const auto train_poses = FridgePoses({1.4, 2.0, 2.6}, {2.0, 2.6}, {29, 30, 31});
+  const auto test_poses = FridgePoses({1.7, 2.3}, {2.3}, {29, 30, 31});
+  std::vector<torch::Tensor> train_feats, test_feats;  // per colour [P, F]
+  {
+    torch::NoGradGuard no_grad;
+    for (const std::string& name : colours) {
+      const int colour = sim::ParseColor(name);
+      ASSERT_GE(colour, 0) << name;
+      const env::HouseWorld world(RoomWithFridge(colour, false), agent);
+      train_feats.push_back(cnn->Encode(RenderPoses(world, train_poses).rgb));
+      test_feats.push_back(cnn->Encode(RenderPoses(world, test_poses).rgb));
+    }
+  }
+  const int64_t fdim = cnn->feature_dim();
+  // An untrained CNN's features are small (about 0.02, colours differing
+  // by about 0.002): standardise each dimension with the train views'
+  // statistics, as one would a frozen encoder's output.
+  {
+    const torch::Tensor all = torch::cat(train_feats);
+    const torch::Tensor mean = all.mean(0), sd = all.std(0) + 1e-6;
+    for (auto* v : {&train_feats, &test_feats})
+      for (torch::Tensor& t : *v) t = (t - mean) / sd;
+  }
+  // Examples: five random views of one colour each, balanced over colours.
+  auto make = [&](const std::vector<torch::Tensor>& per_colour, int per_class, uint64_t seed,
+                  torch::Tensor* feats, torch::Tensor* answers) {
+    Rng rng(seed);
+    std::vector<torch::Tensor> rows;
+    std::vector<int64_t> ans;
+    for (int c = 0; c < k; ++c)
+      for (int e = 0; e < per_class; ++e) {
+        std::vector<torch::Tensor> frames;
+        for (int t = 0; t < 5; ++t)
+          frames.push_back(per_colour[c][rng.UniformInt(0, per_colour[c].size(0) - 1)]);
+        rows.push_back(torch::stack(frames));
+        ans.push_back(c);
+      }
+    *feats = torch::stack(rows);
+    *answers = torch::tensor(ans, torch::kLong);
+  };
+  torch::Tensor xtr, ytr, xte, yte;
+  make(train_feats, 10, 1, &xtr, &ytr);
+  make(test_feats, 5, 2, &xte, &yte);
+  ASSERT_EQ(xtr.sizes(), (std::vector<int64_t>{6 * 10, 5, fdim}));
+  // The same question for every example.
+  const eqa::Vocabulary vocab = eqa::Vocabulary::Build({"what color is the refrigerator"});
+  const std::vector<int> ids = vocab.Encode("what color is the refrigerator");
+  torch::Tensor row = torch::zeros({1, static_cast<int64_t>(ids.size()) + 2}, torch::kLong);
+  for (size_t i = 0; i < ids.size(); ++i) row[0][i] = ids[i];
+  auto tokens = [&](int64_t n) { return row.expand({n, row.size(1)}).contiguous(); };
+  auto lengths = [&](int64_t n) { return torch::full({n}, static_cast<int64_t>(ids.size()), torch::kLong); };
+
+  VqaModel model(SmallVqa(vocab.size(), fdim, k, 0.1));
+  const double loss = TrainVqaSteps(model, xtr, tokens(xtr.size(0)), lengths(xtr.size(0)), ytr, 300, 1e-3);
+  const double train_acc = Accuracy(model, xtr, tokens(xtr.size(0)), lengths(xtr.size(0)), ytr);
+  const double test_acc = Accuracy(model, xte, tokens(xte.size(0)), lengths(xte.size(0)), yte);
+  std::printf("[ vqa colour: final loss %.3f, train acc %.3f, held-out views acc %.3f ]\n", loss,
+              train_acc, test_acc);
+  EXPECT_GT(train_acc, 0.9);
+  EXPECT_GT(test_acc, 0.6);
+
+  // Question only: the same model on blank features answers one colour.
+  torch::manual_seed(7);
+  VqaModel blind(SmallVqa(vocab.size(), fdim, k, 0.1));
+  const torch::Tensor blank = torch::zeros_like(xtr);
+  TrainVqaSteps(blind, blank, tokens(xtr.size(0)), lengths(xtr.size(0)), ytr, 100, 1e-3);
+  const double blind_acc = Accuracy(blind, blank, tokens(xtr.size(0)), lengths(xtr.size(0)), ytr);
+  std::printf("[ vqa colour: question-only acc %.3f ]\n", blind_acc);
+  EXPECT_LE(blind_acc, 1.0 / k + 1e-9);
+}
+
+TEST_F(NnTest, AttentionIsADistributionOverFrames) {
+  VqaModel model(SmallVqa(12, 40, 7, 0.5));
+  const int b = 6;
+  const torch::Tensor feats = torch::randn({b, 5, 40}) * 3;
+  const torch::Tensor tokens = torch::randint(1, 12, {b, 9}, torch::kLong);
+  const torch::Tensor lengths = torch::tensor(std::vector<int64_t>{1, 3, 9, 5, 2, 7}, torch::kLong);
+  for (bool train : {true, false}) {
+    model->train(train);
+    const VqaOutputs out = model->Forward(feats, tokens, lengths);
+    EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{b, 7}));
+    ASSERT_EQ(out.attention.sizes(), (std::vector<int64_t>{b, 5}));
+    EXPECT_GE(out.attention.min().item<float>(), 0.f);
+    const torch::Tensor sums = out.attention.sum(1);
+    EXPECT_LT((sums - 1).abs().max().item<float>(), 1e-5) << sums;
+  }
+}
+
+TEST_F(NnTest, QuestionEncoderReadsTheLastRealToken) {
+  QuestionEncoderConfig qc;
+  qc.vocab_size = 20;
+  qc.embed_dim = 16;
+  qc.hidden = 24;
+  qc.layers = 2;
+  QuestionEncoder enc(qc);
+  enc->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor lengths = torch::tensor(std::vector<int64_t>{3, 6, 1, 8}, torch::kLong);
+  torch::Tensor tokens = torch::randint(1, 20, {4, 8}, torch::kLong);
+  for (int i = 0; i < 4; ++i)
+    for (int t = lengths[i].item<int64_t>(); t < 8; ++t) tokens[i][t] = 0;  // <NULL>
+  const torch::Tensor base = enc->Forward(tokens, lengths);
+  EXPECT_EQ(base.sizes(), (std::vector<int64_t>{4, 24}));
+  // Junk in the padding region changes nothing.
+  torch::Tensor junk = tokens.clone();
+  for (int i = 0; i < 4; ++i)
+    for (int t = lengths[i].item<int64_t>(); t < 8; ++t) junk[i][t] = 1 + (i + t) % 19;
+  EXPECT_TRUE(torch::equal(enc->Forward(junk, lengths), base));
+  // A shorter padding (the batch's max length smaller) changes nothing either.
+  const torch::Tensor wider = torch::cat({tokens, torch::zeros({4, 3}, torch::kLong)}, 1);
+  EXPECT_TRUE(torch::allclose(enc->Forward(wider, lengths), base, 0, 1e-6));
+  // The output is the state at length - 1: row 0 alone equals row 0 cut to
+  // its length.
+  const torch::Tensor cut = enc->Forward(tokens.slice(0, 0, 1).slice(1, 0, 3),
+                                         torch::tensor(std::vector<int64_t>{3}, torch::kLong));
+  EXPECT_TRUE(torch::allclose(cut[0], base[0], 0, 1e-6));
+  // But a real token does matter.
+  torch::Tensor changed = tokens.clone();
+  changed[1][5] = changed[1][5].item<int64_t>() % 19 + 1;
+  const torch::Tensor out = enc->Forward(changed, lengths);
+  EXPECT_FALSE(torch::allclose(out[1], base[1]));
+  EXPECT_TRUE(torch::equal(out[0], base[0]));
+}
+
+TEST_F(NnTest, VqaConfigJsonRoundTrip) {
+  const VqaConfig c = SmallVqa(57, 3200, 41, 0.25);
+  const Json j = VqaConfigToJson(c);
+  const VqaConfig back = VqaConfigFromJson(JsonReader(j, "vqa"));
+  EXPECT_EQ(VqaConfigToJson(back), j);
+  EXPECT_EQ(back.question.vocab_size, 57);
+  EXPECT_EQ(back.image_dim, 3200);
+  EXPECT_EQ(back.num_answers, 41);
+  EXPECT_DOUBLE_EQ(back.dropout, 0.25);
+  Json bad = j;
+  bad["hidden"] = 16;
+  ExpectInputError([&] { VqaConfigFromJson(JsonReader(bad, "vqa")); }, {"hidden", "question_hidden"});
+}
+
+// --- Checkpoints ------------------------------------------------------------
+
+CnnConfig SmallCnn() {
+  CnnConfig c;
+  c.channels = {4, 8, 8, 8};
+  return c;
+}
+
+TEST_F(NnTest, CnnCheckpointRoundTripsExactly) {
+  const std::string dir = FreshDir("cnn_round_trip");
+  const std::string path = dir + "/cnn.ckpt";
+  MultitaskCnn a(SmallCnn());
+  a->train();
+  a->Forward(torch::rand({3, 3, 64, 64}));  // moves the BatchNorm running stats
+  a->Forward(torch::rand({3, 3, 64, 64}));
+  Checkpoint meta;
+  meta.kind = "cnn";
+  meta.config = CnnConfigToJson(a->config());
+  meta.state = {{"step", 1234}, {"loss", 0.123456789012345}, {"history", {{{"a", 1.5}}, {{"a", -2}}}}};
+  meta.optimizer = std::string("opt\0bytes", 9);
+  SaveCheckpoint(path, *a, meta);
+  // No temporary file is left next to it.
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+  EXPECT_TRUE(fs::exists(path));
+
+  const Checkpoint header = ReadCheckpointHeader(path);
+  EXPECT_EQ(header.kind, "cnn");
+  EXPECT_EQ(header.config, meta.config);
+  EXPECT_EQ(header.state, meta.state);
+  EXPECT_EQ(header.optimizer, meta.optimizer);
+
+  torch::manual_seed(99);
+  MultitaskCnn b(CnnConfigFromJson(JsonReader(header.config, path)));
+  ASSERT_TRUE(AnyTensorDiffers(*a, *b));  // else the test proves nothing
+  const Checkpoint loaded = LoadCheckpoint(path, "cnn", b.ptr().get());
+  EXPECT_EQ(loaded.state, meta.state);
+  ExpectSameTensors(*a, *b);
+  // The running stats were really moved away from their defaults and saved.
+  const auto tb = Tensors(*b);
+  EXPECT_EQ(tb.at("encoder.1.num_batches_tracked").item<int64_t>(), 2);
+  EXPECT_FALSE(torch::equal(tb.at("encoder.1.running_mean"), torch::zeros({4})));
+  // And the loaded model computes the same thing.
+  a->eval();
+  b->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor x = torch::rand({2, 3, 64, 64});
+  EXPECT_TRUE(torch::equal(a->Encode(x), b->Encode(x)));
+}
+
+TEST_F(NnTest, VqaCheckpointRoundTripsExactly) {
+  const std::string dir = FreshDir("vqa_round_trip");
+  const std::string path = dir + "/vqa.ckpt";
+  const VqaConfig c = SmallVqa(15, 64, 9, 0.5);
+  VqaModel a(c);
+  Checkpoint meta;
+  meta.kind = "vqa";
+  meta.config = VqaConfigToJson(c);
+  meta.state = {{"epoch", 3}};
+  SaveCheckpoint(path, *a, meta);
+  torch::manual_seed(99);
+  VqaModel b(VqaConfigFromJson(JsonReader(ReadCheckpointHeader(path).config, path)));
+  ASSERT_TRUE(AnyTensorDiffers(*a, *b));
+  const Checkpoint loaded = LoadCheckpoint(path, "vqa", b.ptr().get());
+  EXPECT_EQ(loaded.kind, "vqa");
+  EXPECT_EQ(loaded.config, meta.config);
+  EXPECT_EQ(loaded.state, meta.state);
+  EXPECT_EQ(loaded.optimizer, "");
+  ExpectSameTensors(*a, *b);
+  a->eval();
+  b->eval();
+  torch::NoGradGuard no_grad;
+  const torch::Tensor f = torch::randn({2, 5, 64});
+  const torch::Tensor t = torch::randint(1, 15, {2, 6}, torch::kLong);
+  const torch::Tensor l = torch::tensor(std::vector<int64_t>{6, 4}, torch::kLong);
+  EXPECT_TRUE(torch::equal(a->Forward(f, t, l).logits, b->Forward(f, t, l).logits));
+}
+
+// Adam's state survives SerializeOptimizer / DeserializeOptimizer: a step
+// after restoring equals the step the original would have taken.
+TEST_F(NnTest, OptimizerStateRoundTrips) {
+  const std::string path = FreshDir("optimizer") + "/cnn.ckpt";
+  const torch::Tensor x = torch::rand({2, 3, 64, 64});
+  const torch::Tensor target = torch::rand({2, 3, 64, 64});
+  auto step = [&](MultitaskCnn m, torch::optim::Adam* opt) {
+    opt->zero_grad();
+    const torch::Tensor loss = F::mse_loss(m->Forward(x).rgb, target);
+    loss.backward();
+    opt->step();
+  };
+  MultitaskCnn a(SmallCnn());
+  a->train();
+  torch::optim::Adam opt_a(a->parameters(), torch::optim::AdamOptions(1e-2));
+  step(a, &opt_a);
+  step(a, &opt_a);
+  Checkpoint meta;
+  meta.kind = "cnn";
+  meta.config = CnnConfigToJson(a->config());
+  meta.optimizer = SerializeOptimizer(opt_a);
+  EXPECT_FALSE(meta.optimizer.empty());
+  SaveCheckpoint(path, *a, meta);
+
+  torch::manual_seed(99);
+  MultitaskCnn b(SmallCnn());
+  b->train();
+  torch::optim::Adam opt_b(b->parameters(), torch::optim::AdamOptions(1e-2));
+  const Checkpoint loaded = LoadCheckpoint(path, "cnn", b.ptr().get());
+  DeserializeOptimizer(loaded.optimizer, &opt_b);
+  // A third copy with the weights but a fresh optimizer.
+  MultitaskCnn fresh(SmallCnn());
+  fresh->train();
+  LoadCheckpoint(path, "cnn", fresh.ptr().get());
+  torch::optim::Adam opt_fresh(fresh->parameters(), torch::optim::AdamOptions(1e-2));
+
+  step(a, &opt_a);
+  step(b, &opt_b);
+  step(fresh, &opt_fresh);
+  ExpectSameTensors(*a, *b);
+  // Adam's moments and step count matter: without them the step differs.
+  EXPECT_TRUE(AnyTensorDiffers(*a, *fresh));
+  // An empty string leaves the optimizer alone.
+  EXPECT_NO_THROW(DeserializeOptimizer("", &opt_fresh));
+}
+
+TEST_F(NnTest, CheckpointRejectsOtherArchitecturesKindsAndDamage) {
+  const std::string dir = FreshDir("rejects");
+  const std::string cnn_path = dir + "/cnn.ckpt", vqa_path = dir + "/vqa.ckpt";
+  MultitaskCnn cnn(SmallCnn());
+  Checkpoint cm;
+  cm.kind = "cnn";
+  cm.config = CnnConfigToJson(cnn->config());
+  SaveCheckpoint(cnn_path, *cnn, cm);
+  const VqaConfig vc = SmallVqa(15, 64, 9, 0.5);
+  VqaModel vqa(vc);
+  Checkpoint vm;
+  vm.kind = "vqa";
+  vm.config = VqaConfigToJson(vc);
+  SaveCheckpoint(vqa_path, *vqa, vm);
+
+  // A CNN with a wider last block: the decoder's first conv reads it.
+  {
+    CnnConfig other = SmallCnn();
+    other.channels = {4, 8, 8, 16};
+    MultitaskCnn m(other);
+    ExpectInputError([&] { LoadCheckpoint(cnn_path, "cnn", m.ptr().get()); },
+                     {cnn_path, "decoder.0.weight", "shape", "different architecture"});
+  }
+  // A CNN with more classes: the segmentation head.
+  {
+    CnnConfig other = SmallCnn();
+    other.num_classes = 60;
+    MultitaskCnn m(other);
+    ExpectInputError([&] { LoadCheckpoint(cnn_path, "cnn", m.ptr().get()); },
+                     {cnn_path, "seg_head.", "shape"});
+  }
+  // A VQA with another answer count: the output layer.
+  {
+    VqaConfig other = vc;
+    other.num_answers = 10;
+    VqaModel m(other);
+    ExpectInputError([&] { LoadCheckpoint(vqa_path, "vqa", m.ptr().get()); },
+                     {vqa_path, "out_fc.", "[9", "[10"});
+  }
+  // A VQA with one LSTM layer: the checkpoint has tensors the model lacks.
+  {
+    VqaConfig other = vc;
+    other.question.layers = 1;
+    VqaModel m(other);
+    ExpectInputError([&] { LoadCheckpoint(vqa_path, "vqa", m.ptr().get()); },
+                     {vqa_path, "question.lstm.", "_l1", "not in this model"});
+  }
+  // A VQA with three LSTM layers: the model has tensors the file lacks.
+  {
+    VqaConfig other = vc;
+    other.question.layers = 3;
+    VqaModel m(other);
+    ExpectInputError([&] { LoadCheckpoint(vqa_path, "vqa", m.ptr().get()); },
+                     {vqa_path, "question.lstm.", "_l2", "missing"});
+  }
+  // The wrong kind, both ways.
+  {
+    VqaModel m(vc);
+    ExpectInputError([&] { LoadCheckpoint(cnn_path, "vqa", m.ptr().get()); },
+                     {cnn_path, "holds a 'cnn' model, expected 'vqa'"});
+    MultitaskCnn c(SmallCnn());
+    ExpectInputError([&] { LoadCheckpoint(vqa_path, "cnn", c.ptr().get()); },
+                     {vqa_path, "holds a 'vqa' model, expected 'cnn'"});
+  }
+  // Damaged files.
+  const std::string bytes = ReadFile(cnn_path);
+  ASSERT_GT(bytes.size(), 100u);
+  const std::string truncated = dir + "/truncated.ckpt";
+  WriteBytes(truncated, bytes.substr(0, bytes.size() / 2));
+  const std::string flipped = dir + "/flipped.ckpt";
+  std::string f = bytes;
+  f[f.size() / 2] ^= 0x10;  // inside some tensor's data
+  WriteBytes(flipped, f);
+  const std::string header_flip = dir + "/header_flip.ckpt";
+  std::string h = bytes;
+  h[30] ^= 0x01;  // inside the JSON header
+  WriteBytes(header_flip, h);
+  const std::string foreign = dir + "/foreign.ckpt";
+  WriteBytes(foreign, "this is not a checkpoint at all");
+  const std::string tiny = dir + "/tiny.ckpt";
+  WriteBytes(tiny, bytes.substr(0, 5));
+  for (const std::string& p : {truncated, flipped, header_flip, foreign, tiny}) {
+    SCOPED_TRACE(p);
+    MultitaskCnn m(SmallCnn());
+    const auto before = Tensors(*m);
+    std::map<std::string, torch::Tensor> copy;
+    for (const auto& [n, t] : before) copy[n] = t.clone();
+    ExpectInputError([&] { LoadCheckpoint(p, "cnn", m.ptr().get()); }, {p});
+    ExpectInputError([&] { ReadCheckpointHeader(p); }, {p});
+    // A rejected file leaves the model as it was.
+    for (const auto& [n, t] : Tensors(*m)) EXPECT_TRUE(torch::equal(t, copy.at(n))) << n;
+  }
+  ExpectInputError([&] { ReadCheckpointHeader(truncated); }, {"damaged or truncated"});
+  ExpectInputError([&] { ReadCheckpointHeader(foreign); }, {"not an nmc checkpoint"});
+  // A missing file.
+  ExpectInputError([&] { ReadCheckpointHeader(dir + "/missing.ckpt"); }, {"missing.ckpt"});
+  // Saving over an existing checkpoint replaces it and leaves no temporaries.
+  SaveCheckpoint(cnn_path, *cnn, cm);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+}  // namespace
+}  // namespace nmc::nn

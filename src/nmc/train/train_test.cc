@@ -1,0 +1,561 @@
+// Tests of the training pipeline: the feature cache, the frame sampler and
+// the CNN and VQA training loops with their checkpoints.
+//
+// The TrainTest cases share one tiny dataset (3 / 1 / 1 houses) built once
+// in SetUpTestSuite; ctest runs each case in a process of its own, so every
+// directory is private to the process.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/core/thread_pool.h"
+#include "nmc/env/env.h"
+#include "nmc/eqa/build.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/nn/cnn.h"
+#include "nmc/nn/vqa.h"
+#include "nmc/render/renderer.h"
+#include "nmc/sim/test_houses.h"
+#include "nmc/sim/types.h"
+#include "nmc/train/cnn_train.h"
+#include "nmc/train/features.h"
+#include "nmc/train/frames.h"
+#include "nmc/train/vqa_train.h"
+
+namespace nmc::train {
+namespace {
+
+namespace fs = std::filesystem;
+using sim::testing::MakeObject;
+
+// LibTorch (and render) threads: 1 unless NMC_TEST_TORCH_THREADS says
+// otherwise; see nn_test.cc (2 OpenMP threads on the shared 2-core machine
+// spin against the other busy process and run many times slower).
+int TorchThreads() {
+  const char* v = std::getenv("NMC_TEST_TORCH_THREADS");
+  return v && std::atoi(v) > 0 ? std::atoi(v) : 1;
+}
+
+fs::path ScratchRoot() {
+  return fs::path(::testing::TempDir()) / ("nmc_train_test_" + std::to_string(getpid()));
+}
+
+std::string FreshDir(const std::string& name) {
+  const fs::path dir = ScratchRoot() / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+void ExpectInputError(const std::function<void()>& fn, const std::vector<std::string>& parts) {
+  try {
+    fn();
+    ADD_FAILURE() << "no InputError thrown";
+  } catch (const InputError& e) {
+    const std::string msg = e.what();
+    for (const std::string& p : parts)
+      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+  }
+}
+
+std::map<std::string, torch::Tensor> Tensors(const torch::nn::Module& m) {
+  std::map<std::string, torch::Tensor> out;
+  for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
+  for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
+  return out;
+}
+
+// Largest absolute difference over every tensor (names must agree);
+// 0 means bitwise equal floats.
+double MaxTensorDiff(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto ta = Tensors(a), tb = Tensors(b);
+  EXPECT_EQ(ta.size(), tb.size());
+  double worst = 0;
+  for (const auto& [name, t] : ta) {
+    auto it = tb.find(name);
+    if (it == tb.end()) {
+      ADD_FAILURE() << name << " missing";
+      return INFINITY;
+    }
+    worst = std::max(worst, (t.to(torch::kDouble) - it->second.to(torch::kDouble)).abs().max().item<double>());
+  }
+  return worst;
+}
+
+// A small padded CNN for the feature tests.
+nn::MultitaskCnn SmallCnn() {
+  nn::CnnConfig c;
+  c.channels = {4, 8, 8, 8};
+  nn::MultitaskCnn cnn(c);
+  cnn->eval();
+  return cnn;
+}
+
+// Hand-made worlds: a room with a red fridge and a sofa, and the two-room
+// house with a table.
+std::unique_ptr<env::HouseWorld> FridgeRoom() {
+  sim::House h = sim::testing::OneRoom();
+  h.objects.push_back(MakeObject("refrigerator", 0, 2.0, 0.45, 0, 0.8, 1.8, 0.7, sim::ParseColor("red")));
+  h.objects.push_back(MakeObject("sofa", 0, 0.9, 2.4, 2, 1.4, 0.85, 0.8, sim::ParseColor("blue")));
+  return std::make_unique<env::HouseWorld>(h, sim::AgentConfig{});
+}
+std::unique_ptr<env::HouseWorld> TwoRoomWorld() {
+  sim::House h = sim::testing::TwoRooms();
+  h.objects.push_back(MakeObject("table", 1, 6.0, 1.5, 0, 1.2, 0.75, 0.8, sim::ParseColor("brown")));
+  return std::make_unique<env::HouseWorld>(h, sim::AgentConfig{});
+}
+
+class FeatureTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::set_num_threads(TorchThreads());
+    torch::manual_seed(3);
+    room_ = FridgeRoom();
+    two_ = TwoRoomWorld();
+  }
+  std::vector<PoseQuery> Queries() const {
+    return {{room_.get(), {2.0, 2.5, 30}}, {room_.get(), {1.0, 1.5, 0}},
+            {two_.get(), {6.0, 2.6, 30}},  {room_.get(), {3.0, 2.0, 25}},
+            {two_.get(), {2.0, 1.5, 0}},   {two_.get(), {5.0, 1.0, 10}}};
+  }
+  std::unique_ptr<env::HouseWorld> room_, two_;
+};
+
+TEST_F(FeatureTest, RenderBatchShapeAndRange) {
+  const std::vector<PoseQuery> q = Queries();
+  ThreadPool pool(2);
+  for (int size : {64, 32}) {
+    const torch::Tensor t = RenderBatch(q, size, &pool);
+    ASSERT_EQ(t.sizes(), (std::vector<int64_t>{6, 3, size, size}));
+    EXPECT_EQ(t.scalar_type(), torch::kFloat);
+    EXPECT_GE(t.min().item<float>(), 0.f);
+    EXPECT_LE(t.max().item<float>(), 1.f);
+    // Not blank, and different views differ.
+    EXPECT_GT(t.std().item<float>(), 0.01f);
+    EXPECT_FALSE(torch::equal(t[0], t[1]));
+  }
+  // Pixel for pixel the renderer's bytes / 255 in planar RGB.
+  const torch::Tensor t = RenderBatch(q, 64, &pool);
+  render::Camera cam = room_->CameraAt(q[0].pose);
+  cam.width = cam.height = 64;
+  render::Frame f;
+  render::Render(room_->scene(), cam, render::kRgb, &f);
+  const torch::Tensor bytes =
+      torch::from_blob(f.rgb.data(), {64, 64, 3}, torch::kUInt8).permute({2, 0, 1}).to(torch::kFloat);
+  EXPECT_LT((t[0] - bytes / 255).abs().max().item<float>(), 1e-6f);
+  // The thread count does not change anything.
+  ThreadPool one(1);
+  EXPECT_TRUE(torch::equal(RenderBatch(q, 64, &one), t));
+}
+
+TEST_F(FeatureTest, CachedFeaturesEqualUncachedOnes) {
+  nn::MultitaskCnn cnn = SmallCnn();
+  const std::vector<PoseQuery> q = Queries();
+  FeatureExtractor fx(cnn, 2);
+  EXPECT_EQ(fx.feature_dim(), 8 * 4 * 4);
+  const torch::Tensor first = fx.Features(q);
+  ASSERT_EQ(first.sizes(), (std::vector<int64_t>{6, 128}));
+  EXPECT_EQ(fx.stats().queries, 6);
+  EXPECT_EQ(fx.stats().hits, 0);
+  // The CNN on the rendered batch directly.
+  {
+    ThreadPool pool(2);
+    torch::NoGradGuard no_grad;
+    EXPECT_TRUE(torch::equal(first, cnn->Encode(RenderBatch(q, 64, &pool))));
+  }
+  // Again: every query is a hit, nothing is rendered or encoded.
+  const FeatureStats before = fx.stats();
+  const torch::Tensor second = fx.Features(q);
+  EXPECT_TRUE(torch::equal(first, second));
+  EXPECT_EQ(fx.stats().queries, 12);
+  EXPECT_EQ(fx.stats().hits, 6);
+  EXPECT_DOUBLE_EQ(fx.stats().HitRate(), 0.5);
+  EXPECT_EQ(fx.stats().render_s, before.render_s);
+  EXPECT_EQ(fx.stats().cnn_s, before.cnn_s);
+  // After ClearCache the features are computed again, and equal.
+  fx.ClearCache();
+  const torch::Tensor third = fx.Features(q);
+  EXPECT_EQ(fx.stats().hits, 6);
+  EXPECT_TRUE(torch::equal(first, third));
+  // A second extractor (own cache) agrees.
+  FeatureExtractor other(cnn, 1);
+  EXPECT_TRUE(torch::equal(first, other.Features(q)));
+  fx.ResetStats();
+  EXPECT_EQ(fx.stats().queries, 0);
+}
+
+// Poses that differ only in heading, or in a coordinate's last bit, or in
+// the world, are different keys.
+TEST_F(FeatureTest, CacheKeysTellPosesApart) {
+  FeatureExtractor fx(SmallCnn(), 2);
+  const sim::Pose p{2.0, 2.5, 30};
+  sim::Pose nudged = p;
+  nudged.x = std::nextafter(p.x, 10.0);
+  const std::vector<PoseQuery> q = {{room_.get(), p},
+                                    {room_.get(), {p.x, p.z, 31}},
+                                    {room_.get(), nudged},
+                                    {two_.get(), p}};
+  const torch::Tensor f = fx.Features(q);
+  EXPECT_EQ(fx.stats().hits, 0);
+  fx.Features(q);
+  EXPECT_EQ(fx.stats().hits, 4);
+  EXPECT_FALSE(torch::equal(f[0], f[1]));  // another heading
+  EXPECT_FALSE(torch::equal(f[0], f[3]));  // another house
+}
+
+// A batch mixing cached and new poses keeps the query order.
+TEST_F(FeatureTest, MixedBatchKeepsTheOrder) {
+  nn::MultitaskCnn cnn = SmallCnn();
+  const std::vector<PoseQuery> all = Queries();
+  FeatureExtractor fx(cnn, 2);
+  fx.Features({all[1], all[4]});  // cache two of them
+  EXPECT_EQ(fx.stats().hits, 0);
+  // Reversed order, duplicates included.
+  const std::vector<PoseQuery> mixed = {all[5], all[4], all[3], all[1], all[0], all[4], all[2]};
+  const torch::Tensor got = fx.Features(mixed);
+  EXPECT_EQ(fx.stats().hits, 3);  // all[4] twice and all[1]
+  // Each row equals that pose's features on its own (a fresh extractor
+  // per pose: batch size 1, no cache).
+  for (size_t i = 0; i < mixed.size(); ++i) {
+    FeatureExtractor single(cnn, 1);
+    const torch::Tensor want = single.Features({mixed[i]});
+    EXPECT_LT((got[i] - want[0]).abs().max().item<float>(), 1e-5f) << "row " << i;
+  }
+  // And the whole batch equals an uncached extractor's answer.
+  FeatureExtractor cold(cnn, 2);
+  EXPECT_LT((got - cold.Features(mixed)).abs().max().item<float>(), 1e-5f);
+  EXPECT_TRUE(torch::equal(got[1], got[5]));
+}
+
+// Regression: cache_limit once did not bound the cache (a batch of misses
+// was stored whole after clearing, so 0 still cached everything). Now 0
+// disables caching and a limit holds at most `limit` features.
+TEST_F(FeatureTest, CacheLimitBoundsTheCache) {
+  const std::vector<PoseQuery> q = Queries();
+  {
+    FeatureExtractor off(SmallCnn(), 1, /*cache_limit=*/0);
+    const torch::Tensor a = off.Features(q);
+    const torch::Tensor b = off.Features(q);
+    EXPECT_TRUE(torch::equal(a, b));  // the values are right either way
+    EXPECT_EQ(off.stats().hits, 0) << "cache_limit 0 still caches every miss";
+  }
+  {
+    FeatureExtractor small(SmallCnn(), 1, /*cache_limit=*/2);
+    small.Features(q);
+    small.Features(q);
+    EXPECT_LE(small.stats().hits, 2) << "more than cache_limit features were cached";
+  }
+}
+
+// --- The tiny dataset -------------------------------------------------------
+
+class TrainTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto t0 = std::chrono::steady_clock::now();
+    eqa::DatasetConfig c = eqa::PresetConfig("tiny");
+    c.train_houses = 3;
+    c.val_houses = 1;
+    c.test_houses = 1;
+    c.max_questions_per_house = 3;
+    c.num_threads = 2;
+    data_ = new eqa::Dataset(eqa::BuildDataset(c, /*progress=*/false));
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[ tiny dataset: %zu questions over %zu houses, built in %.2f s ]\n",
+                data_->questions.size(), data_->houses.size(), s);
+  }
+  static void TearDownTestSuite() {
+    delete data_;
+    data_ = nullptr;
+    std::error_code ec;
+    fs::remove_all(ScratchRoot(), ec);
+  }
+  void SetUp() override {
+    torch::set_num_threads(TorchThreads());
+    torch::manual_seed(5);
+  }
+  const eqa::Dataset& d() const { return *data_; }
+
+  static CnnTrainConfig QuickCnnConfig(int steps) {
+    CnnTrainConfig c;
+    c.batch = 4;
+    c.steps = steps;
+    c.checkpoint_every = 10;
+    c.eval_every = 1000;
+    c.eval_batches = 1;
+    c.threads = TorchThreads();
+    c.seed = 11;
+    return c;
+  }
+
+  static eqa::Dataset* data_;
+};
+eqa::Dataset* TrainTest::data_ = nullptr;
+
+TEST_F(TrainTest, FrameSamplerBatchesAreDeterministic) {
+  ThreadPool pool(2);
+  const FrameSampler s(d(), eqa::Split::kTrain, 64, 0.5, 10.f, &pool);
+  EXPECT_EQ(s.num_worlds(), 3);
+  const FrameBatch a = s.Batch(7, 3, 5);
+  ASSERT_EQ(a.rgb.sizes(), (std::vector<int64_t>{5, 3, 64, 64}));
+  ASSERT_EQ(a.depth.sizes(), (std::vector<int64_t>{5, 1, 64, 64}));
+  ASSERT_EQ(a.semantic.sizes(), (std::vector<int64_t>{5, 64, 64}));
+  EXPECT_EQ(a.semantic.scalar_type(), torch::kLong);
+  EXPECT_GE(a.rgb.min().item<float>(), 0.f);
+  EXPECT_LE(a.rgb.max().item<float>(), 1.f);
+  EXPECT_GE(a.depth.min().item<float>(), 0.f);
+  EXPECT_LE(a.depth.max().item<float>(), 1.f);
+  EXPECT_GE(a.semantic.min().item<int64_t>(), 0);
+  EXPECT_LT(a.semantic.max().item<int64_t>(), 54);
+  // Same (seed, index): the same frames, whatever the pool.
+  const FrameBatch b = s.Batch(7, 3, 5);
+  EXPECT_TRUE(torch::equal(a.rgb, b.rgb));
+  EXPECT_TRUE(torch::equal(a.depth, b.depth));
+  EXPECT_TRUE(torch::equal(a.semantic, b.semantic));
+  ThreadPool one(1);
+  const FrameSampler s1(d(), eqa::Split::kTrain, 64, 0.5, 10.f, &one);
+  EXPECT_TRUE(torch::equal(a.rgb, s1.Batch(7, 3, 5).rgb));
+  // Another index or seed: other frames.
+  EXPECT_FALSE(torch::equal(a.rgb, s.Batch(7, 4, 5).rgb));
+  EXPECT_FALSE(torch::equal(a.rgb, s.Batch(8, 3, 5).rgb));
+  // The other splits have their own houses; a split without houses is an
+  // input error.
+  EXPECT_EQ(FrameSampler(d(), eqa::Split::kVal, 64, 0.5, 10.f, &pool).num_worlds(), 1);
+  eqa::Dataset no_val = d();
+  for (auto& [name, split] : no_val.split_of)
+    if (split == eqa::Split::kVal) split = eqa::Split::kTrain;
+  ExpectInputError([&] { FrameSampler(no_val, eqa::Split::kVal, 64, 0.5, 10.f, &pool); },
+                   {"val", "no houses"});
+}
+
+TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
+  nn::MultitaskCnn cnn = SmallCnn();
+  const auto worlds = MakeWorlds(d(), 64);
+  ASSERT_EQ(worlds.size(), d().houses.size());
+  FeatureExtractor fx(cnn, 2);
+  const VqaExamples ex = MakeVqaExamples(d(), eqa::Split::kTrain, 5, &fx, worlds);
+  std::vector<const eqa::QuestionRecord*> recs;
+  for (const auto& r : d().questions)
+    if (d().SplitOf(r.question) == eqa::Split::kTrain) recs.push_back(&r);
+  ASSERT_EQ(ex.size(), static_cast<int>(recs.size()));
+  ASSERT_GT(ex.size(), 0);
+  EXPECT_EQ(ex.features.sizes(), (std::vector<int64_t>{ex.size(), 5, fx.feature_dim()}));
+  EXPECT_EQ(ex.tokens.size(0), ex.size());
+  std::map<std::string, const env::HouseWorld*> by_name;
+  for (const auto& w : worlds) by_name[w->house().name] = w.get();
+  for (int i = 0; i < ex.size(); ++i) {
+    const eqa::QuestionRecord& r = *recs[i];
+    const std::vector<int> ids = d().vocab.Encode(r.question.text);
+    ASSERT_EQ(ex.lengths[i].item<int64_t>(), static_cast<int64_t>(ids.size()));
+    for (size_t t = 0; t < ids.size(); ++t) EXPECT_EQ(ex.tokens[i][t].item<int64_t>(), ids[t]);
+    for (int64_t t = ids.size(); t < ex.tokens.size(1); ++t)
+      EXPECT_EQ(ex.tokens[i][t].item<int64_t>(), eqa::Vocabulary::kNull);
+    EXPECT_EQ(ex.answers[i].item<int64_t>(), d().answers.Id(r.question.answer));
+    EXPECT_EQ(ex.types[i], r.question.type);
+    // Frame k is path pose len - 5 + k (the last one is where it stops).
+    const int len = static_cast<int>(r.path.poses.size());
+    for (int k = 0; k < 5; ++k) {
+      const sim::Pose pose = r.path.poses[std::max(0, len - 5 + k)];
+      const torch::Tensor want = fx.Features({{by_name.at(r.question.house), pose}});
+      EXPECT_TRUE(torch::equal(ex.features[i][k], want[0])) << "question " << i << " frame " << k;
+    }
+  }
+  // EncodeQuestion: <START> words <END>, unknown words reported.
+  torch::Tensor tokens, lengths;
+  std::vector<std::string> unknown;
+  EncodeQuestion(d().vocab, "what color is the zyzzyva?", &tokens, &lengths, &unknown);
+  EXPECT_EQ(tokens.sizes(), (std::vector<int64_t>{1, 7}));
+  EXPECT_EQ(lengths[0].item<int64_t>(), 7);
+  EXPECT_EQ(tokens[0][0].item<int64_t>(), eqa::Vocabulary::kStart);
+  EXPECT_EQ(tokens[0][6].item<int64_t>(), eqa::Vocabulary::kEnd);
+  EXPECT_EQ(tokens[0][5].item<int64_t>(), eqa::Vocabulary::kUnk);
+  EXPECT_EQ(unknown, std::vector<std::string>{"zyzzyva"});
+}
+
+// TrainCnn writes a checkpoint that LoadCnn reads back; a run interrupted
+// at step 20 and resumed to 30 ends with the parameters of an uninterrupted
+// 30-step run.
+TEST_F(TrainTest, TrainCnnCheckpointsAndResumesExactly) {
+  const std::string dir = FreshDir("cnn");
+  const std::string full = dir + "/full.ckpt", parts = dir + "/parts.ckpt";
+
+  const CnnMetrics m = TrainCnn(d(), QuickCnnConfig(30), full, /*resume=*/false, /*progress=*/false);
+  EXPECT_TRUE(std::isfinite(m.loss));
+  EXPECT_GE(m.pixel_accuracy, 0);
+  EXPECT_LE(m.pixel_accuracy, 1);
+  EXPECT_GE(m.mean_iou, 0);
+  EXPECT_LE(m.mean_iou, 1);
+  EXPECT_GE(m.depth_error_m, 0);
+  const nn::Checkpoint header = nn::ReadCheckpointHeader(full);
+  EXPECT_EQ(header.kind, "cnn");
+  EXPECT_EQ(header.state.value("step", -1), 30);
+  ASSERT_EQ(header.state.at("history").size(), 1u);
+  EXPECT_EQ(header.state.at("history")[0].value("step", -1), 30);
+  // The last history row is the metrics TrainCnn returned.
+  EXPECT_DOUBLE_EQ(header.state.at("history")[0].value("loss", -1.0), m.loss);
+  EXPECT_FALSE(header.optimizer.empty());
+  nn::MultitaskCnn loaded = LoadCnn(full);
+  EXPECT_FALSE(loaded->is_training());
+  EXPECT_EQ(nn::CnnConfigToJson(loaded->config()), header.config);
+  EXPECT_EQ(loaded->config().image_size, d().config.agent.image_size);
+  for (const auto& e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+
+  // 20 steps, then resume to 30.
+  TrainCnn(d(), QuickCnnConfig(20), parts, false, false);
+  EXPECT_EQ(nn::ReadCheckpointHeader(parts).state.value("step", -1), 20);
+  ::testing::internal::CaptureStderr();
+  TrainCnn(d(), QuickCnnConfig(30), parts, /*resume=*/true, /*progress=*/true);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("resuming " + parts + " at step 20"), std::string::npos) << log;
+  const nn::Checkpoint resumed = nn::ReadCheckpointHeader(parts);
+  EXPECT_EQ(resumed.state.value("step", -1), 30);
+  // The history of the first part was carried over: rows at 20 and 30.
+  ASSERT_EQ(resumed.state.at("history").size(), 2u);
+  EXPECT_EQ(resumed.state.at("history")[0].value("step", -1), 20);
+  EXPECT_EQ(resumed.state.at("history")[1].value("step", -1), 30);
+  const double diff = MaxTensorDiff(*LoadCnn(parts), *loaded);
+  std::printf("[ resumed vs uninterrupted: max parameter difference %g ]\n", diff);
+  EXPECT_LE(diff, 1e-6);
+  EXPECT_DOUBLE_EQ(resumed.state.at("history")[1].value("loss", -1.0), m.loss);
+
+  // Resuming a finished run trains no further and leaves the file alone.
+  const std::string before = ReadFile(parts);
+  TrainCnn(d(), QuickCnnConfig(30), parts, true, false);
+  EXPECT_EQ(ReadFile(parts), before);
+  // LoadCnn refuses other kinds.
+  nn::VqaModel vqa(nn::VqaConfig{});
+  nn::Checkpoint vm;
+  vm.kind = "vqa";
+  vm.config = nn::VqaConfigToJson(nn::VqaConfig{});
+  nn::SaveCheckpoint(dir + "/vqa.ckpt", *vqa, vm);
+  ExpectInputError([&] { LoadCnn(dir + "/vqa.ckpt"); }, {"vqa.ckpt", "holds a 'vqa' model, expected 'cnn'"});
+}
+
+// Regression: the logged train_loss (a moving average) once restarted at
+// 0 after a resume; it is kept in the checkpoint state now.
+TEST_F(TrainTest, TrainCnnResumeKeepsTheLoggedTrainLoss) {
+  const std::string dir = FreshDir("cnn_loss");
+  const std::string full = dir + "/full.ckpt", parts = dir + "/parts.ckpt";
+  TrainCnn(d(), QuickCnnConfig(15), full, false, false);
+  TrainCnn(d(), QuickCnnConfig(10), parts, false, false);
+  TrainCnn(d(), QuickCnnConfig(15), parts, /*resume=*/true, false);
+  const Json hf = nn::ReadCheckpointHeader(full).state.at("history");
+  const Json hp = nn::ReadCheckpointHeader(parts).state.at("history");
+  ASSERT_EQ(hp.back().value("step", -1), 15);
+  ASSERT_EQ(hf.back().value("step", -1), 15);
+  const double want = hf.back().value("train_loss", -1.0);
+  const double got = hp.back().value("train_loss", -1.0);
+  EXPECT_NEAR(got, want, 1e-6 * std::abs(want))
+      << "a resumed run logs another train loss than an uninterrupted one";
+}
+
+TEST_F(TrainTest, TrainVqaKeepsTheBestEpochWithVocabulary) {
+  const std::string dir = FreshDir("vqa");
+  const std::string ckpt = dir + "/vqa.ckpt";
+  nn::MultitaskCnn cnn = SmallCnn();
+  VqaTrainConfig c;
+  c.epochs = 4;
+  c.batch = 4;
+  c.lr = 1e-3;
+  c.threads = TorchThreads();
+  c.checkpoint_every = 2;
+  c.seed = 4;
+  const VqaReport report = TrainVqa(d(), cnn, c, ckpt, /*resume=*/false, /*progress=*/false);
+  int val_questions = 0;
+  for (const auto& r : d().questions) val_questions += d().SplitOf(r.question) == eqa::Split::kVal;
+  EXPECT_EQ(report.overall.count, val_questions);
+  EXPECT_GE(report.overall.accuracy, 0);
+  EXPECT_LE(report.overall.accuracy, 1);
+  if (val_questions > 0) {
+    EXPECT_GT(report.overall.mrr, 0);
+    EXPECT_LE(report.overall.mrr, 1);
+    EXPECT_GE(report.overall.mrr, report.overall.accuracy);
+  }
+  ASSERT_TRUE(fs::exists(ckpt));
+  ASSERT_TRUE(fs::exists(ckpt + ".last"));
+  EXPECT_EQ(nn::ReadCheckpointHeader(ckpt + ".last").state.value("epoch", -1), 4);
+  EXPECT_EQ(nn::ReadCheckpointHeader(ckpt + ".last").state.at("history").size(), 4u);
+
+  VqaBundle b = LoadVqa(ckpt);
+  EXPECT_FALSE(b.model->is_training());
+  EXPECT_EQ(b.vocab.ToJson(), d().vocab.ToJson());
+  EXPECT_EQ(b.answers.ToJson(), d().answers.ToJson());
+  EXPECT_EQ(b.model->config().question.vocab_size, d().vocab.size());
+  EXPECT_EQ(b.model->config().num_answers, d().answers.size());
+  EXPECT_EQ(b.model->config().image_dim, cnn->feature_dim());
+  // The best checkpoint holds the epoch whose val accuracy TrainVqa reports.
+  const nn::Checkpoint h = nn::ReadCheckpointHeader(ckpt);
+  EXPECT_DOUBLE_EQ(h.state.value("best_val_accuracy", -1.0), report.overall.accuracy);
+  const int best_epoch = h.state.value("epoch", -1);
+  EXPECT_GE(best_epoch, 1);
+  EXPECT_LE(best_epoch, 4);
+  // The loaded model answers a typed question.
+  torch::Tensor tokens, lengths;
+  EncodeQuestion(b.vocab, d().questions[0].question.text, &tokens, &lengths);
+  torch::NoGradGuard no_grad;
+  const nn::VqaOutputs out =
+      b.model->Forward(torch::zeros({1, 5, cnn->feature_dim()}), tokens, lengths);
+  EXPECT_EQ(out.logits.sizes(), (std::vector<int64_t>{1, d().answers.size()}));
+  // LoadVqa refuses a CNN checkpoint.
+  nn::Checkpoint cm;
+  cm.kind = "cnn";
+  cm.config = nn::CnnConfigToJson(cnn->config());
+  nn::SaveCheckpoint(dir + "/cnn.ckpt", *cnn, cm);
+  ExpectInputError([&] { LoadVqa(dir + "/cnn.ckpt"); }, {"cnn.ckpt", "holds a 'cnn' model, expected 'vqa'"});
+}
+
+// TrainVqa resumes from <ckpt>.last at its epoch and carries the history
+// on. Unlike the CNN (no dropout), the resumed parameters are not those of
+// an uninterrupted run: dropout draws from LibTorch's global generator,
+// which the checkpoint does not hold (printed, not asserted).
+TEST_F(TrainTest, TrainVqaResumesAtTheLastEpoch) {
+  const std::string dir = FreshDir("vqa_resume");
+  const std::string full = dir + "/full.ckpt", parts = dir + "/parts.ckpt";
+  nn::MultitaskCnn cnn = SmallCnn();
+  VqaTrainConfig c;
+  c.epochs = 4;
+  c.batch = 4;
+  c.threads = TorchThreads();
+  c.checkpoint_every = 2;
+  TrainVqa(d(), cnn, c, full, false, false);
+  c.epochs = 2;
+  TrainVqa(d(), cnn, c, parts, false, false);
+  EXPECT_EQ(nn::ReadCheckpointHeader(parts + ".last").state.value("epoch", -1), 2);
+  c.epochs = 4;
+  ::testing::internal::CaptureStderr();
+  TrainVqa(d(), cnn, c, parts, /*resume=*/true, /*progress=*/true);
+  const std::string log = ::testing::internal::GetCapturedStderr();
+  EXPECT_NE(log.find("resuming " + parts + ".last at epoch 2"), std::string::npos) << log;
+  const nn::Checkpoint hp = nn::ReadCheckpointHeader(parts + ".last");
+  const nn::Checkpoint hf = nn::ReadCheckpointHeader(full + ".last");
+  EXPECT_EQ(hp.state.value("epoch", -1), 4);
+  ASSERT_EQ(hp.state.at("history").size(), 4u);
+  ASSERT_EQ(hf.state.at("history").size(), 4u);
+  for (int e = 0; e < 4; ++e) EXPECT_EQ(hp.state.at("history")[e].value("epoch", -1), e + 1);
+  // The first two epochs are the same run.
+  for (int e = 0; e < 2; ++e)
+    EXPECT_EQ(hp.state.at("history")[e], hf.state.at("history")[e]) << "epoch " << e + 1;
+  VqaBundle a = LoadVqa(parts + ".last"), b = LoadVqa(full + ".last");
+  std::printf("[ vqa resumed vs uninterrupted: max parameter difference %g ]\n",
+              MaxTensorDiff(*a.model, *b.model));
+}
+
+}  // namespace
+}  // namespace nmc::train
