@@ -275,22 +275,23 @@ void RegisterFeatureBench(CLI::App* bench) {
     out["machine"] = {{"hardware_threads", HardwareThreads()}, {"torch_threads", torch::get_num_threads()}};
     Rng rng(5);
     Json rows = Json::array();
+    // Random free poses over the dataset's houses, drawn before timing.
+    std::vector<train::PoseQuery> pool_q;
+    while (pool_q.size() < 4096) {
+      const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
+      const sim::Rect b = w->house().Bounds();
+      const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
+      if (w->nav().IsFree(p.x, p.z)) pool_q.push_back({w.get(), p});
+    }
     for (int batch : {1, 16, 64}) {
       train::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
       int64_t frames = 0;
+      size_t next = 0;
       const auto t0 = Clock::now();
       double el = 0;
       while (el < *seconds) {
         std::vector<train::PoseQuery> q;
-        for (int i = 0; i < batch; ++i) {
-          const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
-          const sim::Rect b = w->house().Bounds();
-          sim::Pose p;
-          do {
-            p = {rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
-          } while (!w->nav().IsFree(p.x, p.z));
-          q.push_back({w.get(), p});
-        }
+        for (int i = 0; i < batch; ++i) q.push_back(pool_q[next++ % pool_q.size()]);
         fx.Features(q);
         frames += batch;
         el = std::chrono::duration<double>(Clock::now() - t0).count();
