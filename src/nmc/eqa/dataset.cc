@@ -3,6 +3,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/sim/house_io.h"
@@ -81,43 +82,6 @@ Json Header(const std::string& format) {
 
 // --- paths.bin ------------------------------------------------------------
 constexpr char kMagic[8] = {'N', 'M', 'C', 'P', 'A', 'T', 'H', 'S'};
-
-uint64_t Fnv1a(const char* data, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-template <typename T>
-void Put(std::string* out, T v) {
-  out->append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
-class Reader {
- public:
-  Reader(const std::string& b, size_t end, const std::string& src)
-      : b_(b), end_(end), src_(src) {}
-  template <typename T>
-  T Get(const char* field) {
-    if (pos_ + sizeof(T) > end_)
-      ThrowInputError(src_, field, "file is truncated");
-    T v;
-    std::memcpy(&v, b_.data() + pos_, sizeof v);
-    pos_ += sizeof v;
-    return v;
-  }
-  size_t pos() const { return pos_; }
-  void Skip(size_t n) { pos_ += n; }
-
- private:
-  const std::string& b_;
-  size_t end_;
-  const std::string& src_;
-  size_t pos_ = 0;
-};
 
 }  // namespace
 
@@ -200,19 +164,19 @@ const sim::House& Dataset::HouseOf(const Question& q) const {
 
 std::string EncodePaths(const std::vector<QuestionRecord>& records) {
   std::string out(kMagic, sizeof kMagic);
-  Put<uint32_t>(&out, kDatasetFormatVersion);
-  Put<uint32_t>(&out, static_cast<uint32_t>(records.size()));
+  AppendPod<uint32_t>(&out, kDatasetFormatVersion);
+  AppendPod<uint32_t>(&out, static_cast<uint32_t>(records.size()));
   for (const QuestionRecord& r : records) {
-    Put<int32_t>(&out, r.question.id);
-    Put<uint32_t>(&out, static_cast<uint32_t>(r.path.poses.size()));
+    AppendPod<int32_t>(&out, r.question.id);
+    AppendPod<uint32_t>(&out, static_cast<uint32_t>(r.path.poses.size()));
     for (size_t i = 0; i < r.path.poses.size(); ++i) {
-      Put<double>(&out, r.path.poses[i].x);
-      Put<double>(&out, r.path.poses[i].z);
-      Put<int16_t>(&out, static_cast<int16_t>(r.path.poses[i].heading));
-      Put<uint8_t>(&out, static_cast<uint8_t>(r.path.actions[i]));
+      AppendPod<double>(&out, r.path.poses[i].x);
+      AppendPod<double>(&out, r.path.poses[i].z);
+      AppendPod<int16_t>(&out, static_cast<int16_t>(r.path.poses[i].heading));
+      AppendPod<uint8_t>(&out, static_cast<uint8_t>(r.path.actions[i]));
     }
   }
-  Put<uint64_t>(&out, Fnv1a(out.data(), out.size()));
+  AppendPod<uint64_t>(&out, Fnv1a64(out.data(), out.size()));
   return out;
 }
 
@@ -224,10 +188,10 @@ void DecodePaths(const std::string& bytes, const std::string& source,
   const size_t body = bytes.size() - 8;
   uint64_t stored;
   std::memcpy(&stored, bytes.data() + body, 8);
-  if (stored != Fnv1a(bytes.data(), body))
+  if (stored != Fnv1a64(bytes.data(), body))
     ThrowInputError(source, "checksum", "the file is damaged (checksum mismatch)");
-  Reader in(bytes, body, source);
-  in.Skip(sizeof kMagic);
+  ByteReader in(bytes, body, source);
+  in.Skip(sizeof kMagic, "magic");
   const uint32_t version = in.Get<uint32_t>("version");
   if (version != kDatasetFormatVersion)
     ThrowInputError(source, "version", "unsupported version " + std::to_string(version));

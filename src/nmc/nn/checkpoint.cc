@@ -4,6 +4,7 @@
 #include <map>
 #include <sstream>
 
+#include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 
@@ -13,22 +14,8 @@ namespace {
 
 constexpr char kMagic[8] = {'N', 'M', 'C', 'C', 'K', 'P', 'T', '1'};
 
-uint64_t Fnv1a(const char* data, size_t n) {
-  uint64_t h = 1469598103934665603ull;
-  for (size_t i = 0; i < n; ++i) {
-    h ^= static_cast<unsigned char>(data[i]);
-    h *= 1099511628211ull;
-  }
-  return h;
-}
-
-template <typename T>
-void Put(std::string* out, T v) {
-  out->append(reinterpret_cast<const char*>(&v), sizeof v);
-}
-
 void PutBytes(std::string* out, const std::string& s) {
-  Put<uint64_t>(out, s.size());
+  AppendPod<uint64_t>(out, s.size());
   out->append(s);
 }
 
@@ -65,41 +52,6 @@ std::map<std::string, torch::Tensor> NamedTensors(const torch::nn::Module& m) {
   return out;
 }
 
-class Reader {
- public:
-  Reader(const std::string& b, size_t end, const std::string& src)
-      : b_(b), end_(end), src_(src) {}
-  template <typename T>
-  T Get(const char* what) {
-    Need(sizeof(T), what);
-    T v;
-    std::memcpy(&v, b_.data() + pos_, sizeof v);
-    pos_ += sizeof v;
-    return v;
-  }
-  std::string Bytes(size_t n, const char* what) {
-    Need(n, what);
-    std::string s = b_.substr(pos_, n);
-    pos_ += n;
-    return s;
-  }
-  const char* Ptr() const { return b_.data() + pos_; }
-  void Skip(size_t n, const char* what) {
-    Need(n, what);
-    pos_ += n;
-  }
-  size_t pos() const { return pos_; }
-
- private:
-  void Need(size_t n, const char* what) {
-    if (pos_ + n > end_) ThrowInputError(src_, what, "file is truncated");
-  }
-  const std::string& b_;
-  size_t end_;
-  const std::string& src_;
-  size_t pos_ = 0;
-};
-
 struct Parsed {
   Checkpoint meta;
   struct Entry {
@@ -116,9 +68,9 @@ Parsed Parse(const std::string& bytes, const std::string& path) {
   const size_t body = bytes.size() - 8;
   uint64_t stored;
   std::memcpy(&stored, bytes.data() + body, 8);
-  if (stored != Fnv1a(bytes.data(), body))
+  if (stored != Fnv1a64(bytes.data(), body))
     ThrowInputError(path, "checksum", "the checkpoint is damaged or truncated");
-  Reader in(bytes, body, path);
+  ByteReader in(bytes, body, path);
   in.Skip(sizeof kMagic, "magic");
   const uint32_t version = in.Get<uint32_t>("version");
   if (version != kCheckpointVersion)
@@ -157,24 +109,24 @@ std::string ShapeString(const std::vector<int64_t>& s) {
 void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
                     const Checkpoint& meta) {
   std::string out(kMagic, sizeof kMagic);
-  Put<uint32_t>(&out, kCheckpointVersion);
+  AppendPod<uint32_t>(&out, kCheckpointVersion);
   const Json header = {{"kind", meta.kind}, {"config", meta.config}, {"state", meta.state}};
   PutBytes(&out, header.dump());
   const auto tensors = NamedTensors(module);
-  Put<uint32_t>(&out, static_cast<uint32_t>(tensors.size()));
+  AppendPod<uint32_t>(&out, static_cast<uint32_t>(tensors.size()));
   for (const auto& [name, t] : tensors) {
     const torch::Tensor c = t.detach().cpu().contiguous();
-    Put<uint32_t>(&out, static_cast<uint32_t>(name.size()));
+    AppendPod<uint32_t>(&out, static_cast<uint32_t>(name.size()));
     out.append(name);
-    Put<uint8_t>(&out, ToDType(c.scalar_type()));
-    Put<uint32_t>(&out, static_cast<uint32_t>(c.dim()));
-    for (int64_t d : c.sizes()) Put<int64_t>(&out, d);
+    AppendPod<uint8_t>(&out, ToDType(c.scalar_type()));
+    AppendPod<uint32_t>(&out, static_cast<uint32_t>(c.dim()));
+    for (int64_t d : c.sizes()) AppendPod<int64_t>(&out, d);
     const size_t bytes = c.numel() * c.element_size();
-    Put<uint64_t>(&out, bytes);
+    AppendPod<uint64_t>(&out, bytes);
     out.append(static_cast<const char*>(c.data_ptr()), bytes);
   }
   PutBytes(&out, meta.optimizer);
-  Put<uint64_t>(&out, Fnv1a(out.data(), out.size()));
+  AppendPod<uint64_t>(&out, Fnv1a64(out.data(), out.size()));
   WriteFileAtomic(path, out);
 }
 
