@@ -24,8 +24,12 @@ torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
                           ThreadPool* pool) {
   const int n = static_cast<int>(queries.size());
   const int s = image_size;
-  torch::Tensor out = torch::empty({n, 3, s, s}, torch::kFloat);
-  float* data = out.data_ptr<float>();
+  // The renderer writes interleaved RGB, which is the channels-last (NHWC)
+  // layout: fill an NHWC buffer and hand out its [N, 3, S, S] view. With
+  // channels-last input LibTorch's CPU convolutions run the encoder about
+  // 1.5x faster than with NCHW, and nothing is transposed here.
+  torch::Tensor nhwc = torch::empty({n, s, s, 3}, torch::kFloat);
+  float* data = nhwc.data_ptr<float>();
   thread_local render::Frame frame;
   pool->ParallelFor(n, [&](int i, int) {
     const PoseQuery& q = queries[i];
@@ -34,14 +38,9 @@ torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
     render::Render(q.world->scene(), cam, render::kRgb, &frame);
     float* dst = data + static_cast<size_t>(i) * 3 * s * s;
     const uint8_t* src = frame.rgb.data();
-    const size_t plane = static_cast<size_t>(s) * s;
-    for (size_t p = 0; p < plane; ++p) {
-      dst[p] = src[3 * p] * (1.f / 255);
-      dst[plane + p] = src[3 * p + 1] * (1.f / 255);
-      dst[2 * plane + p] = src[3 * p + 2] * (1.f / 255);
-    }
+    for (size_t p = 0; p < 3 * static_cast<size_t>(s) * s; ++p) dst[p] = src[p] * (1.f / 255);
   });
-  return out;
+  return nhwc.permute({0, 3, 1, 2});
 }
 
 size_t FeatureExtractor::KeyHash::operator()(const Key& k) const {
@@ -94,7 +93,13 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
     t0 = Clock::now();
     {
       torch::NoGradGuard no_grad;
-      feats.slice(0, c0, c1).copy_(cnn_->Encode(frames));
+      // Measured with LibTorch 1.13 here: when the first pass at a batch
+      // size gets channels-last input, every later channels-last pass at
+      // that size stays slow (40 ms instead of 9 ms for 64 frames); one
+      // NCHW pass first avoids it.
+      const int64_t b = static_cast<int64_t>(c1 - c0);
+      const bool first = warmed_sizes_.insert(b).second;
+      feats.slice(0, c0, c1).copy_(cnn_->Encode(first ? frames.contiguous() : frames));
     }
     stats_.cnn_s += Since(t0);
   }

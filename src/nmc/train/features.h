@@ -8,6 +8,7 @@
 #include <torch/torch.h>
 
 #include <cstdint>
+#include <set>
 #include <unordered_map>
 #include <vector>
 
@@ -32,7 +33,7 @@ struct FeatureStats {
 };
 
 // Renders RGB frames of `queries` (in parallel on `pool`) into a
-// [N, 3, S, S] float tensor in [0, 1].
+// [N, 3, S, S] float tensor in [0, 1] (a channels-last view).
 torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
                           ThreadPool* pool);
 
@@ -68,6 +69,7 @@ class FeatureExtractor {
   ThreadPool pool_;
   size_t cache_limit_;
   std::unordered_map<Key, std::vector<float>, KeyHash> cache_;
+  std::set<int64_t> warmed_sizes_;  // batch sizes encoded once in NCHW
   FeatureStats stats_;
 };
 
