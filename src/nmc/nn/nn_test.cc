@@ -27,6 +27,7 @@
 #include "nmc/env/env.h"
 #include "nmc/eqa/vocab.h"
 #include "nmc/nn/checkpoint.h"
+#include "nmc/nn/test_util.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/vqa.h"
 #include "nmc/render/renderer.h"
@@ -35,6 +36,10 @@
 
 namespace nmc::nn {
 namespace {
+
+using nn::testing::ExpectInputError;
+using nn::testing::Tensors;
+using nn::testing::TorchThreads;
 
 namespace fs = std::filesystem;
 namespace F = torch::nn::functional;
@@ -59,27 +64,6 @@ void WriteBytes(const std::string& path, const std::string& bytes) {
   ASSERT_TRUE(out.good()) << path;
 }
 
-// `fn` throws InputError whose message holds every one of `parts`.
-void ExpectInputError(const std::function<void()>& fn,
-                      const std::vector<std::string>& parts) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-  }
-}
-
-// Every named parameter and buffer of `m`.
-std::map<std::string, torch::Tensor> Tensors(const torch::nn::Module& m) {
-  std::map<std::string, torch::Tensor> out;
-  for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
-  for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
-  return out;
-}
-
 // Every tensor of `a` equals (bitwise) the tensor of the same name in `b`,
 // and the names agree.
 void ExpectSameTensors(const torch::nn::Module& a, const torch::nn::Module& b) {
@@ -99,15 +83,6 @@ bool AnyTensorDiffers(const torch::nn::Module& a, const torch::nn::Module& b) {
   for (const auto& [name, t] : ta)
     if (!torch::equal(t, tb.at(name))) return true;
   return false;
-}
-
-// LibTorch threads for these tests: 1 unless NMC_TEST_TORCH_THREADS says
-// otherwise. On the shared 2-core build machine, 2 OpenMP threads next to
-// another busy process spin against each other (libgomp's active wait) and
-// made a small CNN step about 90x slower (4.4 s instead of 50 ms).
-int TorchThreads() {
-  const char* v = std::getenv("NMC_TEST_TORCH_THREADS");
-  return v && std::atoi(v) > 0 ? std::atoi(v) : 1;
 }
 
 class NnTest : public ::testing::Test {

@@ -28,6 +28,7 @@
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/checkpoint.h"
+#include "nmc/nn/test_util.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/vqa.h"
 #include "nmc/render/renderer.h"
@@ -41,16 +42,12 @@
 namespace nmc::train {
 namespace {
 
+using nn::testing::ExpectInputError;
+using nn::testing::Tensors;
+using nn::testing::TorchThreads;
+
 namespace fs = std::filesystem;
 using sim::testing::MakeObject;
-
-// LibTorch (and render) threads: 1 unless NMC_TEST_TORCH_THREADS says
-// otherwise; see nn_test.cc (2 OpenMP threads on the shared 2-core machine
-// spin against the other busy process and run many times slower).
-int TorchThreads() {
-  const char* v = std::getenv("NMC_TEST_TORCH_THREADS");
-  return v && std::atoi(v) > 0 ? std::atoi(v) : 1;
-}
 
 fs::path ScratchRoot() {
   return fs::path(::testing::TempDir()) / ("nmc_train_test_" + std::to_string(getpid()));
@@ -61,24 +58,6 @@ std::string FreshDir(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
-}
-
-void ExpectInputError(const std::function<void()>& fn, const std::vector<std::string>& parts) {
-  try {
-    fn();
-    ADD_FAILURE() << "no InputError thrown";
-  } catch (const InputError& e) {
-    const std::string msg = e.what();
-    for (const std::string& p : parts)
-      EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
-  }
-}
-
-std::map<std::string, torch::Tensor> Tensors(const torch::nn::Module& m) {
-  std::map<std::string, torch::Tensor> out;
-  for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
-  for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
-  return out;
 }
 
 // Largest absolute difference over every tensor (names must agree);
