@@ -4,16 +4,16 @@
 #include <fstream>
 #include <memory>
 #include <thread>
-#include <unordered_map>
 #include <algorithm>
 #include <cmath>
-#include <deque>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "nmc/core/rng.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/env/env.h"
+#include "nmc/expert/planner.h"
+#include "nmc/expert/targets.h"
 #include "nmc/render/renderer.h"
 
 namespace nmc::app {
@@ -57,37 +57,6 @@ double Rate(double seconds, Fn fn) {
   return calls / elapsed;
 }
 
-// Fewest actions from `start` to any pose within 0.3 m of (gx, gz) facing
-// heading gh, by breadth-first search over the pose lattice (positions
-// merged at 5 cm). -1 if not found within max_actions.
-int ShortestActions(const sim::NavMap& nav, const sim::Pose& start, double gx,
-                    double gz, int gh, int max_actions) {
-  const int nh = nav.config().num_headings;
-  auto key = [&](const sim::Pose& p) {
-    const int64_t i = std::lround(p.x / 0.05), j = std::lround(p.z / 0.05);
-    return (i * 100003 + j) * 64 + p.heading;
-  };
-  std::unordered_map<int64_t, int> seen;
-  std::deque<std::pair<sim::Pose, int>> q{{start, 0}};
-  seen[key(start)] = 0;
-  while (!q.empty()) {
-    const auto [p, d] = q.front();
-    q.pop_front();
-    if (std::hypot(p.x - gx, p.z - gz) < 0.3 && p.heading == gh) return d;
-    if (d >= max_actions) continue;
-    for (int a = 0; a < 3; ++a) {
-      const sim::StepOutcome o = nav.Step(p, a);
-      if (o.collided) continue;
-      const int64_t k = key(o.pose);
-      if (seen.count(k)) continue;
-      seen[k] = d + 1;
-      q.push_back({o.pose, d + 1});
-    }
-  }
-  (void)nh;
-  return -1;
-}
-
 }  // namespace
 
 void RegisterBenchCommands(CLI::App* app) {
@@ -118,23 +87,18 @@ void RegisterBenchCommands(CLI::App* app) {
           const sim::Object& o = h.objects[rng.UniformInt(0, static_cast<int>(h.objects.size()) - 1)];
           const std::vector<int> near = nav.CellsNear(o.Footprint(), 0.5);
           if (near.empty()) continue;
+          // The expert's own pieces: a spawn among the farthest 5% and the
+          // A* planner, towards a pose facing the object from its nearest
+          // free cell.
           const sim::DistanceField f = nav.DistanceTo(near);
-          std::vector<std::pair<float, int>> cells;
-          for (int c = 0; c < static_cast<int>(f.metres.size()); ++c)
-            if (std::isfinite(f.metres[c])) cells.push_back({f.metres[c], c});
-          std::sort(cells.begin(), cells.end());
-          const int pick = static_cast<int>(cells.size() * (0.95 + 0.05 * rng.Uniform())) - 1;
-          const int sc = cells[std::max(0, pick)].second;
-          sim::Pose start;
-          nav.CellCenter(sc % nav.grid_nx(), sc / nav.grid_nx(), &start.x, &start.z);
-          start.heading = rng.UniformInt(0, s.agent.num_headings - 1);
-          double gx, gz;
-          nav.CellCenter(near[0] % nav.grid_nx(), near[0] / nav.grid_nx(), &gx, &gz);
-          const int gh = sim::NearestHeading(o.x - gx, o.z - gz, s.agent.num_headings);
-          const int n = ShortestActions(nav, start, gx, gz, gh, 400);
-          if (n > 0) {
-            lengths.push_back(n + 1);  // + stop
-            geo.push_back(cells[std::max(0, pick)].first);
+          const sim::Pose start = expert::DrawSpawn(nav, f, expert::TargetConfig(), &rng);
+          expert::Goal goal;
+          nav.CellCenter(near[0] % nav.grid_nx(), near[0] / nav.grid_nx(), &goal.x, &goal.z);
+          goal.heading = sim::NearestHeading(o.x - goal.x, o.z - goal.z, s.agent.num_headings);
+          expert::ExpertPath path;
+          if (expert::PlanPath(nav, start, goal, expert::PlannerConfig(), &path)) {
+            lengths.push_back(path.size());  // includes the final stop
+            geo.push_back(nav.Lookup(f, start.x, start.z));
           }
         }
       }

@@ -40,28 +40,34 @@ Settings ResolveSettings(const SettingsFlags& flags) {
     FromJson(file, flags.config_path);  // validates with file and field names
     j.merge_patch(file);
   }
-  for (const std::string& set : flags.sets) {
+  ApplySetOverrides(&j, flags.sets);
+  return FromJson(j, flags.sets.empty() ? flags.config_path : "--set flags");
+}
+
+void ApplySetOverrides(Json* j, const std::vector<std::string>& sets) {
+  for (const std::string& set : sets) {
     const std::string source = "--set " + set;
     const size_t eq = set.find('=');
-    const size_t dot = set.find('.');
-    if (eq == std::string::npos || dot == std::string::npos || dot > eq)
-      ThrowInputError(source, "", "expected section.key=value");
-    const std::string section = set.substr(0, dot);
-    const std::string key = set.substr(dot + 1, eq - dot - 1);
-    const std::string value = set.substr(eq + 1);
-    if (!j.contains(section))
-      ThrowInputError(source, section, "unknown settings section");
-    if (!j[section].contains(key))
-      ThrowInputError(source, section + "." + key, "unknown setting");
-    Json v;
-    try {
-      v = Json::parse(value);
-    } catch (const Json::parse_error&) {
-      ThrowInputError(source, section + "." + key, "value is not a number or JSON literal");
+    if (eq == std::string::npos || eq == 0)
+      ThrowInputError(source, "", "expected key=value (key may be a.b.c)");
+    const std::string path = set.substr(0, eq);
+    Json* node = j;
+    size_t start = 0;
+    for (;;) {
+      const size_t dot = path.find('.', start);
+      const std::string part = path.substr(start, dot == std::string::npos ? dot : dot - start);
+      if (!node->is_object() || !node->contains(part))
+        ThrowInputError(source, path.substr(0, dot), "unknown setting");
+      node = &(*node)[part];
+      if (dot == std::string::npos) break;
+      start = dot + 1;
     }
-    j[section][key] = v;
+    try {
+      *node = Json::parse(set.substr(eq + 1));
+    } catch (const Json::parse_error&) {
+      ThrowInputError(source, path, "value is not a number or JSON literal");
+    }
   }
-  return FromJson(j, flags.sets.empty() ? flags.config_path : "--set flags");
 }
 
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,

@@ -32,6 +32,11 @@ void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);
 // InputError naming the file or the flag on a bad value.
 Settings ResolveSettings(const SettingsFlags& flags);
 
+// Applies each "a.b.c=value" of `sets` (value parsed as JSON) to an
+// existing field of `j`; an unknown field or a bad value throws InputError
+// naming the flag and the field.
+void ApplySetOverrides(Json* j, const std::vector<std::string>& sets);
+
 // Loads a house file, or generates the house of `seed` when path is empty.
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings);

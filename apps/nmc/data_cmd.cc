@@ -16,7 +16,7 @@ namespace nmc::app {
 
 namespace {
 
-// Applies --set dataset.key=value overrides (JSON values) to a config.
+// The preset, then --config FILE, then --set key=value overrides.
 eqa::DatasetConfig ResolveDatasetConfig(const std::string& preset,
                                         const std::string& config_path,
                                         const std::vector<std::string>& sets) {
@@ -26,26 +26,7 @@ eqa::DatasetConfig ResolveDatasetConfig(const std::string& preset,
     eqa::DatasetConfigFromJson(JsonReader(file, config_path));  // validate
     j.merge_patch(file);
   }
-  for (const std::string& set : sets) {
-    const std::string source = "--set " + set;
-    const size_t eq = set.find('=');
-    if (eq == std::string::npos) ThrowInputError(source, "", "expected key=value (key may be a.b)");
-    Json* node = &j;
-    std::string key = set.substr(0, eq);
-    size_t dot;
-    while ((dot = key.find('.')) != std::string::npos) {
-      const std::string part = key.substr(0, dot);
-      if (!node->contains(part)) ThrowInputError(source, part, "unknown setting");
-      node = &(*node)[part];
-      key = key.substr(dot + 1);
-    }
-    if (!node->contains(key)) ThrowInputError(source, key, "unknown setting");
-    try {
-      (*node)[key] = Json::parse(set.substr(eq + 1));
-    } catch (const Json::parse_error&) {
-      ThrowInputError(source, key, "value is not a number or JSON literal");
-    }
-  }
+  ApplySetOverrides(&j, sets);
   return eqa::DatasetConfigFromJson(JsonReader(j, sets.empty() ? "preset" : "--set flags"));
 }
 

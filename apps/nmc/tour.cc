@@ -40,28 +40,31 @@ std::vector<TourStep> PlanTour(const sim::NavMap& nav, const sim::Pose& start,
   sim::Pose pose = start;
   const int here = h.RoomAt(pose.x, pose.z);
   if (here >= 0) visited[here] = true;
+  // One distance field per room (to a small zone at its centre), computed
+  // once: the fields do not depend on where the agent is.
+  std::vector<sim::DistanceField> fields(n);
+  for (int r = 0; r < n; ++r) {
+    const sim::Rect& c = h.rooms[r].cell;
+    std::vector<int> goal = nav.CellsNear(
+        {c.CenterX() - 0.3, c.CenterZ() - 0.3, c.CenterX() + 0.3, c.CenterZ() + 0.3}, 0.6);
+    if (goal.empty()) goal = nav.CellsInRoom(r);
+    if (!goal.empty()) fields[r] = nav.DistanceTo(goal);
+  }
   while (static_cast<int>(steps.size()) <= max_steps) {
     // Nearest unvisited room (by geodesic distance from here).
     int target = -1;
-    sim::DistanceField field;
     float best = sim::DistanceField::kUnreachable;
     for (int r = 0; r < n; ++r) {
-      if (visited[r]) continue;
-      const sim::Rect& c = h.rooms[r].cell;
-      std::vector<int> goal = nav.CellsNear(
-          {c.CenterX() - 0.3, c.CenterZ() - 0.3, c.CenterX() + 0.3, c.CenterZ() + 0.3}, 0.6);
-      if (goal.empty()) goal = nav.CellsInRoom(r);
-      if (goal.empty()) continue;
-      sim::DistanceField f = nav.DistanceTo(goal);
-      const float d = nav.Lookup(f, pose.x, pose.z);
+      if (visited[r] || fields[r].metres.empty()) continue;
+      const float d = nav.Lookup(fields[r], pose.x, pose.z);
       if (d < best) {
         best = d;
         target = r;
-        field = std::move(f);
       }
     }
     if (target < 0) break;
     visited[target] = true;
+    const sim::DistanceField& field = fields[target];
     // Walk until close to the goal region or stuck.
     int stuck = 0;
     while (static_cast<int>(steps.size()) <= max_steps) {

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "apps/nmc/commands.h"
+#include "apps/nmc/common.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
@@ -20,19 +21,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Applies key=value overrides (JSON values) to a config object.
+// The defaults of a training config with --set overrides applied.
 Json ApplySets(Json j, const std::vector<std::string>& sets) {
-  for (const std::string& set : sets) {
-    const size_t eq = set.find('=');
-    if (eq == std::string::npos) ThrowInputError("--set " + set, "", "expected key=value");
-    const std::string key = set.substr(0, eq);
-    if (!j.contains(key)) ThrowInputError("--set " + set, key, "unknown setting");
-    try {
-      j[key] = Json::parse(set.substr(eq + 1));
-    } catch (const Json::parse_error&) {
-      ThrowInputError("--set " + set, key, "value is not a number or JSON literal");
-    }
-  }
+  ApplySetOverrides(&j, sets);
   return j;
 }
 

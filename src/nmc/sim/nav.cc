@@ -58,7 +58,7 @@ NavMap::NavMap(const House& house, const AgentConfig& config)
     }
 }
 
-bool NavMap::PointFree(double x, double z) const {
+bool NavMap::IsFree(double x, double z) const {
   bool in_room = false;
   for (const Rect& c : room_cells_)
     if (c.Contains(x, z)) {
@@ -75,13 +75,11 @@ bool NavMap::PointFree(double x, double z) const {
   return true;
 }
 
-bool NavMap::IsFree(double x, double z) const { return PointFree(x, z); }
-
 bool NavMap::MoveFree(double x0, double z0, double x1, double z1) const {
   const int n = std::max(1, config_.collision_samples);
   for (int s = 1; s <= n; ++s) {
     const double t = static_cast<double>(s) / n;
-    if (!PointFree(x0 + (x1 - x0) * t, z0 + (z1 - z0) * t)) return false;
+    if (!IsFree(x0 + (x1 - x0) * t, z0 + (z1 - z0) * t)) return false;
   }
   return true;
 }

@@ -81,8 +81,6 @@ class NavMap {
   float Lookup(const DistanceField& field, double x, double z) const;
 
  private:
-  bool PointFree(double x, double z) const;
-
   const House* house_;
   AgentConfig config_;
   std::vector<Rect> obstacles_;

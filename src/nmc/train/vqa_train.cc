@@ -116,10 +116,8 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex) {
       ++s->count;
     }
   }
-  for (VqaScores* s : {&rep.overall}) {
-    s->accuracy /= s->count;
-    s->mrr /= s->count;
-  }
+  rep.overall.accuracy /= rep.overall.count;
+  rep.overall.mrr /= rep.overall.count;
   for (auto& [t, s] : rep.per_type) {
     s.accuracy /= s.count;
     s.mrr /= s.count;
