@@ -11,6 +11,9 @@ void RegisterDemoCommand(CLI::App* app);
 void RegisterBenchCommands(CLI::App* app);
 void RegisterDataCommands(CLI::App* app);
 void RegisterTrainCommands(CLI::App* app);
+// Adds train bc, eval subpolicies|master|eqa and the episode group (after
+// RegisterTrainCommands, whose train and eval groups it extends).
+void RegisterPolicyCommands(CLI::App* app);
 // Adds "features" under the bench group.
 void RegisterFeatureBench(CLI::App* bench);
 

@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterBenchCommands(&app);
   nmc::app::RegisterDataCommands(&app);
   nmc::app::RegisterTrainCommands(&app);
+  nmc::app::RegisterPolicyCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -19,6 +19,15 @@ const char* SplitName(Split s) {
   return "?";
 }
 
+bool ParseSplit(const std::string& name, Split* s) {
+  for (Split c : {Split::kTrain, Split::kVal, Split::kTest})
+    if (name == SplitName(c)) {
+      *s = c;
+      return true;
+    }
+  return false;
+}
+
 DatasetConfig PresetConfig(const std::string& name) {
   DatasetConfig c;
   c.preset = name;

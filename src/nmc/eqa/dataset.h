@@ -33,6 +33,8 @@ inline constexpr int kSpawnKs[3] = {10, 30, 50};
 
 enum class Split : int { kTrain = 0, kVal, kTest };
 const char* SplitName(Split s);
+// Parses a SplitName; false for another name.
+bool ParseSplit(const std::string& name, Split* s);
 
 // Everything that decides a dataset's contents.
 struct DatasetConfig {

@@ -53,6 +53,25 @@ void EncodeQuestion(const eqa::Vocabulary& vocab, const std::string& text,
   *lengths = torch::full({1}, static_cast<int64_t>(ids.size()), torch::kLong);
 }
 
+void EncodeQuestions(const eqa::Vocabulary& vocab, const std::vector<std::string>& texts,
+                     torch::Tensor* tokens, torch::Tensor* lengths) {
+  std::vector<std::vector<int>> encoded;
+  size_t max_len = 1;
+  for (const std::string& t : texts) {
+    encoded.push_back(vocab.Encode(t));
+    max_len = std::max(max_len, encoded.back().size());
+  }
+  const int64_t n = static_cast<int64_t>(texts.size());
+  *tokens = torch::zeros({n, static_cast<int64_t>(max_len)}, torch::kLong);
+  *lengths = torch::zeros({n}, torch::kLong);
+  auto tok = tokens->accessor<int64_t, 2>();
+  auto len = lengths->accessor<int64_t, 1>();
+  for (int64_t i = 0; i < n; ++i) {
+    for (size_t t = 0; t < encoded[i].size(); ++t) tok[i][t] = encoded[i][t];
+    len[i] = static_cast<int64_t>(encoded[i].size());
+  }
+}
+
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int frames,
                             FeatureExtractor* features,
                             const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
@@ -64,8 +83,7 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
   VqaExamples ex;
   const int n = static_cast<int>(recs.size());
   std::vector<PoseQuery> queries;
-  size_t max_len = 1;
-  std::vector<std::vector<int>> encoded;
+  std::vector<std::string> texts;
   for (const eqa::QuestionRecord* r : recs) {
     const env::HouseWorld* w = by_name.at(r->question.house);
     const int len = r->path.size();
@@ -73,21 +91,14 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
       const int idx = std::max(0, len - frames + k);
       queries.push_back({w, r->path.poses[idx]});
     }
-    encoded.push_back(data.vocab.Encode(r->question.text));
-    max_len = std::max(max_len, encoded.back().size());
+    texts.push_back(r->question.text);
     ex.types.push_back(r->question.type);
   }
   ex.features = n ? features->Features(queries).view({n, frames, -1})
                   : torch::zeros({0, frames, features->feature_dim()});
-  ex.tokens = torch::zeros({n, static_cast<int64_t>(max_len)}, torch::kLong);
-  ex.lengths = torch::zeros({n}, torch::kLong);
+  EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
   ex.answers = torch::zeros({n}, torch::kLong);
-  auto tok = ex.tokens.accessor<int64_t, 2>();
-  for (int i = 0; i < n; ++i) {
-    for (size_t t = 0; t < encoded[i].size(); ++t) tok[i][t] = encoded[i][t];
-    ex.lengths[i] = static_cast<int64_t>(encoded[i].size());
-    ex.answers[i] = data.answers.Id(recs[i]->question.answer);
-  }
+  for (int i = 0; i < n; ++i) ex.answers[i] = data.answers.Id(recs[i]->question.answer);
   return ex;
 }
 

@@ -42,6 +42,11 @@ void EncodeQuestion(const eqa::Vocabulary& vocab, const std::string& text,
                     torch::Tensor* tokens, torch::Tensor* lengths,
                     std::vector<std::string>* unknown = nullptr);
 
+// Encodes several questions into <NULL>-padded [N, T] tokens and [N]
+// lengths (T >= 1).
+void EncodeQuestions(const eqa::Vocabulary& vocab, const std::vector<std::string>& texts,
+                     torch::Tensor* tokens, torch::Tensor* lengths);
+
 // Examples of the questions of `split`, with the last `frames` poses of
 // each expert path encoded by `features`.
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split,

@@ -1,0 +1,285 @@
+// nmc train bc, nmc eval subpolicies|master|eqa, nmc episode render.
+#include <torch/torch.h>
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "apps/nmc/commands.h"
+#include "apps/nmc/common.h"
+#include "nmc/core/file_io.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/episode_render.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/eval/executor.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/train/bc.h"
+#include "nmc/train/cnn_train.h"
+
+namespace nmc::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Options shared by the evaluation commands.
+struct EvalFlags {
+  std::string data;
+  std::string cnn = "out/cnn.ckpt";
+  std::string vqa = "out/vqa.ckpt";
+  std::string master = "out/master.ckpt";
+  std::string subpolicies = "out/subpolicies.ckpt";
+  std::string pacman = "out/pacman.ckpt";
+  std::vector<std::string> sets;
+  int threads = 2;
+};
+
+void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, bool pacman) {
+  cmd->add_option("--data", f->data, "dataset directory")->required();
+  cmd->add_option("--cnn", f->cnn, "CNN checkpoint")->capture_default_str();
+  if (vqa) cmd->add_option("--vqa", f->vqa, "VQA checkpoint")->capture_default_str();
+  if (master) cmd->add_option("--master", f->master, "master checkpoint")->capture_default_str();
+  if (sub)
+    cmd->add_option("--subpolicies", f->subpolicies, "sub-policies checkpoint")->capture_default_str();
+  if (pacman) cmd->add_option("--pacman", f->pacman, "PACMAN checkpoint")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "LibTorch and rendering threads")->capture_default_str();
+  cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100")->take_all();
+}
+
+eval::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
+  Json j = eval::ExecutorConfigToJson(eval::ExecutorConfig());
+  ApplySetOverrides(&j, f.sets);
+  return eval::ExecutorConfigFromJson(JsonReader(j, "--set flags"));
+}
+
+void PrintTasks(const char* label, const std::vector<eval::TaskSuccess>& s) {
+  std::printf("%-8s exit-room %5.1f%% (%d)  find-room %5.1f%% (%d)  find-object %5.1f%% (%d)\n",
+              label, s[0].Rate(), s[0].episodes, s[1].Rate(), s[1].episodes, s[2].Rate(),
+              s[2].episodes);
+}
+
+Json TasksJson(const std::vector<eval::TaskSuccess>& s) {
+  const char* names[] = {"exit-room", "find-room", "find-object"};
+  Json j;
+  for (int t = 0; t < nn::kNumSubTasks; ++t)
+    j[names[t]] = {{"success_pct", s[t].Rate()}, {"episodes", s[t].episodes}};
+  return j;
+}
+
+}  // namespace
+
+void RegisterPolicyCommands(CLI::App* app) {
+  CLI::App* trn = app->get_subcommand("train");
+  CLI::App* evl = app->get_subcommand("eval");
+  {
+    auto* cmd = trn->add_subcommand(
+        "bc", "behaviour cloning of the NMC master, the sub-policies or PACMAN on expert paths");
+    auto data = std::make_shared<std::string>();
+    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+    auto model = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto preset = std::make_shared<std::string>("cpu");
+    auto sets = std::make_shared<std::vector<std::string>>();
+    auto fresh = std::make_shared<bool>(false);
+    cmd->add_option("--data", *data, "dataset directory")->required();
+    cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+    cmd->add_option("--model", *model, "master | subpolicies | pacman")->required();
+    cmd->add_option("--out", *out, "checkpoint path (default out/<model>.ckpt)");
+    cmd->add_option("--preset", *preset, "model sizes: cpu (hidden 256) | paper (hidden 1024)")
+        ->capture_default_str();
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512")
+        ->take_all();
+    cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+    cmd->callback([=] {
+      const train::BcModel m = train::ParseBcModel(*model, "--model");
+      const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
+      train::BcConfig defaults;
+      defaults.policy = nn::PolicyPreset(*preset);
+      if (m == train::BcModel::kPacman) defaults.batch = 20;  // EQA
+      Json cj = train::BcConfigToJson(defaults);
+      ApplySetOverrides(&cj, *sets);
+      const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
+      const eqa::Dataset d = eqa::LoadDataset(*data);
+      MakeDirs(std::filesystem::path(path).parent_path().string());
+      const train::BcReport r = train::TrainBc(d, train::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
+      Json report = r.ToJson();
+      report["config"] = cj;
+      SaveJsonFile(path + ".json", report);
+      std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), path.c_str(), path.c_str());
+    });
+  }
+  {
+    auto* cmd = evl->add_subcommand(
+        "subpolicies", "success rate per sub-policy task on validation houses: BC, random, expert");
+    auto f = std::make_shared<EvalFlags>();
+    auto split = std::make_shared<std::string>("val");
+    auto out = std::make_shared<std::string>("out/eval_subpolicies.json");
+    AddEvalFlags(cmd, f.get(), false, false, true, false);
+    cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
+    cmd->add_option("--out", *out, "JSON report")->capture_default_str();
+    cmd->callback([=] {
+      torch::set_num_threads(f->threads);
+      const eqa::Dataset d = eqa::LoadDataset(f->data);
+      eqa::Split sp;
+      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      eval::ExecutorConfig ec = ExecutorFromFlags(*f);
+      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
+      train::PolicyBundle policies;
+      train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
+      const eval::Worlds worlds(d, cnn->config().image_size);
+      train::FeatureExtractor fx(cnn, f->threads);
+      const std::vector<eval::EpisodeSpec> specs = eval::SubgoalEpisodes(d, sp, worlds);
+      eval::Agents agents{&policies, nullptr};
+      Json report = {{"split", *split}, {"executor", eval::ExecutorConfigToJson(ec)}};
+      for (eval::AgentKind a : {eval::AgentKind::kNmc, eval::AgentKind::kRandom, eval::AgentKind::kOracle}) {
+        const auto t0 = Clock::now();
+        const std::vector<eval::Trace> traces = eval::RunEpisodes(a, specs, agents, &fx, ec, true);
+        const auto s = eval::ScoreSubgoals(d, specs, traces);
+        const char* label = a == eval::AgentKind::kNmc ? "bc" : a == eval::AgentKind::kRandom ? "random" : "expert";
+        PrintTasks(label, s);
+        report[label] = TasksJson(s);
+        report[label]["seconds"] = Since(t0);
+      }
+      SaveJsonFile(*out, report);
+      std::printf("wrote %s\n", out->c_str());
+    });
+  }
+  {
+    auto* cmd = evl->add_subcommand(
+        "master", "IoU of the master's subgoal sequences against the expert's (teacher-forced)");
+    auto f = std::make_shared<EvalFlags>();
+    auto split = std::make_shared<std::string>("val");
+    AddEvalFlags(cmd, f.get(), false, true, false, false);
+    cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
+    cmd->callback([=] {
+      torch::set_num_threads(f->threads);
+      const eqa::Dataset d = eqa::LoadDataset(f->data);
+      eqa::Split sp;
+      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
+      train::PolicyBundle policies;
+      train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
+      const eval::Worlds worlds(d, cnn->config().image_size);
+      train::FeatureExtractor fx(cnn, f->threads);
+      const eval::MasterScores m = eval::EvaluateMaster(d, sp, policies, &fx, worlds);
+      const Json j = {{"split", *split}, {"iou", m.iou}, {"accuracy", m.accuracy},
+                      {"questions", m.questions}};
+      std::printf("%s\n", j.dump(2).c_str());
+      SaveJsonFile(f->master + ".eval.json", j);
+    });
+  }
+  {
+    auto* cmd = evl->add_subcommand(
+        "eqa", "full EQA on test from the T-10/30/50 spawns: navigation and answering (Table 1)");
+    auto f = std::make_shared<EvalFlags>();
+    auto models = std::make_shared<std::vector<std::string>>();
+    auto split = std::make_shared<std::string>("test");
+    auto out = std::make_shared<std::string>("out/eval");
+    AddEvalFlags(cmd, f.get(), true, true, true, true);
+    cmd->add_option("--model", *models, "nmc | pacman | random | oracle (repeatable)")
+        ->required()
+        ->take_all();
+    cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
+    cmd->add_option("--out", *out,
+                    "directory: table1.json (rows merged across runs), traces_<model>.json")
+        ->capture_default_str();
+    cmd->callback([=] {
+      torch::set_num_threads(f->threads);
+      const eqa::Dataset d = eqa::LoadDataset(f->data);
+      eqa::Split sp;
+      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      std::vector<eval::AgentKind> kinds;
+      for (const std::string& m : *models) kinds.push_back(eval::ParseAgent(m, "--model"));
+      const eval::ExecutorConfig ec = ExecutorFromFlags(*f);
+      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
+      train::VqaBundle vqa = train::LoadVqa(f->vqa);
+      train::PolicyBundle policies;
+      for (eval::AgentKind k : kinds) {
+        if (k == eval::AgentKind::kNmc) {
+          train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
+          train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
+        }
+        if (k == eval::AgentKind::kPacman)
+          train::LoadPolicy(f->pacman, train::BcModel::kPacman, &policies);
+      }
+      const eval::Worlds worlds(d, cnn->config().image_size);
+      train::FeatureExtractor fx(cnn, f->threads);
+      const std::vector<eval::EpisodeSpec> specs = eval::EqaEpisodes(d, sp, worlds);
+      MakeDirs(*out);
+      const std::string table_path = *out + "/table1.json";
+      Json table = std::filesystem::exists(table_path) ? LoadJsonFile(table_path) : Json::object();
+      table["split"] = *split;
+      table["executor"] = eval::ExecutorConfigToJson(ec);
+      eval::Agents agents{&policies, &vqa};
+      std::map<std::string, std::map<int, eval::MetricMeans>> rows;
+      for (eval::AgentKind k : kinds) {
+        const auto t0 = Clock::now();
+        const std::vector<eval::Trace> traces = eval::RunEpisodes(k, specs, agents, &fx, ec, true);
+        const double secs = Since(t0);
+        const auto by_k = eval::ScoreEqa(d, specs, traces);
+        const std::string name = eval::AgentName(k);
+        rows[name] = by_k;
+        Json row;
+        for (const auto& [kk, m] : by_k) row["T-" + std::to_string(kk)] = m.ToJson();
+        row["episodes"] = specs.size();
+        row["seconds"] = secs;
+        table["rows"][name] = row;
+        eval::SaveTraces(*out + "/traces_" + name + ".json", traces);
+        std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
+      }
+      SaveJsonFile(table_path, table);
+      std::printf("%s", eval::FormatTable(rows).c_str());
+      std::printf("wrote %s and traces_<model>.json there\n", table_path.c_str());
+    });
+  }
+  {
+    CLI::App* ep = app->add_subcommand("episode", "look at saved episodes");
+    ep->require_subcommand(1);
+    auto* cmd = ep->add_subcommand(
+        "render", "draw a saved episode: map coloured by subgoal, annotated frames, contact sheet");
+    auto traces = std::make_shared<std::string>();
+    auto data = std::make_shared<std::string>();
+    auto index = std::make_shared<int>(0);
+    auto question = std::make_shared<int>(-1);
+    auto k = std::make_shared<int>(-1);
+    auto out = std::make_shared<std::string>("out/episode");
+    auto size = std::make_shared<int>(128);
+    cmd->add_option("--traces", *traces, "traces file (nmc eval eqa writes them)")->required();
+    cmd->add_option("--data", *data, "dataset directory (for the house)")->required();
+    cmd->add_option("--index", *index, "which trace of the file")->capture_default_str();
+    cmd->add_option("--question", *question, "pick by question id instead (with --k)");
+    cmd->add_option("--k", *k, "with --question: the T-k spawn (10, 30, 50)");
+    cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str();
+    cmd->add_option("--out", *out, "output directory")->capture_default_str();
+    cmd->callback([=] {
+      const std::vector<eval::Trace> all = eval::LoadTraces(*traces);
+      const eval::Trace* t = nullptr;
+      if (*question >= 0) {
+        for (const eval::Trace& c : all)
+          if (c.question_id == *question && (*k < 0 || c.k == *k)) t = &c;
+        if (!t) ThrowInputError(*traces, "question", "no trace of question " + std::to_string(*question));
+      } else {
+        if (*index < 0 || *index >= static_cast<int>(all.size()))
+          ThrowInputError(*traces, "index", "out of range (" + std::to_string(all.size()) + " traces)");
+        t = &all[*index];
+      }
+      const eqa::Dataset d = eqa::LoadDataset(*data);
+      const sim::House* house = nullptr;
+      for (const sim::House& h : d.houses)
+        if (h.name == t->house) house = &h;
+      if (!house) ThrowInputError(*data, "houses", "has no house '" + t->house + "'");
+      eval::EpisodeRenderOptions o;
+      o.frame_size = *size;
+      eval::RenderEpisode(*t, *house, d.config.agent, *out, o);
+      std::printf("%s\nQ: %s\nA: %s (truth %s)\nwrote %s/map.png, %s/sheet.png, %s/frames/\n",
+                  t->agent.c_str(), t->question.c_str(), t->answer.c_str(), t->truth.c_str(),
+                  out->c_str(), out->c_str(), out->c_str());
+    });
+  }
+}
+
+}  // namespace nmc::app

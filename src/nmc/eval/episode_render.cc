@@ -1,0 +1,100 @@
+#include "nmc/eval/episode_render.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/core/image.h"
+#include "nmc/env/env.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/render/renderer.h"
+#include "nmc/render/topdown_map.h"
+
+namespace nmc::eval {
+
+namespace {
+
+const char* kActionNames[] = {"forward", "left", "right", "stop"};
+
+// Index of the span holding action i, or -1.
+int SpanAt(const Trace& t, int i) {
+  for (size_t s = 0; s < t.subgoals.size(); ++s)
+    if (t.subgoals[s].start <= i && i < t.subgoals[s].end) return static_cast<int>(s);
+  return -1;
+}
+
+std::string Header(const Trace& t) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "%s  T-%d  %zu actions%s", t.agent.c_str(), t.k, t.actions.size(),
+                t.stopped ? ", stopped" : ", hit the cap");
+  return buf;
+}
+
+}  // namespace
+
+std::string SubgoalAt(const Trace& t, int i) {
+  const int s = SpanAt(t, i);
+  return s < 0 ? "" : expert::SubgoalName(t.subgoals[s].subgoal);
+}
+
+void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConfig& agent_in,
+                   const std::string& out_dir, const EpisodeRenderOptions& o) {
+  NMC_CHECK(house.name == t.house);
+  MakeDirs(out_dir + "/frames");
+  // The map: one colour per subgoal span, legend in span order.
+  render::MapOptions mo;
+  mo.pixels_per_m = o.pixels_per_m;
+  mo.num_headings = agent_in.num_headings;
+  for (size_t i = 0; i < t.poses.size(); ++i) {
+    const int span = i == 0 ? SpanAt(t, 0) : SpanAt(t, static_cast<int>(i) - 1);
+    mo.path.push_back({t.poses[i].x, t.poses[i].z, t.poses[i].heading, span});
+  }
+  for (const SubgoalSpan& s : t.subgoals) mo.segment_labels.push_back(expert::SubgoalName(s.subgoal));
+  Image map = render::RenderTopDownMap(house, mo);
+  DrawText(&map, 4, map.height - 24, t.question, {20, 20, 20}, 2);
+  SavePng(out_dir + "/map.png", map);
+
+  // First-person frames with the subgoal and the next action.
+  sim::AgentConfig agent = agent_in;
+  agent.image_size = o.frame_size;
+  const env::HouseWorld world(house, agent);
+  const int n = static_cast<int>(t.poses.size());
+  const int every = o.sheet_every > 0 ? o.sheet_every : std::max(1, (n + 47) / 48);
+  const int cols = 8, cell = o.frame_size + 4, caption = 24;
+  std::vector<int> picks;
+  for (int i = 0; i < n; i += every) picks.push_back(i);
+  if (picks.back() != n - 1) picks.push_back(n - 1);
+  const int rows = (static_cast<int>(picks.size()) + cols - 1) / cols;
+  const int head = 44;
+  Image sheet(cols * cell, head + rows * (cell + caption), {30, 30, 30});
+  DrawText(&sheet, 4, 4, "Q: " + t.question, {255, 255, 255}, 2);
+  DrawText(&sheet, 4, 24,
+           "A: " + t.answer + " (truth: " + t.truth + ")   " + Header(t),
+           t.answer == t.truth ? Rgb{120, 230, 120} : Rgb{240, 120, 120}, 1);
+  render::Frame frame;
+  size_t next_pick = 0;
+  for (int i = 0; i < n; ++i) {
+    render::Render(world.scene(), world.CameraAt(t.poses[i]), render::kRgb, &frame);
+    Image img = frame.ToImage();
+    const std::string sub = i < static_cast<int>(t.actions.size()) ? SubgoalAt(t, i) : "";
+    const std::string act = i < static_cast<int>(t.actions.size())
+                                ? kActionNames[t.actions[i]]
+                                : (t.stopped ? "stop" : "cap");
+    FillRect(&img, 0, 0, img.width - 1, 10, {0, 0, 0});
+    DrawText(&img, 2, 1, sub.empty() ? act : sub, {255, 255, 0});
+    char name[64];
+    std::snprintf(name, sizeof name, "/frames/step_%04d.png", i);
+    SavePng(out_dir + name, img);
+    if (next_pick < picks.size() && picks[next_pick] == i) {
+      const int k = static_cast<int>(next_pick++);
+      const int cx = (k % cols) * cell + 2, cy = head + (k / cols) * (cell + caption) + 2;
+      Paste(&sheet, img, cx, cy);
+      DrawText(&sheet, cx, cy + o.frame_size + 2, "step " + std::to_string(i) + ": " + act,
+               {220, 220, 220});
+    }
+  }
+  SavePng(out_dir + "/sheet.png", sheet);
+}
+
+}  // namespace nmc::eval

@@ -1,0 +1,31 @@
+// Drawing a saved episode: its path on the house map coloured by subgoal,
+// first-person frames with the current subgoal written on them, and a
+// contact sheet headed by the question and the answer.
+#ifndef NMC_EVAL_EPISODE_RENDER_H_
+#define NMC_EVAL_EPISODE_RENDER_H_
+
+#include <string>
+
+#include "nmc/eval/trace.h"
+#include "nmc/sim/agent.h"
+#include "nmc/sim/house.h"
+
+namespace nmc::eval {
+
+struct EpisodeRenderOptions {
+  int frame_size = 128;  // first-person frame side (pixels)
+  int sheet_every = 0;   // contact sheet: every n-th frame; 0 picks <= 48 frames
+  double pixels_per_m = 40;
+};
+
+// The subgoal name shown for action i of `trace` ("" outside every span).
+std::string SubgoalAt(const Trace& trace, int action_index);
+
+// Writes into `out_dir`: map.png, frames/step_NNNN.png (one per pose) and
+// sheet.png. `house` must be the trace's house.
+void RenderEpisode(const Trace& trace, const sim::House& house, const sim::AgentConfig& agent,
+                   const std::string& out_dir, const EpisodeRenderOptions& options = {});
+
+}  // namespace nmc::eval
+
+#endif  // NMC_EVAL_EPISODE_RENDER_H_

@@ -1,0 +1,434 @@
+// Tests of the policies, behaviour cloning, the executors and the metrics:
+// the PACMAN split of a known action sequence, metrics on hand-made traces,
+// executors handing control back after stop and after 50 actions (with
+// rigged policies), a sub-policy cloned on a corridor walking it, and a
+// master cloned on a tiny dataset reproducing its training plans.
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nmc/core/file_io.h"
+#include "nmc/core/rng.h"
+#include "nmc/core/thread_pool.h"
+#include "nmc/eqa/build.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/eval/executor.h"
+#include "nmc/eval/metrics.h"
+#include "nmc/eval/trace.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/nn/policy.h"
+#include "nmc/nn/test_util.h"
+#include "nmc/sim/test_houses.h"
+#include "nmc/sim/types.h"
+#include "nmc/train/bc.h"
+
+namespace nmc::eval {
+namespace {
+
+namespace fs = std::filesystem;
+using nn::testing::ExpectInputError;
+using nn::testing::TorchThreads;
+using sim::testing::MakeObject;
+
+std::string Scratch(const std::string& name) {
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / ("nmc_eval_test_" + std::to_string(getpid())) / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+nn::MultitaskCnn SmallCnn() {
+  nn::CnnConfig c;
+  c.channels = {4, 8, 8, 8};
+  nn::MultitaskCnn cnn(c);
+  cnn->eval();
+  return cnn;
+}
+
+// A random CNN with its BatchNorm statistics taken from frames of `d`'s expert
+// paths: a random CNN with default statistics maps every frame to nearly
+// the same feature (std over poses 1e-4 of the mean), which no policy can
+// tell apart.
+nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
+  nn::MultitaskCnn cnn{nn::CnnConfig()};  // EQA's channels: 512 features
+  const Worlds worlds(d, cnn->config().image_size);
+  std::vector<train::PoseQuery> q;
+  for (const eqa::QuestionRecord& r : d.questions)
+    for (const sim::Pose& p : r.path.poses) q.push_back({&worlds.Of(r.question.house), p});
+  ThreadPool pool(1);
+  const torch::Tensor frames = train::RenderBatch(q, cnn->config().image_size, &pool).contiguous();
+  torch::NoGradGuard no_grad;
+  cnn->train();
+  for (int i = 0; i < 20; ++i) cnn->Encode(frames);  // BatchNorm momentum 0.1
+  cnn->eval();
+  return cnn;
+}
+
+nn::PolicyConfig SmallPolicy(int64_t image_dim) {
+  nn::PolicyConfig p;
+  p.image_dim = image_dim;
+  p.hidden = 64;
+  p.controller_hidden = 32;
+  return p;
+}
+
+// --- PACMAN split ----------------------------------------------------------
+
+TEST(PacmanSplitTest, KnownSequence) {
+  // fwd x7 (5 + 2), left, right x2, stop.
+  const std::vector<int> a = {0, 0, 0, 0, 0, 0, 0, 1, 2, 2, 3};
+  const train::PacmanDecisions d = train::SplitPacman(a, 5);
+  EXPECT_EQ(d.plan_pose, (std::vector<int>{0, 5, 7, 8, 10}));
+  EXPECT_EQ(d.plan_action, (std::vector<int>{0, 0, 1, 2, 3}));
+  EXPECT_EQ(d.ctrl_pose, (std::vector<int>{1, 2, 3, 4, 6, 7, 8, 9, 10}));
+  const int C = nn::kControllerContinue, S = nn::kControllerStop;
+  // After the fifth forward control returns without a controller call.
+  EXPECT_EQ(d.ctrl_target, (std::vector<int>{C, C, C, C, C, S, S, C, S}));
+  EXPECT_EQ(d.ctrl_parent, (std::vector<int>{0, 0, 0, 0, 1, 1, 2, 3, 3}));
+  EXPECT_EQ(d.ctrl_action, (std::vector<int>{0, 0, 0, 0, 0, 0, 1, 2, 2}));
+}
+
+TEST(PacmanSplitTest, RepeatLimitOfOneNeedsNoController) {
+  const train::PacmanDecisions d = train::SplitPacman({0, 0, 1, 3}, 1);
+  EXPECT_EQ(d.plan_pose, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_TRUE(d.ctrl_pose.empty());
+}
+
+// --- Metrics on hand-made traces -----------------------------------------------
+
+TEST(MetricsTest, SequenceIou) {
+  EXPECT_DOUBLE_EQ(SequenceIou({0, 52, 3, 1}, {0, 3, 1}), 0.75);
+  EXPECT_DOUBLE_EQ(SequenceIou({}, {}), 1.0);
+  EXPECT_DOUBLE_EQ(SequenceIou({0, 0}, {0}), 0.5);
+  EXPECT_DOUBLE_EQ(SequenceIou({2, 3}, {4, 5}), 0.0);
+  EXPECT_DOUBLE_EQ(SequenceIou({0, 3, 1}, {1, 3, 0}), 1.0);  // order-free
+}
+
+class TwoRoomMetrics : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    house_ = sim::testing::TwoRooms();
+    house_.objects.push_back(
+        MakeObject("table", 1, 6.0, 1.5, 0, 1.2, 0.75, 0.8, sim::ParseColor("brown")));
+    nav_ = std::make_unique<sim::NavMap>(house_, sim::AgentConfig{});
+    rec_.question.target_object = 0;
+    rec_.question.target_room = 1;
+    rec_.target.pose = {6.0, 2.4, 30};
+  }
+  Trace Walk(std::vector<sim::Pose> poses, bool stopped) {
+    Trace t;
+    t.poses = std::move(poses);
+    t.actions.assign(t.poses.size() - 1, 0);
+    t.stopped = stopped;
+    t.truth_rank = 2;
+    return t;
+  }
+  sim::House house_;
+  std::unique_ptr<sim::NavMap> nav_;
+  eqa::QuestionRecord rec_;
+};
+
+TEST_F(TwoRoomMetrics, TowardsTheTargetAndAway) {
+  const TargetDistance dist(*nav_, rec_, 0.3);
+  // Room 0 -> room 1, ending near the target.
+  const EpisodeMetrics in =
+      ScoreEpisode(house_, rec_, dist, Walk({{2, 1.5, 0}, {3.5, 1.5, 0}, {5.5, 2.2, 0}}, true));
+  EXPECT_GT(in.d_delta, 2.0);
+  EXPECT_TRUE(in.entered_room);
+  EXPECT_TRUE(in.reached_room);
+  EXPECT_TRUE(in.stopped);
+  EXPECT_FALSE(in.correct);
+  EXPECT_DOUBLE_EQ(in.reciprocal_rank, 0.5);
+  EXPECT_NEAR(in.d_delta, in.d0 - in.dT, 1e-12);
+  // Into room 1 and back out: entered, not reached; further than at the start.
+  const EpisodeMetrics out = ScoreEpisode(
+      house_, rec_, dist, Walk({{3.5, 1.5, 0}, {5.5, 1.5, 0}, {3.5, 1.5, 0}, {1.0, 1.0, 0}}, false));
+  EXPECT_LT(out.d_delta, 0);
+  EXPECT_TRUE(out.entered_room);
+  EXPECT_FALSE(out.reached_room);
+  EXPECT_LT(out.d_min, out.d0);
+  // Never left room 0.
+  const EpisodeMetrics stay = ScoreEpisode(house_, rec_, dist, Walk({{1, 1, 0}, {1.5, 1, 0}}, true));
+  EXPECT_FALSE(stay.entered_room);
+  const MetricMeans m = Average({in, out, stay});
+  EXPECT_NEAR(m.r_e, 200.0 / 3, 1e-9);
+  EXPECT_NEAR(m.r_T, 100.0 / 3, 1e-9);
+  EXPECT_NEAR(m.stop, 200.0 / 3, 1e-9);
+}
+
+TEST(TraceTest, JsonRoundTripAndDamage) {
+  Trace t;
+  t.agent = "nmc";
+  t.question_id = 7;
+  t.house = "h";
+  t.question = "what color is the sofa?";
+  t.truth = "red";
+  t.poses = {{1.25, 2.5, 3}, {1.75, 2.5, 3}, {1.75, 2.5, 4}};
+  t.actions = {0, 2};
+  t.collisions = {};
+  t.subgoals = {{52, 0, 1}, {2, 1, 2}};
+  t.stopped = true;
+  t.answer_poses = t.poses;
+  t.answer = "red";
+  t.truth_rank = 1;
+  t.top_answers = {{"red", 0.75}, {"blue", 0.25}};
+  const std::string dir = Scratch("trace");
+  SaveTraces(dir + "/t.json", {t});
+  const std::vector<Trace> back = LoadTraces(dir + "/t.json");
+  ASSERT_EQ(back.size(), 1u);
+  EXPECT_EQ(back[0].ToJson(), t.ToJson());
+  Json j = t.ToJson();
+  j["actions"] = {0, 7};
+  SaveJsonFile(dir + "/bad.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+  ExpectInputError([&] { LoadTraces(dir + "/bad.json"); }, {"bad.json", "actions"});
+  j = t.ToJson();
+  j["poses"].erase(0);
+  SaveJsonFile(dir + "/bad2.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+  ExpectInputError([&] { LoadTraces(dir + "/bad2.json"); }, {"bad2.json", "poses"});
+}
+
+// --- A corridor dataset built in memory ------------------------------------------
+
+// A hallway with a fridge at its east end and `n` questions about it, each
+// with the expert's path from a different far spawn.
+eqa::Dataset CorridorDataset(int n) {
+  eqa::Dataset d;
+  d.config = eqa::PresetConfig("tiny");
+  sim::House h = sim::testing::Corridor();
+  h.objects.push_back(
+      MakeObject("refrigerator", 0, 7.55, 0.6, 3, 0.7, 1.8, 0.7, sim::ParseColor("red")));
+  d.houses.push_back(h);
+  d.split_of[h.name] = eqa::Split::kTrain;
+  const std::string text = "what color is the refrigerator?";
+  d.vocab = eqa::Vocabulary::Build({text});
+  d.answers = eqa::AnswerSet::Build({"red"});
+  const env::HouseWorld world(h, d.config.agent);
+  Rng rng(3);
+  for (int i = 0; i < n; ++i) {
+    eqa::Question q;
+    q.id = i;
+    q.house = h.name;
+    q.type = eqa::QuestionType::kColor;
+    q.text = text;
+    q.answer = "red";
+    q.target_object = 0;
+    q.target_room = 0;
+    eqa::QuestionRecord r;
+    EXPECT_TRUE(eqa::ComputeExpert(world, q, d.config, &rng, &r));
+    d.questions.push_back(std::move(r));
+  }
+  return d;
+}
+
+// Sets a head so that it always picks `choice`: zero weights, one large bias.
+void Rig(torch::nn::Module& m, const std::string& prefix, int choice) {
+  torch::NoGradGuard no_grad;
+  for (auto& p : m.named_parameters(true)) {
+    if (p.key() == prefix + ".weight") p.value().zero_();
+    if (p.key() == prefix + ".bias") {
+      p.value().fill_(0);
+      p.value()[choice] = 50;
+    }
+  }
+}
+
+class ExecutorTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::set_num_threads(TorchThreads());
+    torch::manual_seed(1);
+    data_ = CorridorDataset(1);
+    cnn_ = SmallCnn();
+    worlds_ = std::make_unique<Worlds>(data_, cnn_->config().image_size);
+    fx_ = std::make_unique<train::FeatureExtractor>(cnn_, 1);
+    const nn::PolicyConfig pc = SmallPolicy(cnn_->feature_dim());
+    bundle_.master = nn::MasterPolicy(pc);
+    bundle_.subpolicies = nn::SubPolicies(pc);
+    bundle_.vocab = data_.vocab;
+  }
+  EpisodeSpec Spec(int subgoal = -1) {
+    EpisodeSpec s;
+    s.record = &data_.questions[0];
+    s.world = &worlds_->Of(data_.houses[0].name);
+    s.spawn_index = 0;
+    s.subgoal = subgoal;
+    return s;
+  }
+  Trace RunNmc(const ExecutorConfig& cfg, int subgoal = -1) {
+    Agents agents{&bundle_, nullptr};
+    return RunEpisodes(AgentKind::kNmc, {Spec(subgoal)}, agents, fx_.get(), cfg)[0];
+  }
+  eqa::Dataset data_;
+  nn::MultitaskCnn cnn_{nullptr};
+  std::unique_ptr<Worlds> worlds_;
+  std::unique_ptr<train::FeatureExtractor> fx_;
+  train::PolicyBundle bundle_;
+};
+
+TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterFiftyActions) {
+  // Master: always find-room[kitchen]; find-room policy: always turn left
+  // (never blocked, never stops).
+  const int kitchen = expert::FindRoomId(sim::RoomType::kKitchen);
+  Rig(*bundle_.master, "policy", kitchen);
+  Rig(*bundle_.subpolicies, "find_room.policy", sim::kTurnLeft);
+  ExecutorConfig cfg;
+  cfg.max_actions = 120;
+  cfg.warm_start = false;
+  const Trace t = RunNmc(cfg);
+  ASSERT_EQ(t.actions.size(), 120u);
+  ASSERT_EQ(t.subgoals.size(), 3u);
+  EXPECT_EQ(t.subgoals[0].start, 0);
+  EXPECT_EQ(t.subgoals[0].end, 50);
+  EXPECT_EQ(t.subgoals[1].start, 50);
+  EXPECT_EQ(t.subgoals[1].end, 100);
+  EXPECT_EQ(t.subgoals[2].end, 120);  // cut by the episode cap
+  for (const SubgoalSpan& s : t.subgoals) EXPECT_EQ(s.subgoal, kitchen);
+  EXPECT_FALSE(t.stopped);
+}
+
+TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterStop) {
+  // The exit-room policy stops at once: the master is asked again at the
+  // same pose every time, until its decision cap.
+  Rig(*bundle_.master, "policy", expert::kExitRoomId);
+  Rig(*bundle_.subpolicies, "exit_room.policy", sim::kStop);
+  ExecutorConfig cfg;
+  cfg.max_master_steps = 4;
+  cfg.warm_start = false;
+  const Trace t = RunNmc(cfg);
+  EXPECT_TRUE(t.actions.empty());
+  ASSERT_EQ(t.subgoals.size(), 4u);
+  for (const SubgoalSpan& s : t.subgoals) EXPECT_EQ(s.start, s.end);
+  EXPECT_FALSE(t.stopped);
+}
+
+TEST_F(ExecutorTest, AnswerEndsTheEpisodeAndSubPolicyEpisodesStopAlone) {
+  Rig(*bundle_.master, "policy", expert::kAnswerId);
+  ExecutorConfig cfg;
+  cfg.warm_start = false;
+  const Trace t = RunNmc(cfg);
+  EXPECT_TRUE(t.stopped);
+  EXPECT_TRUE(t.actions.empty());
+  EXPECT_TRUE(t.subgoals.empty());
+  // A sub-policy episode ends at its own cap, without a master.
+  Rig(*bundle_.subpolicies, "find_object.policy", sim::kTurnRight);
+  const int fridge = expert::FindObjectId(sim::ObjectTypeId("refrigerator"));
+  const Trace s = RunNmc(cfg, fridge);
+  EXPECT_EQ(s.actions.size(), 50u);
+  ASSERT_EQ(s.subgoals.size(), 1u);
+  EXPECT_EQ(s.subgoals[0].subgoal, fridge);
+  EXPECT_FALSE(s.stopped);
+}
+
+TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
+  Agents agents{&bundle_, nullptr};
+  ExecutorConfig cfg;
+  const Trace t = RunEpisodes(AgentKind::kOracle, {Spec()}, agents, fx_.get(), cfg)[0];
+  const expert::ExpertPath& p = data_.questions[0].path;
+  EXPECT_TRUE(t.stopped);
+  EXPECT_EQ(t.poses, p.poses);
+  EXPECT_EQ(t.actions, std::vector<int>(p.actions.begin(), p.actions.end() - 1));
+}
+
+// --- Behaviour cloning ---------------------------------------------------------------
+
+TEST(BcTest, SubPolicyClonedOnACorridorWalksItAndStops) {
+  torch::set_num_threads(TorchThreads());
+  torch::manual_seed(2);
+  const eqa::Dataset d = CorridorDataset(6);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  train::BcConfig cfg;
+  cfg.policy = SmallPolicy(cnn->feature_dim());
+  cfg.epochs = 400;  // one batch an epoch
+  cfg.batch = 8;
+  cfg.lr = 5e-3;
+  cfg.threads = TorchThreads();
+  cfg.checkpoint_every = 1000;
+  const std::string ckpt = Scratch("corridor") + "/sub.ckpt";
+  const train::BcReport rep =
+      train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, ckpt, false, false);
+  EXPECT_GT(rep.train.accuracy, 0.97);
+  train::PolicyBundle b;
+  train::LoadPolicy(ckpt, train::BcModel::kSubPolicies, &b);
+  const Worlds worlds(d, cnn->config().image_size);
+  train::FeatureExtractor fx(cnn, 1);
+  const std::vector<EpisodeSpec> specs = SubgoalEpisodes(d, eqa::Split::kTrain, worlds);
+  ASSERT_EQ(specs.size(), 6u);  // one find-object step per question
+  ExecutorConfig ec;
+  const std::vector<Trace> traces =
+      RunEpisodes(AgentKind::kNmc, specs, Agents{&b, nullptr}, &fx, ec);
+  const std::vector<TaskSuccess> s = ScoreSubgoals(d, specs, traces);
+  EXPECT_EQ(s[2].episodes, 6);
+  EXPECT_GE(s[2].successes, 5) << "the cloned find-object policy should walk the corridor";
+  for (const Trace& t : traces) EXPECT_GT(t.actions.size(), 8u) << "it must walk, not stop at once";
+  // The random agent does far worse on the same spawns.
+  const std::vector<Trace> rnd =
+      RunEpisodes(AgentKind::kRandom, specs, Agents{&b, nullptr}, &fx, ec);
+  EXPECT_LE(ScoreSubgoals(d, specs, rnd)[2].successes, 1);
+}
+
+TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
+  torch::set_num_threads(TorchThreads());
+  torch::manual_seed(4);
+  eqa::DatasetConfig c = eqa::PresetConfig("tiny");
+  c.train_houses = 3;
+  c.val_houses = 1;
+  c.test_houses = 1;
+  c.max_questions_per_house = 3;
+  c.num_threads = 2;
+  const eqa::Dataset d = eqa::BuildDataset(c, false);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  train::BcConfig cfg;
+  cfg.policy = SmallPolicy(cnn->feature_dim());
+  cfg.epochs = 300;  // one batch an epoch
+  cfg.lr = 5e-3;
+  cfg.threads = TorchThreads();
+  cfg.checkpoint_every = 1000;
+  const std::string dir = Scratch("master");
+  train::TrainBc(d, cnn, train::BcModel::kMaster, cfg, dir + "/m.ckpt", false, false);
+  // The kept checkpoint is the best val epoch; the last one has learned the
+  // training plans by heart.
+  train::PolicyBundle b;
+  train::LoadPolicy(dir + "/m.ckpt.last", train::BcModel::kMaster, &b);
+  const Worlds worlds(d, cnn->config().image_size);
+  train::FeatureExtractor fx(cnn, 1);
+  const MasterScores m = EvaluateMaster(d, eqa::Split::kTrain, b, &fx, worlds);
+  EXPECT_GT(m.questions, 3);
+  EXPECT_DOUBLE_EQ(m.accuracy, 1.0);
+  EXPECT_DOUBLE_EQ(m.iou, 1.0);
+}
+
+TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
+  torch::set_num_threads(TorchThreads());
+  const eqa::Dataset d = CorridorDataset(3);
+  nn::MultitaskCnn cnn = SmallCnn();
+  train::BcConfig cfg;
+  cfg.policy = SmallPolicy(cnn->feature_dim());
+  cfg.threads = TorchThreads();
+  cfg.epochs = 4;
+  const std::string dir = Scratch("resume");
+  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/full.ckpt", false, false);
+  cfg.epochs = 2;
+  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/part.ckpt", false, false);
+  cfg.epochs = 4;
+  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/part.ckpt", true, false);
+  train::PolicyBundle a, b;
+  train::LoadPolicy(dir + "/full.ckpt.last", train::BcModel::kPacman, &a);
+  train::LoadPolicy(dir + "/part.ckpt.last", train::BcModel::kPacman, &b);
+  const auto ta = nn::testing::Tensors(*a.pacman), tb = nn::testing::Tensors(*b.pacman);
+  for (const auto& [name, t] : ta) EXPECT_TRUE(t.equal(tb.at(name))) << name;
+  // A checkpoint of another kind is refused by name.
+  ExpectInputError([&] { train::LoadPolicy(dir + "/full.ckpt", train::BcModel::kMaster, &a); },
+                   {"full.ckpt", "pacman", "master"});
+}
+
+}  // namespace
+}  // namespace nmc::eval

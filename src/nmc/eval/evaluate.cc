@@ -1,0 +1,177 @@
+#include "nmc/eval/evaluate.h"
+
+#include <cstdio>
+
+#include "nmc/core/check.h"
+#include "nmc/expert/lifting.h"
+
+namespace nmc::eval {
+
+Worlds::Worlds(const eqa::Dataset& data, int image_size)
+    : worlds_(train::MakeWorlds(data, image_size)) {
+  for (const auto& w : worlds_) by_name_[w->house().name] = w.get();
+}
+
+const env::HouseWorld& Worlds::Of(const std::string& house) const {
+  auto it = by_name_.find(house);
+  NMC_CHECK_MSG(it != by_name_.end(), "no world for house " << house);
+  return *it->second;
+}
+
+std::vector<EpisodeSpec> SubgoalEpisodes(const eqa::Dataset& data, eqa::Split split,
+                                         const Worlds& worlds) {
+  std::vector<EpisodeSpec> out;
+  for (const eqa::QuestionRecord& r : data.questions) {
+    if (data.SplitOf(r.question) != split) continue;
+    for (const expert::PlanStep& st : r.plan.steps) {
+      if (st.subgoal == expert::kAnswerId) continue;
+      EpisodeSpec s;
+      s.record = &r;
+      s.world = &worlds.Of(r.question.house);
+      s.spawn_index = st.start;
+      s.subgoal = st.subgoal;
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+std::vector<TaskSuccess> ScoreSubgoals(const eqa::Dataset& data,
+                                       const std::vector<EpisodeSpec>& specs,
+                                       const std::vector<Trace>& traces) {
+  NMC_CHECK(specs.size() == traces.size());
+  std::vector<TaskSuccess> out(nn::kNumSubTasks);
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const EpisodeSpec& s = specs[i];
+    const expert::PlanStep* step = nullptr;
+    for (const expert::PlanStep& st : s.record->plan.steps)
+      if (st.subgoal == s.subgoal && st.start == s.spawn_index) step = &st;
+    NMC_CHECK(step != nullptr);
+    int task, arg;
+    train::SubgoalTaskArgument(s.subgoal, &task, &arg);
+    ++out[task].episodes;
+    if (SubgoalSuccess(data.HouseOf(s.record->question), *s.record, *step,
+                       traces[i].poses.back(), traces[i].stopped))
+      ++out[task].successes;
+  }
+  return out;
+}
+
+MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
+                            train::PolicyBundle policies,
+                            train::FeatureExtractor* features, const Worlds& worlds) {
+  NMC_CHECK(policies.master);
+  torch::NoGradGuard no_grad;
+  MasterScores m;
+  int64_t decisions = 0, correct = 0;
+  for (const eqa::QuestionRecord& r : data.questions) {
+    if (data.SplitOf(r.question) != split) continue;
+    const train::BcSequence seq = train::MasterSequence(r, 0);
+    std::vector<train::PoseQuery> q;
+    for (int p : seq.poses) q.push_back({&worlds.Of(r.question.house), r.path.poses[p]});
+    torch::Tensor tok, len;
+    train::EncodeQuestions(policies.vocab, {r.question.text}, &tok, &len);
+    const std::vector<int64_t> prev(seq.prev.begin(), seq.prev.end());
+    const torch::Tensor logits =
+        policies.master
+            ->Forward(policies.master->EncodeQuestion(tok, len), features->Features(q).unsqueeze(0),
+                      torch::tensor(prev, torch::kLong).unsqueeze(0))
+            .logits[0];
+    const torch::Tensor best = logits.argmax(1);
+    std::vector<int> predicted;
+    for (int64_t t = 0; t < best.size(0); ++t) {
+      predicted.push_back(static_cast<int>(best[t].item<int64_t>()));
+      correct += predicted.back() == seq.targets[t];
+      ++decisions;
+    }
+    m.iou += SequenceIou(predicted, seq.targets);
+    ++m.questions;
+  }
+  if (m.questions) m.iou /= m.questions;
+  if (decisions) m.accuracy = static_cast<double>(correct) / decisions;
+  return m;
+}
+
+std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
+                                     const Worlds& worlds) {
+  std::vector<EpisodeSpec> out;
+  for (const eqa::QuestionRecord& r : data.questions) {
+    if (data.SplitOf(r.question) != split) continue;
+    for (const eqa::SpawnPoint& sp : r.spawns) {
+      EpisodeSpec s;
+      s.record = &r;
+      s.world = &worlds.Of(r.question.house);
+      s.spawn_index = sp.index;
+      s.k = sp.k;
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
+std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
+                                    const std::vector<EpisodeSpec>& specs,
+                                    const std::vector<Trace>& traces) {
+  NMC_CHECK(specs.size() == traces.size());
+  std::map<int, std::vector<EpisodeMetrics>> by_k;
+  std::map<int, std::unique_ptr<TargetDistance>> dist;  // per question id
+  for (size_t i = 0; i < specs.size(); ++i) {
+    const eqa::QuestionRecord& r = *specs[i].record;
+    auto& d = dist[r.question.id];
+    if (!d)
+      d = std::make_unique<TargetDistance>(specs[i].world->nav(), r,
+                                           data.config.target.goal_radius_m);
+    by_k[specs[i].k].push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
+  }
+  std::map<int, MetricMeans> out;
+  for (const auto& [k, ms] : by_k) out[k] = Average(ms);
+  return out;
+}
+
+std::string FormatTable(const std::map<std::string, std::map<int, MetricMeans>>& rows) {
+  struct Col {
+    const char* name;
+    double MetricMeans::*field;
+    const char* fmt;
+  };
+  const Col cols[] = {{"d0", &MetricMeans::d0, "%5.2f"},        {"dT", &MetricMeans::dT, "%5.2f"},
+                      {"d_delta", &MetricMeans::d_delta, "%5.2f"}, {"d_min", &MetricMeans::d_min, "%5.2f"},
+                      {"%r_T", &MetricMeans::r_T, "%5.1f"},    {"%r_e", &MetricMeans::r_e, "%5.1f"},
+                      {"%stop", &MetricMeans::stop, "%5.1f"},  {"accuracy", &MetricMeans::accuracy, "%5.1f"},
+                      {"MRR", &MetricMeans::mrr, "%5.3f"}};
+  std::string out;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%-10s", "");
+  out += buf;
+  for (const Col& c : cols) {
+    std::snprintf(buf, sizeof buf, " | %-17s", c.name);
+    out += buf;
+  }
+  out += "\n";
+  std::snprintf(buf, sizeof buf, "%-10s", "T-k");
+  out += buf;
+  for (size_t i = 0; i < std::size(cols); ++i) out += " |   10    30    50";
+  out += "\n";
+  for (const auto& [agent, by_k] : rows) {
+    std::snprintf(buf, sizeof buf, "%-10s", agent.c_str());
+    out += buf;
+    for (const Col& c : cols) {
+      out += " |";
+      for (int k : eqa::kSpawnKs) {
+        auto it = by_k.find(k);
+        if (it == by_k.end()) {
+          out += "     -";
+          continue;
+        }
+        std::snprintf(buf, sizeof buf, " ");
+        out += buf;
+        std::snprintf(buf, sizeof buf, c.fmt, it->second.*c.field);
+        out += buf;
+      }
+    }
+    out += "\n";
+  }
+  return out;
+}
+
+}  // namespace nmc::eval

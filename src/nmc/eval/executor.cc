@@ -1,0 +1,518 @@
+#include "nmc/eval/executor.h"
+
+#include <algorithm>
+#include <functional>
+
+#include "nmc/core/check.h"
+#include "nmc/core/progress.h"
+#include "nmc/core/rng.h"
+#include "nmc/expert/lifting.h"
+
+namespace nmc::eval {
+
+const char* AgentName(AgentKind a) {
+  switch (a) {
+    case AgentKind::kNmc: return "nmc";
+    case AgentKind::kPacman: return "pacman";
+    case AgentKind::kRandom: return "random";
+    case AgentKind::kOracle: return "oracle";
+  }
+  return "?";
+}
+
+AgentKind ParseAgent(const std::string& name, const std::string& field) {
+  for (AgentKind a : {AgentKind::kNmc, AgentKind::kPacman, AgentKind::kRandom, AgentKind::kOracle})
+    if (name == AgentName(a)) return a;
+  ThrowInputError(field, "model", "'" + name + "' is not one of nmc, pacman, random, oracle");
+}
+
+Json ExecutorConfigToJson(const ExecutorConfig& c) {
+  return {{"max_actions", c.max_actions},
+          {"subgoal_max_actions", c.subgoal_max_actions},
+          {"max_master_steps", c.max_master_steps},
+          {"warm_start", c.warm_start},
+          {"sample", c.sample},
+          {"batch", c.batch},
+          {"top_answers", c.top_answers},
+          {"seed", c.seed}};
+}
+
+ExecutorConfig ExecutorConfigFromJson(const JsonReader& r) {
+  ExecutorConfig c;
+  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+    const std::string& k = it.key();
+    const JsonReader f = r.Field(k);
+    if (k == "warm_start") c.warm_start = f.GetBool();
+    else if (k == "sample") c.sample = f.GetBool();
+    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else {
+      const int v = static_cast<int>(f.GetInt());
+      if (v < 1) f.Fail("must be >= 1");
+      if (k == "max_actions") c.max_actions = v;
+      else if (k == "subgoal_max_actions") c.subgoal_max_actions = v;
+      else if (k == "max_master_steps") c.max_master_steps = v;
+      else if (k == "batch") c.batch = v;
+      else if (k == "top_answers") c.top_answers = v;
+      else f.Fail("unknown executor setting");
+    }
+  }
+  return c;
+}
+
+namespace {
+
+torch::Tensor Longs(const std::vector<int64_t>& v) { return torch::tensor(v, torch::kLong); }
+
+// One running episode.
+struct Episode {
+  const EpisodeSpec* spec = nullptr;
+  Trace tr;
+  bool done = false;
+  int cap = 0;  // action cap of this episode
+  Rng rng{1};
+  // NMC.
+  int subgoal = -1;  // running subgoal, -1: the master decides next
+  int prev_subgoal = nn::kStartSubgoal;
+  int sub_steps = 0;
+  int prev_action = nn::kStartAction;
+  int master_steps = 0;
+  int span_start = 0;
+  // PACMAN.
+  int repeat_action = -1;
+  int repeats = 0;
+  // Oracle.
+  int cursor = 0;
+  int cursor_end = 0;
+
+  const sim::Pose& pose() const { return tr.poses.back(); }
+};
+
+class ChunkRunner {
+ public:
+  ChunkRunner(AgentKind agent, const Agents& agents, train::FeatureExtractor* features,
+              const ExecutorConfig& cfg, std::vector<Episode>* eps)
+      : agent_(agent), agents_(agents), fx_(features), cfg_(cfg), eps_(*eps) {}
+
+  void Run() {
+    Init();
+    while (true) {
+      bool any = false;
+      for (const Episode& e : eps_) any |= !e.done;
+      if (!any) break;
+      switch (agent_) {
+        case AgentKind::kNmc: NmcTick(); break;
+        case AgentKind::kPacman: PacmanTick(); break;
+        case AgentKind::kRandom: RandomTick(); break;
+        case AgentKind::kOracle: OracleTick(); break;
+      }
+    }
+  }
+
+ private:
+  void Init() {
+    const int n = static_cast<int>(eps_.size());
+    std::vector<std::string> texts;
+    for (const Episode& e : eps_) texts.push_back(e.spec->record->question.text);
+    if (agent_ == AgentKind::kNmc) {
+      NMC_CHECK_MSG(agents_.policies && agents_.policies->subpolicies, "NMC needs sub-policies");
+      train::PolicyBundle& p = *agents_.policies;
+      hs_ = torch::zeros({n, p.subpolicies->config().hidden});
+      const bool need_master = std::any_of(eps_.begin(), eps_.end(),
+                                           [](const Episode& e) { return e.spec->subgoal < 0; });
+      if (need_master) {
+        NMC_CHECK_MSG(p.master, "NMC needs a master policy");
+        hm_ = torch::zeros({n, p.master->config().hidden});
+        torch::Tensor tok, len;
+        train::EncodeQuestions(p.vocab, texts, &tok, &len);
+        q_ = p.master->EncodeQuestion(tok, len);
+      }
+    } else if (agent_ == AgentKind::kPacman) {
+      NMC_CHECK_MSG(agents_.policies && agents_.policies->pacman, "PACMAN needs its model");
+      train::PolicyBundle& p = *agents_.policies;
+      hp_ = torch::zeros({n, p.pacman->config().hidden});
+      torch::Tensor tok, len;
+      train::EncodeQuestions(p.vocab, texts, &tok, &len);
+      q_ = p.pacman->EncodeQuestion(tok, len);
+    }
+    for (int i = 0; i < n; ++i) {
+      Episode& e = eps_[i];
+      const expert::ExpertPath& path = e.spec->record->path;
+      e.cursor = e.spec->spawn_index;
+      e.cursor_end = path.size() - 1;
+      if (e.spec->subgoal >= 0) {
+        e.subgoal = e.spec->subgoal;
+        for (const expert::PlanStep& st : e.spec->record->plan.steps)
+          if (st.subgoal == e.subgoal && st.start == e.spec->spawn_index) e.cursor_end = st.end;
+        continue;
+      }
+      if (!cfg_.warm_start || e.spec->spawn_index == 0) continue;
+      if (agent_ == AgentKind::kNmc) WarmNmc(i);
+      if (agent_ == AgentKind::kPacman) WarmPacman(i);
+    }
+  }
+
+  torch::Tensor PathFeatures(const Episode& e, const std::vector<int>& pose_index) {
+    std::vector<train::PoseQuery> q;
+    for (int k : pose_index) q.push_back({e.spec->world, e.spec->record->path.poses[k]});
+    return fx_->Features(q);
+  }
+
+  // Replays the master over the plan steps before the spawn and, if the
+  // spawn lies inside a step, that step's sub-policy up to it.
+  void WarmNmc(int i) {
+    Episode& e = eps_[i];
+    const expert::ExpertPath& path = e.spec->record->path;
+    const std::vector<expert::PlanStep>& steps = e.spec->record->plan.steps;
+    const int s = e.spec->spawn_index;
+    int j = static_cast<int>(steps.size()) - 1;
+    for (int k = 0; k < static_cast<int>(steps.size()); ++k)
+      if (steps[k].start <= s && s < steps[k].end) {
+        j = k;
+        break;
+      }
+    const bool inside = s > steps[j].start;
+    const int replayed = inside ? j + 1 : j;
+    train::PolicyBundle& p = *agents_.policies;
+    if (replayed > 0) {
+      std::vector<int> poses;
+      std::vector<int64_t> prev;
+      for (int k = 0; k < replayed; ++k) {
+        poses.push_back(steps[k].start);
+        prev.push_back(k == 0 ? nn::kStartSubgoal : steps[k - 1].subgoal);
+      }
+      const nn::RecurrentOutput out = p.master->Forward(
+          q_.slice(0, i, i + 1), PathFeatures(e, poses).unsqueeze(0), Longs(prev).unsqueeze(0));
+      hm_[i].copy_(out.hidden[0][0]);
+      e.prev_subgoal = steps[replayed - 1].subgoal;
+    }
+    if (!inside) return;
+    StartSubgoal(i, steps[j].subgoal);
+    std::vector<int> poses;
+    std::vector<int64_t> prev;
+    for (int k = steps[j].start; k < s; ++k) {
+      poses.push_back(k);
+      prev.push_back(k == steps[j].start ? nn::kStartAction : path.actions[k - 1]);
+    }
+    int task, arg;
+    train::SubgoalTaskArgument(e.subgoal, &task, &arg);
+    const nn::RecurrentOutput out = p.subpolicies->task(task)->Forward(
+        PathFeatures(e, poses).unsqueeze(0), Longs(prev).unsqueeze(0), Longs({arg}));
+    hs_[i].copy_(out.hidden[0][0]);
+    e.sub_steps = s - steps[j].start;
+    e.prev_action = path.actions[s - 1];
+  }
+
+  // Replays the planner's decisions before the spawn.
+  void WarmPacman(int i) {
+    Episode& e = eps_[i];
+    const expert::ExpertPath& path = e.spec->record->path;
+    const int s = e.spec->spawn_index;
+    train::PolicyBundle& p = *agents_.policies;
+    const train::PacmanDecisions d =
+        train::SplitPacman(path.actions, p.pacman->config().pacman_max_repeats);
+    std::vector<int> poses;
+    std::vector<int64_t> prev;
+    for (size_t k = 0; k < d.plan_pose.size() && d.plan_pose[k] < s; ++k) {
+      poses.push_back(d.plan_pose[k]);
+      prev.push_back(k == 0 ? nn::kStartAction : d.plan_action[k - 1]);
+    }
+    if (!poses.empty()) {
+      const nn::RecurrentOutput out = p.pacman->Plan(
+          q_.slice(0, i, i + 1), PathFeatures(e, poses).unsqueeze(0), Longs(prev).unsqueeze(0));
+      hp_[i].copy_(out.hidden[0][0]);
+    }
+    e.prev_action = path.actions[s - 1];
+  }
+
+  void StartSubgoal(int i, int subgoal) {
+    Episode& e = eps_[i];
+    e.subgoal = subgoal;
+    e.prev_subgoal = subgoal;
+    e.sub_steps = 0;
+    e.prev_action = nn::kStartAction;
+    e.span_start = static_cast<int>(e.tr.actions.size());
+    hs_[i].zero_();
+  }
+
+  void EndSubgoal(Episode& e, bool stopped) {
+    e.tr.subgoals.push_back({e.subgoal, e.span_start, static_cast<int>(e.tr.actions.size())});
+    e.subgoal = -1;
+    if (e.spec->subgoal >= 0) Finish(e, stopped);
+  }
+
+  void Finish(Episode& e, bool stopped) {
+    if (e.done) return;
+    if (e.subgoal >= 0 && e.spec->subgoal < 0) {
+      e.tr.subgoals.push_back({e.subgoal, e.span_start, static_cast<int>(e.tr.actions.size())});
+      e.subgoal = -1;
+    }
+    e.done = true;
+    e.tr.stopped = stopped;
+  }
+
+  // Takes a movement action; false once the episode's cap is reached.
+  bool Act(Episode& e, int a) {
+    const sim::StepOutcome out = e.spec->world->nav().Step(e.pose(), a);
+    if (out.collided) e.tr.collisions.push_back(static_cast<int>(e.tr.actions.size()));
+    e.tr.actions.push_back(a);
+    e.tr.poses.push_back(out.pose);
+    return static_cast<int>(e.tr.actions.size()) < e.cap;
+  }
+
+  int Choose(Episode& e, const torch::Tensor& logits) {
+    if (!cfg_.sample) return static_cast<int>(logits.argmax().item<int64_t>());
+    const torch::Tensor p = torch::softmax(logits, 0).contiguous();
+    const float* d = p.data_ptr<float>();
+    return e.rng.Categorical(std::vector<double>(d, d + p.numel()));
+  }
+
+  torch::Tensor CurrentFeatures(const std::vector<int>& idx) {
+    std::vector<train::PoseQuery> q;
+    for (int i : idx) q.push_back({eps_[i].spec->world, eps_[i].pose()});
+    return fx_->Features(q);
+  }
+
+  std::vector<int> Active(const std::function<bool(const Episode&)>& pred) {
+    std::vector<int> out;
+    for (int i = 0; i < static_cast<int>(eps_.size()); ++i)
+      if (!eps_[i].done && pred(eps_[i])) out.push_back(i);
+    return out;
+  }
+
+  void NmcTick() {
+    train::PolicyBundle& p = *agents_.policies;
+    const std::vector<int> m = Active([](const Episode& e) { return e.subgoal < 0; });
+    if (!m.empty()) {
+      std::vector<int64_t> rows(m.begin(), m.end()), prev;
+      for (int i : m) prev.push_back(eps_[i].prev_subgoal);
+      const torch::Tensor idx = Longs(rows);
+      const nn::RecurrentOutput out =
+          p.master->Forward(q_.index_select(0, idx), CurrentFeatures(m).unsqueeze(1),
+                            Longs(prev).unsqueeze(1), hm_.index_select(0, idx).unsqueeze(0));
+      hm_.index_copy_(0, idx, out.hidden[0]);
+      for (size_t k = 0; k < m.size(); ++k) {
+        Episode& e = eps_[m[k]];
+        const int choice = Choose(e, out.logits[k][0]);
+        ++e.master_steps;
+        if (choice == expert::kAnswerId) Finish(e, true);
+        else if (e.master_steps > cfg_.max_master_steps) Finish(e, false);
+        else StartSubgoal(m[k], choice);
+      }
+    }
+    for (int task = 0; task < nn::kNumSubTasks; ++task) {
+      const std::vector<int> s = Active([&](const Episode& e) {
+        if (e.subgoal < 0) return false;
+        int t, a;
+        train::SubgoalTaskArgument(e.subgoal, &t, &a);
+        return t == task;
+      });
+      if (s.empty()) continue;
+      std::vector<int64_t> rows(s.begin(), s.end()), prev, args;
+      for (int i : s) {
+        int t, a;
+        train::SubgoalTaskArgument(eps_[i].subgoal, &t, &a);
+        prev.push_back(eps_[i].prev_action);
+        args.push_back(a);
+      }
+      const torch::Tensor idx = Longs(rows);
+      const nn::RecurrentOutput out = p.subpolicies->task(task)->Forward(
+          CurrentFeatures(s).unsqueeze(1), Longs(prev).unsqueeze(1), Longs(args),
+          hs_.index_select(0, idx).unsqueeze(0));
+      hs_.index_copy_(0, idx, out.hidden[0]);
+      for (size_t k = 0; k < s.size(); ++k) {
+        Episode& e = eps_[s[k]];
+        if (e.sub_steps >= cfg_.subgoal_max_actions) {
+          EndSubgoal(e, false);
+          continue;
+        }
+        const int a = Choose(e, out.logits[k][0]);
+        if (a == sim::kStop) {
+          EndSubgoal(e, true);
+          continue;
+        }
+        const bool more = Act(e, a);
+        ++e.sub_steps;
+        e.prev_action = a;
+        if (e.sub_steps >= cfg_.subgoal_max_actions) EndSubgoal(e, false);
+        if (!more) Finish(e, false);
+      }
+    }
+  }
+
+  void PacmanTick() {
+    train::PolicyBundle& p = *agents_.policies;
+    const int max_repeats = p.pacman->config().pacman_max_repeats;
+    std::vector<bool> acted(eps_.size(), false);
+    const std::vector<int> c = Active([&](const Episode& e) {
+      return e.repeat_action >= 0 && e.repeats < max_repeats;
+    });
+    if (!c.empty()) {
+      std::vector<int64_t> rows(c.begin(), c.end()), action;
+      for (int i : c) action.push_back(eps_[i].repeat_action);
+      const torch::Tensor idx = Longs(rows);
+      const torch::Tensor logits =
+          p.pacman->Control(CurrentFeatures(c), Longs(action), hp_.index_select(0, idx));
+      for (size_t k = 0; k < c.size(); ++k) {
+        Episode& e = eps_[c[k]];
+        if (Choose(e, logits[k]) == nn::kControllerStop) {
+          e.repeat_action = -1;
+          continue;
+        }
+        acted[c[k]] = true;
+        ++e.repeats;
+        if (!Act(e, e.repeat_action)) Finish(e, false);
+      }
+    }
+    const std::vector<int> pl = Active([&](const Episode& e) {
+      return !acted[&e - eps_.data()];
+    });
+    if (pl.empty()) return;
+    std::vector<int64_t> rows(pl.begin(), pl.end()), prev;
+    for (int i : pl) prev.push_back(eps_[i].prev_action);
+    const torch::Tensor idx = Longs(rows);
+    const nn::RecurrentOutput out =
+        p.pacman->Plan(q_.index_select(0, idx), CurrentFeatures(pl).unsqueeze(1),
+                       Longs(prev).unsqueeze(1), hp_.index_select(0, idx).unsqueeze(0));
+    hp_.index_copy_(0, idx, out.hidden[0]);
+    for (size_t k = 0; k < pl.size(); ++k) {
+      Episode& e = eps_[pl[k]];
+      const int a = Choose(e, out.logits[k][0]);
+      if (a == sim::kStop) {
+        Finish(e, true);
+        continue;
+      }
+      e.repeat_action = a;
+      e.repeats = 1;
+      e.prev_action = a;
+      if (!Act(e, a)) Finish(e, false);
+    }
+  }
+
+  // Uniform over the four actions, stop included (paper sec. 4).
+  void RandomTick() {
+    for (Episode& e : eps_) {
+      if (e.done) continue;
+      const int a = e.rng.UniformInt(0, nn::kNumActions - 1);
+      if (a == sim::kStop) {
+        Stop(e);
+        continue;
+      }
+      if (!Act(e, a)) Stop(e, false);
+    }
+  }
+
+  // The expert's actions from the spawn to the end of the path (or of the
+  // plan step, for a sub-policy episode).
+  void OracleTick() {
+    for (Episode& e : eps_) {
+      if (e.done) continue;
+      if (e.cursor >= e.cursor_end) {
+        Stop(e);
+        continue;
+      }
+      const int a = e.spec->record->path.actions[e.cursor++];
+      if (!Act(e, a)) Stop(e, false);
+    }
+  }
+
+  // Ends a random or oracle episode (closing a sub-policy episode's span).
+  void Stop(Episode& e, bool stopped = true) {
+    if (e.spec->subgoal >= 0 && e.subgoal >= 0) {
+      EndSubgoal(e, stopped);
+      return;
+    }
+    Finish(e, stopped);
+  }
+
+  AgentKind agent_;
+  const Agents& agents_;
+  train::FeatureExtractor* fx_;
+  const ExecutorConfig& cfg_;
+  std::vector<Episode>& eps_;
+  torch::Tensor q_, hm_, hs_, hp_;
+};
+
+}  // namespace
+
+std::vector<Trace> RunEpisodes(AgentKind agent, const std::vector<EpisodeSpec>& specs,
+                               const Agents& agents, train::FeatureExtractor* features,
+                               const ExecutorConfig& cfg, bool progress) {
+  torch::NoGradGuard no_grad;
+  std::vector<Trace> traces;
+  ProgressBar bar(std::string("episodes ") + AgentName(agent), static_cast<int64_t>(specs.size()),
+                  progress);
+  for (size_t c0 = 0; c0 < specs.size(); c0 += cfg.batch) {
+    const size_t c1 = std::min(specs.size(), c0 + cfg.batch);
+    std::vector<Episode> eps(c1 - c0);
+    for (size_t i = c0; i < c1; ++i) {
+      Episode& e = eps[i - c0];
+      const EpisodeSpec& s = specs[i];
+      NMC_CHECK(s.record && s.world);
+      NMC_CHECK(s.spawn_index >= 0 && s.spawn_index < s.record->path.size());
+      e.spec = &s;
+      e.rng = Rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(i)));
+      e.cap = s.subgoal >= 0 ? cfg.subgoal_max_actions : cfg.max_actions;
+      e.tr.agent = AgentName(agent);
+      e.tr.question_id = s.record->question.id;
+      e.tr.house = s.record->question.house;
+      e.tr.question = s.record->question.text;
+      e.tr.truth = s.record->question.answer;
+      e.tr.k = s.k;
+      e.tr.spawn_index = s.spawn_index;
+      e.tr.subgoal = s.subgoal;
+      e.tr.poses.push_back(s.record->path.poses[s.spawn_index]);
+    }
+    ChunkRunner(agent, agents, features, cfg, &eps).Run();
+    for (Episode& e : eps) traces.push_back(std::move(e.tr));
+    bar.Add(static_cast<int64_t>(c1 - c0));
+  }
+  bar.Finish();
+  if (agents.vqa) AnswerEpisodes(specs, *agents.vqa, features, cfg.top_answers, &traces);
+  return traces;
+}
+
+void AnswerEpisodes(const std::vector<EpisodeSpec>& specs, train::VqaBundle& vqa,
+                    train::FeatureExtractor* features, int top_answers,
+                    std::vector<Trace>* traces) {
+  NMC_CHECK(specs.size() == traces->size());
+  torch::NoGradGuard no_grad;
+  vqa.model->eval();
+  const int frames = vqa.model->config().frames;
+  const int n = static_cast<int>(specs.size());
+  if (n == 0) return;
+  std::vector<train::PoseQuery> queries;
+  std::vector<std::string> texts;
+  for (int i = 0; i < n; ++i) {
+    Trace& t = (*traces)[i];
+    const expert::ExpertPath& path = specs[i].record->path;
+    // The expert path before the spawn, then the episode.
+    std::vector<sim::Pose> seen(path.poses.begin(), path.poses.begin() + specs[i].spawn_index);
+    seen.insert(seen.end(), t.poses.begin(), t.poses.end());
+    t.answer_poses.clear();
+    for (int k = 0; k < frames; ++k) {
+      const int idx = std::max(0, static_cast<int>(seen.size()) - frames + k);
+      t.answer_poses.push_back(seen[idx]);
+      queries.push_back({specs[i].world, seen[idx]});
+    }
+    texts.push_back(t.question);
+  }
+  torch::Tensor tok, len;
+  train::EncodeQuestions(vqa.vocab, texts, &tok, &len);
+  const torch::Tensor feats = features->Features(queries).view({n, frames, -1});
+  const torch::Tensor probs = torch::softmax(vqa.model->Forward(feats, tok, len).logits, 1);
+  const int keep = std::min<int>(top_answers, vqa.answers.size());
+  const auto top = probs.topk(keep, 1);
+  const torch::Tensor top_p = std::get<0>(top), top_i = std::get<1>(top);
+  for (int i = 0; i < n; ++i) {
+    Trace& t = (*traces)[i];
+    t.top_answers.clear();
+    for (int k = 0; k < keep; ++k)
+      t.top_answers.push_back({vqa.answers.Answer(static_cast<int>(top_i[i][k].item<int64_t>())),
+                               top_p[i][k].item<double>()});
+    t.answer = t.top_answers.front().first;
+    const int truth = vqa.answers.Id(t.truth);
+    t.truth_rank = truth < 0 ? 0 : 1 + (probs[i] > probs[i][truth]).sum().item<int64_t>();
+  }
+}
+
+}  // namespace nmc::eval

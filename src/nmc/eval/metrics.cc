@@ -1,0 +1,132 @@
+#include "nmc/eval/metrics.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "nmc/core/check.h"
+#include "nmc/expert/lifting.h"
+
+namespace nmc::eval {
+
+TargetDistance::TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record,
+                               double goal_radius_m)
+    : nav_(&nav), tx_(record.target.pose.x), tz_(record.target.pose.z) {
+  std::vector<int> cells = nav.CellsNear({tx_, tz_, tx_, tz_}, 0.1);
+  expert::Goal goal;
+  goal.x = tx_;
+  goal.z = tz_;
+  goal.radius_m = goal_radius_m;
+  const std::vector<int> goal_cells = expert::GoalCells(nav, goal);
+  if (cells.empty()) cells = goal_cells;
+  if (!cells.empty()) to_target_ = nav.DistanceTo(cells);
+  if (!goal_cells.empty()) to_goal_ = nav.DistanceTo(goal_cells);
+}
+
+double TargetDistance::At(double x, double z) const {
+  if (!to_target_.metres.empty()) {
+    const float d = nav_->Lookup(to_target_, x, z);
+    if (std::isfinite(d)) return d;
+  }
+  if (!to_goal_.metres.empty()) {
+    const float d = nav_->Lookup(to_goal_, x, z);
+    if (std::isfinite(d)) return d;
+  }
+  return std::hypot(x - tx_, z - tz_);
+}
+
+EpisodeMetrics ScoreEpisode(const sim::House& house, const eqa::QuestionRecord& record,
+                            const TargetDistance& dist, const Trace& trace) {
+  NMC_CHECK(!trace.poses.empty());
+  EpisodeMetrics m;
+  const int room = record.question.target_room;
+  m.d0 = dist.At(trace.poses.front().x, trace.poses.front().z);
+  m.d_min = m.d0;
+  for (const sim::Pose& p : trace.poses) {
+    m.d_min = std::min(m.d_min, dist.At(p.x, p.z));
+    if (house.RoomAt(p.x, p.z) == room) m.entered_room = true;
+  }
+  const sim::Pose& end = trace.poses.back();
+  m.dT = dist.At(end.x, end.z);
+  m.d_delta = m.d0 - m.dT;
+  m.reached_room = house.RoomAt(end.x, end.z) == room;
+  m.stopped = trace.stopped;
+  m.correct = trace.truth_rank == 1;
+  m.reciprocal_rank = trace.truth_rank > 0 ? 1.0 / trace.truth_rank : 0;
+  return m;
+}
+
+Json MetricMeans::ToJson() const {
+  return {{"count", count}, {"d0", d0},   {"dT", dT},     {"d_delta", d_delta},
+          {"d_min", d_min}, {"r_T", r_T}, {"r_e", r_e},   {"stop", stop},
+          {"accuracy", accuracy}, {"mrr", mrr}};
+}
+
+MetricMeans Average(const std::vector<EpisodeMetrics>& ms) {
+  MetricMeans a;
+  a.count = static_cast<int>(ms.size());
+  if (ms.empty()) return a;
+  for (const EpisodeMetrics& m : ms) {
+    a.d0 += m.d0;
+    a.dT += m.dT;
+    a.d_delta += m.d_delta;
+    a.d_min += m.d_min;
+    a.r_T += m.reached_room;
+    a.r_e += m.entered_room;
+    a.stop += m.stopped;
+    a.accuracy += m.correct;
+    a.mrr += m.reciprocal_rank;
+  }
+  const double n = static_cast<double>(ms.size());
+  for (double* v : {&a.d0, &a.dT, &a.d_delta, &a.d_min, &a.mrr}) *v /= n;
+  for (double* v : {&a.r_T, &a.r_e, &a.stop, &a.accuracy}) *v *= 100.0 / n;
+  return a;
+}
+
+double DistanceToRect(const sim::Rect& r, double x, double z) {
+  const double dx = std::max({r.x0 - x, 0.0, x - r.x1});
+  const double dz = std::max({r.z0 - z, 0.0, z - r.z1});
+  return std::hypot(dx, dz);
+}
+
+bool SubgoalSuccess(const sim::House& house, const eqa::QuestionRecord& record,
+                    const expert::PlanStep& step, const sim::Pose& final_pose, bool stopped) {
+  if (!stopped) return false;
+  const int here = house.RoomAt(final_pose.x, final_pose.z);
+  const expert::ExpertPath& path = record.path;
+  switch (expert::SubgoalTask(step.subgoal)) {
+    case expert::Task::kExitRoom: {
+      const sim::Pose& from = path.poses[step.start];
+      const sim::Pose& to = path.poses[step.end];
+      return here >= 0 && here == house.RoomAt(to.x, to.z) &&
+             here != house.RoomAt(from.x, from.z);
+    }
+    case expert::Task::kFindRoom:
+      return here >= 0 &&
+             static_cast<int>(house.rooms[here].type) == expert::SubgoalArgument(step.subgoal);
+    case expert::Task::kFindObject:
+      for (const sim::Object& o : house.objects)
+        if (o.type == expert::SubgoalArgument(step.subgoal) &&
+            DistanceToRect(o.Footprint(), final_pose.x, final_pose.z) <= kFindObjectSuccessM)
+          return true;
+      return false;
+    case expert::Task::kAnswer: return true;
+  }
+  return false;
+}
+
+double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
+  std::map<int, int> ca, cb;
+  for (int s : a) ++ca[s];
+  for (int s : b) ++cb[s];
+  int inter = 0, uni = 0;
+  std::map<int, int> all = ca;
+  for (const auto& [s, n] : cb) all[s] = std::max(all[s], n);
+  for (const auto& [s, n] : all) {
+    const int x = ca.count(s) ? ca[s] : 0, y = cb.count(s) ? cb[s] : 0;
+    inter += std::min(x, y);
+    uni += std::max(x, y);
+  }
+  return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
+}
+
+}  // namespace nmc::eval

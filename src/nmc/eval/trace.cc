@@ -1,0 +1,116 @@
+#include "nmc/eval/trace.h"
+
+#include "nmc/core/check.h"
+
+namespace nmc::eval {
+
+namespace {
+
+Json PosesToJson(const std::vector<sim::Pose>& poses) {
+  Json a = Json::array();
+  for (const sim::Pose& p : poses) a.push_back({p.x, p.z, p.heading});
+  return a;
+}
+
+std::vector<sim::Pose> PosesFromJson(const JsonReader& r) {
+  std::vector<sim::Pose> out;
+  for (size_t i = 0; i < r.ArraySize(); ++i) {
+    const JsonReader p = r.At(i);
+    if (p.ArraySize() != 3) p.Fail("expected [x, z, heading]");
+    out.push_back({p.At(0).GetDouble(), p.At(1).GetDouble(), static_cast<int>(p.At(2).GetInt())});
+  }
+  return out;
+}
+
+std::vector<int> IntsFromJson(const JsonReader& r) {
+  std::vector<int> out;
+  for (size_t i = 0; i < r.ArraySize(); ++i) out.push_back(static_cast<int>(r.At(i).GetInt()));
+  return out;
+}
+
+}  // namespace
+
+Json Trace::ToJson() const {
+  Json spans = Json::array();
+  for (const SubgoalSpan& s : subgoals) spans.push_back({s.subgoal, s.start, s.end});
+  Json top = Json::array();
+  for (const auto& [a, p] : top_answers) top.push_back({a, p});
+  return {{"agent", agent},
+          {"question_id", question_id},
+          {"house", house},
+          {"question", question},
+          {"truth", truth},
+          {"k", k},
+          {"spawn_index", spawn_index},
+          {"subgoal", subgoal},
+          {"poses", PosesToJson(poses)},
+          {"actions", actions},
+          {"collisions", collisions},
+          {"subgoals", spans},
+          {"stopped", stopped},
+          {"answer_poses", PosesToJson(answer_poses)},
+          {"answer", answer},
+          {"truth_rank", truth_rank},
+          {"top_answers", top}};
+}
+
+Trace Trace::FromJson(const JsonReader& r) {
+  Trace t;
+  t.agent = r.String("agent");
+  t.question_id = static_cast<int>(r.Int("question_id"));
+  t.house = r.String("house");
+  t.question = r.String("question");
+  t.truth = r.String("truth");
+  t.k = static_cast<int>(r.Int("k"));
+  t.spawn_index = static_cast<int>(r.Int("spawn_index"));
+  t.subgoal = static_cast<int>(r.Int("subgoal"));
+  t.poses = PosesFromJson(r.Field("poses"));
+  t.actions = IntsFromJson(r.Field("actions"));
+  t.collisions = IntsFromJson(r.Field("collisions"));
+  const JsonReader spans = r.Field("subgoals");
+  for (size_t i = 0; i < spans.ArraySize(); ++i) {
+    const JsonReader s = spans.At(i);
+    if (s.ArraySize() != 3) s.Fail("expected [subgoal, start, end]");
+    t.subgoals.push_back({static_cast<int>(s.At(0).GetInt()), static_cast<int>(s.At(1).GetInt()),
+                          static_cast<int>(s.At(2).GetInt())});
+    if (t.subgoals.back().start > t.subgoals.back().end) s.Fail("start > end");
+  }
+  t.stopped = r.Bool("stopped");
+  t.answer_poses = PosesFromJson(r.Field("answer_poses"));
+  t.answer = r.String("answer");
+  t.truth_rank = r.Double("truth_rank");
+  const JsonReader top = r.Field("top_answers");
+  for (size_t i = 0; i < top.ArraySize(); ++i) {
+    const JsonReader a = top.At(i);
+    if (a.ArraySize() != 2) a.Fail("expected [answer, probability]");
+    t.top_answers.push_back({a.At(0).GetString(), a.At(1).GetDouble()});
+  }
+  if (t.poses.size() != t.actions.size() + 1)
+    r.Field("poses").Fail("must hold one pose more than there are actions");
+  for (int a : t.actions)
+    if (a < 0 || a > 2) r.Field("actions").Fail("expected 0 (forward), 1 (left) or 2 (right)");
+  for (const SubgoalSpan& s : t.subgoals)
+    if (s.end > static_cast<int>(t.actions.size())) r.Field("subgoals").Fail("span past the last action");
+  return t;
+}
+
+void SaveTraces(const std::string& path, const std::vector<Trace>& traces) {
+  Json a = Json::array();
+  for (const Trace& t : traces) a.push_back(t.ToJson());
+  SaveJsonFile(path, {{"format", "nmc-traces"}, {"version", kTraceFormatVersion}, {"traces", a}});
+}
+
+std::vector<Trace> LoadTraces(const std::string& path) {
+  const Json j = LoadJsonFile(path);
+  const JsonReader r(j, path);
+  if (r.String("format") != "nmc-traces") r.Field("format").Fail("expected \"nmc-traces\"");
+  if (r.Int("version") != kTraceFormatVersion)
+    r.Field("version").Fail("unsupported version (this build reads " +
+                            std::to_string(kTraceFormatVersion) + ")");
+  std::vector<Trace> out;
+  const JsonReader ts = r.Field("traces");
+  for (size_t i = 0; i < ts.ArraySize(); ++i) out.push_back(Trace::FromJson(ts.At(i)));
+  return out;
+}
+
+}  // namespace nmc::eval

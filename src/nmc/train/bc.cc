@@ -1,0 +1,498 @@
+#include "nmc/train/bc.h"
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <map>
+
+#include "nmc/core/check.h"
+#include "nmc/core/progress.h"
+#include "nmc/core/rng.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/train/vqa_train.h"
+
+namespace nmc::train {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+constexpr int64_t kIgnore = -100;  // cross-entropy target of padding
+
+}  // namespace
+
+const char* BcModelName(BcModel m) {
+  switch (m) {
+    case BcModel::kMaster: return "master";
+    case BcModel::kSubPolicies: return "subpolicies";
+    case BcModel::kPacman: return "pacman";
+  }
+  return "?";
+}
+
+BcModel ParseBcModel(const std::string& name, const std::string& field) {
+  for (BcModel m : {BcModel::kMaster, BcModel::kSubPolicies, BcModel::kPacman})
+    if (name == BcModelName(m)) return m;
+  ThrowInputError(field, "model", "'" + name + "' is not one of master, subpolicies, pacman");
+}
+
+void SubgoalTaskArgument(int subgoal, int* task, int* argument) {
+  const expert::Task t = expert::SubgoalTask(subgoal);
+  NMC_CHECK_MSG(t != expert::Task::kAnswer, "answer has no sub-policy");
+  *task = static_cast<int>(t);
+  *argument = std::max(0, expert::SubgoalArgument(subgoal));
+  NMC_CHECK(*argument < nn::kTaskArguments[*task]);
+}
+
+Json BcConfigToJson(const BcConfig& c) {
+  return {{"policy", nn::PolicyConfigToJson(c.policy)},
+          {"epochs", c.epochs},
+          {"batch", c.batch},
+          {"lr", c.lr},
+          {"grad_clip", c.grad_clip},
+          {"threads", c.threads},
+          {"checkpoint_every", c.checkpoint_every},
+          {"seed", c.seed}};
+}
+
+BcConfig BcConfigFromJson(const JsonReader& r) {
+  BcConfig c;
+  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+    const std::string& k = it.key();
+    const JsonReader f = r.Field(k);
+    if (k == "policy") c.policy = nn::PolicyConfigFromJson(f);
+    else if (k == "epochs") c.epochs = static_cast<int>(f.GetInt());
+    else if (k == "batch") c.batch = static_cast<int>(f.GetInt());
+    else if (k == "lr") c.lr = f.GetDouble();
+    else if (k == "grad_clip") c.grad_clip = f.GetDouble();
+    else if (k == "threads") c.threads = static_cast<int>(f.GetInt());
+    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(f.GetInt());
+    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else f.Fail("unknown behaviour-cloning setting");
+  }
+  if (c.batch < 1 || c.epochs < 0 || !(c.lr > 0) || c.checkpoint_every < 1 || c.grad_clip < 0)
+    r.Fail("batch >= 1, epochs >= 0, lr > 0, checkpoint_every >= 1, grad_clip >= 0 required");
+  return c;
+}
+
+PacmanDecisions SplitPacman(const std::vector<int>& actions, int max_repeats) {
+  NMC_CHECK(max_repeats >= 1);
+  NMC_CHECK_MSG(!actions.empty() && actions.back() == sim::kStop, "a path ends in stop");
+  PacmanDecisions d;
+  const int n = static_cast<int>(actions.size());
+  int i = 0;
+  while (i < n) {
+    const int a = actions[i];
+    const int parent = static_cast<int>(d.plan_pose.size());
+    d.plan_pose.push_back(i);
+    d.plan_action.push_back(a);
+    if (a == sim::kStop) break;
+    int r = 1;
+    auto ctrl = [&](int pose, int target) {
+      d.ctrl_pose.push_back(pose);
+      d.ctrl_action.push_back(a);
+      d.ctrl_parent.push_back(parent);
+      d.ctrl_target.push_back(target);
+    };
+    while (r < max_repeats && i + r < n && actions[i + r] == a) {
+      ctrl(i + r, nn::kControllerContinue);
+      ++r;
+    }
+    if (r < max_repeats) ctrl(i + r, nn::kControllerStop);
+    i += r;
+  }
+  return d;
+}
+
+BcSequence MasterSequence(const eqa::QuestionRecord& r, int record) {
+  BcSequence s;
+  s.record = record;
+  int prev = nn::kStartSubgoal;
+  for (const expert::PlanStep& st : r.plan.steps) {
+    s.poses.push_back(st.start);
+    s.prev.push_back(prev);
+    s.targets.push_back(st.subgoal);
+    prev = st.subgoal;
+  }
+  return s;
+}
+
+std::vector<BcSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record) {
+  std::vector<BcSequence> out;
+  for (const expert::PlanStep& st : r.plan.steps) {
+    if (st.subgoal == expert::kAnswerId) continue;
+    BcSequence s;
+    s.record = record;
+    SubgoalTaskArgument(st.subgoal, &s.task, &s.argument);
+    int prev = nn::kStartAction;
+    for (int i = st.start; i <= st.end; ++i) {
+      const int a = i < st.end ? r.path.actions[i] : sim::kStop;
+      s.poses.push_back(i);
+      s.prev.push_back(prev);
+      s.targets.push_back(a);
+      prev = a;
+    }
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+BcSequence PacmanSequence(const eqa::QuestionRecord& r, int record, int max_repeats) {
+  BcSequence s;
+  s.record = record;
+  s.pacman = SplitPacman(r.path.actions, max_repeats);
+  int prev = nn::kStartAction;
+  for (size_t k = 0; k < s.pacman.plan_pose.size(); ++k) {
+    s.poses.push_back(s.pacman.plan_pose[k]);
+    s.prev.push_back(prev);
+    s.targets.push_back(s.pacman.plan_action[k]);
+    prev = s.pacman.plan_action[k];
+  }
+  return s;
+}
+
+PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
+                                 FeatureExtractor* features,
+                                 const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
+  std::map<std::string, const env::HouseWorld*> by_name;
+  for (const auto& w : worlds) by_name[w->house().name] = w.get();
+  PathFeatures pf;
+  std::vector<PoseQuery> queries;
+  std::vector<std::string> texts;
+  for (const eqa::QuestionRecord& r : data.questions) {
+    if (data.SplitOf(r.question) != split) continue;
+    pf.records.push_back(&r);
+    pf.offset.push_back(static_cast<int64_t>(queries.size()));
+    const env::HouseWorld* w = by_name.at(r.question.house);
+    for (const sim::Pose& p : r.path.poses) queries.push_back({w, p});
+    texts.push_back(r.question.text);
+  }
+  pf.features = queries.empty() ? torch::zeros({0, features->feature_dim()})
+                                : features->Features(queries);
+  EncodeQuestions(data.vocab, texts, &pf.tokens, &pf.lengths);
+  return pf;
+}
+
+std::vector<BcSequence> BcSequences(BcModel model, const PathFeatures& pf,
+                                    const nn::PolicyConfig& policy) {
+  std::vector<BcSequence> out;
+  for (int i = 0; i < static_cast<int>(pf.records.size()); ++i) {
+    const eqa::QuestionRecord& r = *pf.records[i];
+    switch (model) {
+      case BcModel::kMaster: out.push_back(MasterSequence(r, i)); break;
+      case BcModel::kSubPolicies:
+        for (BcSequence& s : SubPolicySequences(r, i)) out.push_back(std::move(s));
+        break;
+      case BcModel::kPacman:
+        out.push_back(PacmanSequence(r, i, policy.pacman_max_repeats));
+        break;
+    }
+  }
+  return out;
+}
+
+Json BcReport::ToJson() const {
+  auto scores = [](const BcScores& s) {
+    return Json{{"loss", s.loss}, {"accuracy", s.accuracy}, {"decisions", s.decisions}};
+  };
+  Json j = {{"epochs", epochs},
+            {"train", scores(train)},
+            {"val", scores(val)},
+            {"decisions_per_s", decisions_per_s},
+            {"seconds", seconds}};
+  static const char* kTaskNames[nn::kNumSubTasks] = {"exit-room", "find-room", "find-object"};
+  for (size_t t = 0; t < val_per_task.size(); ++t) j["val_per_task"][kTaskNames[t]] = scores(val_per_task[t]);
+  return j;
+}
+
+namespace {
+
+// A padded batch of sequences.
+struct Batch {
+  torch::Tensor image;    // [B, T, F]
+  torch::Tensor prev;     // [B, T]
+  torch::Tensor targets;  // [B, T], kIgnore past each end
+  torch::Tensor rows;     // [B] record rows (question tokens)
+  torch::Tensor argument; // [B]
+  // PACMAN controller decisions, flattened over the batch.
+  torch::Tensor ctrl_image, ctrl_action, ctrl_b, ctrl_parent, ctrl_target;
+};
+
+Batch MakeBatch(const PathFeatures& pf, const std::vector<BcSequence>& seqs,
+                const std::vector<int>& pick) {
+  const int64_t b = static_cast<int64_t>(pick.size());
+  int64_t t = 1;
+  for (int i : pick) t = std::max<int64_t>(t, static_cast<int64_t>(seqs[i].poses.size()));
+  std::vector<int64_t> image_rows(b * t, 0), prev(b * t, 0), targets(b * t, kIgnore), rows(b),
+      argument(b);
+  std::vector<int64_t> c_rows, c_action, c_b, c_parent, c_target;
+  for (int64_t k = 0; k < b; ++k) {
+    const BcSequence& s = seqs[pick[k]];
+    const int64_t base = pf.offset[s.record];
+    rows[k] = s.record;
+    argument[k] = s.argument;
+    for (size_t j = 0; j < s.poses.size(); ++j) {
+      image_rows[k * t + j] = base + s.poses[j];
+      prev[k * t + j] = s.prev[j];
+      targets[k * t + j] = s.targets[j];
+    }
+    const PacmanDecisions& d = s.pacman;
+    for (size_t j = 0; j < d.ctrl_pose.size(); ++j) {
+      c_rows.push_back(base + d.ctrl_pose[j]);
+      c_action.push_back(d.ctrl_action[j]);
+      c_b.push_back(k);
+      c_parent.push_back(d.ctrl_parent[j]);
+      c_target.push_back(d.ctrl_target[j]);
+    }
+  }
+  auto tensor = [](const std::vector<int64_t>& v) { return torch::tensor(v, torch::kLong); };
+  Batch out;
+  out.image = pf.features.index_select(0, tensor(image_rows)).view({b, t, -1});
+  out.prev = tensor(prev).view({b, t});
+  out.targets = tensor(targets).view({b, t});
+  out.rows = tensor(rows);
+  out.argument = tensor(argument);
+  if (!c_rows.empty()) {
+    out.ctrl_image = pf.features.index_select(0, tensor(c_rows));
+    out.ctrl_action = tensor(c_action);
+    out.ctrl_b = tensor(c_b);
+    out.ctrl_parent = tensor(c_parent);
+    out.ctrl_target = tensor(c_target);
+  }
+  return out;
+}
+
+// Cross-entropy summed over decisions, their count and the number right.
+struct LossSum {
+  torch::Tensor loss;
+  int64_t decisions = 0;
+  int64_t correct = 0;
+};
+
+LossSum SumCe(const torch::Tensor& logits, const torch::Tensor& targets) {
+  const torch::Tensor flat = logits.reshape({-1, logits.size(-1)});
+  const torch::Tensor tgt = targets.reshape({-1});
+  LossSum s;
+  s.loss = torch::nn::functional::cross_entropy(
+      flat, tgt,
+      torch::nn::functional::CrossEntropyFuncOptions().ignore_index(kIgnore).reduction(
+          torch::kSum));
+  const torch::Tensor real = tgt != kIgnore;
+  s.decisions = real.sum().item<int64_t>();
+  s.correct = ((flat.argmax(1) == tgt) & real).sum().item<int64_t>();
+  return s;
+}
+
+// The loss of one batch for `model`.
+LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& pf,
+                  const Batch& b, int task) {
+  switch (model) {
+    case BcModel::kMaster: {
+      auto& m = dynamic_cast<nn::MasterPolicyImpl&>(module);
+      const torch::Tensor q =
+          m.EncodeQuestion(pf.tokens.index_select(0, b.rows), pf.lengths.index_select(0, b.rows));
+      return SumCe(m.Forward(q, b.image, b.prev).logits, b.targets);
+    }
+    case BcModel::kSubPolicies: {
+      auto& m = dynamic_cast<nn::SubPoliciesImpl&>(module);
+      return SumCe(m.task(task)->Forward(b.image, b.prev, b.argument).logits, b.targets);
+    }
+    case BcModel::kPacman: {
+      auto& m = dynamic_cast<nn::PacmanImpl&>(module);
+      const torch::Tensor q =
+          m.EncodeQuestion(pf.tokens.index_select(0, b.rows), pf.lengths.index_select(0, b.rows));
+      const nn::RecurrentOutput plan = m.Plan(q, b.image, b.prev);
+      LossSum s = SumCe(plan.logits, b.targets);
+      if (b.ctrl_image.defined()) {
+        // The planner state that chose each repeated action.
+        const torch::Tensor state = plan.states.index({b.ctrl_b, b.ctrl_parent});
+        const LossSum c = SumCe(m.Control(b.ctrl_image, b.ctrl_action, state), b.ctrl_target);
+        s.loss = s.loss + c.loss;
+        s.decisions += c.decisions;
+        s.correct += c.correct;
+      }
+      return s;
+    }
+  }
+  NMC_CHECK(false);
+  return {};
+}
+
+// Batches of sequence indices; sub-policy batches hold one task each.
+std::vector<std::pair<int, std::vector<int>>> MakeBatches(const std::vector<BcSequence>& seqs,
+                                                          int batch, Rng* rng) {
+  std::vector<std::vector<int>> by_task(nn::kNumSubTasks);
+  for (int i = 0; i < static_cast<int>(seqs.size()); ++i) by_task[seqs[i].task].push_back(i);
+  std::vector<std::pair<int, std::vector<int>>> out;
+  for (int t = 0; t < nn::kNumSubTasks; ++t) {
+    if (rng) rng->Shuffle(&by_task[t]);
+    for (size_t s = 0; s < by_task[t].size(); s += batch)
+      out.push_back({t, std::vector<int>(by_task[t].begin() + s,
+                                         by_task[t].begin() + std::min(by_task[t].size(), s + batch))});
+  }
+  if (rng) rng->Shuffle(&out);
+  return out;
+}
+
+void Accumulate(const LossSum& l, BcScores* s) {
+  s->loss += l.loss.item<double>();
+  s->accuracy += static_cast<double>(l.correct);
+  s->decisions += l.decisions;
+}
+
+void Finish(BcScores* s) {
+  if (s->decisions == 0) return;
+  s->loss /= s->decisions;
+  s->accuracy /= s->decisions;
+}
+
+std::shared_ptr<torch::nn::Module> MakeModule(BcModel model, const nn::PolicyConfig& c) {
+  switch (model) {
+    case BcModel::kMaster: return nn::MasterPolicy(c).ptr();
+    case BcModel::kSubPolicies: return nn::SubPolicies(c).ptr();
+    case BcModel::kPacman: return nn::Pacman(c).ptr();
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures& pf,
+                    const std::vector<BcSequence>& seqs) {
+  torch::NoGradGuard no_grad;
+  module.eval();
+  BcReport rep;
+  rep.val_per_task.assign(model == BcModel::kSubPolicies ? nn::kNumSubTasks : 0, BcScores());
+  for (const auto& [task, pick] : MakeBatches(seqs, 64, nullptr)) {
+    const LossSum l = BatchLoss(model, module, pf, MakeBatch(pf, seqs, pick), task);
+    Accumulate(l, &rep.val);
+    if (!rep.val_per_task.empty()) Accumulate(l, &rep.val_per_task[task]);
+  }
+  Finish(&rep.val);
+  for (BcScores& s : rep.val_per_task) Finish(&s);
+  return rep;
+}
+
+BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
+                 const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress) {
+  BcConfig cfg = cfg_in;
+  cfg.policy.image_dim = cnn->feature_dim();
+  cfg.policy.master_question.vocab_size = data.vocab.size();
+  cfg.policy.pacman_question.vocab_size = data.vocab.size();
+  torch::set_num_threads(cfg.threads);
+  torch::manual_seed(cfg.seed);
+  const auto worlds = MakeWorlds(data, cnn->config().image_size);
+  FeatureExtractor fx(cnn, cfg.threads);
+  const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds);
+  const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds);
+  fx.ClearCache();
+  const std::vector<BcSequence> train_seqs = BcSequences(model, train, cfg.policy);
+  const std::vector<BcSequence> val_seqs = BcSequences(model, val, cfg.policy);
+  if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
+
+  std::shared_ptr<torch::nn::Module> module = MakeModule(model, cfg.policy);
+  // EQA's PACMAN used Adamax; LibTorch's C++ API has no Adamax, so every
+  // model uses Adam at the paper's rate.
+  auto opt = std::make_unique<torch::optim::Adam>(module->parameters(),
+                                                  torch::optim::AdamOptions(cfg.lr));
+  const std::string kind = BcModelName(model);
+  const std::string last = ckpt + ".last";
+  int epoch = 0;
+  double best_loss = std::numeric_limits<double>::infinity();
+  Json history = Json::array();
+  if (resume && std::filesystem::exists(last)) {
+    const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, module.get());
+    nn::DeserializeOptimizer(c.optimizer, opt.get());
+    epoch = c.state.value("epoch", 0);
+    best_loss = c.state.value("best_val_loss", best_loss);
+    history = c.state.value("history", Json::array());
+    if (progress) std::fprintf(stderr, "resuming %s at epoch %d\n", last.c_str(), epoch);
+  }
+  auto save = [&](const std::string& path) {
+    nn::Checkpoint c;
+    c.kind = kind;
+    c.config = {{"policy", nn::PolicyConfigToJson(cfg.policy)}, {"vocab", data.vocab.ToJson()}};
+    c.state = {{"epoch", epoch}, {"best_val_loss", best_loss}, {"history", history},
+               {"train_config", BcConfigToJson(cfg)}};
+    c.optimizer = nn::SerializeOptimizer(*opt);
+    nn::SaveCheckpoint(path, *module, c);
+  };
+
+  BcReport rep;
+  int64_t decisions = 0;
+  const auto t0 = Clock::now();
+  ProgressBar bar(std::string("bc ") + kind + " epochs", cfg.epochs, progress);
+  bar.Add(epoch);
+  while (epoch < cfg.epochs) {
+    module->train();
+    torch::manual_seed(DeriveSeed(cfg.seed, 0xBC0u + static_cast<uint64_t>(epoch)));
+    Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
+    BcScores tr;
+    for (const auto& [task, pick] : MakeBatches(train_seqs, cfg.batch, &rng)) {
+      opt->zero_grad();
+      const LossSum l = BatchLoss(model, *module, train, MakeBatch(train, train_seqs, pick), task);
+      if (l.decisions == 0) continue;
+      (l.loss / static_cast<double>(l.decisions)).backward();
+      if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(module->parameters(), cfg.grad_clip);
+      opt->step();
+      Accumulate(l, &tr);
+    }
+    decisions += tr.decisions;
+    Finish(&tr);
+    ++epoch;
+    const BcReport v = EvaluateBc(model, *module, val, val_seqs);
+    Json h = {{"epoch", epoch}, {"train_loss", tr.loss}, {"train_accuracy", tr.accuracy},
+              {"val_loss", v.val.loss}, {"val_accuracy", v.val.accuracy}};
+    history.push_back(h);
+    rep.train = tr;
+    // Without validation sequences the last epoch is kept.
+    const double score = val_seqs.empty() ? -epoch : v.val.loss;
+    if (score < best_loss) {
+      best_loss = score;
+      save(ckpt);
+    }
+    if (epoch % cfg.checkpoint_every == 0 || epoch == cfg.epochs) save(last);
+    bar.Add();
+  }
+  bar.Finish();
+  if (!std::filesystem::exists(ckpt)) save(ckpt);
+  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  rep.decisions_per_s = rep.seconds > 0 ? decisions / rep.seconds : 0;
+  // Report the kept (best) epoch on val.
+  PolicyBundle best;
+  const BcReport v = EvaluateBc(model, *LoadPolicy(ckpt, model, &best), val, val_seqs);
+  rep.val = v.val;
+  rep.val_per_task = v.val_per_task;
+  rep.epochs = epoch;
+  return rep;
+}
+
+torch::nn::Module* LoadPolicy(const std::string& path, BcModel model, PolicyBundle* bundle) {
+  const std::string kind = BcModelName(model);
+  const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
+  if (header.kind != kind)
+    ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected '" + kind + "'");
+  const JsonReader r(header.config, path + " config");
+  const nn::PolicyConfig pc = nn::PolicyConfigFromJson(r.Field("policy"));
+  bundle->vocab = eqa::Vocabulary::FromJson(r.Field("vocab"));
+  torch::nn::Module* m = nullptr;
+  switch (model) {
+    case BcModel::kMaster:
+      bundle->master = nn::MasterPolicy(pc);
+      m = bundle->master.get();
+      break;
+    case BcModel::kSubPolicies:
+      bundle->subpolicies = nn::SubPolicies(pc);
+      m = bundle->subpolicies.get();
+      break;
+    case BcModel::kPacman:
+      bundle->pacman = nn::Pacman(pc);
+      m = bundle->pacman.get();
+      break;
+  }
+  nn::LoadCheckpoint(path, kind, m);
+  m->eval();
+  return m;
+}
+
+}  // namespace nmc::train
