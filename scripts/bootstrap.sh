@@ -3,6 +3,9 @@
 #   scripts/bootstrap.sh demo   install what is missing, build, run the main job
 #   scripts/bootstrap.sh test   install what is missing, build, run the tests
 #   scripts/bootstrap.sh build  install what is missing, build
+#   scripts/bootstrap.sh pipeline [preset]
+#                               install, build, run the whole pipeline
+#                               (scripts/pipeline.sh: dataset to Table 1)
 # Safe to run any number of times: packages already installed are skipped and
 # the build is incremental.
 set -euo pipefail
@@ -57,8 +60,13 @@ case "$mode" in
     install_packages
     build
     ;;
+  pipeline)
+    install_packages
+    build
+    scripts/pipeline.sh "${2:-small}"
+    ;;
   *)
-    echo "usage: scripts/bootstrap.sh demo|test|build" >&2
+    echo "usage: scripts/bootstrap.sh demo|test|build|pipeline [preset]" >&2
     exit 2
     ;;
 esac

@@ -66,7 +66,9 @@ Json TasksJson(const std::vector<eval::TaskSuccess>& s) {
   const char* names[] = {"exit-room", "find-room", "find-object"};
   Json j;
   for (int t = 0; t < nn::kNumSubTasks; ++t)
-    j[names[t]] = {{"success_pct", s[t].Rate()}, {"episodes", s[t].episodes}};
+    j[names[t]] = {{"success_pct", s[t].Rate()},
+                   {"stopped_pct", s[t].episodes ? 100.0 * s[t].stopped / s[t].episodes : 0},
+                   {"episodes", s[t].episodes}};
   return j;
 }
 
@@ -106,8 +108,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
       const train::BcReport r = train::TrainBc(d, train::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
-      Json report = r.ToJson();
-      report["config"] = cj;
+      const Json report = r.ToJson();
       SaveJsonFile(path + ".json", report);
       std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), path.c_str(), path.c_str());
     });

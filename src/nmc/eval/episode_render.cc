@@ -51,8 +51,13 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
     mo.path.push_back({t.poses[i].x, t.poses[i].z, t.poses[i].heading, span});
   }
   for (const SubgoalSpan& s : t.subgoals) mo.segment_labels.push_back(expert::SubgoalName(s.subgoal));
-  Image map = render::RenderTopDownMap(house, mo);
-  DrawText(&map, 4, map.height - 24, t.question, {20, 20, 20}, 2);
+  const Image plan = render::RenderTopDownMap(house, mo);
+  // The question and the answer in a strip under the map.
+  Image map(plan.width, plan.height + 40, {255, 255, 255});
+  Paste(&map, plan, 0, 0);
+  DrawText(&map, 4, plan.height + 2, "Q: " + t.question, {20, 20, 20}, 2);
+  DrawText(&map, 4, plan.height + 24, "A: " + t.answer + " (truth: " + t.truth + ")   " + Header(t),
+           {20, 20, 20});
   SavePng(out_dir + "/map.png", map);
 
   // First-person frames with the subgoal and the next action.

@@ -50,6 +50,7 @@ std::vector<TaskSuccess> ScoreSubgoals(const eqa::Dataset& data,
     int task, arg;
     train::SubgoalTaskArgument(s.subgoal, &task, &arg);
     ++out[task].episodes;
+    out[task].stopped += traces[i].stopped;
     if (SubgoalSuccess(data.HouseOf(s.record->question), *s.record, *step,
                        traces[i].poses.back(), traces[i].stopped))
       ++out[task].successes;

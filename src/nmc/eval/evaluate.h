@@ -36,6 +36,7 @@ std::vector<EpisodeSpec> SubgoalEpisodes(const eqa::Dataset& data, eqa::Split sp
 struct TaskSuccess {
   int episodes = 0;
   int successes = 0;
+  int stopped = 0;  // ended by the policy's own stop (not the cap)
   double Rate() const { return episodes ? 100.0 * successes / episodes : 0; }
 };
 // Success per task (0 exit-room, 1 find-room, 2 find-object) of traces of

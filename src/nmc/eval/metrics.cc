@@ -115,16 +115,13 @@ bool SubgoalSuccess(const sim::House& house, const eqa::QuestionRecord& record,
 }
 
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
-  std::map<int, int> ca, cb;
-  for (int s : a) ++ca[s];
-  for (int s : b) ++cb[s];
+  std::map<int, std::pair<int, int>> counts;  // subgoal -> (in a, in b)
+  for (int s : a) ++counts[s].first;
+  for (int s : b) ++counts[s].second;
   int inter = 0, uni = 0;
-  std::map<int, int> all = ca;
-  for (const auto& [s, n] : cb) all[s] = std::max(all[s], n);
-  for (const auto& [s, n] : all) {
-    const int x = ca.count(s) ? ca[s] : 0, y = cb.count(s) ? cb[s] : 0;
-    inter += std::min(x, y);
-    uni += std::max(x, y);
+  for (const auto& [s, c] : counts) {
+    inter += std::min(c.first, c.second);
+    uni += std::max(c.first, c.second);
   }
   return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
 }

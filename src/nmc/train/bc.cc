@@ -199,7 +199,9 @@ Json BcReport::ToJson() const {
             {"train", scores(train)},
             {"val", scores(val)},
             {"decisions_per_s", decisions_per_s},
-            {"seconds", seconds}};
+            {"seconds", seconds},
+            {"feature_seconds", feature_seconds},
+            {"config", config}};
   static const char* kTaskNames[nn::kNumSubTasks] = {"exit-room", "find-room", "find-object"};
   for (size_t t = 0; t < val_per_task.size(); ++t) j["val_per_task"][kTaskNames[t]] = scores(val_per_task[t]);
   return j;
@@ -383,9 +385,11 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   torch::manual_seed(cfg.seed);
   const auto worlds = MakeWorlds(data, cnn->config().image_size);
   FeatureExtractor fx(cnn, cfg.threads);
+  const auto tf = Clock::now();
   const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds);
   const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds);
   fx.ClearCache();
+  const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
   const std::vector<BcSequence> train_seqs = BcSequences(model, train, cfg.policy);
   const std::vector<BcSequence> val_seqs = BcSequences(model, val, cfg.policy);
   if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
@@ -464,6 +468,8 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   rep.val = v.val;
   rep.val_per_task = v.val_per_task;
   rep.epochs = epoch;
+  rep.config = BcConfigToJson(cfg);
+  rep.feature_seconds = feature_seconds;
   return rep;
 }
 

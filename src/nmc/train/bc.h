@@ -25,7 +25,7 @@ void SubgoalTaskArgument(int subgoal, int* task, int* argument);
 
 struct BcConfig {
   nn::PolicyConfig policy;    // image_dim and vocab sizes follow the data
-  int epochs = 20;
+  int epochs = 15;            // small preset: val loss bottoms out near 13
   int batch = 32;             // sequences per batch (EQA's PACMAN: 20)
   double lr = 1e-3;           // Adam (EQA's PACMAN: Adamax, not in LibTorch C++)
   double grad_clip = 5.0;     // global gradient-norm clip; 0: none
@@ -91,7 +91,9 @@ struct BcReport {
   BcScores train, val;
   std::vector<BcScores> val_per_task;  // sub-policies: per task
   double decisions_per_s = 0;          // training throughput
-  double seconds = 0;                  // training wall time (this run)
+  double seconds = 0;                  // training wall time (this run), with val passes
+  double feature_seconds = 0;          // rendering + encoding every path pose first
+  Json config;                         // the BcConfig used (sizes from the data)
   Json ToJson() const;
 };
 
