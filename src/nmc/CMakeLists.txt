@@ -73,8 +73,16 @@ if(NMC_BUILD_TESTS AND NMC_NN_TEST_SOURCES)
   add_executable(nmc_nn_tests ${NMC_NN_TEST_SOURCES})
   target_link_libraries(nmc_nn_tests PRIVATE nmc_nn GTest::gtest GTest::gtest_main)
   target_precompile_headers(nmc_nn_tests REUSE_FROM nmc_nn)
+  # Behaviour cloning to convergence on tiny problems takes 10-40 s a case.
+  set(NMC_NN_INTEGRATION_TESTS "BcTest.*")
   gtest_discover_tests(nmc_nn_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    TEST_FILTER "-${NMC_NN_INTEGRATION_TESTS}"
     PROPERTIES LABELS unit
+    DISCOVERY_TIMEOUT 120)
+  gtest_discover_tests(nmc_nn_tests
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    TEST_FILTER "${NMC_NN_INTEGRATION_TESTS}"
+    PROPERTIES LABELS integration
     DISCOVERY_TIMEOUT 120)
 endif()

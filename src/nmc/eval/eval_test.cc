@@ -35,6 +35,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using nn::testing::ExpectInputError;
+using nn::testing::SmallEvalCnn;
 using nn::testing::TorchThreads;
 using sim::testing::MakeObject;
 
@@ -44,14 +45,6 @@ std::string Scratch(const std::string& name) {
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();
-}
-
-nn::MultitaskCnn SmallCnn() {
-  nn::CnnConfig c;
-  c.channels = {4, 8, 8, 8};
-  nn::MultitaskCnn cnn(c);
-  cnn->eval();
-  return cnn;
 }
 
 // A random CNN with its BatchNorm statistics taken from frames of `d`'s expert
@@ -247,7 +240,7 @@ class ExecutorTest : public ::testing::Test {
     torch::set_num_threads(TorchThreads());
     torch::manual_seed(1);
     data_ = CorridorDataset(1);
-    cnn_ = SmallCnn();
+    cnn_ = SmallEvalCnn();
     worlds_ = std::make_unique<Worlds>(data_, cnn_->config().image_size);
     fx_ = std::make_unique<train::FeatureExtractor>(cnn_, 1);
     const nn::PolicyConfig pc = SmallPolicy(cnn_->feature_dim());
@@ -409,7 +402,7 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
 TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
   torch::set_num_threads(TorchThreads());
   const eqa::Dataset d = CorridorDataset(3);
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   train::BcConfig cfg;
   cfg.policy = SmallPolicy(cnn->feature_dim());
   cfg.threads = TorchThreads();

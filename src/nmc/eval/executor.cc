@@ -279,17 +279,29 @@ class ChunkRunner {
     return out;
   }
 
+  // One step of a question-conditioned recurrent model (the master or
+  // PACMAN's planner) for episodes `rows`: step(question, image, prev, h0)
+  // over their current frames; their rows of `hidden` are updated.
+  template <typename Step>
+  nn::RecurrentOutput QuestionStep(const std::vector<int>& rows, const std::vector<int64_t>& prev,
+                                   torch::Tensor* hidden, Step step) {
+    const torch::Tensor idx = Longs(std::vector<int64_t>(rows.begin(), rows.end()));
+    nn::RecurrentOutput out =
+        step(q_.index_select(0, idx), CurrentFeatures(rows).unsqueeze(1), Longs(prev).unsqueeze(1),
+             hidden->index_select(0, idx).unsqueeze(0));
+    hidden->index_copy_(0, idx, out.hidden[0]);
+    return out;
+  }
+
   void NmcTick() {
     train::PolicyBundle& p = *agents_.policies;
     const std::vector<int> m = Active([](const Episode& e) { return e.subgoal < 0; });
     if (!m.empty()) {
-      std::vector<int64_t> rows(m.begin(), m.end()), prev;
+      std::vector<int64_t> prev;
       for (int i : m) prev.push_back(eps_[i].prev_subgoal);
-      const torch::Tensor idx = Longs(rows);
-      const nn::RecurrentOutput out =
-          p.master->Forward(q_.index_select(0, idx), CurrentFeatures(m).unsqueeze(1),
-                            Longs(prev).unsqueeze(1), hm_.index_select(0, idx).unsqueeze(0));
-      hm_.index_copy_(0, idx, out.hidden[0]);
+      const nn::RecurrentOutput out = QuestionStep(m, prev, &hm_, [&](auto&&... a) {
+        return p.master->Forward(a...);
+      });
       for (size_t k = 0; k < m.size(); ++k) {
         Episode& e = eps_[m[k]];
         const int choice = Choose(e, out.logits[k][0]);
@@ -367,13 +379,10 @@ class ChunkRunner {
       return !acted[&e - eps_.data()];
     });
     if (pl.empty()) return;
-    std::vector<int64_t> rows(pl.begin(), pl.end()), prev;
+    std::vector<int64_t> prev;
     for (int i : pl) prev.push_back(eps_[i].prev_action);
-    const torch::Tensor idx = Longs(rows);
     const nn::RecurrentOutput out =
-        p.pacman->Plan(q_.index_select(0, idx), CurrentFeatures(pl).unsqueeze(1),
-                       Longs(prev).unsqueeze(1), hp_.index_select(0, idx).unsqueeze(0));
-    hp_.index_copy_(0, idx, out.hidden[0]);
+        QuestionStep(pl, prev, &hp_, [&](auto&&... a) { return p.pacman->Plan(a...); });
     for (size_t k = 0; k < pl.size(); ++k) {
       Episode& e = eps_[pl[k]];
       const int a = Choose(e, out.logits[k][0]);

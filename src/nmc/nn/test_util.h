@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "nmc/core/check.h"
+#include "nmc/nn/cnn.h"
 
 namespace nmc::nn::testing {
 
@@ -45,6 +46,16 @@ inline std::map<std::string, torch::Tensor> Tensors(
   for (const auto& p : m.named_parameters(true)) out[p.key()] = p.value();
   for (const auto& b : m.named_buffers(true)) out[b.key()] = b.value();
   return out;
+}
+
+// A small padded CNN (channels 4, 8, 8, 8; 128 features at 64x64) in eval
+// mode, for tests that need features, not a trained encoder.
+inline MultitaskCnn SmallEvalCnn() {
+  CnnConfig c;
+  c.channels = {4, 8, 8, 8};
+  MultitaskCnn cnn(c);
+  cnn->eval();
+  return cnn;
 }
 
 }  // namespace nmc::nn::testing

@@ -44,6 +44,7 @@ namespace {
 
 using nn::testing::ExpectInputError;
 using nn::testing::Tensors;
+using nn::testing::SmallEvalCnn;
 using nn::testing::TorchThreads;
 
 namespace fs = std::filesystem;
@@ -75,15 +76,6 @@ double MaxTensorDiff(const torch::nn::Module& a, const torch::nn::Module& b) {
     worst = std::max(worst, (t.to(torch::kDouble) - it->second.to(torch::kDouble)).abs().max().item<double>());
   }
   return worst;
-}
-
-// A small padded CNN for the feature tests.
-nn::MultitaskCnn SmallCnn() {
-  nn::CnnConfig c;
-  c.channels = {4, 8, 8, 8};
-  nn::MultitaskCnn cnn(c);
-  cnn->eval();
-  return cnn;
 }
 
 // Hand-made worlds: a room with a red fridge and a sofa, and the two-room
@@ -144,7 +136,7 @@ TEST_F(FeatureTest, RenderBatchShapeAndRange) {
 }
 
 TEST_F(FeatureTest, CachedFeaturesEqualUncachedOnes) {
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   const std::vector<PoseQuery> q = Queries();
   FeatureExtractor fx(cnn, 2);
   EXPECT_EQ(fx.feature_dim(), 8 * 4 * 4);
@@ -182,7 +174,7 @@ TEST_F(FeatureTest, CachedFeaturesEqualUncachedOnes) {
 // Poses that differ only in heading, or in a coordinate's last bit, or in
 // the world, are different keys.
 TEST_F(FeatureTest, CacheKeysTellPosesApart) {
-  FeatureExtractor fx(SmallCnn(), 2);
+  FeatureExtractor fx(SmallEvalCnn(), 2);
   const sim::Pose p{2.0, 2.5, 30};
   sim::Pose nudged = p;
   nudged.x = std::nextafter(p.x, 10.0);
@@ -200,7 +192,7 @@ TEST_F(FeatureTest, CacheKeysTellPosesApart) {
 
 // A batch mixing cached and new poses keeps the query order.
 TEST_F(FeatureTest, MixedBatchKeepsTheOrder) {
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   const std::vector<PoseQuery> all = Queries();
   FeatureExtractor fx(cnn, 2);
   fx.Features({all[1], all[4]});  // cache two of them
@@ -228,14 +220,14 @@ TEST_F(FeatureTest, MixedBatchKeepsTheOrder) {
 TEST_F(FeatureTest, CacheLimitBoundsTheCache) {
   const std::vector<PoseQuery> q = Queries();
   {
-    FeatureExtractor off(SmallCnn(), 1, /*cache_limit=*/0);
+    FeatureExtractor off(SmallEvalCnn(), 1, /*cache_limit=*/0);
     const torch::Tensor a = off.Features(q);
     const torch::Tensor b = off.Features(q);
     EXPECT_TRUE(torch::equal(a, b));  // the values are right either way
     EXPECT_EQ(off.stats().hits, 0) << "cache_limit 0 still caches every miss";
   }
   {
-    FeatureExtractor small(SmallCnn(), 1, /*cache_limit=*/2);
+    FeatureExtractor small(SmallEvalCnn(), 1, /*cache_limit=*/2);
     small.Features(q);
     small.Features(q);
     EXPECT_LE(small.stats().hits, 2) << "more than cache_limit features were cached";
@@ -324,7 +316,7 @@ TEST_F(TrainTest, FrameSamplerBatchesAreDeterministic) {
 }
 
 TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   const auto worlds = MakeWorlds(d(), 64);
   ASSERT_EQ(worlds.size(), d().houses.size());
   FeatureExtractor fx(cnn, 2);
@@ -448,7 +440,7 @@ TEST_F(TrainTest, TrainCnnResumeKeepsTheLoggedTrainLoss) {
 TEST_F(TrainTest, TrainVqaKeepsTheBestEpochWithVocabulary) {
   const std::string dir = FreshDir("vqa");
   const std::string ckpt = dir + "/vqa.ckpt";
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   VqaTrainConfig c;
   c.epochs = 4;
   c.batch = 4;
@@ -507,7 +499,7 @@ TEST_F(TrainTest, TrainVqaKeepsTheBestEpochWithVocabulary) {
 TEST_F(TrainTest, TrainVqaResumesAtTheLastEpoch) {
   const std::string dir = FreshDir("vqa_resume");
   const std::string full = dir + "/full.ckpt", parts = dir + "/parts.ckpt";
-  nn::MultitaskCnn cnn = SmallCnn();
+  nn::MultitaskCnn cnn = SmallEvalCnn();
   VqaTrainConfig c;
   c.epochs = 4;
   c.batch = 4;
