@@ -119,7 +119,9 @@ void RegisterPolicyCommands(CLI::App* app) {
     auto f = std::make_shared<EvalFlags>();
     auto split = std::make_shared<std::string>("val");
     auto out = std::make_shared<std::string>("out/eval_subpolicies.json");
+    auto traces_dir = std::make_shared<std::string>();
     AddEvalFlags(cmd, f.get(), false, false, true, false);
+    cmd->add_option("--traces", *traces_dir, "also write traces_{bc,random,expert}.json here");
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
     cmd->add_option("--out", *out, "JSON report")->capture_default_str();
     cmd->callback([=] {
@@ -144,6 +146,10 @@ void RegisterPolicyCommands(CLI::App* app) {
         PrintTasks(label, s);
         report[label] = TasksJson(s);
         report[label]["seconds"] = Since(t0);
+        if (!traces_dir->empty()) {
+          MakeDirs(*traces_dir);
+          eval::SaveTraces(*traces_dir + "/traces_" + label + ".json", traces);
+        }
       }
       SaveJsonFile(*out, report);
       std::printf("wrote %s\n", out->c_str());
