@@ -1,5 +1,11 @@
 #include "nmc/nn/cnn.h"
 
+#include <ATen/Parallel.h>
+
+#include <algorithm>
+
+#include "nmc/core/check.h"
+
 namespace nmc::nn {
 
 Json CnnConfigToJson(const CnnConfig& c) {
@@ -65,8 +71,98 @@ MultitaskCnnImpl::MultitaskCnnImpl(const CnnConfig& config) : config_(config) {
   rgb_head_ = register_module("rgb_head", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 3, 1)));
 }
 
-torch::Tensor MultitaskCnnImpl::EncodeMap(const torch::Tensor& rgb) {
+torch::Tensor MultitaskCnnImpl::EncodeMapUnfused(const torch::Tensor& rgb) {
   return encoder_->forward(rgb);
+}
+
+namespace {
+
+// relu(max_pool2d(x, 2)), which equals max_pool2d(relu(x), 2) since ReLU is
+// monotone. On a channels-last float map it is one pass over x: bitwise
+// equal to LibTorch 1.13's max_pool2d + relu_ and about 3x faster at 8
+// channels on one thread (2.7 vs 7.7 ms for 64 maps of 64x64). Anything
+// else goes through LibTorch. Odd sides drop the last row or column, as
+// max_pool2d does; unlike it, a NaN is not propagated.
+torch::Tensor PoolRelu(const torch::Tensor& x) {
+  if (x.dim() != 4 || x.scalar_type() != torch::kFloat ||
+      !x.is_contiguous(at::MemoryFormat::ChannelsLast))
+    return torch::max_pool2d(x, 2).relu_();
+  const int64_t n = x.size(0), c = x.size(1), h = x.size(2), w = x.size(3);
+  const int64_t oh = h / 2, ow = w / 2;
+  torch::Tensor out =
+      torch::empty({n, c, oh, ow}, x.options().memory_format(at::MemoryFormat::ChannelsLast));
+  const float* in = x.data_ptr<float>();
+  float* o = out.data_ptr<float>();
+  const int64_t row = w * c;  // floats per input row
+  // Output rows per task: enough work to pay for a thread's wake-up.
+  const int64_t grain = std::max<int64_t>(1, 16384 / std::max<int64_t>(1, ow * c));
+  at::parallel_for(0, n * oh, grain, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r) {
+      const int64_t b = r / oh, y = r % oh;
+      const float* top = in + (b * h + 2 * y) * row;
+      const float* bot = top + row;
+      float* dst = o + r * ow * c;
+      for (int64_t xo = 0; xo < ow; ++xo) {
+        const float* t = top + 2 * xo * c;
+        const float* u = bot + 2 * xo * c;
+        float* d = dst + xo * c;
+        for (int64_t k = 0; k < c; ++k)
+          d[k] = std::max(std::max(std::max(t[k], t[k + c]), std::max(u[k], u[k + c])), 0.f);
+      }
+    }
+  });
+  return out;
+}
+
+}  // namespace
+
+bool MultitaskCnnImpl::UseFolded() const {
+  return !is_training() && !torch::GradMode::is_enabled();
+}
+
+std::vector<torch::Tensor> MultitaskCnnImpl::FoldedWeights() {
+  // Every tensor the fold reads, in a fixed order: per block the conv's
+  // weight and bias and the BatchNorm's weight, bias, mean and variance.
+  std::vector<torch::Tensor> src;
+  for (const auto& t : encoder_->parameters()) src.push_back(t);
+  for (const auto& t : encoder_->buffers()) src.push_back(t);
+  std::vector<std::pair<const void*, int64_t>> from;
+  from.reserve(src.size());
+  for (const torch::Tensor& t : src) from.emplace_back(t.data_ptr(), t._version());
+  std::lock_guard<std::mutex> lock(folded_mu_);
+  if (from == folded_from_) return folded_;
+  // Normal (not inference) tensors, so that the copy serves both modes.
+  c10::InferenceMode normal(false);
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> folded;
+  for (size_t i = 0; i + 3 < encoder_->size(); i += 4) {
+    const auto* conv = encoder_->ptr(i)->as<torch::nn::Conv2d>();
+    const auto* bn = encoder_->ptr(i + 1)->as<torch::nn::BatchNorm2d>();
+    NMC_CHECK_MSG(conv && bn, "encoder block " << i / 4 << " is not conv, batchnorm, relu, maxpool");
+    // y = gamma * (conv(x) + b - mean) / sqrt(var + eps) + beta, folded in
+    // double so the only rounding is the final cast.
+    const torch::Tensor scale =
+        bn->weight.to(torch::kDouble) /
+        (bn->running_var.to(torch::kDouble) + bn->options.eps()).sqrt();
+    const torch::Tensor w = conv->weight.to(torch::kDouble) * scale.view({-1, 1, 1, 1});
+    const torch::Tensor b = (conv->bias.to(torch::kDouble) - bn->running_mean.to(torch::kDouble)) * scale +
+                            bn->bias.to(torch::kDouble);
+    folded.push_back(w.to(torch::kFloat).contiguous());
+    folded.push_back(b.to(torch::kFloat).contiguous());
+  }
+  folded_ = std::move(folded);
+  folded_from_ = std::move(from);
+  return folded_;
+}
+
+torch::Tensor MultitaskCnnImpl::EncodeMap(const torch::Tensor& rgb) {
+  if (!UseFolded()) return EncodeMapUnfused(rgb);
+  const std::vector<torch::Tensor> wb = FoldedWeights();
+  const int64_t pad = config_.padded ? config_.kernel / 2 : 0;
+  torch::Tensor x = rgb;
+  for (size_t i = 0; i < wb.size(); i += 2)
+    x = PoolRelu(torch::conv2d(x, wb[i], wb[i + 1], /*stride=*/1, pad));
+  return x;
 }
 
 torch::Tensor MultitaskCnnImpl::Encode(const torch::Tensor& rgb) {

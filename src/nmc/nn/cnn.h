@@ -6,6 +6,10 @@
 
 #include <torch/torch.h>
 
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
 #include "nmc/core/json_util.h"
 
 namespace nmc::nn {
@@ -37,19 +41,40 @@ class MultitaskCnnImpl : public torch::nn::Module {
  public:
   explicit MultitaskCnnImpl(const CnnConfig& config);
   // rgb: [B, 3, S, S] floats in [0, 1]. Returns [B, feature_dim()].
+  // In eval mode with gradients off (NoGradGuard or InferenceMode) this
+  // runs the folded encoder (see EncodeMap); otherwise the modules as built.
   torch::Tensor Encode(const torch::Tensor& rgb);
-  // The encoder's feature map, [B, C, s, s].
+  // The encoder's feature map, [B, C, s, s]. In eval mode with gradients
+  // off it runs a frozen inference copy of the encoder: each BatchNorm
+  // folded into its convolution's weight and bias, and max-pool and ReLU
+  // in one pass (they commute). It equals EncodeMapUnfused up to float
+  // rounding (the tests hold it to 1e-4). The copy is rebuilt when an
+  // encoder tensor has changed since (a step, a load), so it never goes
+  // stale. Thread safe for concurrent callers in eval mode.
   torch::Tensor EncodeMap(const torch::Tensor& rgb);
+  // The encoder's modules as built (convolution, BatchNorm, ReLU,
+  // max-pool) in the current mode: the reference for the folded path.
+  torch::Tensor EncodeMapUnfused(const torch::Tensor& rgb);
   CnnOutputs Forward(const torch::Tensor& rgb);
   int64_t feature_dim() const { return feature_dim_; }
   const CnnConfig& config() const { return config_; }
 
  private:
+  // True iff EncodeMap may take the folded path (eval mode, no autograd).
+  bool UseFolded() const;
+  // The folded [weight, bias] pairs, rebuilt if an encoder tensor changed.
+  std::vector<torch::Tensor> FoldedWeights();
+
   CnnConfig config_;
   int64_t feature_dim_ = 0;
   torch::nn::Sequential encoder_{nullptr};
   torch::nn::Conv2d seg_head_{nullptr}, depth_head_{nullptr}, rgb_head_{nullptr};
   torch::nn::Sequential decoder_{nullptr};
+  // The folded encoder: weight and bias per block, and the (storage,
+  // version) of every encoder tensor they were computed from.
+  std::mutex folded_mu_;
+  std::vector<torch::Tensor> folded_;
+  std::vector<std::pair<const void*, int64_t>> folded_from_;
 };
 TORCH_MODULE(MultitaskCnn);
 

@@ -226,6 +226,62 @@ TEST_F(NnTest, CnnConfigJsonRoundTrip) {
   ExpectInputError([&] { CnnConfigFromJson(JsonReader(small, "cnn")); }, {"image_size"});
 }
 
+// Largest absolute difference of two tensors.
+float MaxDiff(const torch::Tensor& a, const torch::Tensor& b) {
+  return (a - b).abs().max().item<float>();
+}
+
+// The folded eval-mode encoder (BatchNorm in the convolution, max-pool
+// before ReLU) equals the modules as built, in NCHW and channels-last, at
+// 64 padded and at an unpadded size with an odd map (5 -> 2 in block 4).
+TEST_F(NnTest, FoldedEncoderEqualsTheUnfusedOne) {
+  for (const bool padded : {true, false}) {
+    CnnConfig c;
+    c.padded = padded;
+    c.image_size = padded ? 64 : 100;
+    MultitaskCnn cnn(c);
+    // Move the running stats and the affine terms off their defaults, so
+    // the fold has something to fold.
+    cnn->train();
+    for (int k = 0; k < 3; ++k) cnn->Forward(torch::rand({4, 3, c.image_size, c.image_size}) * 2);
+    {
+      torch::NoGradGuard no_grad;
+      for (const auto& p : cnn->named_parameters())
+        if (p.key().find("encoder.") == 0 && p.key().find(".weight") != std::string::npos &&
+            p.value().dim() == 1)
+          p.value().uniform_(0.5, 2.0);  // BatchNorm gammas
+    }
+    cnn->eval();
+    const torch::Tensor x = torch::rand({5, 3, c.image_size, c.image_size});
+    torch::Tensor want;
+    {
+      torch::NoGradGuard no_grad;
+      want = cnn->EncodeMapUnfused(x);
+      ASSERT_GT(want.abs().max().item<float>(), 0.1f);  // else the test proves nothing
+      EXPECT_LT(MaxDiff(cnn->EncodeMap(x), want), 1e-4f) << "padded " << padded;
+      EXPECT_LT(MaxDiff(cnn->EncodeMap(x.contiguous(at::MemoryFormat::ChannelsLast)), want), 1e-4f);
+      EXPECT_LT(MaxDiff(cnn->Encode(x), want.flatten(1)), 1e-4f);
+    }
+    {
+      c10::InferenceMode inference;
+      EXPECT_LT(MaxDiff(cnn->Encode(x), want.flatten(1)), 1e-4f);
+    }
+    // With gradients on, Encode runs the modules and gradients reach them.
+    const torch::Tensor with_grad = cnn->Encode(x);
+    EXPECT_TRUE(torch::equal(with_grad, want.flatten(1)));
+    with_grad.sum().backward();
+    EXPECT_TRUE(cnn->named_parameters()["encoder.0.weight"].grad().defined());
+    // A weight changed in place (an optimizer step, a checkpoint load)
+    // rebuilds the folded copy.
+    torch::NoGradGuard no_grad;
+    cnn->named_parameters()["encoder.0.weight"].mul_(-1.5);
+    cnn->named_buffers()["encoder.5.running_mean"].add_(0.25);
+    const torch::Tensor moved = cnn->EncodeMapUnfused(x);
+    ASSERT_GT(MaxDiff(moved, want), 1e-2f);
+    EXPECT_LT(MaxDiff(cnn->EncodeMap(x), moved), 1e-4f);
+  }
+}
+
 // A hundred steps of Adam on 8 fixed frames of a furnished room lower
 // cnn_train.cc's loss (CE + 10 smooth-L1 rgb + 10 smooth-L1 depth) well.
 TEST_F(NnTest, CnnTrainingLowersTheLossOnFixedFrames) {

@@ -61,6 +61,7 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
   const int64_t f = cnn_->feature_dim();
   const int n = static_cast<int>(queries.size());
   torch::Tensor out = torch::empty({n, f}, torch::kFloat);
+  float* op = out.data_ptr<float>();  // rows by pointer: out[i] costs a tensor each
   std::vector<int> miss_index;
   std::vector<PoseQuery> misses;
   std::vector<Key> keys(n);
@@ -70,7 +71,7 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
     keys[i] = {q.world, Bits(q.pose.x), Bits(q.pose.z), q.pose.heading};
     auto it = cache_.find(keys[i]);
     if (it != cache_.end()) {
-      std::memcpy(out[i].data_ptr<float>(), it->second.data(), f * sizeof(float));
+      std::memcpy(op + i * f, it->second.data(), f * sizeof(float));
     } else {
       miss_index.push_back(i);
       misses.push_back(q);
@@ -92,7 +93,9 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
     stats_.render_s += Since(t0);
     t0 = Clock::now();
     {
-      torch::NoGradGuard no_grad;
+      // No autograd at all (cheaper dispatch than NoGradGuard); the CNN
+      // takes its folded inference path (cnn.h, EncodeMap).
+      c10::InferenceMode inference;
       // Measured with LibTorch 1.13 here: when the first pass at a batch
       // size gets channels-last input, every later channels-last pass at
       // that size stays slow (40 ms instead of 9 ms for 64 frames); one
@@ -106,7 +109,7 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
   const float* fp = feats.data_ptr<float>();
   for (size_t k = 0; k < misses.size(); ++k) {
     const int i = miss_index[k];
-    std::memcpy(out[i].data_ptr<float>(), fp + k * f, f * sizeof(float));
+    std::memcpy(op + i * f, fp + k * f, f * sizeof(float));
     if (cache_limit_ == 0) continue;  // caching disabled
     if (cache_.size() >= cache_limit_) cache_.clear();
     cache_[keys[i]] = std::vector<float>(fp + k * f, fp + (k + 1) * f);

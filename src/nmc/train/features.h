@@ -39,9 +39,10 @@ torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
 
 class FeatureExtractor {
  public:
-  // `cnn` is put in eval mode and used without gradients. `cache_limit`
-  // bounds the number of cached features (the cache is cleared when full;
-  // 0 disables caching). 200k features of 512 floats take about 400 MB.
+  // `cnn` is put in eval mode and used without gradients, so it runs its
+  // folded inference encoder (cnn.h). `cache_limit` bounds the number of
+  // cached features (the cache is cleared when full; 0 disables caching).
+  // 200k features of 512 floats take about 400 MB.
   FeatureExtractor(nn::MultitaskCnn cnn, int num_threads = 0,
                    size_t cache_limit = 200000);
 
