@@ -1,12 +1,34 @@
 // nmc: the command-line front end. Parses, calls the library, prints; every
 // error ends as "error: ..." and a non-zero exit status.
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 #include <exception>
 
 #include "apps/nmc/commands.h"
 #include "nmc/core/check.h"
 
+namespace {
+
+// LibTorch's OpenMP runtime (libgomp) spins its idle threads by default.
+// Between CNN calls those spinning threads take the cores from the
+// renderer's threads (measured: the feature pipeline at batch 64 runs at
+// about 4,450 frames/s with spinning and 5,700 without), and next to any
+// other busy process they slow training 10-50x. libgomp reads
+// OMP_WAIT_POLICY once, when it is loaded, before main() runs; so unless
+// the user chose a policy, set PASSIVE and start this program again.
+void PreferPassiveOpenMpThreads(char** argv) {
+  if (std::getenv("OMP_WAIT_POLICY") != nullptr) return;
+  setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+  execv("/proc/self/exe", argv);
+  // exec failed (no /proc): carry on with the default policy.
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
+  PreferPassiveOpenMpThreads(argv);
   CLI::App app{"nmc: Neural Modular Control for Embodied Question Answering"};
   app.require_subcommand(1);
   nmc::app::RegisterHouseCommands(&app);

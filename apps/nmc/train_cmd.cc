@@ -3,6 +3,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 
 #include "apps/nmc/commands.h"
@@ -263,7 +264,10 @@ void RegisterFeatureBench(CLI::App* bench) {
     nn::MultitaskCnn c = cnn->empty() ? nn::MultitaskCnn(cc) : train::LoadCnn(*cnn);
     const auto worlds = train::MakeWorlds(d, c->config().image_size);
     Json out;
-    out["machine"] = {{"hardware_threads", HardwareThreads()}, {"torch_threads", torch::get_num_threads()}};
+    const char* wait = std::getenv("OMP_WAIT_POLICY");
+    out["machine"] = {{"hardware_threads", HardwareThreads()},
+                      {"torch_threads", torch::get_num_threads()},
+                      {"omp_wait_policy", wait ? wait : "(unset: libgomp default, active)"}};
     Rng rng(5);
     Json rows = Json::array();
     // Random free poses over the dataset's houses, drawn before timing.

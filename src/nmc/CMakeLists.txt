@@ -74,15 +74,17 @@ if(NMC_BUILD_TESTS AND NMC_NN_TEST_SOURCES)
   target_link_libraries(nmc_nn_tests PRIVATE nmc_nn GTest::gtest GTest::gtest_main)
   target_precompile_headers(nmc_nn_tests REUSE_FROM nmc_nn)
   # Behaviour cloning to convergence on tiny problems takes 10-40 s a case.
+  # OMP_WAIT_POLICY=PASSIVE as the nmc binary sets it (apps/nmc/main.cc):
+  # spinning OpenMP threads next to the other test process slow both.
   set(NMC_NN_INTEGRATION_TESTS "BcTest.*")
   gtest_discover_tests(nmc_nn_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     TEST_FILTER "-${NMC_NN_INTEGRATION_TESTS}"
-    PROPERTIES LABELS unit
+    PROPERTIES LABELS unit ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
     DISCOVERY_TIMEOUT 120)
   gtest_discover_tests(nmc_nn_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     TEST_FILTER "${NMC_NN_INTEGRATION_TESTS}"
-    PROPERTIES LABELS integration
+    PROPERTIES LABELS integration ENVIRONMENT OMP_WAIT_POLICY=PASSIVE
     DISCOVERY_TIMEOUT 120)
 endif()

@@ -81,8 +81,10 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
   stats_.hits += n - static_cast<int64_t>(misses.size());
   if (misses.empty()) return out;
   // Render and encode the misses in chunks, so that a large request (a
-  // whole split's frames) does not hold every activation at once.
-  constexpr size_t kChunk = 256;
+  // whole split's frames) does not hold every activation at once. 64 is
+  // the fast size: with chunks of 256 a split's 55k path frames took 35 s
+  // instead of 10 s (the activations outgrow the caches).
+  constexpr size_t kChunk = 64;
   const int size = cnn_->config().image_size;
   torch::Tensor feats = torch::empty({static_cast<int64_t>(misses.size()), f}, torch::kFloat);
   for (size_t c0 = 0; c0 < misses.size(); c0 += kChunk) {
