@@ -281,6 +281,8 @@ void RegisterPolicyCommands(CLI::App* app) {
       if (!house) ThrowInputError(*data, "houses", "has no house '" + t->house + "'");
       eval::EpisodeRenderOptions o;
       o.frame_size = *size;
+      for (const eqa::QuestionRecord& r : d.questions)
+        if (r.question.id == t->question_id) o.markers.push_back({r.target.pose.x, r.target.pose.z});
       eval::RenderEpisode(*t, *house, d.config.agent, *out, o);
       std::printf("%s\nQ: %s\nA: %s (truth %s)\nwrote %s/map.png, %s/sheet.png, %s/frames/\n",
                   t->agent.c_str(), t->question.c_str(), t->answer.c_str(), t->truth.c_str(),

@@ -46,6 +46,7 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
   render::MapOptions mo;
   mo.pixels_per_m = o.pixels_per_m;
   mo.num_headings = agent_in.num_headings;
+  mo.markers = o.markers;
   for (size_t i = 0; i < t.poses.size(); ++i) {
     const int span = i == 0 ? SpanAt(t, 0) : SpanAt(t, static_cast<int>(i) - 1);
     mo.path.push_back({t.poses[i].x, t.poses[i].z, t.poses[i].heading, span});

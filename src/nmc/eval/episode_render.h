@@ -5,6 +5,8 @@
 #define NMC_EVAL_EPISODE_RENDER_H_
 
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "nmc/eval/trace.h"
 #include "nmc/sim/agent.h"
@@ -16,6 +18,8 @@ struct EpisodeRenderOptions {
   int frame_size = 128;  // first-person frame side (pixels)
   int sheet_every = 0;   // contact sheet: every n-th frame; 0 picks <= 48 frames
   double pixels_per_m = 40;
+  // Points (x, z) marked on the map, e.g. the question's target pose.
+  std::vector<std::pair<double, double>> markers;
 };
 
 // The subgoal name shown for action i of `trace` ("" outside every span).

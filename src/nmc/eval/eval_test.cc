@@ -19,6 +19,8 @@
 #include "nmc/core/thread_pool.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
+#include "nmc/core/image.h"
+#include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
 #include "nmc/eval/executor.h"
 #include "nmc/eval/metrics.h"
@@ -329,6 +331,25 @@ TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
   EXPECT_TRUE(t.stopped);
   EXPECT_EQ(t.poses, p.poses);
   EXPECT_EQ(t.actions, std::vector<int>(p.actions.begin(), p.actions.end() - 1));
+}
+
+TEST_F(ExecutorTest, EpisodeRenderWritesMapFramesAndSheet) {
+  Agents agents{&bundle_, nullptr};
+  Trace t = RunEpisodes(AgentKind::kOracle, {Spec()}, agents, fx_.get(), ExecutorConfig())[0];
+  t.subgoals = {{expert::FindObjectId(sim::ObjectTypeId("refrigerator")), 0,
+                 static_cast<int>(t.actions.size())}};
+  EXPECT_EQ(SubgoalAt(t, 0), "find-object[refrigerator]");
+  const std::string dir = Scratch("episode");
+  EpisodeRenderOptions o;
+  o.frame_size = 48;
+  RenderEpisode(t, data_.houses[0], data_.config.agent, dir, o);
+  EXPECT_TRUE(fs::exists(dir + "/map.png"));
+  EXPECT_TRUE(fs::exists(dir + "/sheet.png"));
+  int frames = 0;
+  for (const auto& e : fs::directory_iterator(dir + "/frames")) frames += e.is_regular_file();
+  EXPECT_EQ(frames, static_cast<int>(t.poses.size()));
+  const Image f = LoadPng(dir + "/frames/step_0000.png");
+  EXPECT_EQ(f.width, 48);
 }
 
 // --- Behaviour cloning ---------------------------------------------------------------
