@@ -333,6 +333,24 @@ TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
   EXPECT_EQ(t.actions, std::vector<int>(p.actions.begin(), p.actions.end() - 1));
 }
 
+TEST_F(ExecutorTest, RandomAgentIsDeterministicGivenTheSeed) {
+  Agents agents{&bundle_, nullptr};
+  ExecutorConfig cfg;
+  const std::vector<EpisodeSpec> specs(5, Spec());
+  const auto a = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
+  const auto b = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
+  cfg.seed = 2;
+  const auto c = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
+  bool differs = false;
+  for (size_t i = 0; i < specs.size(); ++i) {
+    EXPECT_EQ(a[i].ToJson(), b[i].ToJson());
+    differs |= a[i].actions != c[i].actions;
+  }
+  EXPECT_TRUE(differs) << "another seed should give other episodes";
+  // Episodes of one batch draw from their own streams.
+  EXPECT_NE(a[0].actions, a[1].actions);
+}
+
 TEST_F(ExecutorTest, EpisodeRenderWritesMapFramesAndSheet) {
   Agents agents{&bundle_, nullptr};
   Trace t = RunEpisodes(AgentKind::kOracle, {Spec()}, agents, fx_.get(), ExecutorConfig())[0];
