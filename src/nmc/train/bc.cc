@@ -447,6 +447,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     const BcReport v = EvaluateBc(model, *module, val, val_seqs);
     Json h = {{"epoch", epoch}, {"train_loss", tr.loss}, {"train_accuracy", tr.accuracy},
               {"val_loss", v.val.loss}, {"val_accuracy", v.val.accuracy}};
+    for (const BcScores& t : v.val_per_task) h["val_loss_per_task"].push_back(t.loss);
     history.push_back(h);
     rep.train = tr;
     // Without validation sequences the last epoch is kept.
