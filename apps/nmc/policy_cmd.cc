@@ -233,6 +233,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         Json row;
         for (const auto& [kk, m] : by_k) row["T-" + std::to_string(kk)] = m.ToJson();
         row["episodes"] = specs.size();
+        row["data"] = f->data;  // rows of other runs merged into the table keep theirs
         row["seconds"] = secs;
         table["rows"][name] = row;
         eval::SaveTraces(*out + "/traces_" + name + ".json", traces);
