@@ -56,6 +56,12 @@ eval::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
   return eval::ExecutorConfigFromJson(JsonReader(j, "--set flags"));
 }
 
+eqa::Split SplitFromFlag(const std::string& name) {
+  eqa::Split s;
+  if (!eqa::ParseSplit(name, &s)) ThrowInputError("--split", name, "expected train, val or test");
+  return s;
+}
+
 void PrintTasks(const char* label, const std::vector<eval::TaskSuccess>& s) {
   std::printf("%-8s exit-room %5.1f%% (%d)  find-room %5.1f%% (%d)  find-object %5.1f%% (%d)\n",
               label, s[0].Rate(), s[0].episodes, s[1].Rate(), s[1].episodes, s[2].Rate(),
@@ -127,8 +133,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      eqa::Split sp;
-      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      const eqa::Split sp = SplitFromFlag(*split);
       eval::ExecutorConfig ec = ExecutorFromFlags(*f);
       nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
       train::PolicyBundle policies;
@@ -165,8 +170,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      eqa::Split sp;
-      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      const eqa::Split sp = SplitFromFlag(*split);
       nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
       train::PolicyBundle policies;
       train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
@@ -197,8 +201,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      eqa::Split sp;
-      if (!eqa::ParseSplit(*split, &sp)) ThrowInputError("--split", *split, "expected train, val or test");
+      const eqa::Split sp = SplitFromFlag(*split);
       std::vector<eval::AgentKind> kinds;
       for (const std::string& m : *models) kinds.push_back(eval::ParseAgent(m, "--model"));
       const eval::ExecutorConfig ec = ExecutorFromFlags(*f);

@@ -299,8 +299,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     // Expert-path workload: every question's path walked in batches of 64
     // poses, twice (as a second training epoch would).
     train::FeatureExtractor fx(c, 2);
-    std::map<std::string, const env::HouseWorld*> by_name;
-    for (const auto& w : worlds) by_name[w->house().name] = w.get();
+    const auto by_name = train::WorldsByName(worlds);
     std::vector<train::PoseQuery> all;
     for (const eqa::QuestionRecord& r : d.questions)
       for (const sim::Pose& p : r.path.poses) all.push_back({by_name.at(r.question.house), p});

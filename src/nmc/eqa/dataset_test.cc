@@ -1,7 +1,7 @@
+#include "nmc/core/test_files.h"
 #include "nmc/eqa/dataset.h"
 
 #include <gtest/gtest.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -36,23 +36,11 @@ namespace {
 namespace fs = std::filesystem;
 
 // This process's scratch root under the test temp dir.
-fs::path ScratchRoot() {
-  return fs::path(::testing::TempDir()) /
-         ("eqa_dataset_test_" + std::to_string(getpid()));
-}
+using nmc::testing::WriteBytes;
 
-// A fresh, empty directory under the scratch root.
+fs::path ScratchRoot() { return nmc::testing::ScratchRoot("eqa_dataset_test"); }
 std::string FreshDir(const std::string& name) {
-  const fs::path dir = ScratchRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-  ASSERT_TRUE(out.good()) << path;
+  return nmc::testing::FreshDir("eqa_dataset_test", name);
 }
 
 // Every regular file under `dir`: relative path -> bytes.

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -14,11 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "nmc/core/test_files.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
+#include "nmc/eqa/test_datasets.h"
 #include "nmc/core/image.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
@@ -42,11 +43,7 @@ using nn::testing::TorchThreads;
 using sim::testing::MakeObject;
 
 std::string Scratch(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("nmc_eval_test_" + std::to_string(getpid())) / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return nmc::testing::FreshDir("nmc_eval_test", name);
 }
 
 // A random CNN with its BatchNorm statistics taken from frames of `d`'s expert
@@ -410,12 +407,7 @@ TEST(BcTest, SubPolicyClonedOnACorridorWalksItAndStops) {
 TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
   torch::set_num_threads(TorchThreads());
   torch::manual_seed(4);
-  eqa::DatasetConfig c = eqa::PresetConfig("tiny");
-  c.train_houses = 3;
-  c.val_houses = 1;
-  c.test_houses = 1;
-  c.max_questions_per_house = 3;
-  c.num_threads = 2;
+  const eqa::DatasetConfig c = eqa::testing::SmallestConfig();
   const eqa::Dataset d = eqa::BuildDataset(c, false);
   nn::MultitaskCnn cnn = CalibratedCnn(d);
   train::BcConfig cfg;

@@ -8,9 +8,7 @@
 namespace nmc::eval {
 
 Worlds::Worlds(const eqa::Dataset& data, int image_size)
-    : worlds_(train::MakeWorlds(data, image_size)) {
-  for (const auto& w : worlds_) by_name_[w->house().name] = w.get();
-}
+    : worlds_(train::MakeWorlds(data, image_size)), by_name_(train::WorldsByName(worlds_)) {}
 
 const env::HouseWorld& Worlds::Of(const std::string& house) const {
   auto it = by_name_.find(house);

@@ -6,7 +6,6 @@
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "nmc/core/test_files.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
@@ -47,22 +47,10 @@ using sim::testing::MakeObject;
 using sim::testing::OneRoom;
 
 // This process's scratch root under the test temp dir.
-fs::path ScratchRoot() {
-  return fs::path(::testing::TempDir()) / ("nmc_nn_test_" + std::to_string(getpid()));
-}
+using nmc::testing::WriteBytes;
 
-std::string FreshDir(const std::string& name) {
-  const fs::path dir = ScratchRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
-
-void WriteBytes(const std::string& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-  ASSERT_TRUE(out.good()) << path;
-}
+fs::path ScratchRoot() { return nmc::testing::ScratchRoot("nmc_nn_test"); }
+std::string FreshDir(const std::string& name) { return nmc::testing::FreshDir("nmc_nn_test", name); }
 
 // Every tensor of `a` equals (bitwise) the tensor of the same name in `b`,
 // and the names agree.

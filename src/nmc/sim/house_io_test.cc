@@ -1,3 +1,4 @@
+#include "nmc/core/test_files.h"
 #include "nmc/sim/house_io.h"
 
 #include <gtest/gtest.h>
@@ -17,20 +18,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh, empty directory under the test temp dir.
 std::string FreshDir(const std::string& name) {
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / ("house_io_test_" + name);
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return nmc::testing::FreshDir("house_io_test", name);
 }
 
-void WriteText(const std::string& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  ASSERT_TRUE(out.good()) << path;
-}
+using nmc::testing::WriteBytes;
 
 // TwoRooms with one object in each room: valid, small, and every field of
 // the format is present.
@@ -158,7 +150,7 @@ TEST(HouseIoTest, MissingFileNamesThePath) {
 
 TEST(HouseIoTest, NotJsonIsRejectedNamingTheFile) {
   const std::string path = FreshDir("not_json") + "/garbage.json";
-  WriteText(path, "this is { not json");
+  WriteBytes(path, "this is { not json");
   try {
     LoadHouse(path);
     FAIL() << "expected InputError";
@@ -171,7 +163,7 @@ TEST(HouseIoTest, NotJsonIsRejectedNamingTheFile) {
 
 TEST(HouseIoTest, NonObjectRootIsRejected) {
   const std::string path = FreshDir("array") + "/array.json";
-  WriteText(path, "[1, 2, 3]");
+  WriteBytes(path, "[1, 2, 3]");
   try {
     LoadHouse(path);
     FAIL() << "expected InputError";
@@ -281,7 +273,7 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
     Json j = good;
     c.spoil(&j);
     const std::string path = dir + "/" + c.name + ".json";
-    WriteText(path, j.dump(1));
+    WriteBytes(path, j.dump(1));
     try {
       LoadHouse(path);
       ADD_FAILURE() << c.name << ": expected InputError";

@@ -154,8 +154,7 @@ BcSequence PacmanSequence(const eqa::QuestionRecord& r, int record, int max_repe
 PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
                                  FeatureExtractor* features,
                                  const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
-  std::map<std::string, const env::HouseWorld*> by_name;
-  for (const auto& w : worlds) by_name[w->house().name] = w.get();
+  const auto by_name = WorldsByName(worlds);
   PathFeatures pf;
   std::vector<PoseQuery> queries;
   std::vector<std::string> texts;

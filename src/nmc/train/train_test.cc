@@ -7,7 +7,6 @@
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,12 +20,14 @@
 #include <string>
 #include <vector>
 
+#include "nmc/core/test_files.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/env/env.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
+#include "nmc/eqa/test_datasets.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/nn/cnn.h"
@@ -50,15 +51,9 @@ using nn::testing::TorchThreads;
 namespace fs = std::filesystem;
 using sim::testing::MakeObject;
 
-fs::path ScratchRoot() {
-  return fs::path(::testing::TempDir()) / ("nmc_train_test_" + std::to_string(getpid()));
-}
-
+fs::path ScratchRoot() { return nmc::testing::ScratchRoot("nmc_train_test"); }
 std::string FreshDir(const std::string& name) {
-  const fs::path dir = ScratchRoot() / name;
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
+  return nmc::testing::FreshDir("nmc_train_test", name);
 }
 
 // Largest absolute difference over every tensor (names must agree);
@@ -240,12 +235,7 @@ class TrainTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
     const auto t0 = std::chrono::steady_clock::now();
-    eqa::DatasetConfig c = eqa::PresetConfig("tiny");
-    c.train_houses = 3;
-    c.val_houses = 1;
-    c.test_houses = 1;
-    c.max_questions_per_house = 3;
-    c.num_threads = 2;
+    const eqa::DatasetConfig c = eqa::testing::SmallestConfig();
     data_ = new eqa::Dataset(eqa::BuildDataset(c, /*progress=*/false));
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     std::printf("[ tiny dataset: %zu questions over %zu houses, built in %.2f s ]\n",
@@ -328,8 +318,7 @@ TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
   ASSERT_GT(ex.size(), 0);
   EXPECT_EQ(ex.features.sizes(), (std::vector<int64_t>{ex.size(), 5, fx.feature_dim()}));
   EXPECT_EQ(ex.tokens.size(0), ex.size());
-  std::map<std::string, const env::HouseWorld*> by_name;
-  for (const auto& w : worlds) by_name[w->house().name] = w.get();
+  const auto by_name = WorldsByName(worlds);
   for (int i = 0; i < ex.size(); ++i) {
     const eqa::QuestionRecord& r = *recs[i];
     const std::vector<int> ids = d().vocab.Encode(r.question.text);

@@ -53,6 +53,13 @@ void EncodeQuestion(const eqa::Vocabulary& vocab, const std::string& text,
   *lengths = torch::full({1}, static_cast<int64_t>(ids.size()), torch::kLong);
 }
 
+std::map<std::string, const env::HouseWorld*> WorldsByName(
+    const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
+  std::map<std::string, const env::HouseWorld*> out;
+  for (const auto& w : worlds) out[w->house().name] = w.get();
+  return out;
+}
+
 void EncodeQuestions(const eqa::Vocabulary& vocab, const std::vector<std::string>& texts,
                      torch::Tensor* tokens, torch::Tensor* lengths) {
   std::vector<std::vector<int>> encoded;
@@ -75,8 +82,7 @@ void EncodeQuestions(const eqa::Vocabulary& vocab, const std::vector<std::string
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int frames,
                             FeatureExtractor* features,
                             const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
-  std::map<std::string, const env::HouseWorld*> by_name;
-  for (const auto& w : worlds) by_name[w->house().name] = w.get();
+  const auto by_name = WorldsByName(worlds);
   std::vector<const eqa::QuestionRecord*> recs;
   for (const eqa::QuestionRecord& r : data.questions)
     if (data.SplitOf(r.question) == split) recs.push_back(&r);

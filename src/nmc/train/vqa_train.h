@@ -83,6 +83,9 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
 // image size.
 std::vector<std::unique_ptr<env::HouseWorld>> MakeWorlds(const eqa::Dataset& data,
                                                          int image_size);
+// The world of each house name in `worlds`.
+std::map<std::string, const env::HouseWorld*> WorldsByName(
+    const std::vector<std::unique_ptr<env::HouseWorld>>& worlds);
 
 }  // namespace nmc::train
 
