@@ -32,30 +32,24 @@ bool ComputeExpert(const env::HouseWorld& world, const Question& q,
   auto in_view = [&](const sim::Pose& p) {
     return expert::ObjectCoverage(world, q.target_object, p, cfg.target.coverage_size) >= min_cov;
   };
+  // d0 as EQA measures it: House3D's connMap to the object's region.
+  const sim::DistanceField to_object = nav.ConnMapToObject(q.target_object);
   for (int attempt = 0; attempt < 4; ++attempt) {
     const sim::Pose spawn = expert::DrawSpawn(nav, field, cfg.target, rng);
     if (!nav.IsFree(spawn.x, spawn.z)) continue;
     if (!expert::PlanPath(nav, spawn, goal, cfg.planner, &out->path, &field, in_view)) continue;
-    // The path's end is the expert's target pose; d0 is measured to it.
     out->target.pose = out->path.poses.back();
     out->target.coverage = expert::ObjectCoverage(world, q.target_object, out->target.pose,
                                                   cfg.target.coverage_size);
-    const sim::Pose& t = out->target.pose;
-    std::vector<int> target_cells = nav.CellsNear({t.x, t.z, t.x, t.z}, 0.1);
-    if (target_cells.empty()) target_cells = goal_cells;
-    const sim::DistanceField to_target = nav.DistanceTo(target_cells);
     out->spawns.clear();
     for (int k : kSpawnKs) {
       const int idx = expert::SpawnIndexBeforeEnd(out->path, k);
       const sim::Pose& p = out->path.poses[idx];
-      // The grid near the final pose can be a pocket the 16-connected grid
-      // does not join (the continuous path passes); then the goal region's
-      // field, finite along the whole path by construction, stands in.
-      float d0 = nav.Lookup(to_target, p.x, p.z);
-      if (!std::isfinite(d0)) d0 = nav.Lookup(field, p.x, p.z);
-      NMC_CHECK_MSG(std::isfinite(d0), "no finite d0 for question " << q.text);
+      const float d0 = nav.Lookup(to_object, p.x, p.z);
+      if (!std::isfinite(d0)) break;  // a pocket the grid does not join
       out->spawns.push_back({k, idx, p, d0});
     }
+    if (out->spawns.size() != std::size(kSpawnKs)) continue;
     out->plan = expert::LiftPath(world.house(), out->path, q.target_object);
     return true;
   }

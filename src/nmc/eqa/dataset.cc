@@ -82,7 +82,8 @@ void CheckHeader(const JsonReader& r, const std::string& format) {
     r.Field("format").Fail("expected \"" + format + "\"");
   if (r.Int("version") != kDatasetFormatVersion)
     r.Field("version").Fail("unsupported version (this build reads " +
-                            std::to_string(kDatasetFormatVersion) + ")");
+                            std::to_string(kDatasetFormatVersion) +
+                            "; rebuild the dataset with nmc data build)");
 }
 
 Json Header(const std::string& format) {

@@ -27,7 +27,8 @@
 
 namespace nmc::eqa {
 
-inline constexpr int kDatasetFormatVersion = 1;
+// Version 2: d0 is EQA's connMap distance to the target object's region.
+inline constexpr int kDatasetFormatVersion = 2;
 // The evaluation spawns: k actions before the end of the expert path.
 inline constexpr int kSpawnKs[3] = {10, 30, 50};
 
@@ -63,7 +64,7 @@ struct SpawnPoint {
   int k = 0;         // actions before the end
   int index = 0;     // pose index on the expert path
   sim::Pose pose;
-  double d0_m = 0;   // geodesic distance from the spawn to the target pose
+  double d0_m = 0;   // EQA's distance to the target object (NavMap::ConnMapToObject)
 };
 
 struct QuestionRecord {

@@ -213,11 +213,18 @@ TEST_F(DatasetTest, ExpertPathsSpawnsAndPlans) {
     ASSERT_GE(p.size(), 1) << what;
     EXPECT_TRUE(expert::ReplayMatches(nav, p)) << what;
     EXPECT_EQ(p.actions.back(), sim::kStop) << what;
-    // The target pose is where the path ends, near the object.
+    // The target pose is where the path ends, near the object: within
+    // near_m of the free cells nearest it, plus the goal radius.
     EXPECT_EQ(r.target.pose, p.poses.back()) << what;
-    EXPECT_LE(h.objects[q.target_object].Footprint().Distance(p.poses.back().x,
-                                                              p.poses.back().z),
-              d().config.target.near_m + d().config.target.goal_radius_m + 0.05)
+    const sim::Rect fp = h.objects[q.target_object].Footprint();
+    double nearest = 1e9;
+    for (int c : nav.CellsInRoom(h.objects[q.target_object].room)) {
+      double x, z;
+      nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
+      nearest = std::min(nearest, fp.Distance(x, z));
+    }
+    EXPECT_LE(fp.Distance(p.poses.back().x, p.poses.back().z),
+              nearest + d().config.target.near_m + d().config.target.goal_radius_m + 0.05)
         << what;
     EXPECT_GT(r.target.coverage, 0) << what;
     // The T-k spawns lie on the path k actions before its end.
@@ -231,10 +238,12 @@ TEST_F(DatasetTest, ExpertPathsSpawnsAndPlans) {
       EXPECT_EQ(sp.pose, p.poses[sp.index]) << what;
       EXPECT_TRUE(std::isfinite(sp.d0_m)) << what << " T-" << sp.k;
       EXPECT_GE(sp.d0_m, 0) << what;
-      // No further than the moves left could take it (grid error under 3%,
-      // plus the goal radius).
-      EXPECT_LE(sp.d0_m, 1.03 * d().config.agent.step_m * (p.size() - 1 - sp.index) +
-                             d().config.target.goal_radius_m + 0.05)
+      // No further than the moves left could take it (a move crosses at
+      // most 16% more in connMap units), plus the end's distance from the
+      // object's region.
+      const double end_m = d().config.target.near_m + d().config.target.goal_radius_m;
+      EXPECT_LE(sp.d0_m, 1.16 * d().config.agent.step_m * (p.size() - 1 - sp.index) +
+                             1.12 * end_m + 0.1)
           << what << " T-" << sp.k;
     }
     // The plan: contiguous spans from 0, ending find-object[target], answer.
@@ -279,11 +288,11 @@ TEST_F(DatasetTest, TargetIsInViewAtTheTargetPose) {
 }
 
 // Regression: dropping prep - total * pct / 100 prepositions left the share
-// above the cap (dropping also shrinks the total); with first_seed 181 a 10%
-// cap once kept 2 of 19. The builder now drops enough to hold the cap.
+// above the cap (dropping also shrinks the total); a 10% cap once kept 2 of
+// 19. The builder now drops enough to hold the cap.
 TEST_F(DatasetTest, PrepositionCapHolds) {
   DatasetConfig c = TinyConfig(2);
-  c.first_seed = 181;  // a tiny build that has preposition questions
+  c.first_seed = 1;  // uncapped: 3 prepositions of 20 questions
   c.max_preposition_share_pct = 10;
   const Dataset capped = BuildDataset(c, false);
   int prep = 0;

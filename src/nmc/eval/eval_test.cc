@@ -130,7 +130,7 @@ class TwoRoomMetrics : public ::testing::Test {
 };
 
 TEST_F(TwoRoomMetrics, TowardsTheTargetAndAway) {
-  const TargetDistance dist(*nav_, rec_, 0.3);
+  const TargetDistance dist(*nav_, rec_);
   // Room 0 -> room 1, ending near the target.
   const EpisodeMetrics in =
       ScoreEpisode(house_, rec_, dist, Walk({{2, 1.5, 0}, {3.5, 1.5, 0}, {5.5, 2.2, 0}}, true));

@@ -117,9 +117,7 @@ std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
   for (size_t i = 0; i < specs.size(); ++i) {
     const eqa::QuestionRecord& r = *specs[i].record;
     auto& d = dist[r.question.id];
-    if (!d)
-      d = std::make_unique<TargetDistance>(specs[i].world->nav(), r,
-                                           data.config.target.goal_radius_m);
+    if (!d) d = std::make_unique<TargetDistance>(specs[i].world->nav(), r);
     by_k[specs[i].k].push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
   }
   std::map<int, MetricMeans> out;

@@ -8,30 +8,14 @@
 
 namespace nmc::eval {
 
-TargetDistance::TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record,
-                               double goal_radius_m)
-    : nav_(&nav), tx_(record.target.pose.x), tz_(record.target.pose.z) {
-  std::vector<int> cells = nav.CellsNear({tx_, tz_, tx_, tz_}, 0.1);
-  expert::Goal goal;
-  goal.x = tx_;
-  goal.z = tz_;
-  goal.radius_m = goal_radius_m;
-  const std::vector<int> goal_cells = expert::GoalCells(nav, goal);
-  if (cells.empty()) cells = goal_cells;
-  if (!cells.empty()) to_target_ = nav.DistanceTo(cells);
-  if (!goal_cells.empty()) to_goal_ = nav.DistanceTo(goal_cells);
-}
+TargetDistance::TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record)
+    : nav_(&nav),
+      target_(nav.house().objects.at(record.question.target_object).Footprint()),
+      to_object_(nav.ConnMapToObject(record.question.target_object)) {}
 
 double TargetDistance::At(double x, double z) const {
-  if (!to_target_.metres.empty()) {
-    const float d = nav_->Lookup(to_target_, x, z);
-    if (std::isfinite(d)) return d;
-  }
-  if (!to_goal_.metres.empty()) {
-    const float d = nav_->Lookup(to_goal_, x, z);
-    if (std::isfinite(d)) return d;
-  }
-  return std::hypot(x - tx_, z - tz_);
+  const float d = nav_->Lookup(to_object_, x, z);
+  return std::isfinite(d) ? d : target_.Distance(x, z);
 }
 
 EpisodeMetrics ScoreEpisode(const sim::House& house, const eqa::QuestionRecord& record,

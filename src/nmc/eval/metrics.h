@@ -15,22 +15,19 @@
 
 namespace nmc::eval {
 
-// Geodesic distance (metres) to a question's target pose, as the dataset
-// measures d0: the field to the cells within 0.1 m of the target pose, and
-// where that is unreachable (a pocket the grid does not join) the field to
-// the expert's goal region.
+// Distance to a question's target object as EQA measures it and as the
+// dataset's d0 is: House3D's connMap (sim::NavMap::ConnMapToObject).
 class TargetDistance {
  public:
-  TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record,
-                 double goal_radius_m);
-  // Metres from (x, z); the straight-line distance if neither field
-  // reaches it.
+  TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record);
+  // Metres from (x, z); the straight-line distance to the object's
+  // footprint where the grid does not reach (x, z).
   double At(double x, double z) const;
 
  private:
   const sim::NavMap* nav_;
-  double tx_, tz_;
-  sim::DistanceField to_target_, to_goal_;
+  sim::Rect target_;
+  sim::DistanceField to_object_;
 };
 
 struct EpisodeMetrics {

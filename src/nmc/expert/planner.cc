@@ -1,6 +1,7 @@
 #include "nmc/expert/planner.h"
 
 #include <cmath>
+#include <cstdint>
 #include <deque>
 #include <queue>
 #include <algorithm>
@@ -62,6 +63,8 @@ class StateIndex {
   int nh_, nx_ = 0, nz_ = 0;
 };
 
+thread_local int last_expansions = 0;
+
 // Search with priority g + h (h == 0 gives breadth-first order).
 template <typename Heuristic>
 bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
@@ -70,25 +73,28 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
   const StateIndex index(nav, cfg.merge_cell_m);
   // The best-g table is reused across searches on a thread: a stamp per
   // entry says whether it belongs to this search, so nothing is cleared.
-  thread_local std::vector<int> table_g;
-  thread_local std::vector<uint32_t> table_stamp;
-  thread_local uint32_t stamp = 0;
+  // Stamp and g share a 4-byte entry: one cache miss per lookup, and half
+  // the memory of two int arrays.
+  struct Entry {
+    uint16_t stamp;
+    uint16_t g;
+  };
+  thread_local std::vector<Entry> table;
+  thread_local uint16_t stamp = 0;
   thread_local std::vector<Node> nodes;
-  if (table_g.size() < index.size()) {
-    table_g.resize(index.size());
-    table_stamp.assign(index.size(), 0);
-  }
+  if (table.size() < index.size()) table.resize(index.size(), Entry{0, 0});
   if (++stamp == 0) {
-    std::fill(table_stamp.begin(), table_stamp.end(), 0);
+    std::fill(table.begin(), table.end(), Entry{0, 0});
     stamp = 1;
   }
-  const uint32_t now = stamp;
+  const uint16_t now = stamp;
+  constexpr int kMaxG = std::numeric_limits<uint16_t>::max();
   auto best = [&](size_t key) {
-    return table_stamp[key] == now ? table_g[key] : std::numeric_limits<int>::max();
+    return table[key].stamp == now ? static_cast<int>(table[key].g)
+                                   : std::numeric_limits<int>::max();
   };
   auto set_best = [&](size_t key, int g) {
-    table_stamp[key] = now;
-    table_g[key] = g;
+    table[key] = Entry{now, static_cast<uint16_t>(std::min(g, kMaxG))};
   };
   nodes.clear();
   // (f, -g, node): ties go to the deeper node.
@@ -97,7 +103,8 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
   nodes.push_back({start, -1, -1, 0});
   set_best(index.Of(start), 0);
   open.push({h(start), 0, 0});
-  int expansions = 0;
+  int& expansions = last_expansions;
+  expansions = 0;
   while (!open.empty()) {
     const auto [f, neg_g, idx] = open.top();
     open.pop();
@@ -113,7 +120,7 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
       if (o.collided) continue;
       const size_t key = index.Of(o.pose);
       const int g = node.g + 1;
-      if (best(key) <= g) continue;
+      if (best(key) <= g || g >= kMaxG) continue;
       const int hv = h(o.pose);
       if (hv < 0) continue;  // unreachable
       set_best(key, g);
@@ -125,6 +132,8 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
 }
 
 }  // namespace
+
+int LastSearchExpansions() { return last_expansions; }
 
 std::vector<int> GoalCells(const sim::NavMap& nav, const Goal& goal) {
   return nav.CellsNear({goal.x, goal.z, goal.x, goal.z}, goal.radius_m);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "nmc/core/check.h"
 
@@ -25,14 +26,23 @@ bool FindTargetPose(const env::HouseWorld& world, int object,
   const sim::NavMap& nav = world.nav();
   NMC_CHECK(object >= 0 && object < static_cast<int>(h.objects.size()));
   const sim::Object& o = h.objects[object];
-  std::vector<int> cells = nav.CellsNear(o.Footprint(), cfg.near_m);
-  // Keep cells in the object's room, spread evenly over the zone.
-  std::vector<int> in_room;
-  for (int c : cells) {
+  // The zone: free cells of the object's room within near_m of the nearest
+  // of them (an object on a table or behind another is approached as close
+  // as the free space allows, as EQA measures from its nearest cells).
+  const sim::Rect fp = o.Footprint();
+  const std::vector<int> room = nav.CellsInRoom(o.room);
+  std::vector<double> dist(room.size());
+  double nearest = std::numeric_limits<double>::infinity();
+  for (size_t k = 0; k < room.size(); ++k) {
     double x, z;
-    nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
-    if (h.RoomAt(x, z) == o.room) in_room.push_back(c);
+    nav.CellCenter(room[k] % nav.grid_nx(), room[k] / nav.grid_nx(), &x, &z);
+    dist[k] = fp.Distance(x, z);
+    nearest = std::min(nearest, dist[k]);
   }
+  // Spread evenly over the zone.
+  std::vector<int> in_room;
+  for (size_t k = 0; k < room.size(); ++k)
+    if (dist[k] <= nearest + cfg.near_m) in_room.push_back(room[k]);
   if (in_room.empty()) return false;
   std::vector<int> picks;
   const size_t stride = std::max<size_t>(1, in_room.size() / cfg.max_candidates);

@@ -12,7 +12,8 @@
 namespace nmc::expert {
 
 struct TargetConfig {
-  double near_m = 0.5;         // target positions within this of the object
+  double near_m = 0.25;        // target positions within this of the
+                               //   object's nearest free cells
   int max_candidates = 24;     // positions tried (spread over the near zone)
   int heading_window = 4;      // headings tried: +-this around facing it
   int coverage_size = 32;      // frame side of the coverage renders
@@ -25,9 +26,10 @@ struct TargetPose {
   double coverage = 0;  // share of the frame's pixels showing the object
 };
 
-// The free pose within near_m of object `object` (and in its room) at the
-// heading that maximises the object's pixel coverage (rendered instance
-// mask). Returns false if no free pose near it sees the object.
+// The free pose (in object `object`'s room) within near_m of the free cells
+// nearest the object, at the heading that maximises the object's pixel
+// coverage (rendered instance mask). Returns false if no free pose near it
+// sees the object.
 bool FindTargetPose(const env::HouseWorld& world, int object,
                     const TargetConfig& config, TargetPose* out);
 

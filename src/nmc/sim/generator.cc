@@ -610,8 +610,9 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
     else if (k == "max_layout_attempts") c.max_layout_attempts = static_cast<int>(f.GetInt());
     else f.Fail("unknown generator setting");
   }
-  if (c.min_rooms < 1 || c.max_rooms > 16 || c.min_rooms > c.max_rooms)
-    r.Fail("expected 1 <= min_rooms <= max_rooms <= 16");
+  // 15: every room type up to its count (3 bedrooms, 2 bathrooms).
+  if (c.min_rooms < 1 || c.max_rooms > 15 || c.min_rooms > c.max_rooms)
+    r.Fail("expected 1 <= min_rooms <= max_rooms <= 15");
   if (!(c.area_scale > 0.3 && c.area_scale < 5)) r.Field("area_scale").Fail("expected (0.3, 5)");
   if (!(c.max_house_aspect >= 1 && c.max_house_aspect <= 4)) r.Field("max_house_aspect").Fail("expected [1, 4]");
   if (!(c.door_width_m > 0.5 && c.door_width_m < 3)) r.Field("door_width_m").Fail("expected (0.5, 3) m");

@@ -96,8 +96,8 @@ TEST(GeneratorTest, ThousandHousesAreValidConnectedAndReachable) {
     // rooms don't overlap, doors lie on shared walls.
     EXPECT_NO_THROW(ValidateHouse(h, h.name));
     const int n = static_cast<int>(h.rooms.size());
-    EXPECT_GE(n, 3);
-    EXPECT_LE(n, 10);
+    EXPECT_GE(n, GeneratorConfig{}.min_rooms);
+    EXPECT_LE(n, GeneratorConfig{}.max_rooms);
     const RoomGraph g = BuildRoomGraph(h);
     EXPECT_TRUE(g.Connected());
 
@@ -265,18 +265,21 @@ TEST(GeneratorTest, ObjectsFitUnderTheCeiling) {
 
 TEST(GeneratorTest, RoomCountsAreDrawnUniformly) {
   // GeneratorConfig documents the number of rooms as "drawn uniformly from
-  // [min_rooms, max_rooms]". Each count of 3..10 should then hold about
-  // 125 of 1000 houses; allow 60% of that (75), far outside chance. (The
+  // [min_rooms, max_rooms]". Each count of 6..12 should then hold about
+  // 143 of 1000 houses; allow 60% of that (86), far outside chance. (The
   // original generator redrew the count after every failed floor plan and
-  // larger plans fail more often: it gave only 50 ten-room houses.)
-  int count[11] = {};
+  // larger plans fail more often: it gave only 50 ten-room houses of 3..10.)
+  const GeneratorConfig cfg;
+  const int counts = cfg.max_rooms - cfg.min_rooms + 1;
+  std::vector<int> count(cfg.max_rooms + 1, 0);
   for (const House& h : Houses()) {
-    const size_t n = h.rooms.size();
-    ASSERT_GE(n, 3u);
-    ASSERT_LE(n, 10u);
+    const int n = static_cast<int>(h.rooms.size());
+    ASSERT_GE(n, cfg.min_rooms);
+    ASSERT_LE(n, cfg.max_rooms);
     ++count[n];
   }
-  for (int n = 3; n <= 10; ++n) EXPECT_GE(count[n], 75) << n << " rooms";
+  for (int n = cfg.min_rooms; n <= cfg.max_rooms; ++n)
+    EXPECT_GE(count[n], 0.6 * 1000 / counts) << n << " rooms";
 }
 
 TEST(GeneratorTest, HousesHaveAPlausibleSize) {

@@ -30,6 +30,17 @@ NavMap::NavMap(const House& house, const AgentConfig& config)
   bnz_ = static_cast<int>(std::ceil((b.Depth() + 2) / bucket_m_)) + 1;
   buckets_.resize(static_cast<size_t>(bnx_) * bnz_);
   const double r = config.radius_m;
+  bucket_rooms_.resize(buckets_.size());
+  for (size_t k = 0; k < room_cells_.size(); ++k) {
+    const Rect& c = room_cells_[k];
+    const int i0 = std::max(0, static_cast<int>((c.x0 - bx0_) / bucket_m_));
+    const int i1 = std::min(bnx_ - 1, static_cast<int>((c.x1 - bx0_) / bucket_m_));
+    const int j0 = std::max(0, static_cast<int>((c.z0 - bz0_) / bucket_m_));
+    const int j1 = std::min(bnz_ - 1, static_cast<int>((c.z1 - bz0_) / bucket_m_));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i)
+        bucket_rooms_[j * bnx_ + i].push_back(static_cast<int>(k));
+  }
   for (size_t k = 0; k < obstacles_.size(); ++k) {
     const Rect& o = obstacles_[k];
     const int i0 = std::max(0, static_cast<int>((o.x0 - r - bx0_) / bucket_m_));
@@ -56,19 +67,71 @@ NavMap::NavMap(const House& house, const AgentConfig& config)
         ++num_free_;
       }
     }
+  // Cells every point of which is free: inside one room cell and at least
+  // the body radius from every obstacle that could reach them (those in the
+  // buckets of their corners). IsFree answers for them without geometry.
+  safe_.assign(free_.size(), 0);
+  const double half_diag = cell_ * std::sqrt(0.5), eps = 1e-6;
+  for (int j = 0; j < nz_; ++j)
+    for (int i = 0; i < nx_; ++i) {
+      if (!free_[Index(i, j)]) continue;
+      const Rect sq = Rect{gx0_ + i * cell_, gz0_ + j * cell_, gx0_ + (i + 1) * cell_,
+                           gz0_ + (j + 1) * cell_}.Inflated(eps);
+      bool inside = false;
+      for (const Rect& c : room_cells_)
+        inside |= c.x0 <= sq.x0 && c.z0 <= sq.z0 && c.x1 >= sq.x1 && c.z1 >= sq.z1;
+      if (!inside) continue;
+      const int bi0 = static_cast<int>((sq.x0 - bx0_) / bucket_m_);
+      const int bi1 = static_cast<int>((sq.x1 - bx0_) / bucket_m_);
+      const int bj0 = static_cast<int>((sq.z0 - bz0_) / bucket_m_);
+      const int bj1 = static_cast<int>((sq.z1 - bz0_) / bucket_m_);
+      if (bi0 < 0 || bj0 < 0 || bi1 >= bnx_ || bj1 >= bnz_) continue;
+      bool clear = true;
+      for (int bj = bj0; bj <= bj1 && clear; ++bj)
+        for (int bi = bi0; bi <= bi1 && clear; ++bi)
+          for (int k : buckets_[bj * bnx_ + bi])
+            if (obstacles_[k].Distance(sq.CenterX(), sq.CenterZ()) < r + half_diag + eps) {
+              clear = false;
+              break;
+            }
+      safe_[Index(i, j)] = clear;
+    }
+  for (int h = 0; h < config.num_headings; ++h) {
+    double dx, dz;
+    HeadingDirection(h, config.num_headings, &dx, &dz);
+    headings_.push_back({dx, dz});
+  }
+
+  // EQA's move multiplier, from where a forward move starting at a cell
+  // centre lands, for every heading.
+  double cells = 0;
+  for (int h = 0; h < config.num_headings; ++h) {
+    double dx, dz;
+    HeadingDirection(h, config.num_headings, &dx, &dz);
+    cells += std::abs(std::floor(0.5 + dx * config.step_m / cell_)) +
+             std::abs(std::floor(0.5 + dz * config.step_m / cell_));
+  }
+  connmap_cell_m_ = cells > 0 ? config.step_m * config.num_headings / cells : cell_;
 }
 
 bool NavMap::IsFree(double x, double z) const {
+  if (!safe_.empty()) {
+    const double fi = std::floor((x - gx0_) / cell_), fj = std::floor((z - gz0_) / cell_);
+    if (fi >= 0 && fj >= 0 && fi < nx_ && fj < nz_ &&
+        safe_[Index(static_cast<int>(fi), static_cast<int>(fj))])
+      return true;
+  }
+  if (!(x >= bx0_ && z >= bz0_)) return false;  // also rejects NaN
+  const int i = static_cast<int>((x - bx0_) / bucket_m_);
+  const int j = static_cast<int>((z - bz0_) / bucket_m_);
+  if (i >= bnx_ || j >= bnz_) return false;
   bool in_room = false;
-  for (const Rect& c : room_cells_)
-    if (c.Contains(x, z)) {
+  for (int k : bucket_rooms_[j * bnx_ + i])
+    if (room_cells_[k].Contains(x, z)) {
       in_room = true;
       break;
     }
   if (!in_room) return false;
-  const int i = static_cast<int>((x - bx0_) / bucket_m_);
-  const int j = static_cast<int>((z - bz0_) / bucket_m_);
-  if (i < 0 || j < 0 || i >= bnx_ || j >= bnz_) return false;
   const double r = config_.radius_m;
   for (int k : buckets_[j * bnx_ + i])
     if (obstacles_[k].Distance(x, z) < r) return false;
@@ -90,8 +153,8 @@ StepOutcome NavMap::Step(const Pose& pose, int action) const {
   const int nh = config_.num_headings;
   switch (action) {
     case kForward: {
-      double dx, dz;
-      HeadingDirection(pose.heading, nh, &dx, &dz);
+      NMC_CHECK(pose.heading >= 0 && pose.heading < nh);
+      const auto [dx, dz] = headings_[pose.heading];
       const double x1 = pose.x + dx * config_.step_m;
       const double z1 = pose.z + dz * config_.step_m;
       if (MoveFree(pose.x, pose.z, x1, z1)) {
@@ -185,6 +248,61 @@ DistanceField NavMap::DistanceTo(const std::vector<int>& target_cells) const {
     }
   }
   return f;
+}
+
+DistanceField NavMap::ConnMapTo(const std::vector<int>& target_cells) const {
+  DistanceField f;
+  f.metres.assign(free_.size(), DistanceField::kUnreachable);
+  std::vector<int> steps(free_.size(), -1);
+  std::vector<int> queue;
+  queue.reserve(free_.size());
+  for (int c : target_cells) {
+    NMC_CHECK(c >= 0 && c < static_cast<int>(free_.size()));
+    if (!free_[c] || steps[c] == 0) continue;
+    steps[c] = 0;
+    queue.push_back(c);
+  }
+  for (size_t head = 0; head < queue.size(); ++head) {
+    const int c = queue[head];
+    const int i = c % nx_, j = c / nx_;
+    const int next[4][2] = {{i + 1, j}, {i - 1, j}, {i, j + 1}, {i, j - 1}};
+    for (const auto& n : next) {
+      if (n[0] < 0 || n[1] < 0 || n[0] >= nx_ || n[1] >= nz_) continue;
+      const int nc = Index(n[0], n[1]);
+      if (!free_[nc] || steps[nc] >= 0) continue;
+      steps[nc] = steps[c] + 1;
+      queue.push_back(nc);
+    }
+  }
+  for (int c : queue) f.metres[c] = static_cast<float>(steps[c] * connmap_cell_m_);
+  return f;
+}
+
+std::vector<int> NavMap::ObjectRegionCells(int object) const {
+  NMC_CHECK(object >= 0 && object < static_cast<int>(house_->objects.size()));
+  const Object& o = house_->objects[object];
+  const Rect fp = o.Footprint();
+  const std::vector<int> room = CellsInRoom(o.room);
+  // Chebyshev distance (in cells) from a cell centre to the footprint box.
+  auto box_cells = [&](int c) {
+    double x, z;
+    CellCenter(c % nx_, c / nx_, &x, &z);
+    const double dx = std::max({fp.x0 - x, 0.0, x - fp.x1});
+    const double dz = std::max({fp.z0 - z, 0.0, z - fp.z1});
+    return std::max(dx, dz) / cell_;
+  };
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int c : room) {
+    double x, z;
+    CellCenter(c % nx_, c / nx_, &x, &z);
+    nearest = std::min(nearest, fp.Distance(x, z) / cell_);
+  }
+  std::vector<int> out;
+  if (room.empty()) return out;
+  const double margin = std::ceil(nearest) + 1;
+  for (int c : room)
+    if (box_cells(c) <= margin) out.push_back(c);
+  return out;
 }
 
 std::vector<int> NavMap::CellsNear(const Rect& r, double radius_m) const {

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <limits>
+#include <utility>
 #include <vector>
 
 #include "nmc/sim/agent.h"
@@ -70,6 +71,24 @@ class NavMap {
   // `target_cells` (grid indices), by Dijkstra over 16-connected moves on
   // free cells (error under 3% against the true shortest path).
   DistanceField DistanceTo(const std::vector<int>& target_cells) const;
+  // House3D's connMap as EQA measures navigation distance: a 4-connected
+  // breadth-first search over free cells from `target_cells`, each grid
+  // step worth ConnMapMetresPerCell(). Diagonal travel counts up to 11%
+  // more, axis-aligned travel 21% less than its true length; EQA's d0, dT
+  // and shaped rewards are in these units.
+  DistanceField ConnMapTo(const std::vector<int>& target_cells) const;
+  // EQA's move multiplier: step_m over the mean number of 4-connected grid
+  // steps (|di| + |dj|) one forward move crosses, over every heading.
+  double ConnMapMetresPerCell() const { return connmap_cell_m_; }
+  // EQA's target region of an object: the free cells of its room within
+  // the box of its footprint grown by the nearest such cell's distance plus
+  // one cell (the free cells right around it). Empty if its room has no
+  // free cell.
+  std::vector<int> ObjectRegionCells(int object) const;
+  // ConnMapTo(ObjectRegionCells(object)): EQA's distance to an object.
+  DistanceField ConnMapToObject(int object) const {
+    return ConnMapTo(ObjectRegionCells(object));
+  }
   // Free cells within `radius_m` of the rectangle r (e.g. an object's
   // footprint), or inside it.
   std::vector<int> CellsNear(const Rect& r, double radius_m) const;
@@ -89,11 +108,15 @@ class NavMap {
   int bnx_ = 0, bnz_ = 0;
   double bx0_ = 0, bz0_ = 0;
   std::vector<std::vector<int>> buckets_;
+  std::vector<std::vector<int>> bucket_rooms_;  // room cells over each bucket
   std::vector<Rect> room_cells_;
   // Fine grid.
   double cell_ = 0.05, gx0_ = 0, gz0_ = 0;
+  double connmap_cell_m_ = 0.05;
   int nx_ = 0, nz_ = 0, num_free_ = 0;
   std::vector<uint8_t> free_;
+  std::vector<uint8_t> safe_;  // every point of the cell is free
+  std::vector<std::pair<double, double>> headings_;  // unit direction of each
 };
 
 // True iff an object of `house` blocks the body (its vertical extent

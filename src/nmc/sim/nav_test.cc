@@ -331,6 +331,68 @@ TEST(NavTest, CorridorDistanceIsTheStraightLine) {
   EXPECT_LT(nav.Lookup(f, 5.0, 0.6), nav.Lookup(f, 4.0, 0.6));
 }
 
+TEST(NavTest, ConnMapMultiplierIsEqasMoveMultiplier) {
+  const House h = Corridor();
+  // 0.5 m steps on 0.05 m cells: the 40 headings cross 520 grid steps in
+  // all (|di| + |dj| of each rounded move), so a grid step is 0.5 * 40 / 520.
+  EXPECT_NEAR(NavMap(h, AgentConfig{}).ConnMapMetresPerCell(), 0.5 * 40 / 520, 1e-12);
+  // Close to cell * pi / 4 whatever the step.
+  AgentConfig c;
+  c.step_m = 0.25;
+  c.grid_cell_m = 0.03;
+  EXPECT_NEAR(NavMap(h, c).ConnMapMetresPerCell(), 0.03 * M_PI / 4, 0.03 * 0.03);
+}
+
+TEST(NavTest, ConnMapCountsFourConnectedGridSteps) {
+  const House h = Corridor();
+  const NavMap nav(h, AgentConfig{});
+  const DistanceField f = nav.ConnMapTo({CellAt(nav, 7.5, 0.6)});
+  const double m = nav.ConnMapMetresPerCell();
+  // 7 m along the corridor is 140 cells; 0.3 m aside adds 6 more (no
+  // diagonal steps).
+  EXPECT_NEAR(nav.Lookup(f, 0.5, 0.6), 140 * m, 1e-4);
+  EXPECT_NEAR(nav.Lookup(f, 0.5, 0.3), 146 * m, 1e-4);
+  EXPECT_NEAR(nav.Lookup(f, 7.5, 0.6), 0.0, 1e-6);
+  EXPECT_LT(nav.Lookup(f, 5.0, 0.6), nav.Lookup(f, 4.0, 0.6));
+  // Blocked beyond a wall: unreachable.
+  const House two = TwoRoomsNoDoor();
+  const NavMap nav2(two, AgentConfig{});
+  const DistanceField g = nav2.ConnMapTo(nav2.CellsInRoom(0));
+  EXPECT_EQ(nav2.Lookup(g, 6.0, 1.5), DistanceField::kUnreachable);
+  EXPECT_EQ(nav2.Lookup(g, 1.0, 1.5), 0.f);
+}
+
+TEST(NavTest, ObjectRegionIsTheRingOfFreeCellsRightAroundIt) {
+  House h = TwoRooms();
+  h.objects.push_back(Fridge(0, 2.5, 1.5));
+  const NavMap nav(h, AgentConfig{});
+  const Rect fp = h.objects[0].Footprint();
+  const std::vector<int> region = nav.ObjectRegionCells(0);
+  ASSERT_FALSE(region.empty());
+  bool north = false, south = false, east = false, west = false;
+  for (int c : region) {
+    double x, z;
+    nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
+    EXPECT_TRUE(nav.IsFree(x, z));
+    EXPECT_EQ(h.RoomAt(x, z), 0);
+    // The nearest free cells are a body radius (0.1 m) away; the ring
+    // reaches one cell (and a cell's rounding) further.
+    EXPECT_GE(fp.Distance(x, z), 0.1);
+    EXPECT_LE(std::max({fp.x0 - x, x - fp.x1, fp.z0 - z, z - fp.z1}), 0.1 + 3 * nav.grid_cell_m());
+    north |= z < fp.z0;
+    south |= z > fp.z1;
+    west |= x < fp.x0;
+    east |= x > fp.x1;
+  }
+  EXPECT_TRUE(north && south && east && west);  // free-standing: all round it
+  const DistanceField f = nav.ConnMapToObject(0);
+  for (int c : region) EXPECT_EQ(f.metres[c], 0.f);
+  // From the far end of the kitchen: through the door, in grid steps.
+  const float far = nav.Lookup(f, 6.0, 2.5);
+  EXPECT_GT(far, 0.8 * (6.0 - fp.x1));
+  EXPECT_LT(far, 1.2 * (std::abs(6.0 - fp.x1) + 1.5));
+}
+
 TEST(NavTest, GeodesicThroughTheDoorMatchesTheHandComputedPath) {
   const House h = TwoRooms();
   const NavMap nav(h, AgentConfig{});
