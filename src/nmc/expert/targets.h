@@ -12,8 +12,10 @@
 namespace nmc::expert {
 
 struct TargetConfig {
-  double near_m = 0.25;        // target positions within this of the
-                               //   object's nearest free cells
+  double near_m = 0.5;         // target positions within this of the
+                               //   object's nearest free cells (0.25 m
+                               //   left the cloned find-object policy
+                               //   too close to tell when to stop)
   int max_candidates = 24;     // positions tried (spread over the near zone)
   int heading_window = 4;      // headings tried: +-this around facing it
   int coverage_size = 32;      // frame side of the coverage renders

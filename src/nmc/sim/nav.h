@@ -73,9 +73,9 @@ class NavMap {
   DistanceField DistanceTo(const std::vector<int>& target_cells) const;
   // House3D's connMap as EQA measures navigation distance: a 4-connected
   // breadth-first search over free cells from `target_cells`, each grid
-  // step worth ConnMapMetresPerCell(). Diagonal travel counts up to 11%
-  // more, axis-aligned travel 21% less than its true length; EQA's d0, dT
-  // and shaped rewards are in these units.
+  // step worth ConnMapMetresPerCell(). With the defaults, axis-aligned
+  // travel counts 23% less and diagonal travel 9% more than its true
+  // length; EQA's d0, dT and shaped rewards are in these units.
   DistanceField ConnMapTo(const std::vector<int>& target_cells) const;
   // EQA's move multiplier: step_m over the mean number of 4-connected grid
   // steps (|di| + |dj|) one forward move crosses, over every heading.
