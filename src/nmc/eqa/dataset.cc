@@ -109,7 +109,8 @@ Json DatasetConfigToJson(const DatasetConfig& c) {
           {"agent", sim::AgentConfigToJson(c.agent)},
           {"target", TargetToJson(c.target)},
           {"planner", {{"merge_cell_m", c.planner.merge_cell_m},
-                       {"max_expansions", c.planner.max_expansions}}},
+                       {"max_expansions", c.planner.max_expansions},
+                       {"eqa_box_check", c.planner.eqa_box_check}}},
           {"num_threads", c.num_threads}};
 }
 
@@ -152,6 +153,7 @@ DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
         const JsonReader v = f.Field(t.key());
         if (t.key() == "merge_cell_m") c.planner.merge_cell_m = v.GetDouble();
         else if (t.key() == "max_expansions") c.planner.max_expansions = static_cast<int>(v.GetInt());
+        else if (t.key() == "eqa_box_check") c.planner.eqa_box_check = v.GetBool();
         else v.Fail("unknown planner setting");
       }
       if (!(c.planner.merge_cell_m >= 0.01 && c.planner.merge_cell_m <= 0.5))

@@ -65,6 +65,17 @@ class StateIndex {
 
 thread_local int last_expansions = 0;
 
+// Every grid cell of the bounding box of the move from a to b is free.
+bool BoxFree(const sim::NavMap& nav, const sim::Pose& a, const sim::Pose& b) {
+  int i0, j0, i1, j1;
+  nav.CellOf(a.x, a.z, &i0, &j0);
+  nav.CellOf(b.x, b.z, &i1, &j1);
+  for (int j = std::min(j0, j1); j <= std::max(j0, j1); ++j)
+    for (int i = std::min(i0, i1); i <= std::max(i0, i1); ++i)
+      if (!nav.CellFree(i, j)) return false;
+  return true;
+}
+
 // Search with priority g + h (h == 0 gives breadth-first order).
 template <typename Heuristic>
 bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
@@ -118,6 +129,7 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     for (int a = 0; a < 3; ++a) {
       const sim::StepOutcome o = nav.Step(node.pose, a);
       if (o.collided) continue;
+      if (a == sim::kForward && cfg.eqa_box_check && !BoxFree(nav, node.pose, o.pose)) continue;
       const size_t key = index.Of(o.pose);
       const int g = node.g + 1;
       if (best(key) <= g || g >= kMaxG) continue;

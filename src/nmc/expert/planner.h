@@ -36,6 +36,12 @@ struct PlannerConfig {
                                   //   against 0.05 m: 2.3x fewer expansions,
                                   //   paths 0.1% longer on average
   int max_expansions = 4000000;   // give up after this many states
+  // EQA's expert graph: a forward move is an edge only if every grid cell
+  // of its bounding box is free (so moves across corners and close to
+  // walls are ruled out and paths turn more). Off: moves follow the
+  // simulator's collision check alone. On a 30-house build it lengthened
+  // the median path from 84 to 87 actions and lowered d0 by 3-4%.
+  bool eqa_box_check = false;
 };
 
 // A* from `start` to `goal`. The heuristic is the grid geodesic distance to

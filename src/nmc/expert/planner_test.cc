@@ -55,9 +55,9 @@ struct Case {
 
 // A* and breadth-first search agree on the number of actions, and both
 // paths are valid.
-void ExpectAStarMatchesBfs(const House& h, const std::vector<Case>& cases) {
+void ExpectAStarMatchesBfs(const House& h, const std::vector<Case>& cases,
+                           const PlannerConfig& cfg = {}) {
   const NavMap nav(h, sim::AgentConfig{});
-  const PlannerConfig cfg;
   for (size_t k = 0; k < cases.size(); ++k) {
     const Case& c = cases[k];
     const std::string what = h.name + " case " + std::to_string(k);
@@ -254,6 +254,54 @@ TEST(PlannerTest, AStarMatchesBreadthFirstInAGeneratedHouse) {
     for (int a : astar.actions) forward += a == sim::kForward;
     EXPECT_GE(forward, static_cast<int>((want - 0.2 - goal.radius_m) / 0.5 * 0.97));
   }
+}
+
+// How many forward moves of p have a blocked grid cell in their bounding box.
+int MovesWithABlockedBox(const NavMap& nav, const ExpertPath& p) {
+  int blocked = 0;
+  for (size_t k = 0; k + 1 < p.poses.size(); ++k) {
+    if (p.actions[k] != sim::kForward) continue;
+    int i0, j0, i1, j1;
+    nav.CellOf(p.poses[k].x, p.poses[k].z, &i0, &j0);
+    nav.CellOf(p.poses[k + 1].x, p.poses[k + 1].z, &i1, &j1);
+    bool free = true;
+    for (int j = std::min(j0, j1); j <= std::max(j0, j1); ++j)
+      for (int i = std::min(i0, i1); i <= std::max(i0, i1); ++i) free &= nav.CellFree(i, j);
+    blocked += !free;
+  }
+  return blocked;
+}
+
+TEST(PlannerTest, EqaBoxCheckRulesOutMovesWhoseBoxIsBlocked) {
+  PlannerConfig box;
+  box.eqa_box_check = true;
+  // Still the fewest actions over its own move set.
+  ExpectAStarMatchesBfs(sim::testing::TwoRooms(),
+                        {{{1.0, 0.5, kNorth}, MakeGoal(6.5, 2.5, kSouth)},
+                         {{7.5, 2.6, kWest}, MakeGoal(0.8, 0.6, 25)}},
+                        box);
+  // Through the door of a generated house: the plain path cuts a corner
+  // somewhere; the box-checked one never does and is no shorter.
+  const House h = sim::GenerateHouse(3);
+  const NavMap nav(h, sim::AgentConfig{});
+  int plain_blocked = 0;
+  for (int room = 1; room < static_cast<int>(h.rooms.size()); ++room) {
+    Pose start;
+    NearestFree(nav, h.Interior(0).CenterX(), h.Interior(0).CenterZ(), &start.x, &start.z);
+    start.heading = 5;
+    Goal goal;
+    NearestFree(nav, h.Interior(room).CenterX(), h.Interior(room).CenterZ(), &goal.x, &goal.z);
+    goal.heading = 27;
+    goal.radius_m = 0.3;
+    ExpertPath plain, checked;
+    ASSERT_TRUE(PlanPath(nav, start, goal, PlannerConfig{}, &plain)) << room;
+    ASSERT_TRUE(PlanPath(nav, start, goal, box, &checked)) << room;
+    ExpectValidPath(nav, start, goal, checked, "box-checked to room " + std::to_string(room));
+    EXPECT_EQ(MovesWithABlockedBox(nav, checked), 0) << room;
+    EXPECT_GE(checked.size(), plain.size()) << room;
+    plain_blocked += MovesWithABlockedBox(nav, plain);
+  }
+  EXPECT_GT(plain_blocked, 0);
 }
 
 }  // namespace
