@@ -53,9 +53,13 @@ std::string Scratch(const std::string& name) {
 nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
   nn::MultitaskCnn cnn{nn::CnnConfig()};  // EQA's channels: 512 features
   const Worlds worlds(d, cnn->config().image_size);
-  std::vector<train::PoseQuery> q;
+  std::vector<train::PoseQuery> all, q;
   for (const eqa::QuestionRecord& r : d.questions)
-    for (const sim::Pose& p : r.path.poses) q.push_back({&worlds.Of(r.question.house), p});
+    for (const sim::Pose& p : r.path.poses) all.push_back({&worlds.Of(r.question.house), p});
+  // BatchNorm statistics from at most 256 path poses spread over all of
+  // them (a batch of every pose took most of the test's time).
+  const size_t stride = (all.size() + 255) / 256;
+  for (size_t i = 0; i < all.size(); i += stride) q.push_back(all[i]);
   ThreadPool pool(1);
   const torch::Tensor frames = train::RenderBatch(q, cnn->config().image_size, &pool).contiguous();
   torch::NoGradGuard no_grad;
