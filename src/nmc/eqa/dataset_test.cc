@@ -216,15 +216,10 @@ TEST_F(DatasetTest, ExpertPathsSpawnsAndPlans) {
     // The target pose is where the path ends, near the object: within
     // near_m of the free cells nearest it, plus the goal radius.
     EXPECT_EQ(r.target.pose, p.poses.back()) << what;
-    const sim::Rect fp = h.objects[q.target_object].Footprint();
-    double nearest = 1e9;
-    for (int c : nav.CellsInRoom(h.objects[q.target_object].room)) {
-      double x, z;
-      nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
-      nearest = std::min(nearest, fp.Distance(x, z));
-    }
-    EXPECT_LE(fp.Distance(p.poses.back().x, p.poses.back().z),
-              nearest + d().config.target.near_m + d().config.target.goal_radius_m + 0.05)
+    EXPECT_LE(h.objects[q.target_object].Footprint().Distance(p.poses.back().x,
+                                                              p.poses.back().z),
+              nav.ObjectClearance(q.target_object) + d().config.target.near_m +
+                  d().config.target.goal_radius_m + 0.05)
         << what;
     EXPECT_GT(r.target.coverage, 0) << what;
     // The T-k spawns lie on the path k actions before its end.

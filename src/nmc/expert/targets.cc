@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "nmc/core/check.h"
 
@@ -30,19 +29,14 @@ bool FindTargetPose(const env::HouseWorld& world, int object,
   // of them (an object on a table or behind another is approached as close
   // as the free space allows, as EQA measures from its nearest cells).
   const sim::Rect fp = o.Footprint();
-  const std::vector<int> room = nav.CellsInRoom(o.room);
-  std::vector<double> dist(room.size());
-  double nearest = std::numeric_limits<double>::infinity();
-  for (size_t k = 0; k < room.size(); ++k) {
+  const double reach = nav.ObjectClearance(object) + cfg.near_m;
+  std::vector<int> in_room;
+  for (int c : nav.CellsInRoom(o.room)) {
     double x, z;
-    nav.CellCenter(room[k] % nav.grid_nx(), room[k] / nav.grid_nx(), &x, &z);
-    dist[k] = fp.Distance(x, z);
-    nearest = std::min(nearest, dist[k]);
+    nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
+    if (fp.Distance(x, z) <= reach) in_room.push_back(c);
   }
   // Spread evenly over the zone.
-  std::vector<int> in_room;
-  for (size_t k = 0; k < room.size(); ++k)
-    if (dist[k] <= nearest + cfg.near_m) in_room.push_back(room[k]);
   if (in_room.empty()) return false;
   std::vector<int> picks;
   const size_t stride = std::max<size_t>(1, in_room.size() / cfg.max_candidates);
@@ -53,8 +47,7 @@ bool FindTargetPose(const env::HouseWorld& world, int object,
   for (int c : picks) {
     double x, z;
     nav.CellCenter(c % nav.grid_nx(), c / nav.grid_nx(), &x, &z);
-    const sim::Rect f = o.Footprint();
-    const double tx = std::clamp(x, f.x0, f.x1), tz = std::clamp(z, f.z0, f.z1);
+    const double tx = std::clamp(x, fp.x0, fp.x1), tz = std::clamp(z, fp.z0, fp.z1);
     const double dx = (tx == x && tz == z) ? o.x - x : tx - x;
     const double dz = (tx == x && tz == z) ? o.z - z : tz - z;
     const int facing = sim::NearestHeading(dx, dz, nh);

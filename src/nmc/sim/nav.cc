@@ -96,18 +96,13 @@ NavMap::NavMap(const House& house, const AgentConfig& config)
             }
       safe_[Index(i, j)] = clear;
     }
-  for (int h = 0; h < config.num_headings; ++h) {
-    double dx, dz;
-    HeadingDirection(h, config.num_headings, &dx, &dz);
-    headings_.push_back({dx, dz});
-  }
-
-  // EQA's move multiplier, from where a forward move starting at a cell
-  // centre lands, for every heading.
+  // The heading table, and EQA's move multiplier from where a forward move
+  // starting at a cell centre lands, for every heading.
   double cells = 0;
   for (int h = 0; h < config.num_headings; ++h) {
     double dx, dz;
     HeadingDirection(h, config.num_headings, &dx, &dz);
+    headings_.push_back({dx, dz});
     cells += std::abs(std::floor(0.5 + dx * config.step_m / cell_)) +
              std::abs(std::floor(0.5 + dz * config.step_m / cell_));
   }
@@ -278,6 +273,19 @@ DistanceField NavMap::ConnMapTo(const std::vector<int>& target_cells) const {
   return f;
 }
 
+double NavMap::ObjectClearance(int object) const {
+  NMC_CHECK(object >= 0 && object < static_cast<int>(house_->objects.size()));
+  const Object& o = house_->objects[object];
+  const Rect fp = o.Footprint();
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int c : CellsInRoom(o.room)) {
+    double x, z;
+    CellCenter(c % nx_, c / nx_, &x, &z);
+    nearest = std::min(nearest, fp.Distance(x, z));
+  }
+  return nearest;
+}
+
 std::vector<int> NavMap::ObjectRegionCells(int object) const {
   NMC_CHECK(object >= 0 && object < static_cast<int>(house_->objects.size()));
   const Object& o = house_->objects[object];
@@ -291,15 +299,9 @@ std::vector<int> NavMap::ObjectRegionCells(int object) const {
     const double dz = std::max({fp.z0 - z, 0.0, z - fp.z1});
     return std::max(dx, dz) / cell_;
   };
-  double nearest = std::numeric_limits<double>::infinity();
-  for (int c : room) {
-    double x, z;
-    CellCenter(c % nx_, c / nx_, &x, &z);
-    nearest = std::min(nearest, fp.Distance(x, z) / cell_);
-  }
   std::vector<int> out;
   if (room.empty()) return out;
-  const double margin = std::ceil(nearest) + 1;
+  const double margin = std::ceil(ObjectClearance(object) / cell_) + 1;
   for (int c : room)
     if (box_cells(c) <= margin) out.push_back(c);
   return out;

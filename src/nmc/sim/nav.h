@@ -85,6 +85,9 @@ class NavMap {
   // one cell (the free cells right around it). Empty if its room has no
   // free cell.
   std::vector<int> ObjectRegionCells(int object) const;
+  // Metres from object `object`'s footprint to the nearest free cell of
+  // its room (infinity if the room has none).
+  double ObjectClearance(int object) const;
   // ConnMapTo(ObjectRegionCells(object)): EQA's distance to an object.
   DistanceField ConnMapToObject(int object) const {
     return ConnMapTo(ObjectRegionCells(object));
