@@ -1,3 +1,3 @@
-add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc)
+add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc)
 target_link_libraries(nmc PRIVATE nmc::lib nmc::nn CLI11::CLI11)
 target_include_directories(nmc PRIVATE ${PROJECT_SOURCE_DIR})

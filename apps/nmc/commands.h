@@ -14,6 +14,8 @@ void RegisterTrainCommands(CLI::App* app);
 // Adds train bc, eval subpolicies|master|eqa and the episode group (after
 // RegisterTrainCommands, whose train and eval groups it extends).
 void RegisterPolicyCommands(CLI::App* app);
+// Adds the plot group: plot fig3.
+void RegisterPlotCommands(CLI::App* app);
 // Adds "features" under the bench group.
 void RegisterFeatureBench(CLI::App* bench);
 

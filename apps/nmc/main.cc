@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterDataCommands(&app);
   nmc::app::RegisterTrainCommands(&app);
   nmc::app::RegisterPolicyCommands(&app);
+  nmc::app::RegisterPlotCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,6 +1,7 @@
 // nmc train bc, nmc eval subpolicies|master|eqa, nmc episode render.
 #include <torch/torch.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,8 +15,10 @@
 #include "nmc/eval/evaluate.h"
 #include "nmc/eval/executor.h"
 #include "nmc/expert/lifting.h"
+#include "nmc/nn/checkpoint.h"
 #include "nmc/train/bc.h"
 #include "nmc/train/cnn_train.h"
+#include "nmc/train/rl.h"
 
 namespace nmc::app {
 
@@ -120,6 +123,58 @@ void RegisterPolicyCommands(CLI::App* app) {
     });
   }
   {
+    auto* cmd = trn->add_subcommand(
+        "rl", "reinforcement fine-tuning: sub-policy or master A2C with GAE, PACMAN REINFORCE");
+    auto data = std::make_shared<std::string>();
+    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+    auto model = std::make_shared<std::string>();
+    auto task_name = std::make_shared<std::string>();
+    auto in = std::make_shared<train::RlInputs>();
+    auto out = std::make_shared<std::string>();
+    auto sets = std::make_shared<std::vector<std::string>>();
+    auto fresh = std::make_shared<bool>(false);
+    cmd->add_option("--data", *data, "dataset directory")->required();
+    cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+    cmd->add_option("--model", *model, "subpolicies | master | pacman")->required();
+    cmd->add_option("--task", *task_name, "sub-policies: exit-room | find-room | find-object");
+    cmd->add_option("--init", in->init,
+                    "start from this checkpoint (BC); sub-policies without it start from scratch");
+    cmd->add_option("--subpolicies", in->subpolicies, "master: the sub-policies it runs (RL checkpoint)");
+    cmd->add_option("--vqa", in->vqa, "master / PACMAN: the frozen VQA model (answer reward)");
+    cmd->add_option("--out", *out, "checkpoint path (default out/rl_<model>[_<task>].ckpt)");
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5")
+        ->take_all();
+    cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+    cmd->callback([=] {
+      const train::RlModel m = train::ParseRlModel(*model, "--model");
+      Json cj = train::RlConfigToJson(train::RlConfig());
+      ApplySetOverrides(&cj, *sets);
+      train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
+      if (m == train::RlModel::kSubPolicies) {
+        int t = -1;
+        for (int k = 0; k < nn::kNumSubTasks; ++k)
+          if (*task_name == expert::TaskName(static_cast<expert::Task>(k))) t = k;
+        if (t < 0) ThrowInputError("--task", "task", "'" + *task_name +
+                                                         "': give exit-room, find-room or find-object");
+        cfg.task = t;
+      } else if (!task_name->empty()) {
+        ThrowInputError("--task", "task", "only sub-policies have a task");
+      }
+      std::string path = *out;
+      if (path.empty())
+        path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";
+      const eqa::Dataset d = eqa::LoadDataset(*data);
+      MakeDirs(std::filesystem::path(path).parent_path().string());
+      const train::RlReport r = train::TrainRl(d, train::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
+      Json report = r.ToJson();
+      report["config"] = train::RlConfigToJson(cfg);
+      report["evaluations"] = r.history;
+      SaveJsonFile(path + ".json", report);
+      std::printf("%s\nwrote %s, %s.json, %s.history.json\n", report.dump(2).c_str(), path.c_str(),
+                  path.c_str(), path.c_str());
+    });
+  }
+  {
     auto* cmd = evl->add_subcommand(
         "subpolicies", "success rate per sub-policy task on validation houses: BC, random, expert");
     auto f = std::make_shared<EvalFlags>();
@@ -127,7 +182,10 @@ void RegisterPolicyCommands(CLI::App* app) {
     auto out = std::make_shared<std::string>("out/eval_subpolicies.json");
     auto traces_dir = std::make_shared<std::string>();
     AddEvalFlags(cmd, f.get(), false, false, true, false);
-    cmd->add_option("--traces", *traces_dir, "also write traces_{bc,random,expert}.json here");
+    auto label_flag = std::make_shared<std::string>("bc");
+    cmd->add_option("--traces", *traces_dir, "also write traces_<spawns>_<label>.json here");
+    cmd->add_option("--label", *label_flag, "name of the policy's row in the report (bc, rl, ...)")
+        ->capture_default_str();
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
     cmd->add_option("--out", *out, "JSON report")->capture_default_str();
     cmd->callback([=] {
@@ -140,20 +198,34 @@ void RegisterPolicyCommands(CLI::App* app) {
       train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
       const eval::Worlds worlds(d, cnn->config().image_size);
       train::FeatureExtractor fx(cnn, f->threads);
-      const std::vector<eval::EpisodeSpec> specs = eval::SubgoalEpisodes(d, sp, worlds);
+      task::TargetCache targets;
       eval::Agents agents{&policies, nullptr};
-      Json report = {{"split", *split}, {"executor", eval::ExecutorConfigToJson(ec)}};
-      for (eval::AgentKind a : {eval::AgentKind::kNmc, eval::AgentKind::kRandom, eval::AgentKind::kOracle}) {
-        const auto t0 = Clock::now();
-        const std::vector<eval::Trace> traces = eval::RunEpisodes(a, specs, agents, &fx, ec, true);
-        const auto s = eval::ScoreSubgoals(d, specs, traces);
-        const char* label = a == eval::AgentKind::kNmc ? "bc" : a == eval::AgentKind::kRandom ? "random" : "expert";
-        PrintTasks(label, s);
-        report[label] = TasksJson(s);
-        report[label]["seconds"] = Since(t0);
-        if (!traces_dir->empty()) {
-          MakeDirs(*traces_dir);
-          eval::SaveTraces(*traces_dir + "/traces_" + label + ".json", traces);
+      Json report = {{"split", *split},
+                     {"subpolicies", nn::CheckpointRecord(f->subpolicies)},
+                     {"executor", eval::ExecutorConfigToJson(ec)}};
+      for (eval::SubgoalSpawns spawns :
+           {eval::SubgoalSpawns::kExpertStep, eval::SubgoalSpawns::kSuitableRoom}) {
+        const std::vector<eval::EpisodeSpec> specs =
+            eval::SubgoalEpisodes(d, sp, worlds, &targets, spawns, -1, ec.seed);
+        const std::string mode = eval::SubgoalSpawnsName(spawns);
+        std::printf("spawns: %s\n", mode.c_str());
+        for (eval::AgentKind a : {eval::AgentKind::kNmc, eval::AgentKind::kRandom, eval::AgentKind::kOracle}) {
+          // The expert's path exists only from its own spawns.
+          if (a == eval::AgentKind::kOracle && spawns != eval::SubgoalSpawns::kExpertStep) continue;
+          const auto t0 = Clock::now();
+          const std::vector<eval::Trace> traces = eval::RunEpisodes(a, specs, agents, &fx, ec, true);
+          const auto s = eval::ScoreSubgoals(d, specs, traces);
+          const std::string label = a == eval::AgentKind::kNmc      ? *label_flag
+                                    : a == eval::AgentKind::kRandom ? "random"
+                                                                    : "expert";
+          PrintTasks(label.c_str(), s);
+          Json& slot = spawns == eval::SubgoalSpawns::kExpertStep ? report[label] : report[mode][label];
+          slot = TasksJson(s);
+          slot["seconds"] = Since(t0);
+          if (!traces_dir->empty()) {
+            MakeDirs(*traces_dir);
+            eval::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces);
+          }
         }
       }
       SaveJsonFile(*out, report);
@@ -194,9 +266,13 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--model", *models, "nmc | pacman | random | oracle (repeatable)")
         ->required()
         ->take_all();
+    auto label = std::make_shared<std::string>();
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
+    cmd->add_option("--label", *label,
+                    "row name in table1.json (one --model only), e.g. \"NMC (BC+A3C)\"; "
+                    "default: the model's name");
     cmd->add_option("--out", *out,
-                    "directory: table1.json (rows merged across runs), traces_<model>.json")
+                    "directory: table1.json (rows merged across runs), traces_<row>.json")
         ->capture_default_str();
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
@@ -204,6 +280,8 @@ void RegisterPolicyCommands(CLI::App* app) {
       const eqa::Split sp = SplitFromFlag(*split);
       std::vector<eval::AgentKind> kinds;
       for (const std::string& m : *models) kinds.push_back(eval::ParseAgent(m, "--model"));
+      if (!label->empty() && kinds.size() != 1)
+        ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
       const eval::ExecutorConfig ec = ExecutorFromFlags(*f);
       nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
       train::VqaBundle vqa = train::LoadVqa(f->vqa);
@@ -231,18 +309,41 @@ void RegisterPolicyCommands(CLI::App* app) {
         const std::vector<eval::Trace> traces = eval::RunEpisodes(k, specs, agents, &fx, ec, true);
         const double secs = Since(t0);
         const auto by_k = eval::ScoreEqa(d, specs, traces);
-        const std::string name = eval::AgentName(k);
+        const std::string name = label->empty() ? eval::AgentName(k) : *label;
         rows[name] = by_k;
         Json row;
         for (const auto& [kk, m] : by_k) row["T-" + std::to_string(kk)] = m.ToJson();
+        row["agent"] = eval::AgentName(k);
         row["episodes"] = specs.size();
         row["data"] = f->data;  // rows of other runs merged into the table keep theirs
         row["seconds"] = secs;
+        // The checkpoints the row came from, with checksums.
+        Json ckpts = {{"cnn", nn::CheckpointRecord(f->cnn)}};
+        if (k != eval::AgentKind::kOracle && k != eval::AgentKind::kRandom) {
+          if (k == eval::AgentKind::kNmc) {
+            ckpts["master"] = nn::CheckpointRecord(f->master);
+            ckpts["subpolicies"] = nn::CheckpointRecord(f->subpolicies);
+          } else {
+            ckpts["pacman"] = nn::CheckpointRecord(f->pacman);
+          }
+        }
+        ckpts["vqa"] = nn::CheckpointRecord(f->vqa);
+        row["checkpoints"] = ckpts;
+        row["warm_start"] = eval::WarmStartName(ec.warm_start);
         table["rows"][name] = row;
-        eval::SaveTraces(*out + "/traces_" + name + ".json", traces);
+        std::string slug;  // a file name for the row: "NMC (BC+A3C)" -> "nmc_bc_a3c"
+        for (char ch : name)
+          if (std::isalnum(static_cast<unsigned char>(ch))) slug += static_cast<char>(std::tolower(ch));
+          else if (!slug.empty() && slug.back() != '_') slug += '_';
+        while (!slug.empty() && slug.back() == '_') slug.pop_back();
+        eval::SaveTraces(*out + "/traces_" + slug + ".json", traces);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
       }
       SaveJsonFile(table_path, table);
+      // Every row of the table, this run's and earlier runs'.
+      for (auto it = table["rows"].begin(); it != table["rows"].end(); ++it)
+        if (!rows.count(it.key()))
+          rows[it.key()] = eval::MetricRowFromJson(JsonReader(it.value(), table_path, it.key()));
       std::printf("%s", eval::FormatTable(rows).c_str());
       std::printf("wrote %s and traces_<model>.json there\n", table_path.c_str());
     });

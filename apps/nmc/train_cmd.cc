@@ -14,6 +14,7 @@
 #include "nmc/eqa/stats.h"
 #include "nmc/train/cnn_train.h"
 #include "nmc/train/features.h"
+#include "nmc/train/rl.h"
 #include "nmc/train/vqa_train.h"
 
 namespace nmc::app {
@@ -249,6 +250,63 @@ void RegisterTrainCommands(CLI::App* app) {
 }
 
 void RegisterFeatureBench(CLI::App* bench) {
+  {
+    auto* cmd = bench->add_subcommand(
+        "rl", "sub-policy A2C env steps/s with learning, and the feature pipeline in the same run (JSON)");
+    auto data = std::make_shared<std::string>();
+    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+    auto updates = std::make_shared<int>(8);
+    auto sets = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--data", *data, "dataset directory")->required();
+    cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
+    cmd->add_option("--updates", *updates, "timed updates (after one warm-up)")->capture_default_str();
+    cmd->add_option("--set", *sets, "RL settings, e.g. --set task=0 episodes_per_update=128")->take_all();
+    cmd->callback([=] {
+      if (*updates < 1) ThrowInputError("--updates", "updates", "must be >= 1");
+      const eqa::Dataset d = eqa::LoadDataset(*data);
+      Json cj = train::RlConfigToJson(train::RlConfig());
+      ApplySetOverrides(&cj, *sets);
+      const train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
+      nn::MultitaskCnn c = train::LoadCnn(*cnn);
+      const double rl = train::BenchSubpolicyRl(d, c, cfg, *updates);
+      // The feature pipeline alone (batch 64, uncached) on the same houses.
+      const auto worlds = train::MakeWorlds(d, c->config().image_size);
+      Rng rng(5);
+      std::vector<train::PoseQuery> pool_q;
+      while (pool_q.size() < 4096) {
+        const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
+        const sim::Rect b = w->house().Bounds();
+        const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
+        if (w->nav().IsFree(p.x, p.z)) pool_q.push_back({w.get(), p});
+      }
+      train::FeatureExtractor fx(c, cfg.threads, 0);
+      int64_t frames = 0;
+      const auto t0 = Clock::now();
+      double el = 0;
+      for (size_t next = 0; el < 3.0;) {
+        std::vector<train::PoseQuery> q;
+        for (int i = 0; i < 64; ++i) q.push_back(pool_q[next++ % pool_q.size()]);
+        fx.Features(q);
+        frames += 64;
+        el = std::chrono::duration<double>(Clock::now() - t0).count();
+      }
+      const double fps = frames / el;
+      const char* wait = std::getenv("OMP_WAIT_POLICY");
+      const Json out = {{"machine", {{"hardware_threads", HardwareThreads()},
+                                     {"torch_threads", cfg.threads},
+                                     {"omp_wait_policy", wait ? wait : "(unset)"}}},
+                        {"rl", {{"algorithm", "sub-policy A2C + GAE (synchronous, batched), learning included"},
+                                {"task", cfg.task},
+                                {"episodes_per_update", cfg.episodes_per_update},
+                                {"image_size", c->config().image_size},
+                                {"timed_updates", *updates},
+                                {"env_steps_per_s", rl}}},
+                        {"features_batch64_frames_per_s", fps},
+                        {"rl_over_features", rl / fps}};
+      std::printf("%s\n", out.dump(2).c_str());
+    });
+  }
+
   auto* cmd = bench->add_subcommand("features", "render+encode throughput at batch 1/16/64, cache hit rate, CNN share (JSON)");
   auto data = std::make_shared<std::string>();
   auto cnn = std::make_shared<std::string>();

@@ -1,6 +1,6 @@
 # The core library: every subsystem folder is compiled into libnmc.
 # LibTorch stays out of it: the nn/ and train/ folders form nmc_nn below.
-set(NMC_MODULES core sim render env eqa expert)
+set(NMC_MODULES core sim render env eqa expert task)
 
 set(NMC_SOURCES)
 set(NMC_TEST_SOURCES)
@@ -76,7 +76,7 @@ if(NMC_BUILD_TESTS AND NMC_NN_TEST_SOURCES)
   # Behaviour cloning to convergence on tiny problems takes 10-40 s a case.
   # OMP_WAIT_POLICY=PASSIVE as the nmc binary sets it (apps/nmc/main.cc):
   # spinning OpenMP threads next to the other test process slow both.
-  set(NMC_NN_INTEGRATION_TESTS "BcTest.*")
+  set(NMC_NN_INTEGRATION_TESTS "BcTest.*:RlTest.*")
   gtest_discover_tests(nmc_nn_tests
     WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
     TEST_FILTER "-${NMC_NN_INTEGRATION_TESTS}"

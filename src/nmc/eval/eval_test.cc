@@ -25,6 +25,7 @@
 #include "nmc/eval/evaluate.h"
 #include "nmc/eval/executor.h"
 #include "nmc/eval/metrics.h"
+#include "nmc/eval/test_fixtures.h"
 #include "nmc/eval/trace.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/policy.h"
@@ -41,41 +42,14 @@ using nn::testing::ExpectInputError;
 using nn::testing::SmallEvalCnn;
 using nn::testing::TorchThreads;
 using sim::testing::MakeObject;
+using testing::CalibratedCnn;
+using testing::CorridorDataset;
+using testing::SmallPolicy;
 
 std::string Scratch(const std::string& name) {
   return nmc::testing::FreshDir("nmc_eval_test", name);
 }
 
-// A random CNN with its BatchNorm statistics taken from frames of `d`'s expert
-// paths: a random CNN with default statistics maps every frame to nearly
-// the same feature (std over poses 1e-4 of the mean), which no policy can
-// tell apart.
-nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
-  nn::MultitaskCnn cnn{nn::CnnConfig()};  // EQA's channels: 512 features
-  const Worlds worlds(d, cnn->config().image_size);
-  std::vector<train::PoseQuery> all, q;
-  for (const eqa::QuestionRecord& r : d.questions)
-    for (const sim::Pose& p : r.path.poses) all.push_back({&worlds.Of(r.question.house), p});
-  // BatchNorm statistics from at most 256 path poses spread over all of
-  // them (a batch of every pose took most of the test's time).
-  const size_t stride = (all.size() + 255) / 256;
-  for (size_t i = 0; i < all.size(); i += stride) q.push_back(all[i]);
-  ThreadPool pool(1);
-  const torch::Tensor frames = train::RenderBatch(q, cnn->config().image_size, &pool).contiguous();
-  torch::NoGradGuard no_grad;
-  cnn->train();
-  for (int i = 0; i < 20; ++i) cnn->Encode(frames);  // BatchNorm momentum 0.1
-  cnn->eval();
-  return cnn;
-}
-
-nn::PolicyConfig SmallPolicy(int64_t image_dim) {
-  nn::PolicyConfig p;
-  p.image_dim = image_dim;
-  p.hidden = 64;
-  p.controller_hidden = 32;
-  return p;
-}
 
 // --- PACMAN split ----------------------------------------------------------
 
@@ -192,38 +166,6 @@ TEST(TraceTest, JsonRoundTripAndDamage) {
   ExpectInputError([&] { LoadTraces(dir + "/bad2.json"); }, {"bad2.json", "poses"});
 }
 
-// --- A corridor dataset built in memory ------------------------------------------
-
-// A hallway with a fridge at its east end and `n` questions about it, each
-// with the expert's path from a different far spawn.
-eqa::Dataset CorridorDataset(int n) {
-  eqa::Dataset d;
-  d.config = eqa::PresetConfig("tiny");
-  sim::House h = sim::testing::Corridor();
-  h.objects.push_back(
-      MakeObject("refrigerator", 0, 7.55, 0.6, 3, 0.7, 1.8, 0.7, sim::ParseColor("red")));
-  d.houses.push_back(h);
-  d.split_of[h.name] = eqa::Split::kTrain;
-  const std::string text = "what color is the refrigerator?";
-  d.vocab = eqa::Vocabulary::Build({text});
-  d.answers = eqa::AnswerSet::Build({"red"});
-  const env::HouseWorld world(h, d.config.agent);
-  Rng rng(3);
-  for (int i = 0; i < n; ++i) {
-    eqa::Question q;
-    q.id = i;
-    q.house = h.name;
-    q.type = eqa::QuestionType::kColor;
-    q.text = text;
-    q.answer = "red";
-    q.target_object = 0;
-    q.target_room = 0;
-    eqa::QuestionRecord r;
-    EXPECT_TRUE(eqa::ComputeExpert(world, q, d.config, &rng, &r));
-    d.questions.push_back(std::move(r));
-  }
-  return d;
-}
 
 // Sets a head so that it always picks `choice`: zero weights, one large bias.
 void Rig(torch::nn::Module& m, const std::string& prefix, int choice) {
@@ -257,8 +199,20 @@ class ExecutorTest : public ::testing::Test {
     s.world = &worlds_->Of(data_.houses[0].name);
     s.spawn_index = 0;
     s.subgoal = subgoal;
+    if (subgoal >= 0) {
+      // Any instance of the subgoal's object type: only its target field matters here.
+      task::SubgoalGoal g;
+      g.subgoal = subgoal;
+      const sim::House& h = s.world->house();
+      const sim::Pose& p0 = s.record->path.poses[0];
+      g.start_room = h.RoomAt(p0.x, p0.z);
+      for (int o = 0; o < static_cast<int>(h.objects.size()); ++o)
+        if (h.objects[o].type == expert::SubgoalArgument(subgoal)) g.object = o;
+      s.target = targets_.Get(s.world->nav(), g);
+    }
     return s;
   }
+  task::TargetCache targets_;
   Trace RunNmc(const ExecutorConfig& cfg, int subgoal = -1) {
     Agents agents{&bundle_, nullptr};
     return RunEpisodes(AgentKind::kNmc, {Spec(subgoal)}, agents, fx_.get(), cfg)[0];
@@ -278,7 +232,7 @@ TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterFiftyActions) {
   Rig(*bundle_.subpolicies, "find_room.policy", sim::kTurnLeft);
   ExecutorConfig cfg;
   cfg.max_actions = 120;
-  cfg.warm_start = false;
+  cfg.warm_start = WarmStart::kNone;
   const Trace t = RunNmc(cfg);
   ASSERT_EQ(t.actions.size(), 120u);
   ASSERT_EQ(t.subgoals.size(), 3u);
@@ -298,7 +252,7 @@ TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterStop) {
   Rig(*bundle_.subpolicies, "exit_room.policy", sim::kStop);
   ExecutorConfig cfg;
   cfg.max_master_steps = 4;
-  cfg.warm_start = false;
+  cfg.warm_start = WarmStart::kNone;
   const Trace t = RunNmc(cfg);
   EXPECT_TRUE(t.actions.empty());
   ASSERT_EQ(t.subgoals.size(), 4u);
@@ -309,7 +263,7 @@ TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterStop) {
 TEST_F(ExecutorTest, AnswerEndsTheEpisodeAndSubPolicyEpisodesStopAlone) {
   Rig(*bundle_.master, "policy", expert::kAnswerId);
   ExecutorConfig cfg;
-  cfg.warm_start = false;
+  cfg.warm_start = WarmStart::kNone;
   const Trace t = RunNmc(cfg);
   EXPECT_TRUE(t.stopped);
   EXPECT_TRUE(t.actions.empty());
@@ -393,7 +347,8 @@ TEST(BcTest, SubPolicyClonedOnACorridorWalksItAndStops) {
   train::LoadPolicy(ckpt, train::BcModel::kSubPolicies, &b);
   const Worlds worlds(d, cnn->config().image_size);
   train::FeatureExtractor fx(cnn, 1);
-  const std::vector<EpisodeSpec> specs = SubgoalEpisodes(d, eqa::Split::kTrain, worlds);
+  task::TargetCache targets;
+  const std::vector<EpisodeSpec> specs = SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
   ASSERT_EQ(specs.size(), 6u);  // one find-object step per question
   ExecutorConfig ec;
   const std::vector<Trace> traces =

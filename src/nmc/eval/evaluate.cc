@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "nmc/core/check.h"
+#include "nmc/core/rng.h"
 #include "nmc/expert/lifting.h"
 
 namespace nmc::eval {
@@ -16,18 +17,35 @@ const env::HouseWorld& Worlds::Of(const std::string& house) const {
   return *it->second;
 }
 
+const char* SubgoalSpawnsName(SubgoalSpawns s) {
+  return s == SubgoalSpawns::kExpertStep ? "expert-step" : "suitable-room";
+}
+
 std::vector<EpisodeSpec> SubgoalEpisodes(const eqa::Dataset& data, eqa::Split split,
-                                         const Worlds& worlds) {
+                                         const Worlds& worlds, task::TargetCache* cache,
+                                         SubgoalSpawns spawns, int only_task, uint64_t seed) {
   std::vector<EpisodeSpec> out;
   for (const eqa::QuestionRecord& r : data.questions) {
     if (data.SplitOf(r.question) != split) continue;
-    for (const expert::PlanStep& st : r.plan.steps) {
+    const env::HouseWorld& world = worlds.Of(r.question.house);
+    for (size_t k = 0; k < r.plan.steps.size(); ++k) {
+      const expert::PlanStep& st = r.plan.steps[k];
       if (st.subgoal == expert::kAnswerId) continue;
+      if (only_task >= 0 && static_cast<int>(expert::SubgoalTask(st.subgoal)) != only_task)
+        continue;
       EpisodeSpec s;
       s.record = &r;
-      s.world = &worlds.Of(r.question.house);
+      s.world = &world;
       s.spawn_index = st.start;
       s.subgoal = st.subgoal;
+      s.plan_step = static_cast<int>(k);
+      const task::SubgoalGoal goal = task::GoalOfPlanStep(world.house(), r, st);
+      s.target = cache->Get(world.nav(), goal);
+      if (spawns == SubgoalSpawns::kSuitableRoom) {
+        Rng rng(DeriveSeed(seed, static_cast<uint64_t>(r.question.id) * 64 + k));
+        s.use_spawn_pose = true;
+        s.spawn_pose = task::RandomPoseInRoom(world.nav(), goal.start_room, &rng);
+      }
       out.push_back(s);
     }
   }
@@ -40,18 +58,11 @@ std::vector<TaskSuccess> ScoreSubgoals(const eqa::Dataset& data,
   NMC_CHECK(specs.size() == traces.size());
   std::vector<TaskSuccess> out(nn::kNumSubTasks);
   for (size_t i = 0; i < specs.size(); ++i) {
-    const EpisodeSpec& s = specs[i];
-    const expert::PlanStep* step = nullptr;
-    for (const expert::PlanStep& st : s.record->plan.steps)
-      if (st.subgoal == s.subgoal && st.start == s.spawn_index) step = &st;
-    NMC_CHECK(step != nullptr);
     int task, arg;
-    train::SubgoalTaskArgument(s.subgoal, &task, &arg);
+    train::SubgoalTaskArgument(specs[i].subgoal, &task, &arg);
     ++out[task].episodes;
     out[task].stopped += traces[i].stopped;
-    if (SubgoalSuccess(data.HouseOf(s.record->question), *s.record, *step,
-                       traces[i].poses.back(), traces[i].stopped))
-      ++out[task].successes;
+    out[task].successes += traces[i].success;
   }
   return out;
 }
@@ -138,19 +149,19 @@ std::string FormatTable(const std::map<std::string, std::map<int, MetricMeans>>&
                       {"MRR", &MetricMeans::mrr, "%5.3f"}};
   std::string out;
   char buf[64];
-  std::snprintf(buf, sizeof buf, "%-10s", "");
+  std::snprintf(buf, sizeof buf, "%-22s", "");
   out += buf;
   for (const Col& c : cols) {
     std::snprintf(buf, sizeof buf, " | %-17s", c.name);
     out += buf;
   }
   out += "\n";
-  std::snprintf(buf, sizeof buf, "%-10s", "T-k");
+  std::snprintf(buf, sizeof buf, "%-22s", "T-k");
   out += buf;
   for (size_t i = 0; i < std::size(cols); ++i) out += " |   10    30    50";
   out += "\n";
   for (const auto& [agent, by_k] : rows) {
-    std::snprintf(buf, sizeof buf, "%-10s", agent.c_str());
+    std::snprintf(buf, sizeof buf, "%-22s", agent.c_str());
     out += buf;
     for (const Col& c : cols) {
       out += " |";

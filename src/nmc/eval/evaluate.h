@@ -27,11 +27,25 @@ class Worlds {
   std::map<std::string, const env::HouseWorld*> by_name_;
 };
 
+// Where sub-policy evaluation episodes start.
+enum class SubgoalSpawns : int {
+  kExpertStep = 0,  // at the plan step's first pose on the expert path
+  // The paper's: a random free pose (random heading) in the room the
+  // subgoal is called in, which is a suitable room by construction
+  // (find-object[sofa] in the room with the sofa, exit-room in a room with
+  // one way on); one per plan step, seeded.
+  kSuitableRoom,
+};
+const char* SubgoalSpawnsName(SubgoalSpawns s);  // "expert-step", "suitable-room"
+
 // Sub-policy episodes: one per plan step (other than answer) of every
-// question of `split`, spawned at the step's start pose, so every spawn is
-// in a room where the subgoal is the expert's choice.
+// question of `split` (optionally of one task only: 0 exit-room, 1
+// find-room, 2 find-object; -1 all), each with its task-layer target from
+// `cache`.
 std::vector<EpisodeSpec> SubgoalEpisodes(const eqa::Dataset& data, eqa::Split split,
-                                         const Worlds& worlds);
+                                         const Worlds& worlds, task::TargetCache* cache,
+                                         SubgoalSpawns spawns = SubgoalSpawns::kExpertStep,
+                                         int only_task = -1, uint64_t seed = 1);
 
 struct TaskSuccess {
   int episodes = 0;
@@ -40,7 +54,7 @@ struct TaskSuccess {
   double Rate() const { return episodes ? 100.0 * successes / episodes : 0; }
 };
 // Success per task (0 exit-room, 1 find-room, 2 find-object) of traces of
-// SubgoalEpisodes.
+// SubgoalEpisodes, as the task layer judged them (trace.success).
 std::vector<TaskSuccess> ScoreSubgoals(const eqa::Dataset& data,
                                        const std::vector<EpisodeSpec>& specs,
                                        const std::vector<Trace>& traces);

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <functional>
+#include <map>
 
 #include "nmc/core/check.h"
 #include "nmc/core/progress.h"
@@ -20,6 +21,15 @@ const char* AgentName(AgentKind a) {
   return "?";
 }
 
+const char* WarmStartName(WarmStart w) {
+  switch (w) {
+    case WarmStart::kNone: return "none";
+    case WarmStart::kSymmetric: return "symmetric";
+    case WarmStart::kSubgoalHint: return "subgoal-hint";
+  }
+  return "?";
+}
+
 AgentKind ParseAgent(const std::string& name, const std::string& field) {
   for (AgentKind a : {AgentKind::kNmc, AgentKind::kPacman, AgentKind::kRandom, AgentKind::kOracle})
     if (name == AgentName(a)) return a;
@@ -30,10 +40,12 @@ Json ExecutorConfigToJson(const ExecutorConfig& c) {
   return {{"max_actions", c.max_actions},
           {"subgoal_max_actions", c.subgoal_max_actions},
           {"max_master_steps", c.max_master_steps},
-          {"warm_start", c.warm_start},
+          {"warm_start", WarmStartName(c.warm_start)},
           {"sample", c.sample},
+          {"sample_subpolicies", c.sample_subpolicies},
           {"batch", c.batch},
           {"top_answers", c.top_answers},
+          {"rewards", task::RewardConfigToJson(c.rewards)},
           {"seed", c.seed}};
 }
 
@@ -42,9 +54,19 @@ ExecutorConfig ExecutorConfigFromJson(const JsonReader& r) {
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
-    if (k == "warm_start") c.warm_start = f.GetBool();
-    else if (k == "sample") c.sample = f.GetBool();
+    if (k == "warm_start") {
+      const std::string w = f.GetString();
+      bool found = false;
+      for (WarmStart m : {WarmStart::kNone, WarmStart::kSymmetric, WarmStart::kSubgoalHint})
+        if (w == WarmStartName(m)) {
+          c.warm_start = m;
+          found = true;
+        }
+      if (!found) f.Fail("'" + w + "' is not one of none, symmetric, subgoal-hint");
+    } else if (k == "sample") c.sample = f.GetBool();
+    else if (k == "sample_subpolicies") c.sample_subpolicies = f.GetBool();
     else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
     else {
       const int v = static_cast<int>(f.GetInt());
       if (v < 1) f.Fail("must be >= 1");
@@ -83,6 +105,10 @@ struct Episode {
   // Oracle.
   int cursor = 0;
   int cursor_end = 0;
+  // The task layer: a sub-policy episode or the EQA episode.
+  task::SubgoalEpisode sub_task;
+  task::EqaEpisode eqa_task;
+  std::shared_ptr<const task::TargetDistance> distance;  // EQA episodes
 
   const sim::Pose& pose() const { return tr.poses.back(); }
 };
@@ -90,8 +116,10 @@ struct Episode {
 class ChunkRunner {
  public:
   ChunkRunner(AgentKind agent, const Agents& agents, train::FeatureExtractor* features,
-              const ExecutorConfig& cfg, std::vector<Episode>* eps)
-      : agent_(agent), agents_(agents), fx_(features), cfg_(cfg), eps_(*eps) {}
+              const ExecutorConfig& cfg, std::vector<Episode>* eps, int offset,
+              const DecisionHook& hook)
+      : agent_(agent), agents_(agents), fx_(features), cfg_(cfg), eps_(*eps), offset_(offset),
+        hook_(hook) {}
 
   void Run() {
     Init();
@@ -141,11 +169,23 @@ class ChunkRunner {
       e.cursor_end = path.size() - 1;
       if (e.spec->subgoal >= 0) {
         e.subgoal = e.spec->subgoal;
-        for (const expert::PlanStep& st : e.spec->record->plan.steps)
-          if (st.subgoal == e.subgoal && st.start == e.spec->spawn_index) e.cursor_end = st.end;
+        const std::vector<expert::PlanStep>& steps = e.spec->record->plan.steps;
+        if (e.spec->plan_step >= 0) {
+          e.cursor_end = steps.at(e.spec->plan_step).end;
+        } else {
+          for (const expert::PlanStep& st : steps)
+            if (st.subgoal == e.subgoal && st.start == e.spec->spawn_index) e.cursor_end = st.end;
+        }
+        NMC_CHECK_MSG(e.spec->target, "a sub-policy episode needs its target");
+        e.sub_task = task::SubgoalEpisode(e.spec->target, cfg_.rewards, cfg_.subgoal_max_actions);
+        e.sub_task.Reset(e.pose());
         continue;
       }
-      if (!cfg_.warm_start || e.spec->spawn_index == 0) continue;
+      e.eqa_task = task::EqaEpisode(e.spec->world->nav(),
+                                    e.spec->distance ? e.spec->distance : e.distance, cfg_.rewards,
+                                    cfg_.max_actions);
+      e.eqa_task.Reset(e.pose());
+      if (cfg_.warm_start == WarmStart::kNone || e.spec->spawn_index == 0) continue;
       if (agent_ == AgentKind::kNmc) WarmNmc(i);
       if (agent_ == AgentKind::kPacman) WarmPacman(i);
     }
@@ -185,7 +225,8 @@ class ChunkRunner {
       hm_[i].copy_(out.hidden[0][0]);
       e.prev_subgoal = steps[replayed - 1].subgoal;
     }
-    if (!inside) return;
+    // Symmetric: the master chooses at the spawn itself.
+    if (!inside || cfg_.warm_start != WarmStart::kSubgoalHint) return;
     StartSubgoal(i, steps[j].subgoal);
     std::vector<int> poses;
     std::vector<int64_t> prev;
@@ -222,6 +263,17 @@ class ChunkRunner {
       hp_[i].copy_(out.hidden[0][0]);
     }
     e.prev_action = path.actions[s - 1];
+    // EQA's controller hand-off: inside a repeat of the expert's last planner
+    // action, the controller decides first whether to go on repeating it.
+    if (cfg_.warm_start == WarmStart::kSymmetric && !poses.empty()) {
+      const int last = static_cast<int>(poses.size()) - 1;
+      const int a = d.plan_action[last];
+      const int reps = s - d.plan_pose[last];
+      if (a != sim::kStop && reps >= 1 && reps < p.pacman->config().pacman_max_repeats) {
+        e.repeat_action = a;
+        e.repeats = reps;
+      }
+    }
   }
 
   void StartSubgoal(int i, int subgoal) {
@@ -248,19 +300,26 @@ class ChunkRunner {
     }
     e.done = true;
     e.tr.stopped = stopped;
+    if (e.spec->subgoal >= 0) {
+      if (stopped && !e.sub_task.done()) e.tr.rewards.push_back(e.sub_task.Step(sim::kStop).reward);
+      e.tr.success = e.sub_task.success();
+    }
   }
 
   // Takes a movement action; false once the episode's cap is reached.
+  // Steps the episode's task (its reward goes into the trace).
   bool Act(Episode& e, int a) {
-    const sim::StepOutcome out = e.spec->world->nav().Step(e.pose(), a);
-    if (out.collided) e.tr.collisions.push_back(static_cast<int>(e.tr.actions.size()));
+    const bool sub = e.spec->subgoal >= 0;
+    const task::TaskStep st = sub ? e.sub_task.Step(a) : e.eqa_task.Step(a);
+    if (st.collided) e.tr.collisions.push_back(static_cast<int>(e.tr.actions.size()));
     e.tr.actions.push_back(a);
-    e.tr.poses.push_back(out.pose);
-    return static_cast<int>(e.tr.actions.size()) < e.cap;
+    e.tr.poses.push_back(sub ? e.sub_task.pose() : e.eqa_task.pose());
+    e.tr.rewards.push_back(st.reward);
+    return !st.done && static_cast<int>(e.tr.actions.size()) < e.cap;
   }
 
-  int Choose(Episode& e, const torch::Tensor& logits) {
-    if (!cfg_.sample) return static_cast<int>(logits.argmax().item<int64_t>());
+  int Choose(Episode& e, const torch::Tensor& logits, bool sample) {
+    if (!sample) return static_cast<int>(logits.argmax().item<int64_t>());
     const torch::Tensor p = torch::softmax(logits, 0).contiguous();
     const float* d = p.data_ptr<float>();
     return e.rng.Categorical(std::vector<double>(d, d + p.numel()));
@@ -279,16 +338,46 @@ class ChunkRunner {
     return out;
   }
 
+  // Sends one batched decision to the hook (if any). `logits` [n, C];
+  // `value` [n] or undefined.
+  void Emit(DecisionBatch::Model model, int task, const std::vector<int>& rows,
+            const torch::Tensor& features, const std::vector<int64_t>& prev,
+            const torch::Tensor& argument, const torch::Tensor& hidden_before,
+            const torch::Tensor& logits, const torch::Tensor& value,
+            const std::vector<int>& choices) {
+    if (!hook_) return;
+    DecisionBatch b;
+    b.model = model;
+    b.task = task;
+    for (int i : rows) {
+      b.episodes.push_back(offset_ + i);
+      b.action_index.push_back(static_cast<int>(eps_[i].tr.actions.size()));
+    }
+    b.features = features;
+    b.prev = Longs(prev);
+    b.argument = argument;
+    b.hidden = hidden_before;
+    b.log_probs = torch::log_softmax(logits, 1);
+    b.entropy = -(b.log_probs.exp() * b.log_probs).sum(1);
+    b.value = value;
+    b.choices = choices;
+    hook_(b);
+  }
+
   // One step of a question-conditioned recurrent model (the master or
   // PACMAN's planner) for episodes `rows`: step(question, image, prev, h0)
-  // over their current frames; their rows of `hidden` are updated.
+  // over their current frames; their rows of `hidden` are updated. The
+  // features and the state before go to *features and *before.
   template <typename Step>
   nn::RecurrentOutput QuestionStep(const std::vector<int>& rows, const std::vector<int64_t>& prev,
-                                   torch::Tensor* hidden, Step step) {
+                                   torch::Tensor* hidden, Step step, torch::Tensor* features,
+                                   torch::Tensor* before) {
     const torch::Tensor idx = Longs(std::vector<int64_t>(rows.begin(), rows.end()));
+    *features = CurrentFeatures(rows);
+    *before = hidden->index_select(0, idx);
     nn::RecurrentOutput out =
-        step(q_.index_select(0, idx), CurrentFeatures(rows).unsqueeze(1), Longs(prev).unsqueeze(1),
-             hidden->index_select(0, idx).unsqueeze(0));
+        step(q_.index_select(0, idx), features->unsqueeze(1), Longs(prev).unsqueeze(1),
+             before->unsqueeze(0));
     hidden->index_copy_(0, idx, out.hidden[0]);
     return out;
   }
@@ -299,12 +388,16 @@ class ChunkRunner {
     if (!m.empty()) {
       std::vector<int64_t> prev;
       for (int i : m) prev.push_back(eps_[i].prev_subgoal);
-      const nn::RecurrentOutput out = QuestionStep(m, prev, &hm_, [&](auto&&... a) {
-        return p.master->Forward(a...);
-      });
+      torch::Tensor feats, before;
+      const nn::RecurrentOutput out = QuestionStep(
+          m, prev, &hm_, [&](auto&&... a) { return p.master->Forward(a...); }, &feats, &before);
+      std::vector<int> choices(m.size());
+      for (size_t k = 0; k < m.size(); ++k) choices[k] = Choose(eps_[m[k]], out.logits[k][0], cfg_.sample);
+      Emit(DecisionBatch::Model::kMaster, -1, m, feats, prev, {}, before,
+           out.logits.select(1, 0), out.value.select(1, 0), choices);
       for (size_t k = 0; k < m.size(); ++k) {
         Episode& e = eps_[m[k]];
-        const int choice = Choose(e, out.logits[k][0]);
+        const int choice = choices[k];
         ++e.master_steps;
         if (choice == expert::kAnswerId) Finish(e, true);
         else if (e.master_steps > cfg_.max_master_steps) Finish(e, false);
@@ -327,17 +420,28 @@ class ChunkRunner {
         args.push_back(a);
       }
       const torch::Tensor idx = Longs(rows);
+      const torch::Tensor feats = CurrentFeatures(s);
+      const torch::Tensor before = hs_.index_select(0, idx);
+      const torch::Tensor arg_t = Longs(args);
       const nn::RecurrentOutput out = p.subpolicies->task(task)->Forward(
-          CurrentFeatures(s).unsqueeze(1), Longs(prev).unsqueeze(1), Longs(args),
-          hs_.index_select(0, idx).unsqueeze(0));
+          feats.unsqueeze(1), Longs(prev).unsqueeze(1), arg_t, before.unsqueeze(0));
       hs_.index_copy_(0, idx, out.hidden[0]);
+      std::vector<int> choices(s.size(), -1);
       for (size_t k = 0; k < s.size(); ++k) {
         Episode& e = eps_[s[k]];
-        if (e.sub_steps >= cfg_.subgoal_max_actions) {
+        if (e.sub_steps >= cfg_.subgoal_max_actions) continue;
+        choices[k] = Choose(e, out.logits[k][0],
+                            e.spec->subgoal >= 0 ? cfg_.sample : cfg_.sample_subpolicies);
+      }
+      Emit(DecisionBatch::Model::kSubPolicy, task, s, feats, prev, arg_t, before,
+           out.logits.select(1, 0), out.value.select(1, 0), choices);
+      for (size_t k = 0; k < s.size(); ++k) {
+        Episode& e = eps_[s[k]];
+        if (choices[k] < 0) {
           EndSubgoal(e, false);
           continue;
         }
-        const int a = Choose(e, out.logits[k][0]);
+        const int a = choices[k];
         if (a == sim::kStop) {
           EndSubgoal(e, true);
           continue;
@@ -362,11 +466,15 @@ class ChunkRunner {
       std::vector<int64_t> rows(c.begin(), c.end()), action;
       for (int i : c) action.push_back(eps_[i].repeat_action);
       const torch::Tensor idx = Longs(rows);
-      const torch::Tensor logits =
-          p.pacman->Control(CurrentFeatures(c), Longs(action), hp_.index_select(0, idx));
+      const torch::Tensor feats = CurrentFeatures(c);
+      const torch::Tensor state = hp_.index_select(0, idx);
+      const torch::Tensor logits = p.pacman->Control(feats, Longs(action), state);
+      std::vector<int> choices(c.size());
+      for (size_t k = 0; k < c.size(); ++k) choices[k] = Choose(eps_[c[k]], logits[k], cfg_.sample);
+      Emit(DecisionBatch::Model::kController, -1, c, feats, action, {}, state, logits, {}, choices);
       for (size_t k = 0; k < c.size(); ++k) {
         Episode& e = eps_[c[k]];
-        if (Choose(e, logits[k]) == nn::kControllerStop) {
+        if (choices[k] == nn::kControllerStop) {
           e.repeat_action = -1;
           continue;
         }
@@ -381,11 +489,16 @@ class ChunkRunner {
     if (pl.empty()) return;
     std::vector<int64_t> prev;
     for (int i : pl) prev.push_back(eps_[i].prev_action);
-    const nn::RecurrentOutput out =
-        QuestionStep(pl, prev, &hp_, [&](auto&&... a) { return p.pacman->Plan(a...); });
+    torch::Tensor feats, before;
+    const nn::RecurrentOutput out = QuestionStep(
+        pl, prev, &hp_, [&](auto&&... a) { return p.pacman->Plan(a...); }, &feats, &before);
+    std::vector<int> choices(pl.size());
+    for (size_t k = 0; k < pl.size(); ++k) choices[k] = Choose(eps_[pl[k]], out.logits[k][0], cfg_.sample);
+    Emit(DecisionBatch::Model::kPlanner, -1, pl, feats, prev, {}, before, out.logits.select(1, 0),
+         out.value.select(1, 0), choices);
     for (size_t k = 0; k < pl.size(); ++k) {
       Episode& e = eps_[pl[k]];
-      const int a = Choose(e, out.logits[k][0]);
+      const int a = choices[k];
       if (a == sim::kStop) {
         Finish(e, true);
         continue;
@@ -438,6 +551,8 @@ class ChunkRunner {
   train::FeatureExtractor* fx_;
   const ExecutorConfig& cfg_;
   std::vector<Episode>& eps_;
+  int offset_;  // index of eps_[0] in RunEpisodes' specs
+  const DecisionHook& hook_;
   torch::Tensor q_, hm_, hs_, hp_;
 };
 
@@ -445,8 +560,11 @@ class ChunkRunner {
 
 std::vector<Trace> RunEpisodes(AgentKind agent, const std::vector<EpisodeSpec>& specs,
                                const Agents& agents, train::FeatureExtractor* features,
-                               const ExecutorConfig& cfg, bool progress) {
+                               const ExecutorConfig& cfg, bool progress,
+                               const DecisionHook& hook) {
   torch::NoGradGuard no_grad;
+  // EQA episodes without a target distance share one per question.
+  std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> dist;
   std::vector<Trace> traces;
   ProgressBar bar(std::string("episodes ") + AgentName(agent), static_cast<int64_t>(specs.size()),
                   progress);
@@ -458,6 +576,8 @@ std::vector<Trace> RunEpisodes(AgentKind agent, const std::vector<EpisodeSpec>& 
       const EpisodeSpec& s = specs[i];
       NMC_CHECK(s.record && s.world);
       NMC_CHECK(s.spawn_index >= 0 && s.spawn_index < s.record->path.size());
+      NMC_CHECK_MSG(!(s.use_spawn_pose && agent == AgentKind::kOracle),
+                    "the oracle follows the expert path; it has no path from a free spawn");
       e.spec = &s;
       e.rng = Rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(i)));
       e.cap = s.subgoal >= 0 ? cfg.subgoal_max_actions : cfg.max_actions;
@@ -469,9 +589,14 @@ std::vector<Trace> RunEpisodes(AgentKind agent, const std::vector<EpisodeSpec>& 
       e.tr.k = s.k;
       e.tr.spawn_index = s.spawn_index;
       e.tr.subgoal = s.subgoal;
-      e.tr.poses.push_back(s.record->path.poses[s.spawn_index]);
+      e.tr.poses.push_back(s.use_spawn_pose ? s.spawn_pose : s.record->path.poses[s.spawn_index]);
+      if (s.subgoal < 0 && !s.distance) {
+        auto& d = dist[s.record];
+        if (!d) d = std::make_shared<const task::TargetDistance>(s.world->nav(), *s.record);
+        e.distance = d;
+      }
     }
-    ChunkRunner(agent, agents, features, cfg, &eps).Run();
+    ChunkRunner(agent, agents, features, cfg, &eps, static_cast<int>(c0), hook).Run();
     for (Episode& e : eps) traces.push_back(std::move(e.tr));
     bar.Add(static_cast<int64_t>(c1 - c0));
   }

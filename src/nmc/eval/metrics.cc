@@ -8,16 +8,6 @@
 
 namespace nmc::eval {
 
-TargetDistance::TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record)
-    : nav_(&nav),
-      target_(nav.house().objects.at(record.question.target_object).Footprint()),
-      to_object_(nav.ConnMapToObject(record.question.target_object)) {}
-
-double TargetDistance::At(double x, double z) const {
-  const float d = nav_->Lookup(to_object_, x, z);
-  return std::isfinite(d) ? d : target_.Distance(x, z);
-}
-
 EpisodeMetrics ScoreEpisode(const sim::House& house, const eqa::QuestionRecord& record,
                             const TargetDistance& dist, const Trace& trace) {
   NMC_CHECK(!trace.poses.empty());
@@ -45,6 +35,27 @@ Json MetricMeans::ToJson() const {
           {"accuracy", accuracy}, {"mrr", mrr}};
 }
 
+std::map<int, MetricMeans> MetricRowFromJson(const JsonReader& r) {
+  std::map<int, MetricMeans> out;
+  for (int k : eqa::kSpawnKs) {
+    const std::string key = "T-" + std::to_string(k);
+    if (!r.Has(key)) continue;
+    const JsonReader m = r.Field(key);
+    MetricMeans& a = out[k];
+    a.count = static_cast<int>(m.Int("count"));
+    a.d0 = m.Double("d0");
+    a.dT = m.Double("dT");
+    a.d_delta = m.Double("d_delta");
+    a.d_min = m.Double("d_min");
+    a.r_T = m.Double("r_T");
+    a.r_e = m.Double("r_e");
+    a.stop = m.Double("stop");
+    a.accuracy = m.Double("accuracy");
+    a.mrr = m.Double("mrr");
+  }
+  return out;
+}
+
 MetricMeans Average(const std::vector<EpisodeMetrics>& ms) {
   MetricMeans a;
   a.count = static_cast<int>(ms.size());
@@ -70,32 +81,6 @@ double DistanceToRect(const sim::Rect& r, double x, double z) {
   const double dx = std::max({r.x0 - x, 0.0, x - r.x1});
   const double dz = std::max({r.z0 - z, 0.0, z - r.z1});
   return std::hypot(dx, dz);
-}
-
-bool SubgoalSuccess(const sim::House& house, const eqa::QuestionRecord& record,
-                    const expert::PlanStep& step, const sim::Pose& final_pose, bool stopped) {
-  if (!stopped) return false;
-  const int here = house.RoomAt(final_pose.x, final_pose.z);
-  const expert::ExpertPath& path = record.path;
-  switch (expert::SubgoalTask(step.subgoal)) {
-    case expert::Task::kExitRoom: {
-      const sim::Pose& from = path.poses[step.start];
-      const sim::Pose& to = path.poses[step.end];
-      return here >= 0 && here == house.RoomAt(to.x, to.z) &&
-             here != house.RoomAt(from.x, from.z);
-    }
-    case expert::Task::kFindRoom:
-      return here >= 0 &&
-             static_cast<int>(house.rooms[here].type) == expert::SubgoalArgument(step.subgoal);
-    case expert::Task::kFindObject:
-      for (const sim::Object& o : house.objects)
-        if (o.type == expert::SubgoalArgument(step.subgoal) &&
-            DistanceToRect(o.Footprint(), final_pose.x, final_pose.z) <= kFindObjectSuccessM)
-          return true;
-      return false;
-    case expert::Task::kAnswer: return true;
-  }
-  return false;
 }
 
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {

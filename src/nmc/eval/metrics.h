@@ -12,23 +12,12 @@
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/trace.h"
 #include "nmc/sim/nav.h"
+#include "nmc/task/eqa_task.h"
 
 namespace nmc::eval {
 
-// Distance to a question's target object as EQA measures it and as the
-// dataset's d0 is: House3D's connMap (sim::NavMap::ConnMapToObject).
-class TargetDistance {
- public:
-  TargetDistance(const sim::NavMap& nav, const eqa::QuestionRecord& record);
-  // Metres from (x, z); the straight-line distance to the object's
-  // footprint where the grid does not reach (x, z).
-  double At(double x, double z) const;
-
- private:
-  const sim::NavMap* nav_;
-  sim::Rect target_;
-  sim::DistanceField to_object_;
-};
+// The distance the metrics use is the task layer's (task/eqa_task.h).
+using task::TargetDistance;
 
 struct EpisodeMetrics {
   double d0 = 0, dT = 0, d_delta = 0, d_min = 0;  // metres
@@ -49,15 +38,9 @@ struct MetricMeans {
   Json ToJson() const;
 };
 MetricMeans Average(const std::vector<EpisodeMetrics>& m);
-
-// Whether a sub-policy episode for `step` of `record`'s plan ended in
-// success (paper Table 2): exit-room stopped in the room the expert went on
-// to; find-room stopped in a room of the argument's type; find-object
-// stopped within 0.75 m of an object of the argument's type. A run that
-// hit its action cap without stopping fails.
-inline constexpr double kFindObjectSuccessM = 0.75;
-bool SubgoalSuccess(const sim::House& house, const eqa::QuestionRecord& record,
-                    const expert::PlanStep& step, const sim::Pose& final_pose, bool stopped);
+// A Table 1 row as ToJson wrote it: {"T-10": {...}, "T-30": ..., ...}
+// (other fields ignored).
+std::map<int, MetricMeans> MetricRowFromJson(const JsonReader& r);
 
 // Intersection over union of two subgoal sequences as multisets:
 // sum over subgoals of min(count in a, count in b) over the sum of max.

@@ -48,6 +48,8 @@ Json Trace::ToJson() const {
           {"collisions", collisions},
           {"subgoals", spans},
           {"stopped", stopped},
+          {"rewards", rewards},
+          {"success", success},
           {"answer_poses", PosesToJson(answer_poses)},
           {"answer", answer},
           {"truth_rank", truth_rank},
@@ -76,6 +78,12 @@ Trace Trace::FromJson(const JsonReader& r) {
     if (t.subgoals.back().start > t.subgoals.back().end) s.Fail("start > end");
   }
   t.stopped = r.Bool("stopped");
+  // Optional: traces written before the task layer have neither.
+  if (r.Has("rewards")) {
+    const JsonReader rw = r.Field("rewards");
+    for (size_t i = 0; i < rw.ArraySize(); ++i) t.rewards.push_back(rw.At(i).GetDouble());
+  }
+  if (r.Has("success")) t.success = r.Bool("success");
   t.answer_poses = PosesFromJson(r.Field("answer_poses"));
   t.answer = r.String("answer");
   t.truth_rank = r.Double("truth_rank");

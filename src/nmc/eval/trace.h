@@ -39,6 +39,10 @@ struct Trace {
   std::vector<int> collisions;        // action indices whose forward move was blocked
   std::vector<SubgoalSpan> subgoals;  // NMC: in order
   bool stopped = false;               // ended by the agent (stop / answer)
+  // The task layer's rewards: one per action, plus one for the final stop
+  // of a stopped sub-policy episode (task/subgoal_task.h, eqa_task.h).
+  std::vector<double> rewards;
+  bool success = false;  // sub-policy episodes: the task's success (Table 2)
   std::vector<sim::Pose> answer_poses;  // the frames the VQA model saw
   std::string answer;                   // the VQA model's top answer
   double truth_rank = 0;                // 1 = the top answer is right

@@ -1,5 +1,6 @@
 #include "nmc/nn/checkpoint.h"
 
+#include <cstdio>
 #include <cstring>
 #include <map>
 #include <sstream>
@@ -128,6 +129,14 @@ void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
   PutBytes(&out, meta.optimizer);
   AppendPod<uint64_t>(&out, Fnv1a64(out.data(), out.size()));
   WriteFileAtomic(path, out);
+}
+
+Json CheckpointRecord(const std::string& path) {
+  const std::string bytes = ReadFile(path);
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx",
+                static_cast<unsigned long long>(Fnv1a64(bytes.data(), bytes.size())));
+  return {{"path", path}, {"kind", ReadCheckpointHeader(path).kind}, {"fnv1a64", hex}};
 }
 
 Checkpoint ReadCheckpointHeader(const std::string& path) {

@@ -42,6 +42,10 @@ Checkpoint ReadCheckpointHeader(const std::string& path);
 Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
                           torch::nn::Module* module);
 
+// Where a result came from: {"path", "kind", "fnv1a64" (hex checksum of
+// the whole file)}. Throws InputError naming the path if it is unreadable.
+Json CheckpointRecord(const std::string& path);
+
 // Optimizer state to and from a byte string (for Checkpoint::optimizer).
 std::string SerializeOptimizer(const torch::optim::Optimizer& opt);
 void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt);

@@ -1,0 +1,94 @@
+// Shared fixtures of the policy tests (eval_test.cc, train/rl_test.cc): a
+// corridor dataset built in memory, a random CNN with calibrated BatchNorm
+// statistics, and small policy sizes.
+#ifndef NMC_EVAL_TEST_FIXTURES_H_
+#define NMC_EVAL_TEST_FIXTURES_H_
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <string>
+#include <vector>
+
+#include "nmc/core/rng.h"
+#include "nmc/core/thread_pool.h"
+#include "nmc/eqa/build.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/nn/cnn.h"
+#include "nmc/nn/policy.h"
+#include "nmc/sim/test_houses.h"
+#include "nmc/sim/types.h"
+#include "nmc/train/features.h"
+
+namespace nmc::eval::testing {
+
+using sim::testing::MakeObject;
+
+// A random CNN with its BatchNorm statistics taken from frames of `d`'s expert
+// paths: a random CNN with default statistics maps every frame to nearly
+// the same feature (std over poses 1e-4 of the mean), which no policy can
+// tell apart.
+inline nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
+  nn::MultitaskCnn cnn{nn::CnnConfig()};  // EQA's channels: 512 features
+  const Worlds worlds(d, cnn->config().image_size);
+  std::vector<train::PoseQuery> all, q;
+  for (const eqa::QuestionRecord& r : d.questions)
+    for (const sim::Pose& p : r.path.poses) all.push_back({&worlds.Of(r.question.house), p});
+  // BatchNorm statistics from at most 256 path poses spread over all of
+  // them (a batch of every pose took most of the test's time).
+  const size_t stride = (all.size() + 255) / 256;
+  for (size_t i = 0; i < all.size(); i += stride) q.push_back(all[i]);
+  ThreadPool pool(1);
+  const torch::Tensor frames = train::RenderBatch(q, cnn->config().image_size, &pool).contiguous();
+  torch::NoGradGuard no_grad;
+  cnn->train();
+  for (int i = 0; i < 20; ++i) cnn->Encode(frames);  // BatchNorm momentum 0.1
+  cnn->eval();
+  return cnn;
+}
+
+inline nn::PolicyConfig SmallPolicy(int64_t image_dim) {
+  nn::PolicyConfig p;
+  p.image_dim = image_dim;
+  p.hidden = 64;
+  p.controller_hidden = 32;
+  return p;
+}
+
+// --- A corridor dataset built in memory ------------------------------------------
+
+// A hallway with a fridge at its east end and `n` questions about it, each
+// with the expert's path from a different far spawn.
+inline eqa::Dataset CorridorDataset(int n) {
+  eqa::Dataset d;
+  d.config = eqa::PresetConfig("tiny");
+  sim::House h = sim::testing::Corridor();
+  h.objects.push_back(
+      MakeObject("refrigerator", 0, 7.55, 0.6, 3, 0.7, 1.8, 0.7, sim::ParseColor("red")));
+  d.houses.push_back(h);
+  d.split_of[h.name] = eqa::Split::kTrain;
+  const std::string text = "what color is the refrigerator?";
+  d.vocab = eqa::Vocabulary::Build({text});
+  d.answers = eqa::AnswerSet::Build({"red"});
+  const env::HouseWorld world(h, d.config.agent);
+  Rng rng(3);
+  for (int i = 0; i < n; ++i) {
+    eqa::Question q;
+    q.id = i;
+    q.house = h.name;
+    q.type = eqa::QuestionType::kColor;
+    q.text = text;
+    q.answer = "red";
+    q.target_object = 0;
+    q.target_room = 0;
+    eqa::QuestionRecord r;
+    EXPECT_TRUE(eqa::ComputeExpert(world, q, d.config, &rng, &r));
+    d.questions.push_back(std::move(r));
+  }
+  return d;
+}
+
+}  // namespace nmc::eval::testing
+
+#endif  // NMC_EVAL_TEST_FIXTURES_H_

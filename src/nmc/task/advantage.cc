@@ -1,0 +1,38 @@
+#include "nmc/task/advantage.h"
+
+#include "nmc/core/check.h"
+
+namespace nmc::task {
+
+std::vector<double> DiscountedReturns(const std::vector<double>& rewards, double gamma,
+                                      double bootstrap) {
+  std::vector<double> out(rewards.size());
+  double r = bootstrap;
+  for (size_t t = rewards.size(); t-- > 0;) {
+    r = rewards[t] + gamma * r;
+    out[t] = r;
+  }
+  return out;
+}
+
+std::vector<double> Gae(const std::vector<double>& rewards, const std::vector<double>& values,
+                        double bootstrap_value, double gamma, double lambda,
+                        std::vector<double>* returns) {
+  NMC_CHECK(values.size() == rewards.size());
+  const size_t n = rewards.size();
+  std::vector<double> adv(n);
+  double a = 0, next_v = bootstrap_value;
+  for (size_t t = n; t-- > 0;) {
+    const double delta = rewards[t] + gamma * next_v - values[t];
+    a = delta + gamma * lambda * a;
+    adv[t] = a;
+    next_v = values[t];
+  }
+  if (returns) {
+    returns->resize(n);
+    for (size_t t = 0; t < n; ++t) (*returns)[t] = adv[t] + values[t];
+  }
+  return adv;
+}
+
+}  // namespace nmc::task

@@ -1,0 +1,805 @@
+#include "nmc/train/rl.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <memory>
+
+#include "nmc/core/check.h"
+#include "nmc/core/progress.h"
+#include "nmc/core/rng.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/eval/executor.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/expert/targets.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/task/advantage.h"
+#include "nmc/train/bc.h"
+#include "nmc/train/vqa_train.h"
+
+namespace nmc::train {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Random streams of one update, derived so that a resumed run draws the
+// same numbers as an uninterrupted one.
+constexpr uint64_t kSpawnStream = 0x5A000000ull;
+constexpr uint64_t kActionStream = 0xAC000000ull;
+constexpr uint64_t kTorchStream = 0x70000000ull;
+
+}  // namespace
+
+const char* RlModelName(RlModel m) {
+  switch (m) {
+    case RlModel::kSubPolicies: return "subpolicies";
+    case RlModel::kMaster: return "master";
+    case RlModel::kPacman: return "pacman";
+  }
+  return "?";
+}
+
+RlModel ParseRlModel(const std::string& name, const std::string& field) {
+  for (RlModel m : {RlModel::kSubPolicies, RlModel::kMaster, RlModel::kPacman})
+    if (name == RlModelName(m)) return m;
+  ThrowInputError(field, "model", "'" + name + "' is not one of subpolicies, master, pacman");
+}
+
+Json RlConfigToJson(const RlConfig& c) {
+  return {{"task", c.task},
+          {"env_steps", c.env_steps},
+          {"episodes_per_update", c.episodes_per_update},
+          {"gamma", c.gamma},
+          {"lambda", c.lambda},
+          {"lr", c.lr},
+          {"entropy", c.entropy},
+          {"value_coef", c.value_coef},
+          {"grad_clip", c.grad_clip},
+          {"normalize_advantages", c.normalize_advantages},
+          {"value_warmup_updates", c.value_warmup_updates},
+          {"rewards", task::RewardConfigToJson(c.rewards)},
+          {"master_progress_per_step", c.master_progress_per_step},
+          {"curriculum", task::CurriculumConfigToJson(c.curriculum)},
+          {"pacman_progress_per_step", c.pacman_progress_per_step},
+          {"pacman_lr", c.pacman_lr},
+          {"pacman_baseline_decay", c.pacman_baseline_decay},
+          {"pacman_m0", c.pacman_m0},
+          {"pacman_m_step", c.pacman_m_step},
+          {"pacman_m_threshold", c.pacman_m_threshold},
+          {"pacman_m_check_episodes", c.pacman_m_check_episodes},
+          {"eval_every", c.eval_every},
+          {"eval_max_episodes", c.eval_max_episodes},
+          {"threads", c.threads},
+          {"checkpoint_every", c.checkpoint_every},
+          {"seed", c.seed}};
+}
+
+RlConfig RlConfigFromJson(const JsonReader& r) {
+  RlConfig c;
+  auto int_in = [](const JsonReader& f, int64_t lo, int64_t hi) {
+    const int64_t v = f.GetInt();
+    if (v < lo || v > hi)
+      f.Fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  };
+  auto real_in = [](const JsonReader& f, double lo, double hi) {
+    const double v = f.GetDouble();
+    if (!(v >= lo && v <= hi))
+      f.Fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return v;
+  };
+  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
+    const std::string& k = it.key();
+    const JsonReader f = r.Field(k);
+    if (k == "task") c.task = static_cast<int>(int_in(f, 0, nn::kNumSubTasks - 1));
+    else if (k == "env_steps") c.env_steps = int_in(f, 1, int64_t{1} << 40);
+    else if (k == "episodes_per_update") c.episodes_per_update = static_cast<int>(int_in(f, 1, 4096));
+    else if (k == "gamma") c.gamma = real_in(f, 0, 1);
+    else if (k == "lambda") c.lambda = real_in(f, 0, 1);
+    else if (k == "lr") c.lr = real_in(f, 1e-12, 1);
+    else if (k == "entropy") c.entropy = real_in(f, 0, 10);
+    else if (k == "value_coef") c.value_coef = real_in(f, 0, 100);
+    else if (k == "grad_clip") c.grad_clip = real_in(f, 0, 1e6);
+    else if (k == "normalize_advantages") c.normalize_advantages = f.GetBool();
+    else if (k == "value_warmup_updates") c.value_warmup_updates = static_cast<int>(int_in(f, 0, 1000000));
+    else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
+    else if (k == "master_progress_per_step") c.master_progress_per_step = real_in(f, 0, 100);
+    else if (k == "curriculum") c.curriculum = task::CurriculumConfigFromJson(f);
+    else if (k == "pacman_progress_per_step") c.pacman_progress_per_step = real_in(f, 0, 100);
+    else if (k == "pacman_lr") c.pacman_lr = real_in(f, 1e-12, 1);
+    else if (k == "pacman_baseline_decay") c.pacman_baseline_decay = real_in(f, 0, 1);
+    else if (k == "pacman_m0") c.pacman_m0 = real_in(f, 0, 1);
+    else if (k == "pacman_m_step") c.pacman_m_step = real_in(f, 0, 1);
+    else if (k == "pacman_m_threshold") c.pacman_m_threshold = real_in(f, -100, 100);
+    else if (k == "pacman_m_check_episodes") c.pacman_m_check_episodes = static_cast<int>(int_in(f, 1, 1000000));
+    else if (k == "eval_every") c.eval_every = int_in(f, 0, int64_t{1} << 40);
+    else if (k == "eval_max_episodes") c.eval_max_episodes = static_cast<int>(int_in(f, 1, 1000000));
+    else if (k == "threads") c.threads = static_cast<int>(int_in(f, 1, 256));
+    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(int_in(f, 1, 1000000));
+    else if (k == "seed") c.seed = static_cast<uint64_t>(int_in(f, 0, INT64_MAX));
+    else f.Fail("unknown RL setting");
+  }
+  return c;
+}
+
+Json RlReport::ToJson() const {
+  return {{"env_steps", env_steps}, {"updates", updates}, {"seconds", seconds},
+          {"steps_per_s", steps_per_s}};
+}
+
+namespace {
+
+// One episode's decisions by the model being trained, as the executor's
+// hook saw them (rows with a choice only).
+struct EpisodeSteps {
+  std::vector<torch::Tensor> feats;  // [F] each
+  std::vector<int64_t> prev, choice, action_index;
+  std::vector<double> value;
+  torch::Tensor h0;  // [H]: the recurrent state before the first decision
+  int64_t argument = 0;
+  // PACMAN's controller decisions.
+  std::vector<torch::Tensor> c_feats, c_state;
+  std::vector<int64_t> c_action, c_choice, c_index, c_parent;
+  int size() const { return static_cast<int>(choice.size()); }
+};
+
+// Records the decisions of `model` (and, for PACMAN, the controller's).
+eval::DecisionHook Recorder(eval::DecisionBatch::Model model, int task,
+                            std::vector<EpisodeSteps>* out) {
+  return [=](const eval::DecisionBatch& b) {
+    const bool ctrl = b.model == eval::DecisionBatch::Model::kController;
+    if (b.model != model && !(ctrl && model == eval::DecisionBatch::Model::kPlanner)) return;
+    if (b.model == eval::DecisionBatch::Model::kSubPolicy && b.task != task) return;
+    for (size_t k = 0; k < b.episodes.size(); ++k) {
+      if (b.choices[k] < 0) continue;
+      EpisodeSteps& e = (*out)[b.episodes[k]];
+      if (ctrl) {
+        e.c_feats.push_back(b.features[k].clone());
+        e.c_state.push_back(b.hidden[k].clone());
+        e.c_action.push_back(b.prev[k].item<int64_t>());
+        e.c_choice.push_back(b.choices[k]);
+        e.c_index.push_back(b.action_index[k]);
+        e.c_parent.push_back(e.size() - 1);  // -1: the warm-start state (hand-off)
+        continue;
+      }
+      if (e.choice.empty()) {
+        e.h0 = b.hidden[k].clone();
+        if (b.argument.defined()) e.argument = b.argument[k].item<int64_t>();
+      }
+      e.feats.push_back(b.features[k].clone());
+      e.prev.push_back(b.prev[k].item<int64_t>());
+      e.choice.push_back(b.choices[k]);
+      e.action_index.push_back(b.action_index[k]);
+      e.value.push_back(b.value.defined() ? b.value[k].item<double>() : 0.0);
+    }
+  };
+}
+
+// Episodes' per-decision sequences as padded [B, T] tensors.
+struct Padded {
+  std::vector<int> rows;  // episode index of each batch row
+  int64_t T = 0;
+  torch::Tensor feats, prev, choice, mask, h0;  // [B,T,F], [B,T], [B,T], [B,T] float, [1,B,H]
+  torch::Tensor argument;                       // [B]
+};
+
+Padded Pad(const std::vector<EpisodeSteps>& eps) {
+  Padded p;
+  for (int i = 0; i < static_cast<int>(eps.size()); ++i)
+    if (eps[i].size() > 0) {
+      p.rows.push_back(i);
+      p.T = std::max<int64_t>(p.T, eps[i].size());
+    }
+  const int64_t B = static_cast<int64_t>(p.rows.size());
+  if (B == 0) return p;
+  const int64_t F = eps[p.rows[0]].feats[0].size(0);
+  std::vector<torch::Tensor> rows;
+  std::vector<int64_t> pos, prev(B * p.T, 0), choice(B * p.T, 0), args;
+  std::vector<float> mask(B * p.T, 0.f);
+  std::vector<torch::Tensor> h0;
+  for (int64_t b = 0; b < B; ++b) {
+    const EpisodeSteps& e = eps[p.rows[b]];
+    for (int t = 0; t < e.size(); ++t) {
+      rows.push_back(e.feats[t]);
+      pos.push_back(b * p.T + t);
+      prev[b * p.T + t] = e.prev[t];
+      choice[b * p.T + t] = e.choice[t];
+      mask[b * p.T + t] = 1.f;
+    }
+    args.push_back(e.argument);
+    h0.push_back(e.h0);
+  }
+  p.feats = torch::zeros({B * p.T, F});
+  p.feats.index_copy_(0, torch::tensor(pos, torch::kLong), torch::stack(rows));
+  p.feats = p.feats.view({B, p.T, F});
+  p.prev = torch::tensor(prev, torch::kLong).view({B, p.T});
+  p.choice = torch::tensor(choice, torch::kLong).view({B, p.T});
+  p.mask = torch::tensor(mask).view({B, p.T});
+  p.argument = torch::tensor(args, torch::kLong);
+  p.h0 = torch::stack(h0).unsqueeze(0);
+  return p;
+}
+
+// [B, T] tensor of per-decision numbers of the padded rows.
+torch::Tensor PadValues(const Padded& p, const std::vector<std::vector<double>>& per_episode) {
+  std::vector<float> v(p.rows.size() * p.T, 0.f);
+  for (size_t b = 0; b < p.rows.size(); ++b) {
+    const std::vector<double>& x = per_episode[p.rows[b]];
+    for (size_t t = 0; t < x.size(); ++t) v[b * p.T + t] = static_cast<float>(x[t]);
+  }
+  return torch::tensor(v).view({static_cast<int64_t>(p.rows.size()), p.T});
+}
+
+struct LossStats {
+  double policy = 0, value = 0, entropy = 0;
+};
+
+// The actor-critic loss over the masked decisions: policy gradient with
+// `adv` (normalised if asked), value regression to `ret`, entropy bonus.
+// With value_only the policy term and entropy are left out.
+torch::Tensor A2cLoss(const torch::Tensor& logits, const torch::Tensor& value, const Padded& p,
+                      torch::Tensor adv, const torch::Tensor& ret, const RlConfig& cfg,
+                      bool value_only, LossStats* stats) {
+  const torch::Tensor n = p.mask.sum().clamp_min(1);
+  if (cfg.normalize_advantages) {
+    const torch::Tensor mean = (adv * p.mask).sum() / n;
+    const torch::Tensor var = (((adv - mean) * p.mask).pow(2)).sum() / n;
+    adv = (adv - mean) / (var.sqrt() + 1e-8);
+  }
+  const torch::Tensor logp = torch::log_softmax(logits, 2);
+  const torch::Tensor chosen = logp.gather(2, p.choice.unsqueeze(2)).squeeze(2);
+  const torch::Tensor entropy = -(logp.exp() * logp).sum(2);
+  const torch::Tensor pl = -(chosen * adv * p.mask).sum() / n;
+  const torch::Tensor vl = ((value - ret).pow(2) * p.mask).sum() / n;
+  const torch::Tensor ent = (entropy * p.mask).sum() / n;
+  stats->policy = pl.item<double>();
+  stats->value = vl.item<double>();
+  stats->entropy = ent.item<double>();
+  if (value_only) return cfg.value_coef * vl;
+  return pl + cfg.value_coef * vl - cfg.entropy * ent;
+}
+
+std::vector<torch::Tensor> ValueParameters(torch::nn::Module& m) {
+  std::vector<torch::Tensor> out;
+  for (const auto& kv : m.named_parameters())
+    if (kv.key().rfind("value.", 0) == 0) out.push_back(kv.value());
+  return out;
+}
+
+void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss,
+          const std::vector<torch::Tensor>& params, double clip) {
+  opt.zero_grad();
+  loss.backward();
+  if (clip > 0) torch::nn::utils::clip_grad_norm_(params, clip);
+  opt.step();
+}
+
+// The policy sizes a model built from scratch gets (as BC's).
+nn::PolicyConfig ScratchPolicy(const eqa::Dataset& data, const nn::MultitaskCnn& cnn) {
+  nn::PolicyConfig pc;
+  pc.image_dim = cnn->feature_dim();
+  pc.master_question.vocab_size = data.vocab.size();
+  pc.pacman_question.vocab_size = data.vocab.size();
+  return pc;
+}
+
+// Everything one RL run keeps between updates (and across a resume).
+struct RunState {
+  int updates = 0;
+  int64_t env_steps = 0;
+  int64_t next_eval = 0;
+  Json history = Json::array();      // per update
+  Json evaluations = Json::array();  // per evaluation on val
+  task::Curriculum curriculum;
+  // PACMAN.
+  double baseline = 0;
+  double pacman_m = 0.1;
+  double m_window_reward = 0;
+  int m_window_episodes = 0;
+  Json ToJson() const {
+    return {{"updates", updates},         {"env_steps", env_steps},
+            {"next_eval", next_eval},     {"history", history},
+            {"evaluations", evaluations}, {"curriculum", curriculum.ToJson()},
+            {"baseline", baseline},       {"pacman_m", pacman_m},
+            {"m_window_reward", m_window_reward}, {"m_window_episodes", m_window_episodes}};
+  }
+  void Load(const Json& j, const std::string& source) {
+    const JsonReader r(j, source);
+    updates = static_cast<int>(r.Int("updates"));
+    env_steps = r.Int("env_steps");
+    next_eval = r.Int("next_eval");
+    history = j.at("history");
+    evaluations = j.at("evaluations");
+    curriculum.LoadState(r.Field("curriculum"));
+    baseline = r.Double("baseline");
+    pacman_m = r.Double("pacman_m");
+    m_window_reward = r.Double("m_window_reward");
+    m_window_episodes = static_cast<int>(r.Int("m_window_episodes"));
+  }
+};
+
+// The model being trained and what it runs with.
+class Trainer {
+ public:
+  Trainer(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model, const RlConfig& cfg,
+          const RlInputs& in)
+      : data_(data), model_(model), cfg_(cfg), worlds_(data, cnn->config().image_size),
+        fx_(cnn, cfg.threads) {
+    torch::set_num_threads(cfg.threads);
+    torch::manual_seed(cfg.seed);
+    state_.curriculum = task::Curriculum(cfg.curriculum);
+    state_.pacman_m = cfg.pacman_m0;
+    const nn::PolicyConfig scratch = ScratchPolicy(data, cnn);
+    switch (model) {
+      case RlModel::kSubPolicies:
+        if (!in.init.empty()) {
+          LoadPolicy(in.init, BcModel::kSubPolicies, &bundle_);
+        } else {
+          bundle_.subpolicies = nn::SubPolicies(scratch);
+          bundle_.vocab = data.vocab;
+        }
+        module_ = bundle_.subpolicies.ptr();
+        trained_ = bundle_.subpolicies->task(cfg.task).ptr();
+        break;
+      case RlModel::kMaster:
+        if (in.subpolicies.empty())
+          ThrowInputError("--subpolicies", "subpolicies", "the master needs sub-policies to run");
+        LoadPolicy(in.subpolicies, BcModel::kSubPolicies, &bundle_);
+        if (!in.init.empty()) {
+          LoadPolicy(in.init, BcModel::kMaster, &bundle_);
+        } else {
+          bundle_.master = nn::MasterPolicy(scratch);
+          bundle_.vocab = data.vocab;
+        }
+        module_ = trained_ = bundle_.master.ptr();
+        break;
+      case RlModel::kPacman:
+        if (in.init.empty())
+          ThrowInputError("--init", "init", "PACMAN's REINFORCE starts from a BC checkpoint");
+        LoadPolicy(in.init, BcModel::kPacman, &bundle_);
+        module_ = trained_ = bundle_.pacman.ptr();
+        break;
+    }
+    if (model != RlModel::kSubPolicies) {
+      if (in.vqa.empty()) ThrowInputError("--vqa", "vqa", "the answer reward needs the VQA model");
+      vqa_ = LoadVqa(in.vqa);
+    }
+    const double lr = model == RlModel::kPacman ? cfg.pacman_lr : cfg.lr;
+    opt_ = std::make_unique<torch::optim::Adam>(trained_->parameters(), torch::optim::AdamOptions(lr));
+    value_params_ = ValueParameters(*trained_);
+    if (!value_params_.empty())
+      value_opt_ = std::make_unique<torch::optim::Adam>(value_params_,
+                                                        torch::optim::AdamOptions(cfg.lr));
+    warmup_ = model != RlModel::kPacman && !in.init.empty() ? cfg.value_warmup_updates : 0;
+    BuildPools();
+  }
+
+  RunState& state() { return state_; }
+  torch::nn::Module& module() { return *module_; }
+  torch::optim::Optimizer& optimizer() { return *opt_; }
+  int64_t Budget() const { return cfg_.env_steps; }
+
+  // One rollout of a batch of episodes and one update from it; returns the
+  // env steps it took.
+  int64_t Update() {
+    const uint64_t u = static_cast<uint64_t>(state_.updates);
+    Rng rng(DeriveSeed(cfg_.seed, kSpawnStream + u));
+    torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
+    const std::vector<eval::EpisodeSpec> specs = TrainSpecs(&rng);
+    eval::ExecutorConfig ec = Executor(true);
+    ec.seed = DeriveSeed(cfg_.seed, kActionStream + u);
+    std::vector<EpisodeSteps> steps(specs.size());
+    const auto kind = model_ == RlModel::kSubPolicies ? eval::DecisionBatch::Model::kSubPolicy
+                      : model_ == RlModel::kMaster    ? eval::DecisionBatch::Model::kMaster
+                                                      : eval::DecisionBatch::Model::kPlanner;
+    module_->eval();
+    const std::vector<eval::Trace> traces =
+        eval::RunEpisodes(Agent(), specs, Agents(), &fx_, ec, false, Recorder(kind, cfg_.task, &steps));
+    int64_t taken = 0;
+    for (const eval::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
+    module_->train();
+    Json h = model_ == RlModel::kPacman ? PacmanUpdate(specs, traces, steps)
+                                        : ActorCriticUpdate(specs, traces, steps);
+    state_.env_steps += taken;
+    ++state_.updates;
+    h["update"] = state_.updates;
+    h["env_steps"] = state_.env_steps;
+    state_.history.push_back(h);
+    return taken;
+  }
+
+  // Success (sub-policies) or accuracy (master, PACMAN) on validation with
+  // greedy actions; appended to the evaluations.
+  Json Evaluate() {
+    module_->eval();
+    Json e = {{"env_steps", state_.env_steps}, {"updates", state_.updates}};
+    const eval::ExecutorConfig ec = Executor(false);
+    if (model_ == RlModel::kSubPolicies) {
+      for (const auto& [name, specs] : {std::make_pair("suitable_room", &val_suitable_),
+                                        std::make_pair("expert_step", &val_expert_)}) {
+        const auto traces = eval::RunEpisodes(eval::AgentKind::kNmc, *specs, Agents(), &fx_, ec);
+        const auto s = eval::ScoreSubgoals(data_, *specs, traces);
+        e[std::string("success_") + name] = s[cfg_.task].Rate();
+        e[std::string("episodes_") + name] = s[cfg_.task].episodes;
+      }
+    } else {
+      const auto traces = eval::RunEpisodes(Agent(), val_eqa_, Agents(), &fx_, ec);
+      const auto by_k = eval::ScoreEqa(data_, val_eqa_, traces);
+      for (const auto& [k, m] : by_k) e["T-" + std::to_string(k)] = m.ToJson();
+    }
+    state_.evaluations.push_back(e);
+    return e;
+  }
+
+  Json CheckpointConfig() const {
+    const nn::PolicyConfig& pc = model_ == RlModel::kSubPolicies ? bundle_.subpolicies->config()
+                                 : model_ == RlModel::kMaster    ? bundle_.master->config()
+                                                                 : bundle_.pacman->config();
+    return {{"policy", nn::PolicyConfigToJson(pc)}, {"vocab", bundle_.vocab.ToJson()}};
+  }
+
+ private:
+  eval::AgentKind Agent() const {
+    return model_ == RlModel::kPacman ? eval::AgentKind::kPacman : eval::AgentKind::kNmc;
+  }
+  eval::Agents Agents() {
+    return {&bundle_, model_ == RlModel::kSubPolicies ? nullptr : &vqa_};
+  }
+
+  eval::ExecutorConfig Executor(bool sample) const {
+    eval::ExecutorConfig ec;
+    ec.sample = sample;
+    ec.sample_subpolicies = false;
+    ec.batch = cfg_.episodes_per_update;
+    ec.warm_start = eval::WarmStart::kSymmetric;
+    ec.rewards = cfg_.rewards;
+    if (model_ == RlModel::kMaster) {
+      ec.rewards.progress_per_step = cfg_.master_progress_per_step;
+      ec.rewards.collision = 0;  // the master's shaping is progress only (paper)
+    } else if (model_ == RlModel::kPacman) {
+      ec.rewards.progress_per_step = cfg_.pacman_progress_per_step;
+      ec.rewards.collision = 0;  // EQA: collisions cost nothing
+    }
+    ec.seed = cfg_.seed;
+    return ec;
+  }
+
+  void BuildPools() {
+    for (const eqa::QuestionRecord& r : data_.questions) {
+      if (data_.SplitOf(r.question) != eqa::Split::kTrain) continue;
+      train_questions_.push_back(&r);
+      for (size_t k = 0; k < r.plan.steps.size(); ++k) {
+        const int sg = r.plan.steps[k].subgoal;
+        if (sg != expert::kAnswerId && static_cast<int>(expert::SubgoalTask(sg)) == cfg_.task)
+          train_steps_.push_back({&r, static_cast<int>(k)});
+      }
+    }
+    if (train_questions_.empty()) ThrowInputError("dataset", "train", "has no questions");
+    if (model_ == RlModel::kSubPolicies) {
+      if (train_steps_.empty())
+        ThrowInputError("dataset", "plans", std::string("no train plan step of task ") +
+                                                expert::TaskName(static_cast<expert::Task>(cfg_.task)));
+      auto first = [&](std::vector<eval::EpisodeSpec> v) {
+        if (static_cast<int>(v.size()) > cfg_.eval_max_episodes) v.resize(cfg_.eval_max_episodes);
+        return v;
+      };
+      val_suitable_ = first(eval::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
+                                                  eval::SubgoalSpawns::kSuitableRoom, cfg_.task,
+                                                  cfg_.seed));
+      val_expert_ = first(eval::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
+                                                eval::SubgoalSpawns::kExpertStep, cfg_.task));
+    } else {
+      val_eqa_ = eval::EqaEpisodes(data_, eqa::Split::kVal, worlds_);
+      if (static_cast<int>(val_eqa_.size()) > cfg_.eval_max_episodes)
+        val_eqa_.resize(cfg_.eval_max_episodes);
+    }
+  }
+
+  std::shared_ptr<const task::TargetDistance> DistanceOf(const eqa::QuestionRecord* r) {
+    auto& d = distances_[r];
+    if (!d) d = std::make_shared<const task::TargetDistance>(worlds_.Of(r->question.house).nav(), *r);
+    return d;
+  }
+
+  // The batch's spawns under the curriculum.
+  std::vector<eval::EpisodeSpec> TrainSpecs(Rng* rng) {
+    std::vector<eval::EpisodeSpec> specs(cfg_.episodes_per_update);
+    for (eval::EpisodeSpec& s : specs) {
+      if (model_ == RlModel::kSubPolicies) {
+        const auto& [r, k] = train_steps_[rng->UniformInt(0, static_cast<int>(train_steps_.size()) - 1)];
+        const expert::PlanStep& st = r->plan.steps[k];
+        const env::HouseWorld& w = worlds_.Of(r->question.house);
+        s.record = r;
+        s.world = &w;
+        s.subgoal = st.subgoal;
+        s.plan_step = k;
+        s.spawn_index = state_.curriculum.SampleIndex(st.start, st.end, rng);
+        s.target = targets_.Get(w.nav(), task::GoalOfPlanStep(w.house(), *r, st));
+        continue;
+      }
+      const eqa::QuestionRecord* r =
+          train_questions_[rng->UniformInt(0, static_cast<int>(train_questions_.size()) - 1)];
+      s.record = r;
+      s.world = &worlds_.Of(r->question.house);
+      s.distance = DistanceOf(r);
+      const int last = r->path.size() - 1;
+      if (model_ == RlModel::kMaster) {
+        s.spawn_index = state_.curriculum.SampleIndex(0, last, rng);
+      } else {
+        // EQA's curriculum: max(3, floor(m L)) actions before the end.
+        const int back = std::max(3, static_cast<int>(std::floor(state_.pacman_m * r->path.size())));
+        s.spawn_index = expert::SpawnIndexBeforeEnd(r->path, back);
+      }
+    }
+    return specs;
+  }
+
+  // Sub-policy or master: GAE over each episode's decisions and one
+  // actor-critic step (critic only during the warm-up).
+  Json ActorCriticUpdate(const std::vector<eval::EpisodeSpec>& specs,
+                         const std::vector<eval::Trace>& traces,
+                         std::vector<EpisodeSteps>& steps) {
+    const int n = static_cast<int>(specs.size());
+    std::vector<std::vector<double>> adv(n), ret(n);
+    double reward_sum = 0;
+    int successes = 0;
+    for (int i = 0; i < n; ++i) {
+      const eval::Trace& t = traces[i];
+      EpisodeSteps& e = steps[i];
+      std::vector<double> r;
+      bool success;
+      if (model_ == RlModel::kSubPolicies) {
+        r = t.rewards;  // one per decision: each action, then the stop
+        NMC_CHECK_MSG(static_cast<int>(r.size()) == e.size(),
+                      "rewards " << r.size() << " vs decisions " << e.size());
+        success = t.success;
+      } else {
+        // The master's reward per decision: the shaped rewards of the
+        // actions its subgoal took (the connMap progress over the master
+        // step), plus the answer's on the last decision.
+        success = t.truth_rank == 1;
+        for (int d = 0; d < e.size(); ++d) {
+          const int a0 = static_cast<int>(e.action_index[d]);
+          const int a1 = d + 1 < e.size() ? static_cast<int>(e.action_index[d + 1])
+                                          : static_cast<int>(t.rewards.size());
+          double s = 0;
+          for (int a = a0; a < a1; ++a) s += t.rewards[a];
+          r.push_back(s);
+        }
+        if (!r.empty()) r.back() += success ? cfg_.rewards.success : 0.0;
+      }
+      successes += success;
+      for (double x : r) reward_sum += x;
+      state_.curriculum.Record(success, state_.env_steps);
+      adv[i] = task::Gae(r, e.value, 0.0, cfg_.gamma, cfg_.lambda, &ret[i]);
+    }
+    const Padded p = Pad(steps);
+    LossStats ls;
+    const bool warm = state_.updates < warmup_;
+    if (!p.rows.empty()) {
+      nn::RecurrentOutput out;
+      if (model_ == RlModel::kSubPolicies) {
+        out = bundle_.subpolicies->task(cfg_.task)->Forward(p.feats, p.prev, p.argument, p.h0);
+      } else {
+        std::vector<std::string> texts;
+        for (int row : p.rows) texts.push_back(specs[row].record->question.text);
+        torch::Tensor tok, len;
+        EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+        out = bundle_.master->Forward(bundle_.master->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
+      }
+      const torch::Tensor loss = A2cLoss(out.logits, out.value, p, PadValues(p, adv),
+                                         PadValues(p, ret), cfg_, warm, &ls);
+      if (warm) Step(*value_opt_, loss, value_params_, cfg_.grad_clip);
+      else Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
+    }
+    return {{"success", 100.0 * successes / std::max(1, n)},
+            {"mean_episode_reward", reward_sum / std::max(1, n)},
+            {"alpha", state_.curriculum.alpha()},
+            {"policy_loss", ls.policy},
+            {"value_loss", ls.value},
+            {"entropy", ls.entropy},
+            {"critic_warmup", warm}};
+  }
+
+  // PACMAN by REINFORCE as EQA's code: returns with gamma over the actions,
+  // advantage against a moving average of episode reward, planner and
+  // controller losses each averaged over their own decisions.
+  Json PacmanUpdate(const std::vector<eval::EpisodeSpec>& specs,
+                    const std::vector<eval::Trace>& traces, std::vector<EpisodeSteps>& steps) {
+    const int n = static_cast<int>(specs.size());
+    std::vector<std::vector<double>> plan_adv(n);
+    std::vector<double> ctrl_adv;
+    std::vector<torch::Tensor> c_feats, c_state;
+    std::vector<int64_t> c_action, c_choice, c_row, c_parent;
+    double reward_sum = 0;
+    int correct = 0;
+    const Padded p = Pad(steps);
+    std::map<int, int> row_of;
+    for (size_t b = 0; b < p.rows.size(); ++b) row_of[p.rows[b]] = static_cast<int>(b);
+    std::vector<double> episode_rewards(n);
+    for (int i = 0; i < n; ++i) {
+      const eval::Trace& t = traces[i];
+      const EpisodeSteps& e = steps[i];
+      std::vector<double> r = t.rewards;  // one per action: 0.005 x progress in steps
+      const bool right = t.truth_rank == 1;
+      r.push_back(t.stopped && right ? cfg_.rewards.success : 0.0);  // at the stop
+      correct += right;
+      const std::vector<double> R = task::DiscountedReturns(r, cfg_.gamma);
+      double total = 0;
+      for (double x : r) total += x;
+      episode_rewards[i] = total;
+      reward_sum += total;
+      for (int d = 0; d < e.size(); ++d) plan_adv[i].push_back(R[e.action_index[d]] - state_.baseline);
+      for (size_t c = 0; c < e.c_choice.size(); ++c) {
+        ctrl_adv.push_back(R[e.c_index[c]] - state_.baseline);
+        c_feats.push_back(e.c_feats[c]);
+        c_state.push_back(e.c_state[c]);
+        c_action.push_back(e.c_action[c]);
+        c_choice.push_back(e.c_choice[c]);
+        c_row.push_back(row_of.count(i) ? row_of[i] : -1);
+        c_parent.push_back(e.c_parent[c]);
+      }
+    }
+    double pl_v = 0, cl_v = 0;
+    torch::Tensor loss = torch::zeros({});
+    nn::RecurrentOutput out;
+    if (!p.rows.empty()) {
+      std::vector<std::string> texts;
+      for (int row : p.rows) texts.push_back(specs[row].record->question.text);
+      torch::Tensor tok, len;
+      EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+      out = bundle_.pacman->Plan(bundle_.pacman->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
+      const torch::Tensor logp = torch::log_softmax(out.logits, 2).gather(2, p.choice.unsqueeze(2)).squeeze(2);
+      const torch::Tensor pl = -(logp * PadValues(p, plan_adv) * p.mask).sum() / p.mask.sum().clamp_min(1);
+      pl_v = pl.item<double>();
+      loss = loss + pl;
+    }
+    if (!c_choice.empty()) {
+      std::vector<torch::Tensor> states;
+      for (size_t c = 0; c < c_choice.size(); ++c)
+        states.push_back(c_parent[c] >= 0 && c_row[c] >= 0 ? out.states[c_row[c]][c_parent[c]]
+                                                           : c_state[c]);
+      const torch::Tensor logits = bundle_.pacman->Control(
+          torch::stack(c_feats), torch::tensor(c_action, torch::kLong), torch::stack(states));
+      const torch::Tensor logp = torch::log_softmax(logits, 1)
+                                     .gather(1, torch::tensor(c_choice, torch::kLong).unsqueeze(1))
+                                     .squeeze(1);
+      const torch::Tensor cl =
+          -(logp * torch::tensor(std::vector<float>(ctrl_adv.begin(), ctrl_adv.end()))).mean();
+      cl_v = cl.item<double>();
+      loss = loss + cl;
+    }
+    if (loss.requires_grad()) Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
+    // The baseline and EQA's curriculum follow the episodes in order.
+    for (double total : episode_rewards) {
+      state_.baseline = cfg_.pacman_baseline_decay * state_.baseline +
+                        (1 - cfg_.pacman_baseline_decay) * total;
+      state_.m_window_reward += total;
+      if (++state_.m_window_episodes >= cfg_.pacman_m_check_episodes) {
+        if (state_.m_window_reward / state_.m_window_episodes > cfg_.pacman_m_threshold)
+          state_.pacman_m = std::min(1.0, state_.pacman_m + cfg_.pacman_m_step);
+        state_.m_window_reward = 0;
+        state_.m_window_episodes = 0;
+      }
+    }
+    return {{"accuracy", 100.0 * correct / std::max(1, n)},
+            {"mean_episode_reward", reward_sum / std::max(1, n)},
+            {"baseline", state_.baseline},
+            {"m", state_.pacman_m},
+            {"planner_loss", pl_v},
+            {"controller_loss", cl_v}};
+  }
+
+  const eqa::Dataset& data_;
+  RlModel model_;
+  RlConfig cfg_;
+  eval::Worlds worlds_;
+  FeatureExtractor fx_;
+  PolicyBundle bundle_;
+  VqaBundle vqa_;
+  std::shared_ptr<torch::nn::Module> module_, trained_;
+  std::unique_ptr<torch::optim::Adam> opt_, value_opt_;
+  std::vector<torch::Tensor> value_params_;
+  int warmup_ = 0;
+  task::TargetCache targets_;
+  std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> distances_;
+  std::vector<const eqa::QuestionRecord*> train_questions_;
+  std::vector<std::pair<const eqa::QuestionRecord*, int>> train_steps_;
+  std::vector<eval::EpisodeSpec> val_suitable_, val_expert_, val_eqa_;
+  RunState state_;
+};
+
+std::string KindOf(RlModel m) {
+  return BcModelName(m == RlModel::kSubPolicies ? BcModel::kSubPolicies
+                     : m == RlModel::kMaster    ? BcModel::kMaster
+                                                : BcModel::kPacman);
+}
+
+}  // namespace
+
+RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
+                 const RlConfig& cfg, const RlInputs& in, const std::string& out, bool resume,
+                 bool progress) {
+  Trainer tr(data, cnn, model, cfg, in);
+  const std::string kind = KindOf(model);
+  const std::string last = out + ".last";
+  RunState& st = tr.state();
+  if (resume && std::filesystem::exists(last)) {
+    const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
+    nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
+    if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
+    st.Load(c.state.at("rl"), last);
+    if (progress)
+      std::fprintf(stderr, "resuming %s at update %d (%lld env steps)\n", last.c_str(), st.updates,
+                   static_cast<long long>(st.env_steps));
+  }
+  const Json inputs = {{"init", in.init}, {"subpolicies", in.subpolicies}, {"vqa", in.vqa}};
+  auto save = [&](const std::string& path) {
+    nn::Checkpoint c;
+    c.kind = kind;
+    c.config = tr.CheckpointConfig();
+    c.state = {{"rl", st.ToJson()}, {"rl_config", RlConfigToJson(cfg)}, {"inputs", inputs},
+               {"model", RlModelName(model)}};
+    c.optimizer = nn::SerializeOptimizer(tr.optimizer());
+    nn::SaveCheckpoint(path, tr.module(), c);
+  };
+  auto write_history = [&] {
+    SaveJsonFile(out + ".history.json",
+                 {{"model", RlModelName(model)}, {"task", cfg.task}, {"config", RlConfigToJson(cfg)},
+                  {"inputs", inputs}, {"updates", st.history}, {"evaluations", st.evaluations},
+                  {"curriculum", st.curriculum.ToJson()}});
+  };
+  RlReport rep;
+  const auto t0 = Clock::now();
+  const int64_t start_steps = st.env_steps;
+  if (st.updates == 0 && st.evaluations.empty()) {
+    tr.Evaluate();  // the starting point of the curve
+    st.next_eval = cfg.eval_every;
+  }
+  ProgressBar bar(std::string("rl ") + RlModelName(model) + " env steps", cfg.env_steps, progress);
+  bar.Add(std::min(st.env_steps, cfg.env_steps));
+  while (st.env_steps < cfg.env_steps) {
+    const int64_t taken = tr.Update();
+    bar.Add(std::min(taken, std::max<int64_t>(0, cfg.env_steps - (st.env_steps - taken))));
+    if (cfg.eval_every > 0 && st.env_steps >= st.next_eval && st.env_steps < cfg.env_steps) {
+      tr.Evaluate();
+      st.next_eval += cfg.eval_every;
+    }
+    if (st.updates % cfg.checkpoint_every == 0) {
+      save(last);
+      write_history();
+    }
+  }
+  bar.Finish();
+  const bool final_done = !st.evaluations.empty() &&
+                          st.evaluations.back().value("env_steps", int64_t{-1}) == st.env_steps;
+  if (!final_done) tr.Evaluate();
+  save(out);
+  save(last);
+  write_history();
+  rep.env_steps = st.env_steps;
+  rep.updates = st.updates;
+  rep.seconds = Since(t0);
+  rep.steps_per_s = rep.seconds > 0 ? (st.env_steps - start_steps) / rep.seconds : 0;
+  rep.history = st.evaluations;
+  return rep;
+}
+
+double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& cfg,
+                        int updates) {
+  Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, RlInputs{});
+  tr.Update();  // warm-up: first-call costs, target fields
+  const auto t0 = Clock::now();
+  int64_t steps = 0;
+  for (int i = 0; i < updates; ++i) steps += tr.Update();
+  return steps / Since(t0);
+}
+
+}  // namespace nmc::train

@@ -1,0 +1,105 @@
+// Reinforcement fine-tuning (paper sec. 3.3; SPEC.md sec. 3 and 5):
+//
+// * sub-policies and the NMC master by advantage actor-critic with GAE.
+//   What is built is the synchronous, batched form of A3C's estimator: a
+//   batch of complete episodes is rolled out with the current policy (one
+//   batched model call per tick across environments), then one update is
+//   made from it. There are no asynchronous workers and no stale
+//   gradients; on two CPU cores this is several times faster than
+//   single-environment threads. It is named "A2C" in logs for what it is.
+// * PACMAN by REINFORCE as EQA's reference code trains it, with episodes
+//   batched per update (EQA: one episode per update).
+//
+// Rollouts go through the same executor (eval/executor.h) and task layer
+// (task/) that evaluation uses, so success and reward mean one thing
+// everywhere. Every run resumes from `<out>.last` after a kill: weights,
+// optimizer, curriculum, baseline, counters; random streams are derived
+// from (seed, update index), so a resumed run equals an uninterrupted one
+// in single-thread mode.
+#ifndef NMC_TRAIN_RL_H_
+#define NMC_TRAIN_RL_H_
+
+#include <string>
+#include <vector>
+
+#include "nmc/core/json_util.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/nn/cnn.h"
+#include "nmc/nn/policy.h"
+#include "nmc/task/curriculum.h"
+#include "nmc/task/subgoal_task.h"
+
+namespace nmc::train {
+
+enum class RlModel : int { kSubPolicies = 0, kMaster, kPacman };
+const char* RlModelName(RlModel m);  // "subpolicies", "master", "pacman"
+RlModel ParseRlModel(const std::string& name, const std::string& field);
+
+struct RlConfig {
+  int task = 2;                 // sub-policies: 0 exit-room, 1 find-room, 2 find-object
+  int64_t env_steps = 60000;    // training budget in environment steps (actions, stops included)
+  int episodes_per_update = 64; // complete episodes per update (one batched rollout)
+  double gamma = 0.99;          // discount (SPEC sec. 5's usual value)
+  double lambda = 0.95;         // GAE lambda
+  double lr = 1e-4;             // Adam; a tenth of BC's 1e-3 (fine-tuning)
+  double entropy = 0.01;        // entropy bonus weight
+  double value_coef = 0.5;      // value-loss weight
+  double grad_clip = 1.0;       // global gradient-norm clip; 0: none
+  bool normalize_advantages = true;  // per update batch
+  int value_warmup_updates = 10;     // critic-only updates first when starting from BC
+  task::RewardConfig rewards;   // sub-policy rewards; master/PACMAN take theirs below
+  double master_progress_per_step = 0.02;  // master's shaped reward per step of progress
+  task::CurriculumConfig curriculum;
+  // PACMAN (EQA's REINFORCE).
+  double pacman_progress_per_step = 0.005;  // EQA: 0.005 per step of connMap progress
+  double pacman_lr = 1e-5;       // EQA: SGD 1e-5 per episode; ours: Adam (batched)
+  double pacman_baseline_decay = 0.95;  // moving average of episode reward (EQA 0.95 / 0.05)
+  double pacman_m0 = 0.1;        // EQA's curriculum: spawn max(3, floor(m L)) back, m from 0.1
+  double pacman_m_step = 0.1;    //   +0.1 when the average reward exceeds 0.35,
+  double pacman_m_threshold = 0.35;
+  int pacman_m_check_episodes = 51;  //   checked every ~51 episodes
+  // Evaluation on validation houses during training (Fig. 3).
+  int64_t eval_every = 10000;   // env steps between evaluations (0: only at the end)
+  int eval_max_episodes = 200;  // per evaluation (first ones of the val split)
+  int threads = 2;              // LibTorch and rendering threads
+  int checkpoint_every = 5;     // updates
+  uint64_t seed = 1;
+};
+Json RlConfigToJson(const RlConfig& c);
+// Missing fields keep their defaults; unknown or out-of-range ones throw
+// InputError naming the field.
+RlConfig RlConfigFromJson(const JsonReader& r);
+
+// Where a run starts and what it leans on.
+struct RlInputs {
+  std::string init;         // checkpoint to start from ("" = from scratch; master/PACMAN need it)
+  std::string subpolicies;  // master: the (fine-tuned) sub-policies to run under it
+  std::string vqa;          // master / PACMAN: the frozen VQA model
+};
+
+struct RlReport {
+  int64_t env_steps = 0;
+  int updates = 0;
+  double seconds = 0;        // this process's training time
+  double steps_per_s = 0;    // env steps per second, learning included
+  Json history;              // per update and per evaluation
+  Json ToJson() const;
+};
+
+// Trains `model` with `config`, writing `out` (the final model, kind as
+// BC's so that every executor loads it) and `<out>.last` (resumable state)
+// every checkpoint_every updates; `<out>.history.json` holds the curves.
+// Resumes when `<out>.last` exists and `resume`.
+RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
+                 const RlConfig& config, const RlInputs& inputs, const std::string& out,
+                 bool resume, bool progress);
+
+// One measured stretch of sub-policy A2C on `task` (learning included) for
+// `bench rl`: env steps per second over `updates` updates after one
+// warm-up update.
+double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& config,
+                        int updates);
+
+}  // namespace nmc::train
+
+#endif  // NMC_TRAIN_RL_H_

@@ -1,0 +1,105 @@
+// Behavioural tests of reinforcement fine-tuning on the in-memory corridor:
+// a find-object sub-policy trained by A2C from scratch learns to walk the
+// corridor and stop (far above random within a bounded number of env
+// steps), and a killed run resumed from its checkpoint equals an
+// uninterrupted one in single-thread mode.
+#include "nmc/train/rl.h"
+
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <string>
+
+#include "nmc/core/test_files.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/eval/executor.h"
+#include "nmc/eval/test_fixtures.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/nn/test_util.h"
+#include "nmc/train/bc.h"
+
+namespace nmc::train {
+namespace {
+
+using eval::testing::CalibratedCnn;
+using eval::testing::CorridorDataset;
+
+std::string Scratch(const std::string& name) { return nmc::testing::FreshDir("nmc_rl_test", name); }
+
+// Successes of the checkpoint's find-object policy (greedy) and of the
+// random agent from every plan-step spawn of `d`'s train split.
+std::pair<int, int> Successes(const eqa::Dataset& d, nn::MultitaskCnn cnn, const std::string& ckpt,
+                              int* episodes) {
+  PolicyBundle b;
+  LoadPolicy(ckpt, BcModel::kSubPolicies, &b);
+  const eval::Worlds worlds(d, cnn->config().image_size);
+  FeatureExtractor fx(cnn, 1);
+  task::TargetCache targets;
+  const auto specs = eval::SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
+  eval::ExecutorConfig ec;
+  const auto rl = eval::ScoreSubgoals(
+      d, specs, eval::RunEpisodes(eval::AgentKind::kNmc, specs, {&b, nullptr}, &fx, ec));
+  const auto rnd = eval::ScoreSubgoals(
+      d, specs, eval::RunEpisodes(eval::AgentKind::kRandom, specs, {&b, nullptr}, &fx, ec));
+  *episodes = rl[2].episodes;
+  return {rl[2].successes, rnd[2].successes};
+}
+
+RlConfig CorridorConfig() {
+  RlConfig c;
+  c.task = 2;  // find-object[refrigerator]
+  c.episodes_per_update = 32;
+  c.lr = 1e-3;  // from scratch
+  c.threads = nn::testing::TorchThreads();
+  c.eval_every = 0;
+  c.checkpoint_every = 1000;
+  return c;
+}
+
+TEST(RlTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
+  torch::manual_seed(3);
+  const eqa::Dataset d = CorridorDataset(6);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  RlConfig c = CorridorConfig();
+  c.env_steps = 40000;
+  const std::string out = Scratch("scratch") + "/sub.ckpt";
+  const RlReport r = TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
+  EXPECT_GE(r.env_steps, c.env_steps);
+  int episodes = 0;
+  const auto [rl, rnd] = Successes(d, cnn, out, &episodes);
+  EXPECT_EQ(episodes, 6);
+  EXPECT_GE(rl, 5) << "A2C should have learnt to walk the corridor and stop";
+  EXPECT_LE(rnd, 1);
+  EXPECT_TRUE(std::filesystem::exists(out + ".history.json"));
+}
+
+TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
+  torch::manual_seed(4);
+  const eqa::Dataset d = CorridorDataset(3);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  RlConfig c = CorridorConfig();
+  c.threads = 1;
+  c.episodes_per_update = 8;
+  c.checkpoint_every = 1;
+  const std::string dir = Scratch("resume");
+  c.env_steps = 1200;
+  TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, dir + "/whole.ckpt", false, false);
+  c.env_steps = 500;  // "killed" here ...
+  TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, dir + "/part.ckpt", false, false);
+  c.env_steps = 1200;  // ... and resumed
+  TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, dir + "/part.ckpt", true, false);
+  PolicyBundle a, b;
+  LoadPolicy(dir + "/whole.ckpt", BcModel::kSubPolicies, &a);
+  LoadPolicy(dir + "/part.ckpt", BcModel::kSubPolicies, &b);
+  const auto ta = nn::testing::Tensors(*a.subpolicies), tb = nn::testing::Tensors(*b.subpolicies);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (const auto& [name, t] : ta) EXPECT_TRUE(torch::allclose(t, tb.at(name), 1e-5, 1e-6)) << name;
+  const Json ha = nn::ReadCheckpointHeader(dir + "/whole.ckpt").state["rl"];
+  const Json hb = nn::ReadCheckpointHeader(dir + "/part.ckpt").state["rl"];
+  EXPECT_EQ(ha["env_steps"], hb["env_steps"]);
+  EXPECT_EQ(ha["curriculum"]["alpha"], hb["curriculum"]["alpha"]);
+}
+
+}  // namespace
+}  // namespace nmc::train
