@@ -66,7 +66,8 @@ void XLabel(Image* img, int cx, const std::string& s, int slot) {
 
 // LineChart's layout: the plot area's margins (the bottom one grows with
 // the legend's rows), line and band looks.
-constexpr int kLineLeft = 64, kLineRight = 24, kLineTop = 44, kLineAxisBelow = 40;
+constexpr int kLineLeft = 64, kLineRight = 24, kLineTop = 44,
+              kLineAxisBelow = 40;
 constexpr int kLegendRow = 14, kLegendSwatch = 20, kLegendGap = 22;
 constexpr int kLineThickness = 2, kDashOn = 7, kDashPeriod = 12, kTickLen = 4;
 constexpr float kBandAlpha = 0.25f;
@@ -86,10 +87,13 @@ double NiceStep(double range, int target) {
 std::string FmtTick(double v, double step, double axis_max) {
   double scale = 1;
   const char* suffix = "";
-  if (axis_max >= 1e6) scale = 1e6, suffix = "M";
-  else if (axis_max >= 1e4) scale = 1e3, suffix = "k";
+  if (axis_max >= 1e6)
+    scale = 1e6, suffix = "M";
+  else if (axis_max >= 1e4)
+    scale = 1e3, suffix = "k";
   if (std::abs(v) < step * 1e-6) return "0";
-  const int decimals = std::max(0, static_cast<int>(-std::floor(std::log10(step / scale) + 1e-9)));
+  const int decimals = std::max(
+      0, static_cast<int>(-std::floor(std::log10(step / scale) + 1e-9)));
   char b[32];
   std::snprintf(b, sizeof b, "%.*f%s", decimals, v / scale, suffix);
   return b;
@@ -98,20 +102,23 @@ std::string FmtTick(double v, double step, double axis_max) {
 // The ticks k * step that lie in [lo, hi].
 std::vector<double> Ticks(double lo, double hi, double step) {
   std::vector<double> t;
-  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9; k += 1) t.push_back(k * step);
+  for (double k = std::ceil(lo / step - 1e-9); k * step <= hi + step * 1e-9;
+       k += 1)
+    t.push_back(k * step);
   return t;
 }
 
 // A dashed line; `phase` carries the pattern from one segment to the next.
-void DrawDashed(Image* img, double x0, double y0, double x1, double y1, Rgb c, int thickness,
-                double* phase) {
+void DrawDashed(Image* img, double x0, double y0, double x1, double y1, Rgb c,
+                int thickness, double* phase) {
   const double len = std::hypot(x1 - x0, y1 - y0);
   const int steps = std::max(1, static_cast<int>(std::ceil(len)));
   for (int i = 0; i < steps; ++i) {
-    const double t0 = static_cast<double>(i) / steps, t1 = static_cast<double>(i + 1) / steps;
+    const double t0 = static_cast<double>(i) / steps,
+                 t1 = static_cast<double>(i + 1) / steps;
     if (std::fmod(*phase, kDashPeriod) < kDashOn)
-      DrawLine(img, x0 + (x1 - x0) * t0, y0 + (y1 - y0) * t0, x0 + (x1 - x0) * t1,
-               y0 + (y1 - y0) * t1, c, thickness);
+      DrawLine(img, x0 + (x1 - x0) * t0, y0 + (y1 - y0) * t0,
+               x0 + (x1 - x0) * t1, y0 + (y1 - y0) * t1, c, thickness);
     *phase += len / steps;
   }
 }
@@ -124,18 +131,20 @@ Rgb Tint(Rgb c, float alpha) {
 
 }  // namespace
 
-Rgb SeriesColor(int index) {
-  return kSeries[((index % 6) + 6) % 6];
-}
+Rgb SeriesColor(int index) { return kSeries[((index % 6) + 6) % 6]; }
 
 Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
                 const LineChartOptions& options) {
   const double inf = std::numeric_limits<double>::infinity();
   double x_lo = inf, x_hi = -inf, y_lo = inf, y_hi = -inf;
   for (const LineSeries& s : series) {
-    NMC_CHECK_MSG(s.y.size() == s.x.size(), "series '" << s.name << "': y and x differ in size");
-    NMC_CHECK_MSG(s.lower.size() == s.upper.size() && (s.lower.empty() || s.lower.size() == s.x.size()),
-                  "series '" << s.name << "': band edges must both be empty or the size of x");
+    NMC_CHECK_MSG(s.y.size() == s.x.size(),
+                  "series '" << s.name << "': y and x differ in size");
+    NMC_CHECK_MSG(s.lower.size() == s.upper.size() &&
+                      (s.lower.empty() || s.lower.size() == s.x.size()),
+                  "series '"
+                      << s.name
+                      << "': band edges must both be empty or the size of x");
     for (size_t i = 0; i < s.x.size(); ++i) {
       if (!std::isfinite(s.x[i])) continue;
       x_lo = std::min(x_lo, s.x[i]);
@@ -185,21 +194,29 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
   const int bottom = kLineAxisBelow + legend_rows * kLegendRow + 6;
   const int plot_x0 = kLineLeft, plot_x1 = kW - kLineRight;
   const int plot_y0 = kLineTop, plot_y1 = kH - bottom;
-  auto px = [&](double x) { return plot_x0 + (x - x_lo) / (x_hi - x_lo) * (plot_x1 - plot_x0); };
+  auto px = [&](double x) {
+    return plot_x0 + (x - x_lo) / (x_hi - x_lo) * (plot_x1 - plot_x0);
+  };
   auto py = [&](double y) {
     const double v = plot_y1 - (y - y_lo) / (y_hi - y_lo) * (plot_y1 - plot_y0);
-    return std::clamp(v, static_cast<double>(plot_y0), static_cast<double>(plot_y1));
+    return std::clamp(v, static_cast<double>(plot_y0),
+                      static_cast<double>(plot_y1));
   };
-  auto color = [&](size_t i) { return series[i].color ? *series[i].color : SeriesColor(static_cast<int>(i)); };
+  auto color = [&](size_t i) {
+    return series[i].color ? *series[i].color
+                           : SeriesColor(static_cast<int>(i));
+  };
 
   Image img(kW, kH, {255, 255, 255});
   DrawText(&img, kLineLeft, 12, title, kInk, 2);
-  if (!options.y_label.empty()) DrawText(&img, 4, kLineTop - 14, options.y_label, kInk);
+  if (!options.y_label.empty())
+    DrawText(&img, 4, kLineTop - 14, options.y_label, kInk);
   for (double t : Ticks(y_lo, y_hi, y_step)) {
     const int y = static_cast<int>(std::lround(py(t)));
     DrawLine(&img, plot_x0, y, plot_x1, y, kGrid);
     DrawLine(&img, plot_x0 - kTickLen, y, plot_x0, y, kInk);
-    const std::string label = FmtTick(t, y_step, std::max(std::abs(y_lo), std::abs(y_hi)));
+    const std::string label =
+        FmtTick(t, y_step, std::max(std::abs(y_lo), std::abs(y_hi)));
     int w, h;
     TextSize(label, 1, &w, &h);
     DrawText(&img, plot_x0 - kTickLen - 3 - w, y - 4, label, kInk);
@@ -208,7 +225,8 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
     const int x = static_cast<int>(std::lround(px(t)));
     DrawLine(&img, x, plot_y0, x, plot_y1, kGrid);
     DrawLine(&img, x, plot_y1, x, plot_y1 + kTickLen, kInk);
-    const std::string label = FmtTick(t, x_step, std::max(std::abs(x_lo), std::abs(x_hi)));
+    const std::string label =
+        FmtTick(t, x_step, std::max(std::abs(x_lo), std::abs(x_hi)));
     int w, h;
     TextSize(label, 1, &w, &h);
     DrawText(&img, x - w / 2, plot_y1 + kTickLen + 3, label, kInk);
@@ -216,7 +234,8 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
   if (!options.x_label.empty()) {
     int w, h;
     TextSize(options.x_label, 1, &w, &h);
-    DrawText(&img, (plot_x0 + plot_x1) / 2 - w / 2, plot_y1 + 22, options.x_label, kInk);
+    DrawText(&img, (plot_x0 + plot_x1) / 2 - w / 2, plot_y1 + 22,
+             options.x_label, kInk);
   }
 
   // Bands first, blended over the grid, so that every line stays on top.
@@ -232,7 +251,8 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
     };
     if (s.x.size() == 1) {
       const int col = static_cast<int>(std::lround(px(s.x[0])));
-      for (int d = -2; d <= 2; ++d) fill_column(col + d, s.lower[0], s.upper[0]);
+      for (int d = -2; d <= 2; ++d)
+        fill_column(col + d, s.lower[0], s.upper[0]);
       continue;
     }
     for (size_t k = 0; k + 1 < s.x.size(); ++k) {
@@ -240,11 +260,15 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
       if (!std::isfinite(xa) || !std::isfinite(xb) || xb <= xa) continue;
       // Columns [ceil(px(xa)), ceil(px(xb))) so that shared ends fill once.
       const int c0 = static_cast<int>(std::ceil(px(xa)));
-      const int c1 = k + 2 == s.x.size() ? static_cast<int>(std::floor(px(xb))) + 1
-                                          : static_cast<int>(std::ceil(px(xb)));
+      const int c1 = k + 2 == s.x.size()
+                         ? static_cast<int>(std::floor(px(xb))) + 1
+                         : static_cast<int>(std::ceil(px(xb)));
       for (int col = c0; col < c1; ++col) {
-        const double t = std::clamp((x_lo + (col - plot_x0) * (x_hi - x_lo) / (plot_x1 - plot_x0) - xa) /
-                                        (xb - xa), 0.0, 1.0);
+        const double t = std::clamp(
+            (x_lo + (col - plot_x0) * (x_hi - x_lo) / (plot_x1 - plot_x0) -
+             xa) /
+                (xb - xa),
+            0.0, 1.0);
         fill_column(col, s.lower[k] + (s.lower[k + 1] - s.lower[k]) * t,
                     s.upper[k] + (s.upper[k + 1] - s.upper[k]) * t);
       }
@@ -258,28 +282,35 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
     const Rgb c = color(i);
     double phase = 0;
     for (size_t k = 0; k + 1 < s.x.size(); ++k) {
-      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k]) || !std::isfinite(s.x[k + 1]) ||
-          !std::isfinite(s.y[k + 1]))
+      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k]) ||
+          !std::isfinite(s.x[k + 1]) || !std::isfinite(s.y[k + 1]))
         continue;
       if (s.dashed)
-        DrawDashed(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]), c, kLineThickness,
-                   &phase);
+        DrawDashed(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]),
+                   c, kLineThickness, &phase);
       else
-        DrawLine(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]), c, kLineThickness);
+        DrawLine(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]),
+                 c, kLineThickness);
     }
     if (s.markers || s.x.size() == 1)
       for (size_t k = 0; k < s.x.size(); ++k)
-        if (std::isfinite(s.x[k]) && std::isfinite(s.y[k])) FillCircle(&img, px(s.x[k]), py(s.y[k]), 3, c);
+        if (std::isfinite(s.x[k]) && std::isfinite(s.y[k]))
+          FillCircle(&img, px(s.x[k]), py(s.y[k]), 3, c);
   }
 
   for (const Entry& e : legend) {
     const LineSeries& s = series[e.series];
     const Rgb c = color(e.series);
     const int y = plot_y1 + kLineAxisBelow + e.row * kLegendRow;
-    if (!s.lower.empty()) FillRect(&img, e.x, y - 1, e.x + kLegendSwatch, y + 9, Tint(c, kBandAlpha));
+    if (!s.lower.empty())
+      FillRect(&img, e.x, y - 1, e.x + kLegendSwatch, y + 9,
+               Tint(c, kBandAlpha));
     double phase = 0;
-    if (s.dashed) DrawDashed(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c, kLineThickness, &phase);
-    else DrawLine(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c, kLineThickness);
+    if (s.dashed)
+      DrawDashed(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c,
+                 kLineThickness, &phase);
+    else
+      DrawLine(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c, kLineThickness);
     DrawText(&img, e.x + kLegendSwatch + 4, y, s.name, kInk);
   }
   return img;

@@ -38,13 +38,13 @@ Rgb SeriesColor(int index);
 // between them, e.g. the min-max spread over seeds. A horizontal reference
 // line is a two-point series.
 struct LineSeries {
-  std::string name;              // legend entry; "" leaves it out of the legend
-  std::vector<double> x, y;      // the points
-  std::vector<double> lower;     // optional band, lower edge (size of x or empty)
-  std::vector<double> upper;     // optional band, upper edge (size of x or empty)
-  std::optional<Rgb> color;      // default: SeriesColor(position in the list)
-  bool dashed = false;           // dashed line (reference levels)
-  bool markers = false;          // a dot at every point
+  std::string name;           // legend entry; "" leaves it out of the legend
+  std::vector<double> x, y;   // the points
+  std::vector<double> lower;  // optional band, lower edge (size of x or empty)
+  std::vector<double> upper;  // optional band, upper edge (size of x or empty)
+  std::optional<Rgb> color;   // default: SeriesColor(position in the list)
+  bool dashed = false;        // dashed line (reference levels)
+  bool markers = false;       // a dot at every point
 };
 
 // Axes of a LineChart.

@@ -38,18 +38,30 @@ int CountTint(const Image& img, Rgb c) {
       const Rgb p = img.Get(x, y);
       const double t = (255.0 - p.r) / std::max(1.0, 255.0 - c.r);
       if (t < 0.1 || t > 0.6) continue;
-      auto close = [&](uint8_t v, uint8_t cv) { return std::abs(v - (255.0 - t * (255.0 - cv))) < 3; };
+      auto close = [&](uint8_t v, uint8_t cv) {
+        return std::abs(v - (255.0 - t * (255.0 - cv))) < 3;
+      };
       n += close(p.g, c.g) && close(p.b, c.b);
     }
   return n;
 }
 
-LineSeries Line(const std::string& name, std::vector<double> x, std::vector<double> y) {
+LineSeries Line(const std::string& name, std::vector<double> x,
+                std::vector<double> y) {
   LineSeries s;
   s.name = name;
   s.x = std::move(x);
   s.y = std::move(y);
   return s;
+}
+
+LineChartOptions Axes(double y_min, double y_max) {
+  LineChartOptions o;
+  o.x_label = "env steps";
+  o.y_label = "success (%)";
+  o.y_min = y_min;
+  o.y_max = y_max;
+  return o;
 }
 
 std::vector<LineSeries> TwoCurves(bool bands) {
@@ -65,17 +77,18 @@ std::vector<LineSeries> TwoCurves(bool bands) {
 }
 
 TEST(PlotTest, LineChartDrawsEverySeriesInItsColour) {
-  const Image img = LineChart("fig", TwoCurves(false), {"env steps", "success (%)", 0, 100});
+  const Image img = LineChart("fig", TwoCurves(false), Axes(0, 100));
   EXPECT_EQ(img.width, 720);
   EXPECT_EQ(img.height, 420);
-  for (int i = 0; i < 3; ++i) EXPECT_GT(CountColor(img, SeriesColor(i)), 100) << "series " << i;
+  for (int i = 0; i < 3; ++i)
+    EXPECT_GT(CountColor(img, SeriesColor(i)), 100) << "series " << i;
   // A colour that no series uses does not appear.
   EXPECT_EQ(CountColor(img, SeriesColor(3)), 0);
 }
 
 TEST(PlotTest, LineChartFillsBandsOnlyWhereAsked) {
-  const Image plain = LineChart("fig", TwoCurves(false), {"env steps", "success (%)", 0, 100});
-  const Image banded = LineChart("fig", TwoCurves(true), {"env steps", "success (%)", 0, 100});
+  const Image plain = LineChart("fig", TwoCurves(false), Axes(0, 100));
+  const Image banded = LineChart("fig", TwoCurves(true), Axes(0, 100));
   EXPECT_LT(CountTint(plain, SeriesColor(0)), 50);
   // The band spans about 10 of 100 units over the whole plot width: well
   // over a thousand pixels.
@@ -101,7 +114,7 @@ TEST(PlotTest, LineChartFixedRangePutsValuesWhereExpected) {
   a.color = top;
   LineSeries b = Line("low", {0, 1}, {0, 0});
   b.color = low;
-  const Image img = LineChart("fig", {a, b}, {"x", "y", 0, 100});
+  const Image img = LineChart("fig", {a, b}, Axes(0, 100));
   EXPECT_GT(CountColor(img, top, 0, img.height / 4), 300);
   EXPECT_GT(CountColor(img, low, img.height / 2, img.height), 300);
 }
@@ -113,7 +126,8 @@ TEST(PlotTest, LineChartBreaksLinesAtMissingValues) {
   whole.color = c;
   LineSeries gap = Line("", {0, 1, 2}, {1, nan, 1});
   gap.color = c;
-  EXPECT_GT(CountColor(LineChart("t", {whole}), c), CountColor(LineChart("t", {gap}), c) + 200);
+  EXPECT_GT(CountColor(LineChart("t", {whole}), c),
+            CountColor(LineChart("t", {gap}), c) + 200);
 }
 
 TEST(PlotTest, LineChartRejectsSeriesOfMismatchedSizes) {
@@ -127,6 +141,25 @@ TEST(PlotTest, LineChartDrawsEmptyAndSinglePointInputs) {
   EXPECT_EQ(LineChart("empty", {}).width, 720);
   const Image one = LineChart("one", {Line("p", {5}, {3})});
   EXPECT_GT(CountColor(one, SeriesColor(0)), 10);
+}
+
+TEST(PlotTest, LineChartIntegerAxisHasNoFractionalTicks) {
+  // Over epochs 1..3 a free axis ticks every 0.5, an integer one every 1:
+  // fewer vertical grid lines cross a row of the plot (the one at x = 1
+  // lies under the y axis).
+  LineChartOptions whole;
+  whole.x_integer = true;
+  const std::vector<LineSeries> s = {Line("loss", {1, 2, 3}, {2, 1, 0.5})};
+  const Image free_axis = LineChart("t", s),
+              int_axis = LineChart("t", s, whole);
+  const Rgb grid{220, 220, 220};
+  auto grid_in_row = [&](const Image& img) {
+    int n = 0;
+    for (int x = 0; x < img.width; ++x) n += Same(img.Get(x, 60), grid);
+    return n;
+  };
+  EXPECT_EQ(grid_in_row(free_axis), 4);  // 1.5, 2, 2.5, 3
+  EXPECT_EQ(grid_in_row(int_axis), 2);   // 2, 3
 }
 
 TEST(PlotTest, BarChartKeepsItsSize) {

@@ -21,14 +21,16 @@ namespace nmc::eval {
 
 namespace {
 
-constexpr int kNumTasks = 3;  // exit-room, find-room, find-object (nn::kNumSubTasks)
+// exit-room, find-room, find-object (nn::kNumSubTasks).
+constexpr int kNumTasks = 3;
 constexpr double kMaxPct = 100;
 // Runs of one regime may evaluate a little apart (an evaluation waits for the
 // update that crosses its threshold); further apart than this share of the
 // gap to the neighbouring points they are on different schedules.
 constexpr double kMaxScheduleSpread = 0.5;
 static_assert(kNumTasks == nn::kNumSubTasks);
-const char* const kTaskNames[kNumTasks] = {"exit-room", "find-room", "find-object"};
+const char* const kTaskNames[kNumTasks] = {"exit-room", "find-room",
+                                           "find-object"};
 const char kPanel[kNumTasks] = {'a', 'b', 'c'};
 const Rgb kRandomColor{120, 120, 120};
 
@@ -43,15 +45,20 @@ std::string Num(double v) {
 HistoryPoint ReadPoint(const JsonReader& e) {
   HistoryPoint p;
   p.env_steps = e.Int("env_steps");
-  if (p.env_steps < 0) e.Field("env_steps").Fail("expected a non-negative count");
+  if (p.env_steps < 0)
+    e.Field("env_steps").Fail("expected a non-negative count");
   if (e.Has("updates")) p.updates = e.Int("updates");
-  for (const auto& [key, value] : {std::make_pair("success_suitable_room", &p.success_suitable_room),
-                                   std::make_pair("success_expert_step", &p.success_expert_step)}) {
+  for (const auto& [key, value] :
+       {std::make_pair("success_suitable_room", &p.success_suitable_room),
+        std::make_pair("success_expert_step", &p.success_expert_step)}) {
     *value = e.Double(key);
-    if (*value < 0 || *value > kMaxPct) e.Field(key).Fail("expected a percentage in [0, 100]");
+    if (*value < 0 || *value > kMaxPct)
+      e.Field(key).Fail("expected a percentage in [0, 100]");
   }
-  if (e.Has("episodes_suitable_room")) p.episodes_suitable_room = e.Int("episodes_suitable_room");
-  if (e.Has("episodes_expert_step")) p.episodes_expert_step = e.Int("episodes_expert_step");
+  if (e.Has("episodes_suitable_room"))
+    p.episodes_suitable_room = e.Int("episodes_suitable_room");
+  if (e.Has("episodes_expert_step"))
+    p.episodes_expert_step = e.Int("episodes_expert_step");
   return p;
 }
 
@@ -73,23 +80,39 @@ Json StatsJson(const Stats& s, int runs) {
   return {{"mean", s.mean}, {"min", s.min}, {"max", s.max}, {"runs", runs}};
 }
 
+Json PointJson(const Fig3Point& p) {
+  return {{"env_steps", p.env_steps},
+          {"mean", p.mean},
+          {"min", p.min},
+          {"max", p.max},
+          {"runs", p.runs},
+          {"expert_step_mean", p.expert_step_mean},
+          {"expert_step_min", p.expert_step_min},
+          {"expert_step_max", p.expert_step_max}};
+}
+
 // The random agent's success on `task`: the suitable-room protocol (the
 // curves' protocol) and, when the report has it, the expert-step one.
 Json RandomLevel(const JsonReader& report, int task) {
   const std::string name = kTaskNames[task];
   if (!report.Has("suitable-room"))
-    report.Fail("has no \"suitable-room\" results (written by nmc eval subpolicies since it "
-                "evaluates from suitable-room spawns; rerun it)");
-  const JsonReader s = report.Field("suitable-room").Field("random").Field(name);
+    report.Fail(
+        "has no \"suitable-room\" results (written by nmc eval subpolicies "
+        "since it "
+        "evaluates from suitable-room spawns; rerun it)");
+  const JsonReader s =
+      report.Field("suitable-room").Field("random").Field(name);
   Json j = {{"success_pct", s.Double("success_pct")}};
   if (s.Has("episodes")) j["episodes"] = s.Int("episodes");
   if (report.Has("random"))
-    j["expert_step_success_pct"] = report.Field("random").Field(name).Double("success_pct");
+    j["expert_step_success_pct"] =
+        report.Field("random").Field(name).Double("success_pct");
   return j;
 }
 
 // The series of one regime's averaged curve, with its min-max band.
-LineSeries CurveSeries(const std::string& name, const std::vector<Fig3Point>& points, Rgb color) {
+LineSeries CurveSeries(const std::string& name,
+                       const std::vector<Fig3Point>& points, Rgb color) {
   LineSeries s;
   s.name = name;
   s.color = color;
@@ -103,7 +126,8 @@ LineSeries CurveSeries(const std::string& name, const std::vector<Fig3Point>& po
   return s;
 }
 
-LineSeries LevelSeries(const std::string& name, double level, double x_max, Rgb color) {
+LineSeries LevelSeries(const std::string& name, double level, double x_max,
+                       Rgb color) {
   LineSeries s;
   s.name = name;
   s.color = color;
@@ -124,10 +148,13 @@ struct MasterBc {
 MasterBc ReadMasterBc(const std::string& path) {
   const nn::Checkpoint c = nn::ReadCheckpointHeader(path);
   if (c.kind != "master")
-    ThrowInputError(path, "kind", "is '" + c.kind + "', expected 'master' (the BC master checkpoint)");
+    ThrowInputError(
+        path, "kind",
+        "is '" + c.kind + "', expected 'master' (the BC master checkpoint)");
   const JsonReader state(c.state, path, "state");
   if (state.Has("rl"))
-    state.Field("rl").Fail("this is an RL checkpoint; Fig. 3d needs the behaviour-cloned master");
+    state.Field("rl").Fail(
+        "this is an RL checkpoint; Fig. 3d needs the behaviour-cloned master");
   const JsonReader history = state.Field("history");
   const size_t n = history.ArraySize();
   if (n == 0) history.Fail("is empty: no epoch has been trained");
@@ -144,8 +171,10 @@ MasterBc ReadMasterBc(const std::string& path) {
     const int64_t epoch = h.Int("epoch");
     const double tl = h.Double("train_loss");
     // Without validation sequences the loss is not a number (null in JSON).
-    const double vl = h.Field("val_loss").json().is_null() ? nan : h.Double("val_loss");
-    if (std::isfinite(vl) && !(vl >= best_val)) best_val = vl, best_epoch = epoch;
+    const double vl =
+        h.Field("val_loss").json().is_null() ? nan : h.Double("val_loss");
+    if (std::isfinite(vl) && !(vl >= best_val))
+      best_val = vl, best_epoch = epoch;
     m.train.x.push_back(static_cast<double>(epoch));
     m.train.y.push_back(tl);
     m.val.x.push_back(static_cast<double>(epoch));
@@ -155,8 +184,10 @@ MasterBc ReadMasterBc(const std::string& path) {
   m.summary = {{"checkpoint", path},
                {"epochs", n},
                {"final_train_loss", m.train.y.back()},
-               {"final_val_loss", std::isfinite(m.val.y.back()) ? Json(m.val.y.back()) : Json()}};
-  if (best_epoch >= 0) m.summary["best_val_loss"] = best_val, m.summary["best_epoch"] = best_epoch;
+               {"final_val_loss",
+                std::isfinite(m.val.y.back()) ? Json(m.val.y.back()) : Json()}};
+  if (best_epoch >= 0)
+    m.summary["best_val_loss"] = best_val, m.summary["best_epoch"] = best_epoch;
   return m;
 }
 
@@ -183,12 +214,14 @@ RunHistory LoadRunHistory(const std::string& path) {
   const JsonReader r(j, path);
   const std::string model = r.String("model");
   if (model != "subpolicies")
-    r.Field("model").Fail("is '" + model + "': Fig. 3 plots sub-policy runs (\"subpolicies\")");
+    r.Field("model").Fail("is '" + model +
+                          "': Fig. 3 plots sub-policy runs (\"subpolicies\")");
   RunHistory h;
   h.path = path;
   const int64_t task = r.Int("task");
   if (task < 0 || task >= kNumTasks)
-    r.Field("task").Fail("expected 0 (exit-room), 1 (find-room) or 2 (find-object)");
+    r.Field("task").Fail(
+        "expected 0 (exit-room), 1 (find-room) or 2 (find-object)");
   h.task = static_cast<int>(task);
   h.from_bc = !r.Field("inputs").String("init").empty();
   const JsonReader ev = r.Field("evaluations");
@@ -198,7 +231,9 @@ RunHistory LoadRunHistory(const std::string& path) {
     const JsonReader e = ev.At(i);
     h.evaluations.push_back(ReadPoint(e));
     if (i > 0 && h.evaluations[i].env_steps < h.evaluations[i - 1].env_steps)
-      e.Field("env_steps").Fail("goes back from " + std::to_string(h.evaluations[i - 1].env_steps));
+      e.Field("env_steps")
+          .Fail("goes back from " +
+                std::to_string(h.evaluations[i - 1].env_steps));
   }
   return h;
 }
@@ -221,7 +256,8 @@ std::vector<Fig3Point> AverageRuns(const std::vector<RunHistory>& runs) {
     o.env_steps = Summarise(steps).mean;
     const Stats s = Summarise(suitable), e = Summarise(expert);
     o.mean = s.mean, o.min = s.min, o.max = s.max;
-    o.expert_step_mean = e.mean, o.expert_step_min = e.min, o.expert_step_max = e.max;
+    o.expert_step_mean = e.mean, o.expert_step_min = e.min,
+    o.expert_step_max = e.max;
   }
   // Index alignment only holds if the runs share an evaluation schedule.
   for (size_t i = 0; i < n && n > 1; ++i) {
@@ -232,36 +268,46 @@ std::vector<Fig3Point> AverageRuns(const std::vector<RunHistory>& runs) {
     const RunHistory* hi = nullptr;
     for (const RunHistory& r : runs) {
       if (i >= r.evaluations.size()) continue;
-      if (!lo || r.evaluations[i].env_steps < lo->evaluations[i].env_steps) lo = &r;
-      if (!hi || r.evaluations[i].env_steps > hi->evaluations[i].env_steps) hi = &r;
+      if (!lo || r.evaluations[i].env_steps < lo->evaluations[i].env_steps)
+        lo = &r;
+      if (!hi || r.evaluations[i].env_steps > hi->evaluations[i].env_steps)
+        hi = &r;
     }
-    const double spread = static_cast<double>(hi->evaluations[i].env_steps - lo->evaluations[i].env_steps);
+    const double spread = static_cast<double>(hi->evaluations[i].env_steps -
+                                              lo->evaluations[i].env_steps);
     if (spread > 0 && spread > kMaxScheduleSpread * gap)
-      ThrowInputError(hi->path, "evaluations[" + std::to_string(i) + "].env_steps",
-                      "is " + std::to_string(hi->evaluations[i].env_steps) + " but " + lo->path +
-                          " evaluates at " + std::to_string(lo->evaluations[i].env_steps) +
-                          " there; runs with different evaluation schedules (eval_every) cannot "
+      ThrowInputError(hi->path,
+                      "evaluations[" + std::to_string(i) + "].env_steps",
+                      "is " + std::to_string(hi->evaluations[i].env_steps) +
+                          " but " + lo->path + " evaluates at " +
+                          std::to_string(lo->evaluations[i].env_steps) +
+                          " there; runs with different evaluation schedules "
+                          "(eval_every) cannot "
                           "be averaged point by point");
   }
   return out;
 }
 
 Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
-  if (inputs.histories.empty()) ThrowInputError("Fig. 3", "histories", "no history files given");
+  if (inputs.histories.empty())
+    ThrowInputError("Fig. 3", "histories", "no history files given");
   // Everything is read and checked first, so that bad input leaves out_dir
   // as it was. runs[task][from_bc]:
   std::vector<RunHistory> runs[kNumTasks][2];
   std::set<std::string> seen;
   for (const std::string& path : inputs.histories) {
     std::error_code ec;
-    const std::string key = std::filesystem::weakly_canonical(path, ec).string();
+    const std::string key =
+        std::filesystem::weakly_canonical(path, ec).string();
     if (!seen.insert(ec ? path : key).second)
-      ThrowInputError(path, "", "given twice: its run would count twice in the mean");
+      ThrowInputError(path, "",
+                      "given twice: its run would count twice in the mean");
     RunHistory h = LoadRunHistory(path);
     runs[h.task][h.from_bc].push_back(std::move(h));
   }
   Json random_report;
-  if (!inputs.random_eval.empty()) random_report = LoadJsonFile(inputs.random_eval);
+  if (!inputs.random_eval.empty())
+    random_report = LoadJsonFile(inputs.random_eval);
 
   std::vector<Panel> panels;
   for (int task = 0; task < kNumTasks; ++task) {
@@ -272,7 +318,8 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
     Json& tj = panel.summary;
     tj = {{"task", task}};
     panel.csv =
-        "regime,env_steps,mean,min,max,runs,expert_step_mean,expert_step_min,expert_step_max\n";
+        "regime,env_steps,mean,min,max,runs,expert_step_mean,expert_step_min,"
+        "expert_step_max\n";
     double x_max = 0;
     for (bool from_bc : {true, false}) {
       const std::vector<RunHistory>& rs = runs[task][from_bc];
@@ -280,46 +327,46 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
       const std::string regime = Fig3RegimeName(from_bc);
       const std::vector<Fig3Point> points = AverageRuns(rs);
       for (const Fig3Point& p : points)
-        panel.csv += regime + "," + Num(p.env_steps) + "," + Num(p.mean) + "," + Num(p.min) + "," +
-                     Num(p.max) + "," + std::to_string(p.runs) + "," + Num(p.expert_step_mean) +
-                     "," + Num(p.expert_step_min) + "," + Num(p.expert_step_max) + "\n";
+        panel.csv += regime + "," + Num(p.env_steps) + "," + Num(p.mean) + "," +
+                     Num(p.min) + "," + Num(p.max) + "," +
+                     std::to_string(p.runs) + "," + Num(p.expert_step_mean) +
+                     "," + Num(p.expert_step_min) + "," +
+                     Num(p.expert_step_max) + "\n";
       x_max = std::max(x_max, points.back().env_steps);
       // The final point is the last one that every run reaches, so that a
       // run still in progress does not leave one seed standing for all.
       size_t common = points.size();
-      for (const RunHistory& r : rs) common = std::min(common, r.evaluations.size());
-      const Fig3Point& f = points[common - 1];
+      for (const RunHistory& r : rs)
+        common = std::min(common, r.evaluations.size());
+      // "last" is the curve's end, however few runs reach it.
       Json rj = {{"runs", rs.size()},
                  {"points", points.size()},
-                 {"final",
-                  {{"env_steps", f.env_steps},
-                   {"mean", f.mean},
-                   {"min", f.min},
-                   {"max", f.max},
-                   {"runs", f.runs},
-                   {"expert_step_mean", f.expert_step_mean},
-                   {"expert_step_min", f.expert_step_min},
-                   {"expert_step_max", f.expert_step_max}}},
+                 {"final", PointJson(points[common - 1])},
+                 {"last", PointJson(points.back())},
                  {"histories", Json::array()}};
       for (const RunHistory& r : rs) rj["histories"].push_back(r.path);
       tj["regimes"][regime] = rj;
       const std::string legend = regime + " (" + std::to_string(rs.size()) +
                                  (rs.size() == 1 ? " run)" : " runs, min-max)");
-      panel.series.push_back(CurveSeries(legend, points, SeriesColor(from_bc ? 0 : 1)));
+      panel.series.push_back(
+          CurveSeries(legend, points, SeriesColor(from_bc ? 0 : 1)));
     }
     // BC: the BC+A3C runs before any reinforcement, at env step 0.
     std::vector<double> bc;
     for (const RunHistory& r : runs[task][1])
-      if (r.evaluations.front().env_steps == 0) bc.push_back(r.evaluations.front().success_suitable_room);
+      if (r.evaluations.front().env_steps == 0)
+        bc.push_back(r.evaluations.front().success_suitable_room);
     if (!bc.empty()) {
       const Stats s = Summarise(bc);
       tj["bc"] = StatsJson(s, static_cast<int>(bc.size()));
       panel.series.push_back(LevelSeries("BC", s.mean, x_max, SeriesColor(2)));
     }
     if (!inputs.random_eval.empty()) {
-      tj["random"] = RandomLevel(JsonReader(random_report, inputs.random_eval), task);
+      tj["random"] =
+          RandomLevel(JsonReader(random_report, inputs.random_eval), task);
       panel.series.push_back(
-          LevelSeries("random", tj["random"]["success_pct"].get<double>(), x_max, kRandomColor));
+          LevelSeries("random", tj["random"]["success_pct"].get<double>(),
+                      x_max, kRandomColor));
     }
     panels.push_back(std::move(panel));
   }
@@ -338,8 +385,8 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
     axes.y_label = "success (%), from a suitable room";
     axes.y_min = 0;
     axes.y_max = kMaxPct;
-    SavePng(png_path, LineChart(std::string("Fig. 3") + kPanel[panel.task] + ": " + panel.name +
-                                    " sub-policy",
+    SavePng(png_path, LineChart(std::string("Fig. 3") + kPanel[panel.task] +
+                                    ": " + panel.name + " sub-policy",
                                 panel.series, axes));
     panel.summary["csv"] = csv_path;
     panel.summary["png"] = png_path;
@@ -347,13 +394,15 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
     files.push_back(png_path);
     tasks[panel.name] = panel.summary;
   }
-  Json summary = {{"protocol", "success from a spawn in a suitable room (expert-step in the CSV)"},
-                  {"tasks", tasks},
-                  {"inputs",
-                   {{"histories", inputs.histories},
-                    {"random", inputs.random_eval},
-                    {"master_bc", inputs.master_bc}}},
-                  {"master_bc", nullptr}};
+  Json summary = {
+      {"protocol",
+       "success from a spawn in a suitable room (expert-step in the CSV)"},
+      {"tasks", tasks},
+      {"inputs",
+       {{"histories", inputs.histories},
+        {"random", inputs.random_eval},
+        {"master_bc", inputs.master_bc}}},
+      {"master_bc", nullptr}};
   if (!inputs.master_bc.empty()) {
     const std::string csv_path = out_dir + "/fig3d_master_bc.csv";
     const std::string png_path = out_dir + "/fig3d_master_bc.png";
@@ -362,7 +411,8 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
     axes.x_label = "epoch";
     axes.x_integer = true;
     axes.y_label = "loss (cross-entropy per decision)";
-    SavePng(png_path, LineChart("Fig. 3d: master behaviour cloning", {master.train, master.val}, axes));
+    SavePng(png_path, LineChart("Fig. 3d: master behaviour cloning",
+                                {master.train, master.val}, axes));
     master.summary["csv"] = csv_path;
     master.summary["png"] = png_path;
     files.push_back(csv_path);

@@ -28,18 +28,21 @@ namespace nmc::eval {
 struct HistoryPoint {
   int64_t env_steps = 0;
   int64_t updates = 0;
-  double success_suitable_room = 0;  // from a spawn in a suitable room (the paper's protocol)
+  // From a spawn in a suitable room (the paper's protocol).
+  double success_suitable_room = 0;
   int64_t episodes_suitable_room = 0;
-  double success_expert_step = 0;    // from the expert's own spawn for the subgoal
+  // From the expert's own spawn for the subgoal.
+  double success_expert_step = 0;
   int64_t episodes_expert_step = 0;
 };
 
 // A sub-policy RL run as Fig. 3 reads it.
 struct RunHistory {
-  std::string path;                       // the file it came from
-  int task = 0;                           // 0 exit-room, 1 find-room, 2 find-object
-  bool from_bc = false;                   // inputs.init non-empty: BC+A3C, else A3C
-  std::vector<HistoryPoint> evaluations;  // env_steps non-decreasing, at least one
+  std::string path;      // the file it came from
+  int task = 0;          // 0 exit-room, 1 find-room, 2 find-object
+  bool from_bc = false;  // inputs.init non-empty: BC+A3C, else A3C
+  // At least one; env_steps non-decreasing.
+  std::vector<HistoryPoint> evaluations;
 };
 
 // Reads a <ckpt>.history.json of a sub-policy run. Throws InputError naming
@@ -57,9 +60,10 @@ const char* Fig3RegimeName(bool from_bc);
 // (runs of one regime evaluate at about the same env steps), `runs` of them
 // reaching it.
 struct Fig3Point {
-  double env_steps = 0;  // mean over the runs
+  double env_steps = 0;               // mean over the runs
   double mean = 0, min = 0, max = 0;  // suitable-room success, percent
-  double expert_step_mean = 0, expert_step_min = 0, expert_step_max = 0;  // percent
+  // Expert-step success, percent.
+  double expert_step_mean = 0, expert_step_min = 0, expert_step_max = 0;
   int runs = 0;
 };
 
@@ -71,9 +75,10 @@ std::vector<Fig3Point> AverageRuns(const std::vector<RunHistory>& runs);
 
 // What WriteFig3 reads; empty paths leave that part out.
 struct Fig3Inputs {
-  std::vector<std::string> histories;  // sub-policy RL histories, any tasks and regimes
-  std::string random_eval;             // nmc eval subpolicies report: the random level
-  std::string master_bc;               // BC master checkpoint: Fig. 3d
+  // Sub-policy RL histories, any tasks and regimes.
+  std::vector<std::string> histories;
+  std::string random_eval;  // nmc eval subpolicies report: the random level
+  std::string master_bc;    // BC master checkpoint: Fig. 3d
 };
 
 // Writes into `out_dir` (created if missing), each file atomically:
@@ -86,8 +91,9 @@ struct Fig3Inputs {
 //   fig3d_master_bc.csv/.png   epoch, train_loss, val_loss (with master_bc)
 //   fig3.json         the summary it returns: per task and regime the final
 //                     point (the last one every run of the regime reaches:
-//                     env_steps, mean, min, max, runs), the BC and random
-//                     levels, the input files and the files written.
+//                     env_steps, mean, min, max, runs; and as "last" the
+//                     curve's end, however few runs reach it), the BC and
+//                     random levels, the input files and the files written.
 // Throws InputError naming the file and field on bad input: no histories, a
 // missing or malformed file, the same file twice, a random report without
 // the suitable-room protocol, a checkpoint that is not a BC master's.

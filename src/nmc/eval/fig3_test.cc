@@ -44,20 +44,25 @@ Json History(int task, bool from_bc, const std::vector<int64_t>& steps,
   return {{"model", "subpolicies"},
           {"task", task},
           {"config", Json::object()},
-          {"inputs", {{"init", from_bc ? "out/subpolicies.ckpt" : ""}, {"subpolicies", ""}, {"vqa", ""}}},
+          {"inputs",
+           {{"init", from_bc ? "out/subpolicies.ckpt" : ""},
+            {"subpolicies", ""},
+            {"vqa", ""}}},
           {"updates", Json::array()},
           {"evaluations", evals},
           {"curriculum", Json::object()}};
 }
 
-std::string Write(const std::string& dir, const std::string& name, const Json& j) {
+std::string Write(const std::string& dir, const std::string& name,
+                  const Json& j) {
   const std::string path = dir + "/" + name;
   testing::WriteBytes(path, j.dump());
   return path;
 }
 
 // Rows of a CSV file as column name -> cell.
-std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path) {
+std::vector<std::map<std::string, std::string>> ReadCsv(
+    const std::string& path) {
   std::istringstream in(ReadFile(path));
   std::string line;
   std::vector<std::string> header;
@@ -74,7 +79,8 @@ std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path)
   while (std::getline(in, line)) {
     const std::vector<std::string> cells = split(line);
     std::map<std::string, std::string> row;
-    for (size_t i = 0; i < header.size() && i < cells.size(); ++i) row[header[i]] = cells[i];
+    for (size_t i = 0; i < header.size() && i < cells.size(); ++i)
+      row[header[i]] = cells[i];
     rows.push_back(row);
   }
   return rows;
@@ -82,17 +88,24 @@ std::vector<std::map<std::string, std::string>> ReadCsv(const std::string& path)
 
 // Three BC+A3C runs of exit-room (one stopped early) and one A3C run.
 std::vector<std::string> ExitRoomRuns(const std::string& dir) {
-  return {Write(dir, "bc_a.history.json", History(0, true, {0, 10000, 20000}, {40, 50, 70})),
-          Write(dir, "bc_b.history.json", History(0, true, {0, 10400, 20800}, {50, 60, 80})),
-          Write(dir, "bc_c.history.json", History(0, true, {0, 10200}, {30, 40})),
-          Write(dir, "a3c.history.json", History(0, false, {0, 10000}, {0, 5}))};
+  return {
+      Write(dir, "bc_a.history.json",
+            History(0, true, {0, 10000, 20000}, {40, 50, 70})),
+      Write(dir, "bc_b.history.json",
+            History(0, true, {0, 10400, 20800}, {50, 60, 80})),
+      Write(dir, "bc_c.history.json", History(0, true, {0, 10200}, {30, 40})),
+      Write(dir, "a3c.history.json", History(0, false, {0, 10000}, {0, 5}))};
 }
 
 Json RandomReport() {
   auto tasks = [](double pct) {
-    return Json{{"exit-room", {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}},
-                {"find-room", {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}},
-                {"find-object", {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}}};
+    return Json{
+        {"exit-room",
+         {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}},
+        {"find-room",
+         {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}},
+        {"find-object",
+         {{"success_pct", pct}, {"stopped_pct", 1.0}, {"episodes", 40}}}};
   };
   return {{"split", "val"},
           {"bc", tasks(45)},
@@ -155,9 +168,14 @@ TEST(Fig3Test, AveragesRunsByEvaluationIndex) {
   // The final point is the last that all three runs reach (index 1).
   EXPECT_DOUBLE_EQ(t["regimes"]["BC+A3C"]["final"]["mean"].get<double>(), 50);
   EXPECT_EQ(t["regimes"]["BC+A3C"]["runs"], 3);
-  EXPECT_DOUBLE_EQ(t["regimes"]["A3C"]["final"]["env_steps"].get<double>(), 10000);
-  EXPECT_DOUBLE_EQ(t["bc"]["mean"].get<double>(), 40);  // (40 + 50 + 30) / 3 at step 0
-  EXPECT_DOUBLE_EQ(t["random"]["success_pct"].get<double>(), 7.5);       // suitable-room
+  EXPECT_DOUBLE_EQ(t["regimes"]["BC+A3C"]["last"]["mean"].get<double>(), 75);
+  EXPECT_EQ(t["regimes"]["BC+A3C"]["last"]["runs"], 2);
+  EXPECT_DOUBLE_EQ(t["regimes"]["A3C"]["final"]["env_steps"].get<double>(),
+                   10000);
+  EXPECT_DOUBLE_EQ(t["bc"]["mean"].get<double>(),
+                   40);  // (40 + 50 + 30) / 3 at step 0
+  EXPECT_DOUBLE_EQ(t["random"]["success_pct"].get<double>(),
+                   7.5);  // suitable-room
   EXPECT_DOUBLE_EQ(t["random"]["expert_step_success_pct"].get<double>(), 3);
   EXPECT_FALSE(summary["tasks"].contains("find-room"));
   EXPECT_FALSE(fs::exists(out + "/fig3_find-room.png"));
@@ -179,21 +197,24 @@ TEST(Fig3Test, AveragesRunsByEvaluationIndex) {
 TEST(Fig3Test, WritesOnePanelPerTaskWithoutOptionalInputs) {
   const std::string dir = testing::FreshDir("fig3", "tasks");
   Fig3Inputs in;
-  in.histories = {Write(dir, "er.history.json", History(0, false, {0, 100}, {0, 10})),
-                  Write(dir, "fo.history.json", History(2, true, {0, 100}, {20, 30}))};
+  in.histories = {
+      Write(dir, "er.history.json", History(0, false, {0, 100}, {0, 10})),
+      Write(dir, "fo.history.json", History(2, true, {0, 100}, {20, 30}))};
   const Json summary = WriteFig3(in, dir + "/out");
   EXPECT_TRUE(fs::exists(dir + "/out/fig3_exit-room.png"));
   EXPECT_TRUE(fs::exists(dir + "/out/fig3_find-object.png"));
   EXPECT_FALSE(fs::exists(dir + "/out/fig3d_master_bc.csv"));
   EXPECT_TRUE(summary["master_bc"].is_null());
   EXPECT_FALSE(summary["tasks"]["exit-room"].contains("bc"));  // no BC+A3C run
-  EXPECT_DOUBLE_EQ(summary["tasks"]["find-object"]["bc"]["mean"].get<double>(), 20);
+  EXPECT_DOUBLE_EQ(summary["tasks"]["find-object"]["bc"]["mean"].get<double>(),
+                   20);
 }
 
 TEST(Fig3Test, BadHistoriesNameTheFileAndField) {
   const std::string dir = testing::FreshDir("fig3", "bad");
   const std::string out = dir + "/out";
-  const std::string good = Write(dir, "good.history.json", History(0, true, {0, 100}, {1, 2}));
+  const std::string good =
+      Write(dir, "good.history.json", History(0, true, {0, 100}, {1, 2}));
   auto run = [&](std::vector<std::string> histories) {
     return [=] {
       Fig3Inputs in;
@@ -201,22 +222,28 @@ TEST(Fig3Test, BadHistoriesNameTheFileAndField) {
       WriteFig3(in, out);
     };
   };
-  ExpectInputError(run({good, dir + "/missing.history.json"}), {"missing.history.json"});
+  ExpectInputError(run({good, dir + "/missing.history.json"}),
+                   {"missing.history.json"});
   Json empty = History(0, true, {}, {});
   const std::string no_evals = Write(dir, "no_evals.history.json", empty);
-  ExpectInputError(run({good, no_evals}), {"no_evals.history.json", "evaluations"});
+  ExpectInputError(run({good, no_evals}),
+                   {"no_evals.history.json", "evaluations"});
   Json master = History(0, true, {0}, {1});
   master["model"] = "master";
-  ExpectInputError(run({Write(dir, "master.history.json", master)}), {"master.history.json", "model"});
+  ExpectInputError(run({Write(dir, "master.history.json", master)}),
+                   {"master.history.json", "model"});
   Json bad_task = History(5, true, {0}, {1});
-  ExpectInputError(run({Write(dir, "task.history.json", bad_task)}), {"task.history.json", "task"});
+  ExpectInputError(run({Write(dir, "task.history.json", bad_task)}),
+                   {"task.history.json", "task"});
   Json no_success = History(0, true, {0, 100}, {1, 2});
   no_success["evaluations"][1].erase("success_suitable_room");
   ExpectInputError(run({Write(dir, "ns.history.json", no_success)}),
                    {"ns.history.json", "evaluations[1].success_suitable_room"});
   // Same regime, evaluated every 100 and every 200 steps.
-  const std::string slow = Write(dir, "slow.history.json", History(0, true, {0, 200, 400}, {1, 2, 3}));
-  ExpectInputError(run({good, slow}), {"slow.history.json", "evaluations[1].env_steps"});
+  const std::string slow = Write(dir, "slow.history.json",
+                                 History(0, true, {0, 200, 400}, {1, 2, 3}));
+  ExpectInputError(run({good, slow}),
+                   {"slow.history.json", "evaluations[1].env_steps"});
   ExpectInputError(run({good, good}), {"good.history.json", "twice"});
   ExpectInputError(run({}), {"histories"});
   // Nothing was written on the way.
@@ -227,11 +254,13 @@ TEST(Fig3Test, BadRandomReportOrCheckpointNamesTheFile) {
   const std::string dir = testing::FreshDir("fig3", "bad_inputs");
   const std::string out = dir + "/out";
   Fig3Inputs in;
-  in.histories = {Write(dir, "good.history.json", History(1, true, {0, 100}, {1, 2}))};
+  in.histories = {
+      Write(dir, "good.history.json", History(1, true, {0, 100}, {1, 2}))};
   Json old = RandomReport();
   old.erase("suitable-room");  // written before the suitable-room protocol
   in.random_eval = Write(dir, "old_eval.json", old);
-  ExpectInputError([&] { WriteFig3(in, out); }, {"old_eval.json", "suitable-room"});
+  ExpectInputError([&] { WriteFig3(in, out); },
+                   {"old_eval.json", "suitable-room"});
   in.random_eval.clear();
   in.master_bc = MasterCheckpoint(dir, "subpolicies");
   ExpectInputError([&] { WriteFig3(in, out); }, {"subpolicies.ckpt", "kind"});

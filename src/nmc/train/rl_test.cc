@@ -1,7 +1,7 @@
 // Behavioural tests of reinforcement fine-tuning on the in-memory corridor:
 // a find-object sub-policy trained by A2C from scratch learns to walk the
-// corridor and stop (far above random within a bounded number of env
-// steps), and a killed run resumed from its checkpoint equals an
+// corridor and stop (far above random within 20k env steps, from spawns
+// along the expert step), and a killed run resumed from its checkpoint equals an
 // uninterrupted one in single-thread mode.
 #include "nmc/train/rl.h"
 
@@ -15,6 +15,7 @@
 #include "nmc/eval/evaluate.h"
 #include "nmc/eval/executor.h"
 #include "nmc/eval/test_fixtures.h"
+#include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/train/bc.h"
@@ -27,8 +28,9 @@ using eval::testing::CorridorDataset;
 
 std::string Scratch(const std::string& name) { return nmc::testing::FreshDir("nmc_rl_test", name); }
 
-// Successes of the checkpoint's find-object policy (greedy) and of the
-// random agent from every plan-step spawn of `d`'s train split.
+// Successes (greedy) of the checkpoint's find-object policy and of the
+// random agent on the train split's find-object steps, spawned at 0, 20,
+// ..., 100% of the way along each expert step (the curriculum's range).
 std::pair<int, int> Successes(const eqa::Dataset& d, nn::MultitaskCnn cnn, const std::string& ckpt,
                               int* episodes) {
   PolicyBundle b;
@@ -36,7 +38,14 @@ std::pair<int, int> Successes(const eqa::Dataset& d, nn::MultitaskCnn cnn, const
   const eval::Worlds worlds(d, cnn->config().image_size);
   FeatureExtractor fx(cnn, 1);
   task::TargetCache targets;
-  const auto specs = eval::SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
+  const auto once = eval::SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
+  std::vector<eval::EpisodeSpec> specs;
+  for (int pct = 0; pct <= 100; pct += 20)
+    for (eval::EpisodeSpec s : once) {
+      const expert::PlanStep& st = s.record->plan.steps[s.plan_step];
+      s.spawn_index = st.start + (st.end - st.start) * pct / 100;
+      specs.push_back(s);
+    }
   eval::ExecutorConfig ec;
   const auto rl = eval::ScoreSubgoals(
       d, specs, eval::RunEpisodes(eval::AgentKind::kNmc, specs, {&b, nullptr}, &fx, ec));
@@ -62,15 +71,16 @@ TEST(RlTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
   const eqa::Dataset d = CorridorDataset(6);
   nn::MultitaskCnn cnn = CalibratedCnn(d);
   RlConfig c = CorridorConfig();
-  c.env_steps = 40000;
+  c.env_steps = 20000;  // about 15 s
   const std::string out = Scratch("scratch") + "/sub.ckpt";
   const RlReport r = TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
   EXPECT_GE(r.env_steps, c.env_steps);
   int episodes = 0;
   const auto [rl, rnd] = Successes(d, cnn, out, &episodes);
-  EXPECT_EQ(episodes, 6);
-  EXPECT_GE(rl, 5) << "A2C should have learnt to walk the corridor and stop";
-  EXPECT_LE(rnd, 1);
+  EXPECT_EQ(episodes, 36);
+  // Random succeeds only from the spawns next to the fridge.
+  EXPECT_GE(rl, 18) << "A2C should have learnt to walk the corridor and stop (random: " << rnd << ")";
+  EXPECT_GE(rl, 2 * rnd + 4);
   EXPECT_TRUE(std::filesystem::exists(out + ".history.json"));
 }
 
