@@ -4,8 +4,12 @@
 # dataset -> multitask CNN -> VQA -> behaviour cloning of the NMC master,
 # the sub-policies and PACMAN -> sub-policy, master and full EQA evaluation
 # (NMC, PACMAN, random, oracle) -> a rendered episode of each agent.
+# then reinforcement fine-tuning (sub-policy A2C+GAE per task, from BC and
+# from scratch, RL_SEEDS runs each; the master on the fine-tuned
+# sub-policies; PACMAN's REINFORCE), Table 1 with all six rows and Fig. 3.
 # Training lengths can be shortened for a smoke run:
-#   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 scripts/pipeline.sh tiny out/tiny
+#   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
+#     PACMAN_RL_STEPS=2000 RL_SEEDS=1 scripts/pipeline.sh tiny out/tiny
 # Every step resumes: a finished step is skipped or returns at once, and a
 # killed training run continues from its last checkpoint.
 set -euo pipefail
@@ -22,6 +26,10 @@ cnn_steps="${CNN_STEPS:-3000}"
 vqa_epochs="${VQA_EPOCHS:-200}"
 bc_sets=()
 [ -z "${BC_EPOCHS:-}" ] || bc_sets=(--set "epochs=$BC_EPOCHS")
+rl_steps="${RL_STEPS:-60000}"               # per sub-policy run
+master_rl_steps="${MASTER_RL_STEPS:-60000}"
+pacman_rl_steps="${PACMAN_RL_STEPS:-60000}"
+rl_seeds="${RL_SEEDS:-3}"                   # runs per Fig. 3 curve
 
 data="$out/data"
 if [ -f "$data/dataset.json" ]; then
@@ -46,21 +54,60 @@ for model in master subpolicies pacman; do
     ${bc_sets[@]+"${bc_sets[@]}"}
 done
 
+step "reinforcement fine-tuning: sub-policies"
+rl="$out/rl"
+mkdir -p "$rl"
+# Seed 1 chains the tasks (exit-room from BC, find-room from that, ...), so
+# its last checkpoint holds all three fine-tuned sub-policies for NMC
+# (BC+A3C); every run's evaluation at step 0 is still its task's BC policy.
+chain="$out/subpolicies.ckpt"
+for task in exit-room find-room find-object; do
+  for seed in $(seq 1 "$rl_seeds"); do
+    init="$out/subpolicies.ckpt"
+    [ "$seed" -ne 1 ] || init="$chain"
+    $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
+      --init "$init" --out "$rl/sub_${task}_bc_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed"
+    $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
+      --out "$rl/sub_${task}_scratch_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed"
+  done
+  chain="$rl/sub_${task}_bc_s1.ckpt"
+done
+sub_rl="$rl/sub_find-object_bc_s1.ckpt"
+
+step "reinforcement fine-tuning: master (on the fine-tuned sub-policies)"
+$nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
+  --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master.ckpt" --set "env_steps=$master_rl_steps"
+step "REINFORCE: PACMAN"
+$nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
+  --vqa "$out/vqa.ckpt" --out "$rl/pacman.ckpt" --set "env_steps=$pacman_rl_steps"
+
 step "evaluation"
 mkdir -p "$out/eval"
+rm -f "$out/eval/table1.json"  # rows are merged across runs: start clean
 common=(--data "$data" --cnn "$out/cnn.ckpt")
 $nmc eval subpolicies "${common[@]}" --subpolicies "$out/subpolicies.ckpt" \
   --out "$out/eval_subpolicies.json"
+$nmc eval subpolicies "${common[@]}" --subpolicies "$sub_rl" --label rl \
+  --out "$out/eval_subpolicies_rl.json"
 $nmc eval master "${common[@]}" --master "$out/master.ckpt"
-$nmc eval eqa "${common[@]}" --vqa "$out/vqa.ckpt" --master "$out/master.ckpt" \
-  --subpolicies "$out/subpolicies.ckpt" --pacman "$out/pacman.ckpt" \
-  --model nmc pacman random oracle --out "$out/eval" | tee "$out/eval/table1.txt"
+eqa=("${common[@]}" --vqa "$out/vqa.ckpt" --out "$out/eval")
+$nmc eval eqa "${eqa[@]}" --pacman "$out/pacman.ckpt" --model pacman --label "PACMAN (BC)"
+$nmc eval eqa "${eqa[@]}" --pacman "$rl/pacman.ckpt" --model pacman --label "PACMAN (BC+REINFORCE)"
+$nmc eval eqa "${eqa[@]}" --master "$out/master.ckpt" --subpolicies "$out/subpolicies.ckpt" \
+  --model nmc --label "NMC (BC)"
+$nmc eval eqa "${eqa[@]}" --master "$rl/master.ckpt" --subpolicies "$sub_rl" \
+  --model nmc --label "NMC (BC+A3C)"
+$nmc eval eqa "${eqa[@]}" --model random oracle | tee "$out/eval/table1.txt"
+
+step "Fig. 3"
+$nmc plot fig3 "$rl"/sub_*_s*.ckpt.history.json --random "$out/eval_subpolicies.json" \
+  --master-bc "$out/master.ckpt.last" --out "$out/fig3"
 
 step "episodes"
-for model in nmc pacman; do
+for row in nmc_bc_a3c pacman_bc_reinforce nmc_bc pacman_bc; do
   # The first T-30 episode of the test split.
-  $nmc episode render --traces "$out/eval/traces_$model.json" --data "$data" --index 1 \
-    --out "$out/episodes/$model"
+  $nmc episode render --traces "$out/eval/traces_$row.json" --data "$data" --index 1 \
+    --out "$out/episodes/$row"
 done
 echo
 echo "pipeline: done in $(( $(date +%s) - t0 )) s; Table 1: $out/eval/table1.json"

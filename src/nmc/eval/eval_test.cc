@@ -191,7 +191,19 @@ class ExecutorTest : public ::testing::Test {
     const nn::PolicyConfig pc = SmallPolicy(cnn_->feature_dim());
     bundle_.master = nn::MasterPolicy(pc);
     bundle_.subpolicies = nn::SubPolicies(pc);
+    bundle_.pacman = nn::Pacman(pc);
     bundle_.vocab = data_.vocab;
+  }
+  // The first decision the executor takes from `spec` under `warm`.
+  DecisionBatch FirstDecision(AgentKind agent, const EpisodeSpec& spec, WarmStart warm) {
+    ExecutorConfig cfg;
+    cfg.warm_start = warm;
+    cfg.max_actions = 3;
+    std::vector<DecisionBatch> seen;
+    RunEpisodes(agent, {spec}, Agents{&bundle_, nullptr}, fx_.get(), cfg, false,
+                [&](const DecisionBatch& b) { seen.push_back(b); });
+    EXPECT_FALSE(seen.empty());
+    return seen.empty() ? DecisionBatch() : seen.front();
   }
   EpisodeSpec Spec(int subgoal = -1) {
     EpisodeSpec s;
@@ -286,6 +298,45 @@ TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
   EXPECT_TRUE(t.stopped);
   EXPECT_EQ(t.poses, p.poses);
   EXPECT_EQ(t.actions, std::vector<int>(p.actions.begin(), p.actions.end() - 1));
+}
+
+TEST_F(ExecutorTest, SymmetricWarmStartLetsTheMasterChooseAtTheSpawn) {
+  EpisodeSpec spec = Spec();
+  const expert::ExpertPath& path = spec.record->path;
+  spec.spawn_index = path.size() / 2;  // inside the one find-object step
+  ASSERT_EQ(spec.record->plan.steps.size(), 2u);
+  const DecisionBatch sym = FirstDecision(AgentKind::kNmc, spec, WarmStart::kSymmetric);
+  EXPECT_EQ(sym.model, DecisionBatch::Model::kMaster);
+  EXPECT_EQ(sym.action_index, std::vector<int>{0});
+  EXPECT_GT(sym.hidden.abs().sum().item<double>(), 0) << "teacher-forced along the path";
+  // The old protocol hands NMC the expert's subgoal: a sub-policy acts first.
+  const DecisionBatch hint = FirstDecision(AgentKind::kNmc, spec, WarmStart::kSubgoalHint);
+  EXPECT_EQ(hint.model, DecisionBatch::Model::kSubPolicy);
+  EXPECT_GT(hint.hidden.abs().sum().item<double>(), 0);
+  const DecisionBatch none = FirstDecision(AgentKind::kNmc, spec, WarmStart::kNone);
+  EXPECT_EQ(none.model, DecisionBatch::Model::kMaster);
+  EXPECT_EQ(none.hidden.abs().sum().item<double>(), 0);
+}
+
+TEST_F(ExecutorTest, SymmetricWarmStartGivesPacmanTheControllerHandOff) {
+  EpisodeSpec spec = Spec();
+  const expert::ExpertPath& path = spec.record->path;
+  // A spawn two steps into a run of the same expert action.
+  const train::PacmanDecisions d = train::SplitPacman(path.actions, 5);
+  int spawn = -1;
+  for (size_t k = 0; k + 1 < d.plan_pose.size() && spawn < 0; ++k)
+    if (d.plan_action[k] != sim::kStop && d.plan_pose[k + 1] - d.plan_pose[k] >= 3 && d.plan_pose[k] > 0)
+      spawn = d.plan_pose[k] + 2;
+  ASSERT_GT(spawn, 0) << "the corridor path has a repeat of at least 3";
+  spec.spawn_index = spawn;
+  const DecisionBatch sym = FirstDecision(AgentKind::kPacman, spec, WarmStart::kSymmetric);
+  EXPECT_EQ(sym.model, DecisionBatch::Model::kController);
+  EXPECT_EQ(sym.action_index, std::vector<int>{0});
+  EXPECT_EQ(sym.prev[0].item<int64_t>(), path.actions[spawn - 1]) << "repeats the expert's action";
+  EXPECT_GT(sym.hidden.abs().sum().item<double>(), 0) << "the planner was teacher-forced";
+  const DecisionBatch hint = FirstDecision(AgentKind::kPacman, spec, WarmStart::kSubgoalHint);
+  EXPECT_EQ(hint.model, DecisionBatch::Model::kPlanner);
+  EXPECT_GT(hint.hidden.abs().sum().item<double>(), 0);
 }
 
 TEST_F(ExecutorTest, RandomAgentIsDeterministicGivenTheSeed) {

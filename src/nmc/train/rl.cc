@@ -627,13 +627,11 @@ class Trainer {
     for (int i = 0; i < n; ++i) {
       const eval::Trace& t = traces[i];
       const EpisodeSteps& e = steps[i];
-      std::vector<double> r = t.rewards;  // one per action: 0.005 x progress in steps
       const bool right = t.truth_rank == 1;
-      r.push_back(t.stopped && right ? cfg_.rewards.success : 0.0);  // at the stop
       correct += right;
-      const std::vector<double> R = task::DiscountedReturns(r, cfg_.gamma);
       double total = 0;
-      for (double x : r) total += x;
+      const std::vector<double> R =
+          PacmanReturns(t.rewards, t.stopped, right, cfg_.rewards.success, cfg_.gamma, &total);
       episode_rewards[i] = total;
       reward_sum += total;
       for (int d = 0; d < e.size(); ++d) plan_adv[i].push_back(R[e.action_index[d]] - state_.baseline);
@@ -790,6 +788,15 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   rep.steps_per_s = rep.seconds > 0 ? (st.env_steps - start_steps) / rep.seconds : 0;
   rep.history = st.evaluations;
   return rep;
+}
+
+std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, bool stopped,
+                                  bool correct, double success, double gamma, double* total) {
+  std::vector<double> r = action_rewards;
+  r.push_back(stopped && correct ? success : 0.0);  // at the stop
+  *total = 0;
+  for (double x : r) *total += x;
+  return task::DiscountedReturns(r, gamma);
 }
 
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& cfg,

@@ -94,6 +94,15 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
                  const RlConfig& config, const RlInputs& inputs, const std::string& out,
                  bool resume, bool progress);
 
+// PACMAN's REINFORCE returns for one episode as EQA's code computes them:
+// `action_rewards` (one per action: 0.005 x connMap progress in steps, 0
+// for turns and collisions) followed by the terminal reward at the stop,
+// `success` only if the agent stopped and answered correctly; R_t = r_t +
+// gamma R_{t+1}. Returns one return per action plus one for the stop
+// (A + 1 values) and the episode's total reward in *total.
+std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, bool stopped,
+                                  bool correct, double success, double gamma, double* total);
+
 // One measured stretch of sub-policy A2C on `task` (learning included) for
 // `bench rl`: env steps per second over `updates` updates after one
 // warm-up update.

@@ -16,6 +16,7 @@
 #include "nmc/eval/executor.h"
 #include "nmc/eval/test_fixtures.h"
 #include "nmc/expert/lifting.h"
+#include "nmc/task/eqa_task.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/train/bc.h"
@@ -109,6 +110,40 @@ TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
   const Json hb = nn::ReadCheckpointHeader(dir + "/part.ckpt").state["rl"];
   EXPECT_EQ(ha["env_steps"], hb["env_steps"]);
   EXPECT_EQ(ha["curriculum"]["alpha"], hb["curriculum"]["alpha"]);
+}
+
+TEST(RlTest, PacmanRewardOnAKnownTrace) {
+  // Three forward moves on EQA's connMap (progress of 1, 0 (a collision) and
+  // 0.5 steps: rewards 0.005, 0, 0.0025), a turn (0), then stop.
+  const std::vector<double> r = {0.005, 0.0, 0.0025, 0.0};
+  double total = 0;
+  const std::vector<double> R = PacmanReturns(r, true, true, 1.0, 0.99, &total);
+  ASSERT_EQ(R.size(), 5u);
+  EXPECT_DOUBLE_EQ(R[4], 1.0);                // the answer, at the stop
+  EXPECT_DOUBLE_EQ(R[3], 0.99);               // 0 + 0.99 * 1
+  EXPECT_DOUBLE_EQ(R[2], 0.0025 + 0.99 * 0.99);
+  EXPECT_DOUBLE_EQ(R[0], 0.005 + 0.99 * (0.0 + 0.99 * R[2]));
+  EXPECT_DOUBLE_EQ(total, 1.0075);
+  // No terminal reward without stopping, or for a wrong answer.
+  EXPECT_DOUBLE_EQ(PacmanReturns(r, false, true, 1.0, 0.99, &total)[4], 0.0);
+  EXPECT_DOUBLE_EQ(PacmanReturns(r, true, false, 1.0, 0.99, &total)[4], 0.0);
+  EXPECT_DOUBLE_EQ(total, 0.0075);
+  // The task layer pays 0.005 for one step of connMap progress on a forward
+  // move, nothing for a turn.
+  const eqa::Dataset d = CorridorDataset(1);
+  const eval::Worlds worlds(d, 64);
+  const sim::NavMap& nav = worlds.Of(d.houses[0].name).nav();
+  auto dist = std::make_shared<const task::TargetDistance>(nav, d.questions[0]);
+  task::RewardConfig rc;
+  rc.progress_per_step = 0.005;
+  rc.collision = 0;
+  task::EqaEpisode e(nav, dist, rc);
+  e.Reset({1.0, 0.6, 0});  // heading 0 looks east, at the fridge
+  const double d0 = e.distance();
+  const task::TaskStep fwd = e.Step(sim::kForward);
+  EXPECT_NEAR(fwd.reward, 0.005 * (d0 - e.distance()) / 0.5, 1e-12);
+  EXPECT_GT(fwd.reward, 0.003);
+  EXPECT_DOUBLE_EQ(e.Step(sim::kTurnLeft).reward, 0.0);
 }
 
 }  // namespace
