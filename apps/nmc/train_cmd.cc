@@ -256,10 +256,13 @@ void RegisterFeatureBench(CLI::App* bench) {
     auto data = std::make_shared<std::string>();
     auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
     auto updates = std::make_shared<int>(8);
+    auto init = std::make_shared<std::string>();
     auto sets = std::make_shared<std::vector<std::string>>();
     cmd->add_option("--data", *data, "dataset directory")->required();
     cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
     cmd->add_option("--updates", *updates, "timed updates (after one warm-up)")->capture_default_str();
+    cmd->add_option("--init", *init, "sub-policies checkpoint to start from (BC: the BC+A3C workload; "
+                                     "default: from scratch, whose episodes are short)");
     cmd->add_option("--set", *sets, "RL settings, e.g. --set task=0 episodes_per_update=128")->take_all();
     cmd->callback([=] {
       if (*updates < 1) ThrowInputError("--updates", "updates", "must be >= 1");
@@ -268,7 +271,7 @@ void RegisterFeatureBench(CLI::App* bench) {
       ApplySetOverrides(&cj, *sets);
       const train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
       nn::MultitaskCnn c = train::LoadCnn(*cnn);
-      const double rl = train::BenchSubpolicyRl(d, c, cfg, *updates);
+      const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates);
       // The feature pipeline alone (batch 64, uncached) on the same houses.
       const auto worlds = train::MakeWorlds(d, c->config().image_size);
       Rng rng(5);
@@ -297,6 +300,7 @@ void RegisterFeatureBench(CLI::App* bench) {
                                      {"omp_wait_policy", wait ? wait : "(unset)"}}},
                         {"rl", {{"algorithm", "sub-policy A2C + GAE (synchronous, batched), learning included"},
                                 {"task", cfg.task},
+                                {"init", init->empty() ? "scratch" : *init},
                                 {"episodes_per_update", cfg.episodes_per_update},
                                 {"image_size", c->config().image_size},
                                 {"timed_updates", *updates},

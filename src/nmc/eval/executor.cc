@@ -318,11 +318,33 @@ class ChunkRunner {
     return !st.done && static_cast<int>(e.tr.actions.size()) < e.cap;
   }
 
-  int Choose(Episode& e, const torch::Tensor& logits, bool sample) {
-    if (!sample) return static_cast<int>(logits.argmax().item<int64_t>());
-    const torch::Tensor p = torch::softmax(logits, 0).contiguous();
-    const float* d = p.data_ptr<float>();
-    return e.rng.Categorical(std::vector<double>(d, d + p.numel()));
+  // The choice of each of `rows` from its row of `logits` [n, C]: argmax
+  // (the first maximum), or a draw from the softmax where sample(k); -1
+  // where skip(k). One softmax for the whole batch: per-row tensor calls
+  // cost more than the policy's step.
+  std::vector<int> ChooseBatch(const std::vector<int>& rows, const torch::Tensor& logits,
+                               const std::function<bool(int)>& sample,
+                               const std::function<bool(int)>& skip = nullptr) {
+    const torch::Tensor lg = logits.contiguous();
+    const int C = static_cast<int>(lg.size(1));
+    const float* ld = lg.data_ptr<float>();
+    torch::Tensor pr;
+    const float* pd = nullptr;
+    std::vector<int> out(rows.size(), -1);
+    for (size_t k = 0; k < rows.size(); ++k) {
+      if (skip && skip(static_cast<int>(k))) continue;
+      const float* row = ld + k * C;
+      if (!sample(static_cast<int>(k))) {
+        out[k] = static_cast<int>(std::max_element(row, row + C) - row);
+        continue;
+      }
+      if (!pd) {
+        pr = torch::softmax(lg, 1).contiguous();
+        pd = pr.data_ptr<float>();
+      }
+      out[k] = eps_[rows[k]].rng.Categorical(std::vector<double>(pd + k * C, pd + (k + 1) * C));
+    }
+    return out;
   }
 
   torch::Tensor CurrentFeatures(const std::vector<int>& idx) {
@@ -391,8 +413,8 @@ class ChunkRunner {
       torch::Tensor feats, before;
       const nn::RecurrentOutput out = QuestionStep(
           m, prev, &hm_, [&](auto&&... a) { return p.master->Forward(a...); }, &feats, &before);
-      std::vector<int> choices(m.size());
-      for (size_t k = 0; k < m.size(); ++k) choices[k] = Choose(eps_[m[k]], out.logits[k][0], cfg_.sample);
+      const std::vector<int> choices =
+          ChooseBatch(m, out.logits.select(1, 0), [&](int) { return cfg_.sample; });
       Emit(DecisionBatch::Model::kMaster, -1, m, feats, prev, {}, before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
       for (size_t k = 0; k < m.size(); ++k) {
@@ -426,13 +448,10 @@ class ChunkRunner {
       const nn::RecurrentOutput out = p.subpolicies->task(task)->Forward(
           feats.unsqueeze(1), Longs(prev).unsqueeze(1), arg_t, before.unsqueeze(0));
       hs_.index_copy_(0, idx, out.hidden[0]);
-      std::vector<int> choices(s.size(), -1);
-      for (size_t k = 0; k < s.size(); ++k) {
-        Episode& e = eps_[s[k]];
-        if (e.sub_steps >= cfg_.subgoal_max_actions) continue;
-        choices[k] = Choose(e, out.logits[k][0],
-                            e.spec->subgoal >= 0 ? cfg_.sample : cfg_.sample_subpolicies);
-      }
+      const std::vector<int> choices = ChooseBatch(
+          s, out.logits.select(1, 0),
+          [&](int k) { return eps_[s[k]].spec->subgoal >= 0 ? cfg_.sample : cfg_.sample_subpolicies; },
+          [&](int k) { return eps_[s[k]].sub_steps >= cfg_.subgoal_max_actions; });
       Emit(DecisionBatch::Model::kSubPolicy, task, s, feats, prev, arg_t, before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
       for (size_t k = 0; k < s.size(); ++k) {
@@ -469,8 +488,7 @@ class ChunkRunner {
       const torch::Tensor feats = CurrentFeatures(c);
       const torch::Tensor state = hp_.index_select(0, idx);
       const torch::Tensor logits = p.pacman->Control(feats, Longs(action), state);
-      std::vector<int> choices(c.size());
-      for (size_t k = 0; k < c.size(); ++k) choices[k] = Choose(eps_[c[k]], logits[k], cfg_.sample);
+      const std::vector<int> choices = ChooseBatch(c, logits, [&](int) { return cfg_.sample; });
       Emit(DecisionBatch::Model::kController, -1, c, feats, action, {}, state, logits, {}, choices);
       for (size_t k = 0; k < c.size(); ++k) {
         Episode& e = eps_[c[k]];
@@ -492,8 +510,8 @@ class ChunkRunner {
     torch::Tensor feats, before;
     const nn::RecurrentOutput out = QuestionStep(
         pl, prev, &hp_, [&](auto&&... a) { return p.pacman->Plan(a...); }, &feats, &before);
-    std::vector<int> choices(pl.size());
-    for (size_t k = 0; k < pl.size(); ++k) choices[k] = Choose(eps_[pl[k]], out.logits[k][0], cfg_.sample);
+    const std::vector<int> choices =
+        ChooseBatch(pl, out.logits.select(1, 0), [&](int) { return cfg_.sample; });
     Emit(DecisionBatch::Model::kPlanner, -1, pl, feats, prev, {}, before, out.logits.select(1, 0),
          out.value.select(1, 0), choices);
     for (size_t k = 0; k < pl.size(); ++k) {

@@ -34,6 +34,8 @@ double Since(Clock::time_point t0) {
 constexpr uint64_t kSpawnStream = 0x5A000000ull;
 constexpr uint64_t kActionStream = 0xAC000000ull;
 constexpr uint64_t kTorchStream = 0x70000000ull;
+// Episodes per padded learning pass (LengthBuckets).
+constexpr int kLearnBucket = 16;
 
 }  // namespace
 
@@ -157,27 +159,30 @@ eval::DecisionHook Recorder(eval::DecisionBatch::Model model, int task,
     const bool ctrl = b.model == eval::DecisionBatch::Model::kController;
     if (b.model != model && !(ctrl && model == eval::DecisionBatch::Model::kPlanner)) return;
     if (b.model == eval::DecisionBatch::Model::kSubPolicy && b.task != task) return;
+    // Views into the batch's tensors (they keep the batch alive) and
+    // accessors: per-row copies and item() calls cost more than the step.
+    const auto prev = b.prev.accessor<int64_t, 1>();
     for (size_t k = 0; k < b.episodes.size(); ++k) {
       if (b.choices[k] < 0) continue;
       EpisodeSteps& e = (*out)[b.episodes[k]];
       if (ctrl) {
-        e.c_feats.push_back(b.features[k].clone());
-        e.c_state.push_back(b.hidden[k].clone());
-        e.c_action.push_back(b.prev[k].item<int64_t>());
+        e.c_feats.push_back(b.features[k]);
+        e.c_state.push_back(b.hidden[k]);
+        e.c_action.push_back(prev[k]);
         e.c_choice.push_back(b.choices[k]);
         e.c_index.push_back(b.action_index[k]);
         e.c_parent.push_back(e.size() - 1);  // -1: the warm-start state (hand-off)
         continue;
       }
       if (e.choice.empty()) {
-        e.h0 = b.hidden[k].clone();
-        if (b.argument.defined()) e.argument = b.argument[k].item<int64_t>();
+        e.h0 = b.hidden[k];
+        if (b.argument.defined()) e.argument = b.argument.accessor<int64_t, 1>()[k];
       }
-      e.feats.push_back(b.features[k].clone());
-      e.prev.push_back(b.prev[k].item<int64_t>());
+      e.feats.push_back(b.features[k]);
+      e.prev.push_back(prev[k]);
       e.choice.push_back(b.choices[k]);
       e.action_index.push_back(b.action_index[k]);
-      e.value.push_back(b.value.defined() ? b.value[k].item<double>() : 0.0);
+      e.value.push_back(b.value.defined() ? b.value.accessor<float, 1>()[k] : 0.0);
     }
   };
 }
@@ -190,9 +195,14 @@ struct Padded {
   torch::Tensor argument;                       // [B]
 };
 
-Padded Pad(const std::vector<EpisodeSteps>& eps) {
+// `only`: the episodes to take (all if empty); episodes without decisions
+// are left out.
+Padded Pad(const std::vector<EpisodeSteps>& eps, const std::vector<int>& only = {}) {
   Padded p;
-  for (int i = 0; i < static_cast<int>(eps.size()); ++i)
+  std::vector<int> take = only;
+  if (take.empty())
+    for (int i = 0; i < static_cast<int>(eps.size()); ++i) take.push_back(i);
+  for (int i : take)
     if (eps[i].size() > 0) {
       p.rows.push_back(i);
       p.T = std::max<int64_t>(p.T, eps[i].size());
@@ -241,29 +251,57 @@ struct LossStats {
   double policy = 0, value = 0, entropy = 0;
 };
 
-// The actor-critic loss over the masked decisions: policy gradient with
-// `adv` (normalised if asked), value regression to `ret`, entropy bonus.
-// With value_only the policy term and entropy are left out.
-torch::Tensor A2cLoss(const torch::Tensor& logits, const torch::Tensor& value, const Padded& p,
-                      torch::Tensor adv, const torch::Tensor& ret, const RlConfig& cfg,
-                      bool value_only, LossStats* stats) {
-  const torch::Tensor n = p.mask.sum().clamp_min(1);
-  if (cfg.normalize_advantages) {
-    const torch::Tensor mean = (adv * p.mask).sum() / n;
-    const torch::Tensor var = (((adv - mean) * p.mask).pow(2)).sum() / n;
-    adv = (adv - mean) / (var.sqrt() + 1e-8);
-  }
+// The actor-critic loss summed over the masked decisions: policy gradient
+// with `adv` (already normalised if asked), value regression to `ret`,
+// entropy bonus. With value_only the policy term and entropy are left out.
+// The caller divides by the number of decisions.
+torch::Tensor A2cLossSum(const torch::Tensor& logits, const torch::Tensor& value, const Padded& p,
+                         const torch::Tensor& adv, const torch::Tensor& ret, const RlConfig& cfg,
+                         bool value_only, LossStats* sums) {
   const torch::Tensor logp = torch::log_softmax(logits, 2);
   const torch::Tensor chosen = logp.gather(2, p.choice.unsqueeze(2)).squeeze(2);
   const torch::Tensor entropy = -(logp.exp() * logp).sum(2);
-  const torch::Tensor pl = -(chosen * adv * p.mask).sum() / n;
-  const torch::Tensor vl = ((value - ret).pow(2) * p.mask).sum() / n;
-  const torch::Tensor ent = (entropy * p.mask).sum() / n;
-  stats->policy = pl.item<double>();
-  stats->value = vl.item<double>();
-  stats->entropy = ent.item<double>();
+  const torch::Tensor pl = -(chosen * adv * p.mask).sum();
+  const torch::Tensor vl = ((value - ret).pow(2) * p.mask).sum();
+  const torch::Tensor ent = (entropy * p.mask).sum();
+  sums->policy += pl.item<double>();
+  sums->value += vl.item<double>();
+  sums->entropy += ent.item<double>();
   if (value_only) return cfg.value_coef * vl;
   return pl + cfg.value_coef * vl - cfg.entropy * ent;
+}
+
+// Normalises the advantages of all episodes together (zero mean, unit
+// standard deviation over every decision).
+void NormalizeAdvantages(std::vector<std::vector<double>>* adv) {
+  double sum = 0, sq = 0;
+  int64_t n = 0;
+  for (const auto& a : *adv)
+    for (double x : a) {
+      sum += x;
+      sq += x * x;
+      ++n;
+    }
+  if (n == 0) return;
+  const double mean = sum / n, sd = std::sqrt(std::max(0.0, sq / n - mean * mean));
+  for (auto& a : *adv)
+    for (double& x : a) x = (x - mean) / (sd + 1e-8);
+}
+
+// Episode indices with decisions, longest first, in groups of `size`: each
+// group is padded to its own longest episode (sub-policy episodes range
+// from 1 to 50 decisions; one padded batch wasted about 60% of the GRU's
+// work).
+std::vector<std::vector<int>> LengthBuckets(const std::vector<EpisodeSteps>& eps, int size) {
+  std::vector<int> order;
+  for (int i = 0; i < static_cast<int>(eps.size()); ++i)
+    if (eps[i].size() > 0) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return eps[a].size() > eps[b].size(); });
+  std::vector<std::vector<int>> out;
+  for (size_t k = 0; k < order.size(); k += size)
+    out.emplace_back(order.begin() + k, order.begin() + std::min(order.size(), k + size));
+  return out;
 }
 
 std::vector<torch::Tensor> ValueParameters(torch::nn::Module& m) {
@@ -392,7 +430,9 @@ class Trainer {
     const uint64_t u = static_cast<uint64_t>(state_.updates);
     Rng rng(DeriveSeed(cfg_.seed, kSpawnStream + u));
     torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
+    const auto ts = Clock::now();
     const std::vector<eval::EpisodeSpec> specs = TrainSpecs(&rng);
+    const double spawn_s = Since(ts);  // target fields built for new goals
     eval::ExecutorConfig ec = Executor(true);
     ec.seed = DeriveSeed(cfg_.seed, kActionStream + u);
     std::vector<EpisodeSteps> steps(specs.size());
@@ -400,8 +440,13 @@ class Trainer {
                       : model_ == RlModel::kMaster    ? eval::DecisionBatch::Model::kMaster
                                                       : eval::DecisionBatch::Model::kPlanner;
     module_->eval();
+    const auto t0 = Clock::now();
+    const FeatureStats f0 = fx_.stats();
     const std::vector<eval::Trace> traces =
         eval::RunEpisodes(Agent(), specs, Agents(), &fx_, ec, false, Recorder(kind, cfg_.task, &steps));
+    const double rollout_s = Since(t0);
+    const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
+    const auto t1 = Clock::now();
     int64_t taken = 0;
     for (const eval::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
     module_->train();
@@ -409,6 +454,8 @@ class Trainer {
                                         : ActorCriticUpdate(specs, traces, steps);
     state_.env_steps += taken;
     ++state_.updates;
+    h["seconds"] = {{"total", Since(ts)}, {"spawns", spawn_s}, {"rollout", rollout_s}, {"features", feature_s},
+                    {"learn", Since(t1)}};
     h["update"] = state_.updates;
     h["env_steps"] = state_.env_steps;
     state_.history.push_back(h);
@@ -580,24 +627,36 @@ class Trainer {
       state_.curriculum.Record(success, state_.env_steps);
       adv[i] = task::Gae(r, e.value, 0.0, cfg_.gamma, cfg_.lambda, &ret[i]);
     }
-    const Padded p = Pad(steps);
+    if (cfg_.normalize_advantages) NormalizeAdvantages(&adv);
     LossStats ls;
     const bool warm = state_.updates < warmup_;
-    if (!p.rows.empty()) {
-      nn::RecurrentOutput out;
-      if (model_ == RlModel::kSubPolicies) {
-        out = bundle_.subpolicies->task(cfg_.task)->Forward(p.feats, p.prev, p.argument, p.h0);
-      } else {
-        std::vector<std::string> texts;
-        for (int row : p.rows) texts.push_back(specs[row].record->question.text);
-        torch::Tensor tok, len;
-        EncodeQuestions(bundle_.vocab, texts, &tok, &len);
-        out = bundle_.master->Forward(bundle_.master->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
+    int64_t decisions = 0;
+    for (const EpisodeSteps& e : steps) decisions += e.size();
+    if (decisions > 0) {
+      torch::optim::Optimizer& opt = warm ? *value_opt_ : *opt_;
+      opt.zero_grad();
+      for (const std::vector<int>& bucket : LengthBuckets(steps, kLearnBucket)) {
+        const Padded p = Pad(steps, bucket);
+        nn::RecurrentOutput out;
+        if (model_ == RlModel::kSubPolicies) {
+          out = bundle_.subpolicies->task(cfg_.task)->Forward(p.feats, p.prev, p.argument, p.h0);
+        } else {
+          std::vector<std::string> texts;
+          for (int row : p.rows) texts.push_back(specs[row].record->question.text);
+          torch::Tensor tok, len;
+          EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+          out = bundle_.master->Forward(bundle_.master->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
+        }
+        const torch::Tensor loss = A2cLossSum(out.logits, out.value, p, PadValues(p, adv),
+                                              PadValues(p, ret), cfg_, warm, &ls);
+        (loss / static_cast<double>(decisions)).backward();
       }
-      const torch::Tensor loss = A2cLoss(out.logits, out.value, p, PadValues(p, adv),
-                                         PadValues(p, ret), cfg_, warm, &ls);
-      if (warm) Step(*value_opt_, loss, value_params_, cfg_.grad_clip);
-      else Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
+      const std::vector<torch::Tensor> params = warm ? value_params_ : trained_->parameters();
+      if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg_.grad_clip);
+      opt.step();
+      ls.policy /= decisions;
+      ls.value /= decisions;
+      ls.entropy /= decisions;
     }
     return {{"success", 100.0 * successes / std::max(1, n)},
             {"mean_episode_reward", reward_sum / std::max(1, n)},
@@ -800,9 +859,11 @@ std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, boo
 }
 
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& cfg,
-                        int updates) {
-  Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, RlInputs{});
-  tr.Update();  // warm-up: first-call costs, target fields
+                        const std::string& init, int updates) {
+  RlInputs in;
+  in.init = init;
+  Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, in);
+  for (int i = 0; i < 2; ++i) tr.Update();  // warm-up: first-call costs, target fields
   const auto t0 = Clock::now();
   int64_t steps = 0;
   for (int i = 0; i < updates; ++i) steps += tr.Update();

@@ -103,11 +103,11 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
 std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, bool stopped,
                                   bool correct, double success, double gamma, double* total);
 
-// One measured stretch of sub-policy A2C on `task` (learning included) for
-// `bench rl`: env steps per second over `updates` updates after one
-// warm-up update.
+// One measured stretch of sub-policy A2C on config.task (learning
+// included) for `bench rl`, from `init` ("" = scratch): env steps per
+// second over `updates` updates after two warm-up updates.
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& config,
-                        int updates);
+                        const std::string& init, int updates);
 
 }  // namespace nmc::train
 
