@@ -26,9 +26,9 @@ cnn_steps="${CNN_STEPS:-3000}"
 vqa_epochs="${VQA_EPOCHS:-200}"
 bc_sets=()
 [ -z "${BC_EPOCHS:-}" ] || bc_sets=(--set "epochs=$BC_EPOCHS")
-rl_steps="${RL_STEPS:-60000}"               # per sub-policy run
-master_rl_steps="${MASTER_RL_STEPS:-60000}"
-pacman_rl_steps="${PACMAN_RL_STEPS:-60000}"
+rl_steps="${RL_STEPS:-200000}"              # per sub-policy run
+master_rl_steps="${MASTER_RL_STEPS:-150000}"
+pacman_rl_steps="${PACMAN_RL_STEPS:-150000}"
 rl_seeds="${RL_SEEDS:-3}"                   # runs per Fig. 3 curve
 
 data="$out/data"

@@ -58,6 +58,38 @@ std::vector<sim::Pose> ParsePoses(const std::string& text, int num_headings) {
   return out;
 }
 
+// Random free poses over `worlds`' houses (drawn before any timing).
+std::vector<train::PoseQuery> RandomPosePool(
+    const std::vector<std::unique_ptr<env::HouseWorld>>& worlds, size_t n) {
+  Rng rng(5);
+  std::vector<train::PoseQuery> pool;
+  while (pool.size() < n) {
+    const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
+    const sim::Rect b = w->house().Bounds();
+    const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
+    if (w->nav().IsFree(p.x, p.z)) pool.push_back({w.get(), p});
+  }
+  return pool;
+}
+
+// Frames per second of `fx` on batches of `batch` poses from `pool` for
+// about `seconds`.
+double FeatureFps(train::FeatureExtractor* fx, const std::vector<train::PoseQuery>& pool,
+                  int batch, double seconds) {
+  int64_t frames = 0;
+  size_t next = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  while (el < seconds) {
+    std::vector<train::PoseQuery> q;
+    for (int i = 0; i < batch; ++i) q.push_back(pool[next++ % pool.size()]);
+    fx->Features(q);
+    frames += batch;
+    el = std::chrono::duration<double>(Clock::now() - t0).count();
+  }
+  return frames / el;
+}
+
 }  // namespace
 
 void RegisterTrainCommands(CLI::App* app) {
@@ -274,26 +306,8 @@ void RegisterFeatureBench(CLI::App* bench) {
       const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates);
       // The feature pipeline alone (batch 64, uncached) on the same houses.
       const auto worlds = train::MakeWorlds(d, c->config().image_size);
-      Rng rng(5);
-      std::vector<train::PoseQuery> pool_q;
-      while (pool_q.size() < 4096) {
-        const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
-        const sim::Rect b = w->house().Bounds();
-        const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
-        if (w->nav().IsFree(p.x, p.z)) pool_q.push_back({w.get(), p});
-      }
       train::FeatureExtractor fx(c, cfg.threads, 0);
-      int64_t frames = 0;
-      const auto t0 = Clock::now();
-      double el = 0;
-      for (size_t next = 0; el < 3.0;) {
-        std::vector<train::PoseQuery> q;
-        for (int i = 0; i < 64; ++i) q.push_back(pool_q[next++ % pool_q.size()]);
-        fx.Features(q);
-        frames += 64;
-        el = std::chrono::duration<double>(Clock::now() - t0).count();
-      }
-      const double fps = frames / el;
+      const double fps = FeatureFps(&fx, RandomPosePool(worlds, 4096), 64, 3.0);
       const char* wait = std::getenv("OMP_WAIT_POLICY");
       const Json out = {{"machine", {{"hardware_threads", HardwareThreads()},
                                      {"torch_threads", cfg.threads},
@@ -330,31 +344,13 @@ void RegisterFeatureBench(CLI::App* bench) {
     out["machine"] = {{"hardware_threads", HardwareThreads()},
                       {"torch_threads", torch::get_num_threads()},
                       {"omp_wait_policy", wait ? wait : "(unset: libgomp default, active)"}};
-    Rng rng(5);
     Json rows = Json::array();
-    // Random free poses over the dataset's houses, drawn before timing.
-    std::vector<train::PoseQuery> pool_q;
-    while (pool_q.size() < 4096) {
-      const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
-      const sim::Rect b = w->house().Bounds();
-      const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
-      if (w->nav().IsFree(p.x, p.z)) pool_q.push_back({w.get(), p});
-    }
+    const std::vector<train::PoseQuery> pool_q = RandomPosePool(worlds, 4096);
     for (int batch : {1, 16, 64}) {
       train::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
-      int64_t frames = 0;
-      size_t next = 0;
-      const auto t0 = Clock::now();
-      double el = 0;
-      while (el < *seconds) {
-        std::vector<train::PoseQuery> q;
-        for (int i = 0; i < batch; ++i) q.push_back(pool_q[next++ % pool_q.size()]);
-        fx.Features(q);
-        frames += batch;
-        el = std::chrono::duration<double>(Clock::now() - t0).count();
-      }
+      const double fps = FeatureFps(&fx, pool_q, batch, *seconds);
       const train::FeatureStats& s = fx.stats();
-      rows.push_back({{"batch", batch}, {"frames_per_s", frames / el},
+      rows.push_back({{"batch", batch}, {"frames_per_s", fps},
                       {"cnn_share", s.cnn_s / std::max(1e-9, s.cnn_s + s.render_s)}});
     }
     out["uncached"] = rows;

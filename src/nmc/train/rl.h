@@ -41,12 +41,12 @@ struct RlConfig {
   int episodes_per_update = 64; // complete episodes per update (one batched rollout)
   double gamma = 0.99;          // discount (SPEC sec. 5's usual value)
   double lambda = 0.95;         // GAE lambda
-  double lr = 1e-4;             // Adam; a tenth of BC's 1e-3 (fine-tuning)
+  double lr = 3e-4;             // Adam; under BC's 1e-3 (1e-4 learnt slower on small)
   double entropy = 0.01;        // entropy bonus weight
   double value_coef = 0.5;      // value-loss weight
   double grad_clip = 1.0;       // global gradient-norm clip; 0: none
   bool normalize_advantages = true;  // per update batch
-  int value_warmup_updates = 10;     // critic-only updates first when starting from BC
+  int value_warmup_updates = 5;      // critic-only updates first when starting from BC
   task::RewardConfig rewards;   // sub-policy rewards; master/PACMAN take theirs below
   double master_progress_per_step = 0.02;  // master's shaped reward per step of progress
   task::CurriculumConfig curriculum;
@@ -59,7 +59,7 @@ struct RlConfig {
   double pacman_m_threshold = 0.35;
   int pacman_m_check_episodes = 51;  //   checked every ~51 episodes
   // Evaluation on validation houses during training (Fig. 3).
-  int64_t eval_every = 10000;   // env steps between evaluations (0: only at the end)
+  int64_t eval_every = 25000;   // env steps between evaluations (0: only at the end)
   int eval_max_episodes = 200;  // per evaluation (first ones of the val split)
   int threads = 2;              // LibTorch and rendering threads
   int checkpoint_every = 5;     // updates
