@@ -93,8 +93,11 @@ RlConfig RlConfigFromJson(const JsonReader& r) {
   };
   auto real_in = [](const JsonReader& f, double lo, double hi) {
     const double v = f.GetDouble();
-    if (!(v >= lo && v <= hi))
-      f.Fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    if (!(v >= lo && v <= hi)) {
+      char range[96];
+      std::snprintf(range, sizeof range, "must be in [%g, %g]", lo, hi);
+      f.Fail(range);
+    }
     return v;
   };
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
@@ -792,6 +795,16 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
     nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
     if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
+    // A run resumed under other settings would mix two experiments.
+    const Json was = c.state.value("rl_config", Json::object());
+    for (const char* key : {"task", "episodes_per_update", "seed"})
+      if (was.value(key, Json()) != RlConfigToJson(cfg)[key])
+        ThrowInputError(last, std::string("state.rl_config.") + key,
+                        "was " + was.value(key, Json()).dump() + " when this run started, now " +
+                            RlConfigToJson(cfg)[key].dump() + " (pass --fresh to start over)");
+    if (c.state.value("model", std::string()) != RlModelName(model))
+      ThrowInputError(last, "state.model", "holds a '" + c.state.value("model", std::string()) +
+                                               "' run, not '" + RlModelName(model) + "'");
     st.Load(c.state.at("rl"), last);
     if (progress)
       std::fprintf(stderr, "resuming %s at update %d (%lld env steps)\n", last.c_str(), st.updates,
