@@ -43,6 +43,7 @@ Json ExecutorConfigToJson(const ExecutorConfig& c) {
           {"warm_start", WarmStartName(c.warm_start)},
           {"sample", c.sample},
           {"sample_subpolicies", c.sample_subpolicies},
+          {"ideal_subpolicies", c.ideal_subpolicies},
           {"batch", c.batch},
           {"top_answers", c.top_answers},
           {"rewards", task::RewardConfigToJson(c.rewards)},
@@ -65,6 +66,7 @@ ExecutorConfig ExecutorConfigFromJson(const JsonReader& r) {
       if (!found) f.Fail("'" + w + "' is not one of none, symmetric, subgoal-hint");
     } else if (k == "sample") c.sample = f.GetBool();
     else if (k == "sample_subpolicies") c.sample_subpolicies = f.GetBool();
+    else if (k == "ideal_subpolicies") c.ideal_subpolicies = f.GetBool();
     else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
     else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
     else {
@@ -109,6 +111,7 @@ struct Episode {
   task::SubgoalEpisode sub_task;
   task::EqaEpisode eqa_task;
   std::shared_ptr<const task::TargetDistance> distance;  // EQA episodes
+  std::shared_ptr<const task::SubgoalTarget> ideal;      // ideal sub-policy's target (or null)
 
   const sim::Pose& pose() const { return tr.poses.back(); }
 };
@@ -142,9 +145,10 @@ class ChunkRunner {
     std::vector<std::string> texts;
     for (const Episode& e : eps_) texts.push_back(e.spec->record->question.text);
     if (agent_ == AgentKind::kNmc) {
-      NMC_CHECK_MSG(agents_.policies && agents_.policies->subpolicies, "NMC needs sub-policies");
+      NMC_CHECK_MSG(agents_.policies && (agents_.policies->subpolicies || cfg_.ideal_subpolicies),
+                    "NMC needs sub-policies");
       train::PolicyBundle& p = *agents_.policies;
-      hs_ = torch::zeros({n, p.subpolicies->config().hidden});
+      hs_ = torch::zeros({n, p.subpolicies ? p.subpolicies->config().hidden : 1});
       const bool need_master = std::any_of(eps_.begin(), eps_.end(),
                                            [](const Episode& e) { return e.spec->subgoal < 0; });
       if (need_master) {
@@ -228,6 +232,7 @@ class ChunkRunner {
     // Symmetric: the master chooses at the spawn itself.
     if (!inside || cfg_.warm_start != WarmStart::kSubgoalHint) return;
     StartSubgoal(i, steps[j].subgoal);
+    if (cfg_.ideal_subpolicies) return;  // an ideal sub-policy has no state to warm
     std::vector<int> poses;
     std::vector<int64_t> prev;
     for (int k = steps[j].start; k < s; ++k) {
@@ -284,6 +289,36 @@ class ChunkRunner {
     e.prev_action = nn::kStartAction;
     e.span_start = static_cast<int>(e.tr.actions.size());
     hs_[i].zero_();
+    if (cfg_.ideal_subpolicies && e.spec->subgoal < 0) {
+      const sim::House& h = e.spec->world->house();
+      task::SubgoalGoal g;
+      g.subgoal = subgoal;
+      g.start_room = h.RoomAt(e.pose().x, e.pose().z);
+      e.ideal = nullptr;  // no target from here (e.g. the object is elsewhere): it stops
+      if (g.start_room >= 0) {
+        try {
+          e.ideal = ideal_targets_.Get(e.spec->world->nav(), g);
+        } catch (const InputError&) {
+        }
+      }
+    }
+  }
+
+  // Ideal sub-policies under the master: each acts by task::IdealAction.
+  void IdealSubpolicyTick() {
+    for (const int i : Active([](const Episode& e) { return e.subgoal >= 0; })) {
+      Episode& e = eps_[i];
+      const int a = e.ideal ? task::IdealAction(*e.ideal, e.pose()) : sim::kStop;
+      if (a == sim::kStop) {
+        EndSubgoal(e, true);
+        continue;
+      }
+      const bool more = Act(e, a);
+      ++e.sub_steps;
+      e.prev_action = a;
+      if (e.sub_steps >= cfg_.subgoal_max_actions) EndSubgoal(e, false);
+      if (!more) Finish(e, false);
+    }
   }
 
   void EndSubgoal(Episode& e, bool stopped) {
@@ -425,6 +460,10 @@ class ChunkRunner {
         else if (e.master_steps > cfg_.max_master_steps) Finish(e, false);
         else StartSubgoal(m[k], choice);
       }
+    }
+    if (cfg_.ideal_subpolicies) {
+      IdealSubpolicyTick();
+      return;
     }
     for (int task = 0; task < nn::kNumSubTasks; ++task) {
       const std::vector<int> s = Active([&](const Episode& e) {
@@ -571,6 +610,7 @@ class ChunkRunner {
   std::vector<Episode>& eps_;
   int offset_;  // index of eps_[0] in RunEpisodes' specs
   const DecisionHook& hook_;
+  task::TargetCache ideal_targets_;
   torch::Tensor q_, hm_, hs_, hp_;
 };
 

@@ -69,6 +69,10 @@ struct ExecutorConfig {
   // episodes, PACMAN's planner and controller) instead of argmax.
   bool sample = false;
   bool sample_subpolicies = false;  // sample the sub-policies under NMC's master too
+  // NMC's master runs on ideal sub-policies (task::IdealAction on the
+  // subgoal's target from the room it is called in) instead of the learnt
+  // ones: the paper's "perfect sub-policies", for tests and ablations.
+  bool ideal_subpolicies = false;
   int batch = 64;                // episodes stepped together
   int top_answers = 5;           // answers (with probabilities) kept in a trace
   task::RewardConfig rewards;    // the task layer's rewards recorded in traces

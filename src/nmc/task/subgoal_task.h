@@ -151,6 +151,14 @@ class SubgoalEpisode {
   bool done_ = true, success_ = false;
 };
 
+// An ideal sub-policy's action at `pose`: stop where stopping succeeds;
+// otherwise go forward if that is the heading whose forward move lowers
+// the target distance most, else turn toward that heading (the shorter
+// way); stop where no forward move lowers it (stuck). A greedy descent of
+// the target's field, for tests and for running a master on perfect
+// sub-policies.
+int IdealAction(const SubgoalTarget& target, const sim::Pose& pose);
+
 // A uniformly drawn free pose (cell centre, random heading) in room
 // `room`. Requires the room to have a free cell.
 sim::Pose RandomPoseInRoom(const sim::NavMap& nav, int room, Rng* rng);

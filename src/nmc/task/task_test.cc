@@ -923,3 +923,30 @@ TEST(TaskEqaTest, EpisodeRewardsStopAndCap) {
 
 }  // namespace
 }  // namespace nmc::task
+
+namespace nmc::task {
+namespace {
+
+TEST(TaskIdealTest, IdealSubPolicyWalksToTheFridgeAndStops) {
+  const sim::House h = TwoRoomsWithFridge();
+  const sim::NavMap nav(h, sim::AgentConfig{});
+  SubgoalGoal g;
+  g.subgoal = expert::FindObjectId(sim::ObjectTypeId("refrigerator"));
+  g.start_room = 1;
+  auto target = std::make_shared<const SubgoalTarget>(nav, g);
+  // Facing the fridge: forward; facing away: a turn, the shorter way round.
+  EXPECT_EQ(IdealAction(*target, {5.0, 1.5, 0}), sim::kForward);
+  // Heading 21 is 19 right turns (increments) from east and 21 left ones.
+  EXPECT_EQ(IdealAction(*target, {5.0, 1.5, 21}), sim::kTurnRight);
+  EXPECT_EQ(IdealAction(*target, {5.0, 1.5, 19}), sim::kTurnLeft);
+  EXPECT_EQ(IdealAction(*target, {7.0, 1.5, 0}), sim::kStop);  // within 0.75 m
+  // Followed from the kitchen's west end it succeeds well within the cap.
+  SubgoalEpisode e(target, RewardConfig{});
+  e.Reset({4.3, 1.5, 20});
+  while (!e.done()) e.Step(IdealAction(*target, e.pose()));
+  EXPECT_TRUE(e.success());
+  EXPECT_LT(e.actions(), 30);
+}
+
+}  // namespace
+}  // namespace nmc::task

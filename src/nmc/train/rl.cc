@@ -68,6 +68,7 @@ Json RlConfigToJson(const RlConfig& c) {
           {"value_warmup_updates", c.value_warmup_updates},
           {"rewards", task::RewardConfigToJson(c.rewards)},
           {"master_progress_per_step", c.master_progress_per_step},
+          {"master_ideal_subpolicies", c.master_ideal_subpolicies},
           {"curriculum", task::CurriculumConfigToJson(c.curriculum)},
           {"pacman_progress_per_step", c.pacman_progress_per_step},
           {"pacman_lr", c.pacman_lr},
@@ -116,6 +117,7 @@ RlConfig RlConfigFromJson(const JsonReader& r) {
     else if (k == "value_warmup_updates") c.value_warmup_updates = static_cast<int>(int_in(f, 0, 1000000));
     else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
     else if (k == "master_progress_per_step") c.master_progress_per_step = real_in(f, 0, 100);
+    else if (k == "master_ideal_subpolicies") c.master_ideal_subpolicies = f.GetBool();
     else if (k == "curriculum") c.curriculum = task::CurriculumConfigFromJson(f);
     else if (k == "pacman_progress_per_step") c.pacman_progress_per_step = real_in(f, 0, 100);
     else if (k == "pacman_lr") c.pacman_lr = real_in(f, 1e-12, 1);
@@ -390,9 +392,9 @@ class Trainer {
         trained_ = bundle_.subpolicies->task(cfg.task).ptr();
         break;
       case RlModel::kMaster:
-        if (in.subpolicies.empty())
+        if (in.subpolicies.empty() && !cfg.master_ideal_subpolicies)
           ThrowInputError("--subpolicies", "subpolicies", "the master needs sub-policies to run");
-        LoadPolicy(in.subpolicies, BcModel::kSubPolicies, &bundle_);
+        if (!in.subpolicies.empty()) LoadPolicy(in.subpolicies, BcModel::kSubPolicies, &bundle_);
         if (!in.init.empty()) {
           LoadPolicy(in.init, BcModel::kMaster, &bundle_);
         } else {
@@ -507,6 +509,7 @@ class Trainer {
     eval::ExecutorConfig ec;
     ec.sample = sample;
     ec.sample_subpolicies = false;
+    ec.ideal_subpolicies = model_ == RlModel::kMaster && cfg_.master_ideal_subpolicies;
     ec.batch = cfg_.episodes_per_update;
     ec.warm_start = eval::WarmStart::kSymmetric;
     ec.rewards = cfg_.rewards;

@@ -49,6 +49,7 @@ struct RlConfig {
   int value_warmup_updates = 5;      // critic-only updates first when starting from BC
   task::RewardConfig rewards;   // sub-policy rewards; master/PACMAN take theirs below
   double master_progress_per_step = 0.02;  // master's shaped reward per step of progress
+  bool master_ideal_subpolicies = false;   // master on ideal sub-policies (no --subpolicies)
   task::CurriculumConfig curriculum;
   // PACMAN (EQA's REINFORCE).
   double pacman_progress_per_step = 0.005;  // EQA: 0.005 per step of connMap progress

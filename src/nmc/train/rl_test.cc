@@ -1,8 +1,10 @@
-// Behavioural tests of reinforcement fine-tuning on the in-memory corridor:
-// a find-object sub-policy trained by A2C from scratch learns to walk the
-// corridor and stop (far above random within 20k env steps, from spawns
-// along the expert step), and a killed run resumed from its checkpoint equals an
-// uninterrupted one in single-thread mode.
+// Behavioural tests of reinforcement fine-tuning: on the in-memory
+// corridor a find-object sub-policy trained by A2C from scratch learns to
+// walk it and stop (far above random within 20k env steps, from spawns
+// along the expert step), and a killed run resumed from its checkpoint
+// equals an uninterrupted one in single-thread mode; on the smallest
+// dataset the master fine-tuned on ideal sub-policies keeps its answers;
+// PACMAN's REINFORCE returns on a known trace.
 #include "nmc/train/rl.h"
 
 #include <gtest/gtest.h>
@@ -12,6 +14,8 @@
 #include <string>
 
 #include "nmc/core/test_files.h"
+#include "nmc/eqa/build.h"
+#include "nmc/eqa/test_datasets.h"
 #include "nmc/eval/evaluate.h"
 #include "nmc/eval/executor.h"
 #include "nmc/eval/test_fixtures.h"
@@ -20,6 +24,7 @@
 #include "nmc/nn/checkpoint.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/train/bc.h"
+#include "nmc/train/vqa_train.h"
 
 namespace nmc::train {
 namespace {
@@ -110,6 +115,85 @@ TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
   const Json hb = nn::ReadCheckpointHeader(dir + "/part.ckpt").state["rl"];
   EXPECT_EQ(ha["env_steps"], hb["env_steps"]);
   EXPECT_EQ(ha["curriculum"]["alpha"], hb["curriculum"]["alpha"]);
+}
+
+// Accuracy and the share of episodes it ended by answering (fractions),
+// and the mean d_delta of `master` on ideal sub-policies from every T-k
+// spawn of the train split.
+struct MasterScore {
+  double accuracy = 0, answered = 0, d_delta = 0;
+};
+MasterScore MasterOnIdealSubpolicies(const eqa::Dataset& d, nn::MultitaskCnn cnn,
+                                                   const std::string& master,
+                                                   const std::string& vqa) {
+  PolicyBundle b;
+  LoadPolicy(master, BcModel::kMaster, &b);
+  VqaBundle v = LoadVqa(vqa);
+  const eval::Worlds worlds(d, cnn->config().image_size);
+  FeatureExtractor fx(cnn, 1);
+  const auto specs = eval::EqaEpisodes(d, eqa::Split::kTrain, worlds);
+  eval::ExecutorConfig ec;
+  ec.ideal_subpolicies = true;
+  const auto traces = eval::RunEpisodes(eval::AgentKind::kNmc, specs, {&b, &v}, &fx, ec);
+  MasterScore s;
+  for (const eval::Trace& t : traces) {
+    s.accuracy += t.truth_rank == 1;
+    s.answered += t.stopped;
+  }
+  int n = 0;
+  for (const auto& [k, m] : eval::ScoreEqa(d, specs, traces)) {
+    s.d_delta += m.d_delta * m.count;
+    n += m.count;
+  }
+  s.accuracy /= traces.size();
+  s.answered /= traces.size();
+  s.d_delta /= n;
+  return s;
+}
+
+TEST(RlTest, MasterFineTunedOnIdealSubpoliciesKeepsItsAnswers) {
+  torch::set_num_threads(nn::testing::TorchThreads());
+  torch::manual_seed(5);
+  const eqa::Dataset d = eqa::BuildDataset(eqa::testing::SmallestConfig(), false);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  const std::string dir = Scratch("master");
+  BcConfig bc;
+  bc.policy = eval::testing::SmallPolicy(cnn->feature_dim());
+  bc.epochs = 300;  // one batch an epoch: the train plans by heart
+  bc.lr = 5e-3;
+  bc.threads = nn::testing::TorchThreads();
+  bc.checkpoint_every = 1000;
+  TrainBc(d, cnn, BcModel::kMaster, bc, dir + "/m.ckpt", false, false);
+  VqaTrainConfig vc;
+  vc.threads = bc.threads;
+  vc.epochs = 400;  // the train answers by heart (the .last checkpoint)
+  vc.lr = 3e-3;
+  vc.checkpoint_every = 1000;
+  TrainVqa(d, cnn, vc, dir + "/vqa.ckpt", false, false);
+  const MasterScore before =
+      MasterOnIdealSubpolicies(d, cnn, dir + "/m.ckpt.last", dir + "/vqa.ckpt.last");
+  EXPECT_GT(before.d_delta, 0.5) << "the cloned master on ideal sub-policies walks to the targets";
+  EXPECT_GT(before.accuracy, 0.3);
+  RlConfig c;
+  c.master_ideal_subpolicies = true;
+  c.episodes_per_update = 8;
+  c.env_steps = 4000;
+  c.value_warmup_updates = 2;
+  c.eval_every = 0;
+  c.threads = bc.threads;
+  RlInputs in;
+  in.init = dir + "/m.ckpt.last";
+  in.vqa = dir + "/vqa.ckpt.last";
+  const RlReport r = TrainRl(d, cnn, RlModel::kMaster, c, in, dir + "/rl.ckpt", false, false);
+  EXPECT_GT(r.updates, c.value_warmup_updates + 3) << "the policy itself was updated";
+  const MasterScore after = MasterOnIdealSubpolicies(d, cnn, dir + "/rl.ckpt", dir + "/vqa.ckpt.last");
+  // Kept or improved (one episode is about 4%). The VQA model knows the 9
+  // train answers by heart, so accuracy alone would hardly depend on the
+  // navigation: the share answered and d_delta check the master's plans.
+  EXPECT_GE(after.accuracy, before.accuracy - 0.04);
+  EXPECT_GE(after.answered, before.answered - 0.04);
+  EXPECT_GT(after.d_delta, before.d_delta - 0.3)
+      << "d_delta before " << before.d_delta << ", after " << after.d_delta;
 }
 
 TEST(RlTest, PacmanRewardOnAKnownTrace) {
