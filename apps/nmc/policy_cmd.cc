@@ -289,7 +289,8 @@ void RegisterPolicyCommands(CLI::App* app) {
       for (eval::AgentKind k : kinds) {
         if (k == eval::AgentKind::kNmc) {
           train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
-          train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
+          if (!ec.ideal_subpolicies)
+            train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
         }
         if (k == eval::AgentKind::kPacman)
           train::LoadPolicy(f->pacman, train::BcModel::kPacman, &policies);
@@ -322,7 +323,8 @@ void RegisterPolicyCommands(CLI::App* app) {
         if (k != eval::AgentKind::kOracle && k != eval::AgentKind::kRandom) {
           if (k == eval::AgentKind::kNmc) {
             ckpts["master"] = nn::CheckpointRecord(f->master);
-            ckpts["subpolicies"] = nn::CheckpointRecord(f->subpolicies);
+            ckpts["subpolicies"] = ec.ideal_subpolicies ? Json("ideal (task::IdealAction)")
+                                                        : nn::CheckpointRecord(f->subpolicies);
           } else {
             ckpts["pacman"] = nn::CheckpointRecord(f->pacman);
           }
