@@ -62,10 +62,13 @@ void ApplySetOverrides(Json* j, const std::vector<std::string>& sets) {
       if (dot == std::string::npos) break;
       start = dot + 1;
     }
+    const std::string value = set.substr(eq + 1);
     try {
-      *node = Json::parse(set.substr(eq + 1));
+      *node = Json::parse(value);
     } catch (const Json::parse_error&) {
-      ThrowInputError(source, path, "value is not a number or JSON literal");
+      // A string setting may be given bare: --set warm_start=none.
+      if (!node->is_string()) ThrowInputError(source, path, "value is not a number or JSON literal");
+      *node = value;
     }
   }
 }

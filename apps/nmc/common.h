@@ -32,7 +32,8 @@ void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);
 // InputError naming the file or the flag on a bad value.
 Settings ResolveSettings(const SettingsFlags& flags);
 
-// Applies each "a.b.c=value" of `sets` (value parsed as JSON) to an
+// Applies each "a.b.c=value" of `sets` (value parsed as JSON; for a string
+// field a value that is not JSON is taken as the string itself) to an
 // existing field of `j`; an unknown field or a bad value throws InputError
 // naming the flag and the field.
 void ApplySetOverrides(Json* j, const std::vector<std::string>& sets);
