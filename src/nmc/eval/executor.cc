@@ -308,17 +308,23 @@ class ChunkRunner {
   void IdealSubpolicyTick() {
     for (const int i : Active([](const Episode& e) { return e.subgoal >= 0; })) {
       Episode& e = eps_[i];
-      const int a = e.ideal ? task::IdealAction(*e.ideal, e.pose()) : sim::kStop;
-      if (a == sim::kStop) {
-        EndSubgoal(e, true);
-        continue;
-      }
-      const bool more = Act(e, a);
-      ++e.sub_steps;
-      e.prev_action = a;
-      if (e.sub_steps >= cfg_.subgoal_max_actions) EndSubgoal(e, false);
-      if (!more) Finish(e, false);
+      SubpolicyAct(e, e.ideal ? task::IdealAction(*e.ideal, e.pose()) : sim::kStop);
     }
+  }
+
+  // A sub-policy's action `a` (-1: it reached its cap before acting): stop
+  // ends the subgoal; a move steps the episode, and the subgoal ends at its
+  // cap, the episode at its own.
+  void SubpolicyAct(Episode& e, int a) {
+    if (a < 0 || a == sim::kStop) {
+      EndSubgoal(e, a == sim::kStop);
+      return;
+    }
+    const bool more = Act(e, a);
+    ++e.sub_steps;
+    e.prev_action = a;
+    if (e.sub_steps >= cfg_.subgoal_max_actions) EndSubgoal(e, false);
+    if (!more) Finish(e, false);
   }
 
   void EndSubgoal(Episode& e, bool stopped) {
@@ -493,23 +499,7 @@ class ChunkRunner {
           [&](int k) { return eps_[s[k]].sub_steps >= cfg_.subgoal_max_actions; });
       Emit(DecisionBatch::Model::kSubPolicy, task, s, feats, prev, arg_t, before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
-      for (size_t k = 0; k < s.size(); ++k) {
-        Episode& e = eps_[s[k]];
-        if (choices[k] < 0) {
-          EndSubgoal(e, false);
-          continue;
-        }
-        const int a = choices[k];
-        if (a == sim::kStop) {
-          EndSubgoal(e, true);
-          continue;
-        }
-        const bool more = Act(e, a);
-        ++e.sub_steps;
-        e.prev_action = a;
-        if (e.sub_steps >= cfg_.subgoal_max_actions) EndSubgoal(e, false);
-        if (!more) Finish(e, false);
-      }
+      for (size_t k = 0; k < s.size(); ++k) SubpolicyAct(eps_[s[k]], choices[k]);
     }
   }
 
