@@ -124,11 +124,13 @@ std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
                                     const std::vector<Trace>& traces) {
   NMC_CHECK(specs.size() == traces.size());
   std::map<int, std::vector<EpisodeMetrics>> by_k;
-  std::map<int, std::unique_ptr<TargetDistance>> dist;  // per question id
+  // Per question id: the spec's own distance where it carries one.
+  std::map<int, std::shared_ptr<const TargetDistance>> dist;
   for (size_t i = 0; i < specs.size(); ++i) {
     const eqa::QuestionRecord& r = *specs[i].record;
     auto& d = dist[r.question.id];
-    if (!d) d = std::make_unique<TargetDistance>(specs[i].world->nav(), r);
+    if (!d) d = specs[i].distance ? specs[i].distance
+                                  : std::make_shared<const TargetDistance>(specs[i].world->nav(), r);
     by_k[specs[i].k].push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
   }
   std::map<int, MetricMeans> out;

@@ -77,12 +77,6 @@ MetricMeans Average(const std::vector<EpisodeMetrics>& ms) {
   return a;
 }
 
-double DistanceToRect(const sim::Rect& r, double x, double z) {
-  const double dx = std::max({r.x0 - x, 0.0, x - r.x1});
-  const double dz = std::max({r.z0 - z, 0.0, z - r.z1});
-  return std::hypot(dx, dz);
-}
-
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
   std::map<int, std::pair<int, int>> counts;  // subgoal -> (in a, in b)
   for (int s : a) ++counts[s].first;

@@ -47,8 +47,6 @@ std::map<int, MetricMeans> MetricRowFromJson(const JsonReader& r);
 // 1 for two empty sequences.
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b);
 
-// Distance (metres) from (x, z) to an axis-aligned rectangle (0 inside).
-double DistanceToRect(const sim::Rect& r, double x, double z);
 
 }  // namespace nmc::eval
 

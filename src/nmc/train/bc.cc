@@ -75,6 +75,14 @@ BcConfig BcConfigFromJson(const JsonReader& r) {
   return c;
 }
 
+nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,
+                              const nn::MultitaskCnn& cnn) {
+  policy.image_dim = cnn->feature_dim();
+  policy.master_question.vocab_size = data.vocab.size();
+  policy.pacman_question.vocab_size = data.vocab.size();
+  return policy;
+}
+
 PacmanDecisions SplitPacman(const std::vector<int>& actions, int max_repeats) {
   NMC_CHECK(max_repeats >= 1);
   NMC_CHECK_MSG(!actions.empty() && actions.back() == sim::kStop, "a path ends in stop");
@@ -377,9 +385,7 @@ BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
                  const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress) {
   BcConfig cfg = cfg_in;
-  cfg.policy.image_dim = cnn->feature_dim();
-  cfg.policy.master_question.vocab_size = data.vocab.size();
-  cfg.policy.pacman_question.vocab_size = data.vocab.size();
+  cfg.policy = SizedForData(cfg.policy, data, cnn);
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
   const auto worlds = MakeWorlds(data, cnn->config().image_size);

@@ -34,6 +34,11 @@ struct BcConfig {
   uint64_t seed = 1;
 };
 Json BcConfigToJson(const BcConfig& c);
+
+// `policy` with the sizes that follow the data: the CNN's feature size and
+// the dataset's vocabulary (every policy BC or RL builds).
+nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,
+                              const nn::MultitaskCnn& cnn);
 BcConfig BcConfigFromJson(const JsonReader& r);
 
 // PACMAN's view of a flat action sequence (ending in stop): the planner

@@ -324,15 +324,6 @@ void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss,
   opt.step();
 }
 
-// The policy sizes a model built from scratch gets (as BC's).
-nn::PolicyConfig ScratchPolicy(const eqa::Dataset& data, const nn::MultitaskCnn& cnn) {
-  nn::PolicyConfig pc;
-  pc.image_dim = cnn->feature_dim();
-  pc.master_question.vocab_size = data.vocab.size();
-  pc.pacman_question.vocab_size = data.vocab.size();
-  return pc;
-}
-
 // Everything one RL run keeps between updates (and across a resume).
 struct RunState {
   int updates = 0;
@@ -379,7 +370,7 @@ class Trainer {
     torch::manual_seed(cfg.seed);
     state_.curriculum = task::Curriculum(cfg.curriculum);
     state_.pacman_m = cfg.pacman_m0;
-    const nn::PolicyConfig scratch = ScratchPolicy(data, cnn);
+    const nn::PolicyConfig scratch = SizedForData(nn::PolicyConfig(), data, cnn);
     switch (model) {
       case RlModel::kSubPolicies:
         if (!in.init.empty()) {
@@ -552,6 +543,8 @@ class Trainer {
       val_eqa_ = eval::EqaEpisodes(data_, eqa::Split::kVal, worlds_);
       if (static_cast<int>(val_eqa_.size()) > cfg_.eval_max_episodes)
         val_eqa_.resize(cfg_.eval_max_episodes);
+      // One connMap per question for every evaluation, rollout and score.
+      for (eval::EpisodeSpec& s : val_eqa_) s.distance = DistanceOf(s.record);
     }
   }
 
