@@ -11,6 +11,12 @@ endif()
 
 option(NMC_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(NMC_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The Python module (python/): pybind11 bindings over the libraries, which
+# then must be position-independent to link into a shared object.
+option(NMC_BUILD_PYTHON "Build the nmc Python module (pybind11)" OFF)
+if(NMC_BUILD_PYTHON)
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+endif()
 
 find_package(embree 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -32,6 +38,10 @@ endif()
 
 add_subdirectory(src/nmc)
 add_subdirectory(apps/nmc)
+
+if(NMC_BUILD_PYTHON AND EXISTS ${PROJECT_SOURCE_DIR}/python/CMakeLists.txt)
+  add_subdirectory(python)
+endif()
 
 if(NMC_BUILD_BENCH)
   find_package(benchmark REQUIRED)

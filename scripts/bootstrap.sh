@@ -20,6 +20,7 @@ PACKAGES=(
   libembree-dev nlohmann-json3-dev libcli11-dev libstb-dev
   libtorch-dev libopenblas0-openmp
   libgtest-dev libbenchmark-dev
+  pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
 install_packages() {
@@ -40,7 +41,9 @@ install_packages() {
 }
 
 build() {
-  cmake --preset release >/dev/null
+  # The Python module (python/, pybind11) is built too; its tests are in
+  # the ctest suite.
+  cmake --preset release -DNMC_BUILD_PYTHON=ON >/dev/null
   cmake --build --preset release
 }
 

@@ -73,6 +73,12 @@ if(NMC_BUILD_TESTS AND NMC_NN_TEST_SOURCES)
   add_executable(nmc_nn_tests ${NMC_NN_TEST_SOURCES})
   target_link_libraries(nmc_nn_tests PRIVATE nmc_nn GTest::gtest GTest::gtest_main)
   target_precompile_headers(nmc_nn_tests REUSE_FROM nmc_nn)
+  if(CMAKE_POSITION_INDEPENDENT_CODE)
+    # The reused header was compiled -fPIC (for the Python module); an
+    # executable's default -fPIE would make GCC refuse it.
+    set_target_properties(nmc_nn_tests PROPERTIES POSITION_INDEPENDENT_CODE OFF)
+    target_compile_options(nmc_nn_tests PRIVATE -fPIC)
+  endif()
   # Behaviour cloning to convergence on tiny problems takes 10-40 s a case.
   # OMP_WAIT_POLICY=PASSIVE as the nmc binary sets it (apps/nmc/main.cc):
   # spinning OpenMP threads next to the other test process slow both.

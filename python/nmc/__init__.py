@@ -1,0 +1,43 @@
+"""NMC from Python: the simulator, renderer, EQA dataset, expert, task
+environments with Gymnasium's conventions, and (``nmc.agents``) the trained
+agents.
+
+Five lines to make a house, step an agent in it and look at the frames::
+
+    import nmc
+    house = nmc.House.generate(seed=7)
+    sim = nmc.Simulator(house)
+    obs = sim.reset(sim.world.random_free_pose(seed=0))
+    obs, info = sim.step(nmc.FORWARD)
+    obs["rgb"].shape, obs["depth"].dtype   # (64, 64, 3), float32
+
+C++ errors arrive as ``ValueError`` (bad input, with the C++ message naming
+the file, field or argument) or ``RuntimeError`` (a broken invariant).
+"""
+
+from nmc._core import (  # noqa: F401
+    FORWARD,
+    NUM_ACTIONS,
+    STOP,
+    TURN_LEFT,
+    TURN_RIGHT,
+    Dataset,
+    House,
+    Pose,
+    Simulator,
+    Vocabulary,
+    World,
+    action_name,
+    object_types,
+    room_types,
+    shortest_path,
+)
+from nmc import spaces  # noqa: F401
+from nmc.envs import EqaEnv, SubgoalEnv, VectorEnv, make, make_vec  # noqa: F401
+
+__all__ = [
+    "FORWARD", "TURN_LEFT", "TURN_RIGHT", "STOP", "NUM_ACTIONS",
+    "Pose", "House", "World", "Simulator", "Dataset", "Vocabulary",
+    "action_name", "object_types", "room_types", "shortest_path",
+    "spaces", "EqaEnv", "SubgoalEnv", "VectorEnv", "make", "make_vec",
+]

@@ -1,0 +1,203 @@
+"""The dataset and the task environments: the Gymnasium API, determinism,
+reward and done on a hand-made house, the vector environment against
+single environments, and bad input."""
+
+import gc
+
+import numpy as np
+import pytest
+
+import nmc
+
+
+def test_dataset_questions_paths_and_vocabulary(tiny):
+    qs = tiny.questions()
+    assert len(qs) == len(tiny) > 0
+    assert {q["split"] for q in qs} == {"train", "val", "test"}
+    q = qs[0]
+    assert q["answer"] in tiny.answers and q["answer_index"] == tiny.answers.index(q["answer"])
+    assert [s["k"] for s in q["spawns"]] == [10, 30, 50]
+    assert q["plan"][-1]["subgoal"] == "answer"
+    poses, actions = tiny.expert_path(q["id"])
+    assert poses.shape == (q["path_length"], 3) and actions[-1] == nmc.STOP
+    ids, unknown = tiny.vocab.encode(q["text"])
+    assert ids[0] == 1 and ids[-1] == 2 and unknown == []
+    ids, unknown = tiny.vocab.encode("what colour is the zeppelin")
+    assert 3 in ids and "zeppelin" in unknown
+    assert tiny.house(q["house"]).name == q["house"]
+    assert set(tiny.houses("test")) <= set(tiny.houses())
+
+
+def test_eqa_env_follows_gymnasium_and_pays_the_answer(tiny):
+    env = nmc.EqaEnv(tiny, split="train")
+    assert env.action_space.n == 3 + len(env.answers)
+    obs, info = env.reset(seed=3)
+    assert env.observation_space.contains(obs)
+    assert obs["question"].dtype == np.int32 and obs["question"][0] == 1
+    assert info["k"] in (10, 30, 50) and info["answer"] in env.answers
+    right = 3 + info["answer_index"]
+    obs, reward, terminated, truncated, info2 = env.step(right)
+    assert terminated and not truncated and info2["success"]
+    assert reward == pytest.approx(1.0)
+    with pytest.raises(ValueError, match="reset"):
+        env.step(0)
+    env.reset(options={"episode": 0})
+    wrong = 3 + (env.task_set.episode_info(0)["answer_index"] + 1) % len(env.answers)
+    _, reward, terminated, _, info3 = env.step(wrong)
+    assert terminated and not info3["success"] and reward == 0.0
+
+
+def test_eqa_env_truncates_after_max_actions(tiny):
+    env = nmc.EqaEnv(tiny, split="val", max_actions=5)
+    env.reset(seed=0)
+    flags = [env.step(nmc.TURN_LEFT)[3] for _ in range(5)]
+    assert flags == [False] * 4 + [True]
+
+
+def test_reset_is_deterministic_given_a_seed(tiny):
+    a, b = nmc.make("find-room", tiny, spawns="suitable-room"), nmc.make("find-room", tiny,
+                                                                         spawns="suitable-room")
+    for seed in (0, 1, 2):
+        (oa, ia), (ob, ib) = a.reset(seed=seed), b.reset(seed=seed)
+        assert ia == ib and np.array_equal(oa["rgb"], ob["rgb"])
+        for act in (0, 1, 0, 2):
+            ra, rb = a.step(act), b.step(act)
+            assert ra[1] == rb[1] and np.array_equal(ra[0]["depth"], rb[0]["depth"])
+
+
+def test_reset_options_pick_a_question(tiny):
+    env = nmc.EqaEnv(tiny, split="test")
+    q = tiny.questions("test")[0]
+    _, info = env.reset(options={"question_id": q["id"], "k": 30})
+    assert info["question_id"] == q["id"] and info["k"] == 30
+    assert tuple(env.pose) == tuple(q["spawns"][1]["pose"])
+    with pytest.raises(ValueError, match="question"):
+        env.reset(options={"question_id": 10 ** 6})
+    with pytest.raises(ValueError, match="options"):
+        env.reset(options={"spawn": 1})
+
+
+def test_exit_room_reward_and_done_on_a_hand_made_house(two_rooms):
+    env = nmc.SubgoalEnv("exit-room", house=two_rooms,
+                         goals=[{"subgoal": "exit-room", "start_room": 0}],
+                         spawn_poses=[nmc.Pose(3.0, 1.5, 0)])
+    obs, info = env.reset(seed=0)
+    assert info["subgoal"] == "exit-room" and obs["subgoal"] == 0
+    rewards = []
+    for _ in range(3):  # east through the door at x = 4, to x = 4.5
+        _, r, term, trunc, _ = env.step(nmc.FORWARD)
+        rewards.append(r)
+        assert not (term or trunc)
+    # Progress to the door zone pays 0.02 a step (the zone begins at the door).
+    assert rewards[:2] == pytest.approx([0.02, 0.02], abs=1e-6)
+    assert two_rooms.room_at(env.pose.x, env.pose.z) == 1
+    _, r, term, trunc, info = env.step(nmc.STOP)
+    assert term and not trunc and info["success"] and r >= 1.0
+    # Stopping in the start room: done, no success, no terminal reward.
+    env.reset()
+    _, r, term, _, info = env.step(nmc.STOP)
+    assert term and not info["success"] and r == 0.0
+    # Walking into the wall costs the collision penalty.
+    wall = nmc.SubgoalEnv("exit-room", house=two_rooms,
+                          goals=[{"subgoal": "exit-room", "start_room": 0}],
+                          spawn_poses=[nmc.Pose(0.3, 1.5, 20)], max_actions=3)
+    wall.reset(seed=0)
+    _, r, _, _, info = wall.step(nmc.FORWARD)
+    assert info["collided"] and r == pytest.approx(-0.02)
+    wall.step(nmc.FORWARD)
+    _, _, term, trunc, _ = wall.step(nmc.FORWARD)
+    assert trunc and not term
+
+
+def test_find_room_goal_on_a_hand_made_house_spawns_in_its_room(two_rooms):
+    env = nmc.SubgoalEnv("find-room", house=two_rooms,
+                         goals=[{"subgoal": "find-room[kitchen]", "start_room": 0}])
+    for seed in range(5):
+        env.reset(seed=seed)
+        assert two_rooms.room_at(env.pose.x, env.pose.z) == 0
+    with pytest.raises(ValueError, match="subgoal"):
+        nmc.SubgoalEnv("find-room", house=two_rooms,
+                       goals=[{"subgoal": "exit-room", "start_room": 0}])
+    with pytest.raises(ValueError, match="bathroom|target|reach"):
+        nmc.SubgoalEnv("find-room", house=two_rooms,
+                       goals=[{"subgoal": "find-room[bathroom]", "start_room": 0}])
+
+
+@pytest.mark.parametrize("task", ["eqa", "exit-room", "find-object"])
+def test_vector_env_equals_single_envs_stepped_one_by_one(tiny, task):
+    n, steps = 6, 30
+    kw = {"split": "train", "max_actions": 7}
+    vec = nmc.make_vec(task, tiny, num_envs=n, num_threads=2, **kw)
+    singles = [nmc.make(task, tiny, **kw) for _ in range(n)]
+    obs, _ = vec.reset(seed=11)
+    # Environment i of the vector is seeded with derive_seed(seed, i): a
+    # single one seeded so starts the same episode with the same frames.
+    firsts = [s._env for s in singles]
+    for i, e in enumerate(firsts):
+        e.seed(nmc._core.derive_seed(11, i))
+        single_obs = e.reset(-1)
+        assert np.array_equal(single_obs["rgb"], obs["rgb"][i])
+    rng = np.random.default_rng(5)
+    done = [False] * n
+    ended = 0
+    for _ in range(steps):
+        acts = rng.integers(0, 3, size=n)
+        obs, reward, term, trunc, info = vec.step(acts)
+        assert obs["rgb"].shape == (n, 64, 64, 3) and reward.dtype == np.float64
+        assert term.dtype == np.bool_ and info["success"].dtype == np.bool_
+        for i, e in enumerate(firsts):
+            if done[i]:
+                o = e.reset(-1)
+                r, t, tr = 0.0, False, False
+            else:
+                o, r, t, tr, _ = e.step(int(acts[i]))
+            done[i] = t or tr
+            ended += done[i]
+            assert reward[i] == r and term[i] == t and trunc[i] == tr
+            assert np.array_equal(o["depth"], obs["depth"][i])
+            assert np.array_equal(o["semantic"], obs["semantic"][i])
+    assert ended > 0  # autoreset was exercised
+
+
+def test_vector_env_arrays_are_fresh_each_step(tiny):
+    vec = nmc.make_vec("exit-room", tiny, num_envs=4, num_threads=2)
+    first, _ = vec.reset(seed=0)
+    keep = first["rgb"].copy()
+    for _ in range(3):
+        vec.step(np.zeros(4, dtype=np.int64))
+    del vec
+    gc.collect()
+    assert np.array_equal(first["rgb"], keep)
+
+
+def test_vector_env_rejects_bad_actions(tiny):
+    vec = nmc.make_vec("exit-room", tiny, num_envs=3, num_threads=1)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="integers"):
+        vec.step(np.zeros(3, dtype=np.float32))
+    with pytest.raises(ValueError, match="shape"):
+        vec.step(np.zeros(4, dtype=np.int32))
+    with pytest.raises(ValueError, match="actions\\[1\\]"):
+        vec.step(np.array([0, 9, 0]))
+    with pytest.raises(ValueError, match="integers"):
+        vec.step("go")
+    with pytest.raises(ValueError, match="num_envs"):
+        nmc.make_vec("exit-room", tiny, num_envs=0)
+
+
+def test_env_bad_input(tiny, tmp_path):
+    with pytest.raises(ValueError, match="dataset.json|no such|missing"):
+        nmc.EqaEnv(str(tmp_path / "nowhere"))
+    with pytest.raises(ValueError, match="split"):
+        nmc.EqaEnv(tiny, split="holdout")
+    with pytest.raises(ValueError, match="task"):
+        nmc.make("find-treasure", tiny)
+    with pytest.raises(ValueError, match="spawns"):
+        nmc.make("exit-room", tiny, spawns="anywhere")
+    with pytest.raises(ValueError, match="rewards"):
+        nmc.make("exit-room", tiny, rewards={"succes": 1})
+    env = nmc.make("exit-room", tiny)
+    env.reset(seed=0)
+    for bad in (4, -1, 2.5, None):
+        with pytest.raises(ValueError):
+            env.step(bad)
