@@ -1,5 +1,9 @@
 #include "apps/nmc/common.h"
 
+#include <filesystem>
+
+#include "nmc/core/file_io.h"
+
 #include "nmc/core/check.h"
 #include "nmc/sim/house_io.h"
 
@@ -65,12 +69,20 @@ void ApplySetOverrides(Json* j, const std::vector<std::string>& sets) {
     const std::string value = set.substr(eq + 1);
     try {
       *node = Json::parse(value);
+    } catch (const Json::out_of_range&) {  // 1e400
+      ThrowInputError(source, path, "number out of range");
     } catch (const Json::parse_error&) {
       // A string setting may be given bare: --set warm_start=none.
       if (!node->is_string()) ThrowInputError(source, path, "value is not a number or JSON literal");
       *node = value;
     }
   }
+}
+
+void CheckOutPath(const std::string& path, const std::string& flag) {
+  CheckOutputFile(path, flag);
+  const std::filesystem::path p(path);
+  CheckWritableDir(p.has_parent_path() ? p.parent_path().string() : ".", flag);
 }
 
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,

@@ -38,6 +38,11 @@ Settings ResolveSettings(const SettingsFlags& flags);
 // naming the flag and the field.
 void ApplySetOverrides(Json* j, const std::vector<std::string>& sets);
 
+// Checks an output file flag before a long job starts: the path is not a
+// device or directory, and its directory can be written. Throws InputError
+// naming `flag`.
+void CheckOutPath(const std::string& path, const std::string& flag);
+
 // Loads a house file, or generates the house of `seed` when path is empty.
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings);

@@ -62,6 +62,7 @@ void RegisterDataCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting: --set train_houses=10 --set generator.area_scale=1.4")->take_all();
     cmd->callback([=] {
       const eqa::DatasetConfig cfg = ResolveDatasetConfig(*preset, *config, *sets);
+      CheckWritableDir(*out, "--out");  // before the build, not after it
       const auto t0 = std::chrono::steady_clock::now();
       const eqa::Dataset d = eqa::BuildDataset(cfg, true);
       eqa::SaveDataset(*out, d);

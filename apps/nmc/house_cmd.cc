@@ -134,7 +134,7 @@ void RegisterHouseCommands(CLI::App* app) {
     auto count = std::make_shared<int>(1);
     cmd->add_option("--seed", f->seed, "generator seed (first seed with --count)")->capture_default_str();
     cmd->add_option("--out", *out, "output JSON file (with --count: a directory)")->required();
-    cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str();
+    cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str()->check(CLI::Range(1, 1000000));
     AddSettingsFlags(cmd, &f->settings);
     cmd->callback([f, out, count] {
       const Settings s = ResolveSettings(f->settings);
@@ -165,7 +165,7 @@ void RegisterHouseCommands(CLI::App* app) {
     auto size = std::make_shared<int>(0);
     AddHouseFlags(cmd, f.get());
     cmd->add_option("--pose", *pose, "x z heading (default: middle of the largest room)")->expected(3);
-    cmd->add_option("--size", *size, "image side in pixels (default: agent.image_size)");
+    cmd->add_option("--size", *size, "image side in pixels (default: agent.image_size)")->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output prefix: writes <out>_rgb.png, _depth, _semantic, _instance")->capture_default_str();
     cmd->callback([f, out, pose, size] {
       Settings s = ResolveSettings(f->settings);
@@ -195,7 +195,7 @@ void RegisterHouseCommands(CLI::App* app) {
     AddHouseFlags(cmd, f.get());
     cmd->add_option("--out", *out, "output PNG")->capture_default_str();
     cmd->add_flag("--object-labels", *labels, "write object names on the map");
-    cmd->add_option("--pixels-per-m", *ppm, "scale")->capture_default_str();
+    cmd->add_option("--pixels-per-m", *ppm, "scale")->capture_default_str()->check(CLI::Range(1.0, 400.0));
     cmd->callback([f, out, labels, ppm] {
       const Settings s = ResolveSettings(f->settings);
       const sim::House h = HouseFromFlags(f->house_path, f->seed, s);
@@ -214,7 +214,7 @@ void RegisterHouseCommands(CLI::App* app) {
     auto every = std::make_shared<int>(4);
     AddHouseFlags(cmd, f.get());
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
-    cmd->add_option("--steps", *steps, "maximum number of actions")->capture_default_str();
+    cmd->add_option("--steps", *steps, "maximum number of actions")->capture_default_str()->check(CLI::Range(1, 1000000));
     cmd->add_option("--every", *every, "keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->callback([f, out, steps, every] { RunTour(*f, *out, *steps, *every, true); });
   }

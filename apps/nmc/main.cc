@@ -2,6 +2,7 @@
 // error ends as "error: ..." and a non-zero exit status.
 #include <unistd.h>
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -29,6 +30,10 @@ void PreferPassiveOpenMpThreads(char** argv) {
 
 int main(int argc, char** argv) {
   PreferPassiveOpenMpThreads(argv);
+  // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which
+  // WriteFileAtomic reports, instead of the signal killing the process
+  // with a half-written temporary behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"nmc: Neural Modular Control for Embodied Question Answering"};
   app.require_subcommand(1);
   nmc::app::RegisterHouseCommands(&app);

@@ -49,7 +49,7 @@ void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, 
   if (sub)
     cmd->add_option("--subpolicies", f->subpolicies, "sub-policies checkpoint")->capture_default_str();
   if (pacman) cmd->add_option("--pacman", f->pacman, "PACMAN checkpoint")->capture_default_str();
-  cmd->add_option("--threads", f->threads, "LibTorch and rendering threads")->capture_default_str();
+  cmd->add_option("--threads", f->threads, "LibTorch and rendering threads")->capture_default_str()->check(CLI::Range(1, 256));
   cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100")->take_all();
 }
 
@@ -108,6 +108,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       const train::BcModel m = train::ParseBcModel(*model, "--model");
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
+      CheckOutPath(path, "--out");
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
       if (m == train::BcModel::kPacman) defaults.batch = 20;  // EQA
@@ -163,6 +164,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       std::string path = *out;
       if (path.empty())
         path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";
+      CheckOutPath(path, "--out");
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
       const train::RlReport r = train::TrainRl(d, train::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
@@ -364,10 +366,10 @@ void RegisterPolicyCommands(CLI::App* app) {
     auto size = std::make_shared<int>(128);
     cmd->add_option("--traces", *traces, "traces file (nmc eval eqa writes them)")->required();
     cmd->add_option("--data", *data, "dataset directory (for the house)")->required();
-    cmd->add_option("--index", *index, "which trace of the file")->capture_default_str();
+    cmd->add_option("--index", *index, "which trace of the file")->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--question", *question, "pick by question id instead (with --k)");
-    cmd->add_option("--k", *k, "with --question: the T-k spawn (10, 30, 50)");
-    cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str();
+    cmd->add_option("--k", *k, "with --question: the T-k spawn (10, 30, 50)")->check(CLI::IsMember({10, 30, 50}));
+    cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str()->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
     cmd->callback([=] {
       const std::vector<eval::Trace> all = eval::LoadTraces(*traces);

@@ -108,6 +108,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
     cmd->callback([=] {
+      CheckOutPath(*out, "--out");
       const eqa::Dataset d = eqa::LoadDataset(*data);
       const Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
@@ -159,6 +160,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
     cmd->callback([=] {
+      CheckOutPath(*out, "--out");
       const eqa::Dataset d = eqa::LoadDataset(*data);
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
@@ -221,7 +223,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--question-id", *qid, "use this question's house and expert path");
     cmd->add_option("--house", *house, "house name (with --poses)");
     cmd->add_option("--poses", *poses, "'x,z,heading; ...': the frames to look at (the last 5 are used)");
-    cmd->add_option("--top", *top, "answers to print")->capture_default_str();
+    cmd->add_option("--top", *top, "answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
     cmd->callback([=] {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       torch::set_num_threads(2);
@@ -292,7 +294,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     auto sets = std::make_shared<std::vector<std::string>>();
     cmd->add_option("--data", *data, "dataset directory")->required();
     cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
-    cmd->add_option("--updates", *updates, "timed updates (after one warm-up)")->capture_default_str();
+    cmd->add_option("--updates", *updates, "timed updates (after one warm-up)")->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--init", *init, "sub-policies checkpoint to start from (BC: the BC+A3C workload; "
                                      "default: from scratch, whose episodes are short)");
     cmd->add_option("--set", *sets, "RL settings, e.g. --set task=0 episodes_per_update=128")->take_all();
@@ -331,7 +333,7 @@ void RegisterFeatureBench(CLI::App* bench) {
   auto seconds = std::make_shared<double>(2.0);
   cmd->add_option("--data", *data, "dataset directory")->required();
   cmd->add_option("--cnn", *cnn, "CNN checkpoint (default: an untrained 64x64 CNN; same cost)");
-  cmd->add_option("--seconds", *seconds, "time per measurement")->capture_default_str();
+  cmd->add_option("--seconds", *seconds, "time per measurement")->capture_default_str()->check(CLI::Range(0.01, 3600.0));
   cmd->callback([=] {
     const eqa::Dataset d = eqa::LoadDataset(*data);
     torch::set_num_threads(2);

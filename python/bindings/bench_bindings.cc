@@ -44,6 +44,8 @@ void BindBench(py::module_& m) {
     if (n < 1 || n > 65536) ThrowInputError("num_envs", std::to_string(n), "expected [1, 65536]");
     if (!(seconds > 0 && seconds <= 3600))
       ThrowInputError("seconds", std::to_string(seconds), "expected (0, 3600]");
+    if (threads < 0 || threads > 1024)
+      ThrowInputError("num_threads", std::to_string(threads), "expected [0, 1024] (0: every core)");
     const int mask = OutputMask(outputs, "outputs");
     py::gil_scoped_release release;
     // env::EnvBatch: env i at episode i's spawn, random movement actions.

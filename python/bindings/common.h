@@ -10,6 +10,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cmath>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -81,9 +83,31 @@ inline int OutputMask(const std::vector<std::string>& names, const std::string& 
   return mask;
 }
 
-// A 1-D integer array of length n from any array-like of integers; floats,
-// booleans and other kinds are refused (no silent truncation).
-inline py::array_t<int32_t> IntArray(py::handle obj, py::ssize_t n, const std::string& field) {
+// True iff `obj` is a Python or NumPy boolean (refused where an integer is
+// expected: True is not action 1).
+inline bool IsBool(py::handle obj) {
+  if (py::isinstance<py::bool_>(obj)) return true;
+  return py::hasattr(obj, "dtype") && py::isinstance<py::array>(obj) == false &&
+         py::str(py::getattr(obj, "dtype").attr("kind")).cast<std::string>() == "b";
+}
+
+// An integer from Python (int or NumPy integer) that fits int, else
+// InputError naming `field` (never a silent wrap or truncation).
+inline int IntArg(py::handle obj, const std::string& field) {
+  if (IsBool(obj) || !py::hasattr(obj, "__index__") || py::isinstance<py::float_>(obj))
+    ThrowInputError(field, py::str(obj).cast<std::string>(), "expected an integer");
+  const py::object i = py::reinterpret_borrow<py::object>(obj).attr("__index__")();
+  int overflow = 0;
+  const long long v = PyLong_AsLongLongAndOverflow(i.ptr(), &overflow);
+  if (overflow || v < INT32_MIN || v > INT32_MAX)
+    ThrowInputError(field, py::str(obj).cast<std::string>(), "integer out of range");
+  return static_cast<int>(v);
+}
+
+// A 1-D integer array of length n from any array-like of integers, copied
+// (so another thread cannot change it under us); floats, booleans and
+// values outside int's range are refused, never truncated or wrapped.
+inline std::vector<int> IntArray(py::handle obj, py::ssize_t n, const std::string& field) {
   py::array a = py::array::ensure(obj);
   if (!a) ThrowInputError(field, py::str(obj).cast<std::string>(), "expected an integer array");
   const char kind = a.dtype().kind();
@@ -93,17 +117,44 @@ inline py::array_t<int32_t> IntArray(py::handle obj, py::ssize_t n, const std::s
   if (a.ndim() != 1 || a.shape(0) != n)
     ThrowInputError(field, "shape of " + std::to_string(a.ndim()) + " dims",
                     "expected shape (" + std::to_string(n) + ",)");
-  return py::array_t<int32_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  std::vector<int> out(static_cast<size_t>(n));
+  auto check = [&](auto v, py::ssize_t i) {
+    if (v < static_cast<decltype(v)>(0) ? static_cast<long long>(v) < INT32_MIN
+                                        : static_cast<unsigned long long>(v) > INT32_MAX)
+      ThrowInputError(field + "[" + std::to_string(i) + "]", std::to_string(v),
+                      "integer out of range");
+    out[i] = static_cast<int>(v);
+  };
+  if (kind == 'u') {
+    const auto u = py::array_t<uint64_t, py::array::forcecast>::ensure(a);
+    for (py::ssize_t i = 0; i < n; ++i) check(u.at(i), i);
+  } else {
+    const auto s = py::array_t<int64_t, py::array::forcecast>::ensure(a);
+    for (py::ssize_t i = 0; i < n; ++i) check(s.at(i), i);
+  }
+  return out;
 }
 
-// An action from Python: an int (or NumPy integer), else InputError.
-inline int IntArg(py::handle obj, const std::string& field) {
-  if (py::isinstance<py::bool_>(obj) || !(py::isinstance<py::int_>(obj) ||
-                                          py::hasattr(obj, "__index__")))
-    ThrowInputError(field, py::str(obj).cast<std::string>(), "expected an integer");
-  const long long v = py::reinterpret_borrow<py::object>(obj).attr("__index__")().cast<long long>();
-  if (v < INT32_MIN || v > INT32_MAX) ThrowInputError(field, std::to_string(v), "out of range");
-  return static_cast<int>(v);
+// A file system path from str or os.PathLike.
+inline std::string PathArg(py::handle obj, const std::string& field) {
+  try {
+    return py::module_::import("os").attr("fspath")(obj).cast<std::string>();
+  } catch (const py::error_already_set&) {
+    ThrowInputError(field, py::str(obj.get_type()).cast<std::string>(), "expected a path");
+  } catch (const py::cast_error&) {
+    ThrowInputError(field, "bytes", "expected a str path");
+  }
+}
+
+// Refuses a pose whose position is not finite or whose heading is not one
+// of `num_headings`.
+inline void CheckPoseValue(const sim::Pose& p, int num_headings, const std::string& field) {
+  if (!(std::isfinite(p.x) && std::isfinite(p.z)))
+    ThrowInputError(field, std::to_string(p.x) + ", " + std::to_string(p.z),
+                    "position must be finite");
+  if (p.heading < 0 || p.heading >= num_headings)
+    ThrowInputError(field, std::to_string(p.heading),
+                    "heading must be in [0, " + std::to_string(num_headings) + ")");
 }
 
 // Maps nmc::InputError (bad input) and JSON errors to ValueError with the
@@ -119,6 +170,8 @@ inline void RegisterErrors() {
       PyErr_SetString(PyExc_ValueError, e.what());
     } catch (const InternalError& e) {
       PyErr_SetString(PyExc_RuntimeError, e.what());
+    } catch (const py::cast_error& e) {  // an argument of the wrong Python type
+      PyErr_SetString(PyExc_TypeError, e.what());
     }
   });
 }

@@ -1,6 +1,7 @@
 // nmc.Dataset (an EQA dataset directory) and nmc.Vocabulary.
 #include <memory>
 
+#include "nmc/core/file_io.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/questions.h"
@@ -83,12 +84,15 @@ void BindEqa(py::module_& m) {
 
   py::class_<eqa::Dataset, DatasetPtr>(
       m, "Dataset", "An EQA dataset: houses in splits, questions, spawns, plans, expert paths.")
-      .def_static("load", [](const std::string& dir) {
+      .def_static("load", [](py::handle path) {
+        const std::string dir = PathArg(path, "dir");
         py::gil_scoped_release release;
         return std::make_shared<eqa::Dataset>(eqa::LoadDataset(dir));
       }, py::arg("dir"), "Loads and validates a dataset directory (`nmc data build`'s output).")
-      .def_static("build", [](const std::string& dir, const std::string& preset, py::handle config,
+      .def_static("build", [](py::handle path, const std::string& preset, py::handle config,
                               bool progress) {
+        const std::string dir = PathArg(path, "dir");
+        CheckWritableDir(dir, "dir");  // before the build, not after it
         Json j = ToJson(config, "config");
         if (!j.is_object()) ThrowInputError("config", j.dump(), "expected a dict of settings");
         j["preset"] = preset;

@@ -2,22 +2,28 @@
 #include <memory>
 
 #include "nmc/env/env.h"
+#include "nmc/expert/lifting.h"
 #include "nmc/expert/planner.h"
 #include "python/bindings/common.h"
 
 namespace nmc::python {
 
 void BindExpert(py::module_& m) {
+  m.attr("NUM_SUBGOALS") = expert::kNumSubgoals;
+  m.def("subgoal_name", [](py::handle id) {
+    const int i = IntArg(id, "subgoal");
+    if (i < 0 || i >= expert::kNumSubgoals)
+      ThrowInputError("subgoal", std::to_string(i), "expected 0.." + std::to_string(expert::kNumSubgoals - 1));
+    return expert::SubgoalName(i);
+  }, py::arg("subgoal"), "The name of subgoal id `subgoal` (exit-room, find-room[kitchen], ...).");
   m.def("shortest_path", [](std::shared_ptr<env::HouseWorld> world, const sim::Pose& start,
                             const sim::Pose& goal, double radius_m,
                             int max_expansions) -> py::object {
     if (!world) ThrowInputError("world", "None", "expected a World");
     const env::HouseWorld& w = *world;
     const int headings = w.config().num_headings;
-    for (const auto& [name, p] : {std::make_pair("start", start), std::make_pair("goal", goal)})
-      if (p.heading < 0 || p.heading >= headings)
-        ThrowInputError(name, std::to_string(p.heading),
-                        "heading must be in [0, " + std::to_string(headings) + ")");
+    CheckPoseValue(start, headings, "start");
+    CheckPoseValue(goal, headings, "goal");
     if (!w.nav().IsFree(start.x, start.z))
       ThrowInputError("start", std::to_string(start.x) + ", " + std::to_string(start.z),
                       "not a free position");

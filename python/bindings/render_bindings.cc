@@ -18,18 +18,21 @@ sim::AgentConfig AgentFrom(py::handle agent) {
 }
 
 void CheckPose(const env::HouseWorld& w, const sim::Pose& p, const std::string& field) {
-  if (p.heading < 0 || p.heading >= w.config().num_headings)
-    ThrowInputError(field, std::to_string(p.heading),
-                    "heading must be in [0, " + std::to_string(w.config().num_headings) + ")");
+  CheckPoseValue(p, w.config().num_headings, field);
   if (!w.nav().IsFree(p.x, p.z))
     ThrowInputError(field, std::to_string(p.x) + ", " + std::to_string(p.z),
                     "not a free position (inside a wall or object, or outside the house)");
 }
 
-py::dict Render(const env::HouseWorld& w, const sim::Pose& pose, int outputs) {
+// Renders with the GIL released only for a World (immutable, safe from any
+// thread); a Simulator keeps it, so two Python threads cannot race on one.
+py::dict Render(const env::HouseWorld& w, const sim::Pose& pose, int outputs,
+                bool release_gil = false) {
   render::Frame f;
-  {
+  if (release_gil) {
     py::gil_scoped_release release;
+    render::Render(w.scene(), w.CameraAt(pose), outputs, &f);
+  } else {
     render::Render(w.scene(), w.CameraAt(pose), outputs, &f);
   }
   return FrameToDict(std::move(f));
@@ -77,7 +80,7 @@ void BindRender(py::module_& m) {
       .def("random_free_pose", [](const env::HouseWorld& w, uint64_t seed, int room) {
         Rng rng(seed);
         const sim::Rect b = w.house().Bounds();
-        if (room >= static_cast<int>(w.house().rooms.size()))
+        if (room < -1 || room >= static_cast<int>(w.house().rooms.size()))
           ThrowInputError("room", std::to_string(room), "no such room");
         for (int tries = 0; tries < 100000; ++tries) {
           const double x = rng.Uniform(b.x0, b.x1), z = rng.Uniform(b.z0, b.z1);
@@ -89,9 +92,8 @@ void BindRender(py::module_& m) {
          "A free pose drawn uniformly over the house (or room `room`), fixed by the seed.")
       .def("render", [](const env::HouseWorld& w, const sim::Pose& pose,
                         const std::vector<std::string>& outputs) {
-        if (pose.heading < 0 || pose.heading >= w.config().num_headings)
-          ThrowInputError("pose", std::to_string(pose.heading), "heading out of range");
-        return Render(w, pose, OutputMask(outputs, "outputs"));
+        CheckPoseValue(pose, w.config().num_headings, "pose");
+        return Render(w, pose, OutputMask(outputs, "outputs"), /*release_gil=*/true);
       }, py::arg("pose"), py::arg("outputs") = std::vector<std::string>{"rgb", "depth", "semantic", "instance"},
          "The first-person view at `pose`: a dict of arrays (rgb (H, W, 3) uint8, depth (H, W) "
          "float32 metres, semantic (H, W) uint8, instance (H, W) uint16), not copied.");
@@ -140,7 +142,10 @@ void BindRender(py::module_& m) {
         if (!s.started) ThrowInputError("observe", "", "call reset first");
         return Render(s.env.world(), s.env.pose(), s.outputs);
       }, "The current view, rendered again.")
-      .def_property_readonly("pose", [](const Simulator& s) { return s.env.pose(); })
+      .def_property_readonly("pose", [](const Simulator& s) {
+        if (!s.started) ThrowInputError("pose", "", "call reset first");
+        return s.env.pose();
+      })
       .def_property_readonly("world", [](const Simulator& s) { return s.world; });
 }
 

@@ -96,7 +96,8 @@ void BindSim(py::module_& m) {
       }, py::arg("seed"), py::arg("config") = py::none(),
          "Generates the house of `seed`; `config` overrides generator settings "
          "(e.g. {'min_rooms': 4}).")
-      .def_static("load", &sim::LoadHouse, py::arg("path"), "Loads and validates a house JSON file.")
+      .def_static("load", [](py::handle path) { return sim::LoadHouse(PathArg(path, "path")); },
+                  py::arg("path"), "Loads and validates a house JSON file.")
       .def_static("from_json", [](py::handle j) {
         Json json = py::isinstance<py::str>(j) ? ParseJson(j.cast<std::string>(), "house")
                                               : ToJson(j, "house");
@@ -104,7 +105,7 @@ void BindSim(py::module_& m) {
       }, py::arg("json"), "A house from its JSON (a dict or a string), validated.")
       .def("to_json", [](const sim::House& h) { return FromJson(sim::HouseToJson(h)); },
            "The house's JSON as a dict.")
-      .def("save", [](const sim::House& h, const std::string& path) { sim::SaveHouse(path, h); },
+      .def("save", [](const sim::House& h, py::handle path) { sim::SaveHouse(PathArg(path, "path"), h); },
            py::arg("path"), "Writes the house JSON atomically.")
       .def_readonly("name", &sim::House::name)
       .def_readonly("seed", &sim::House::seed)

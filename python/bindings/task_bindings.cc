@@ -3,6 +3,7 @@
 // across threads with the GIL released and writes straight into NumPy
 // arrays.
 #include <memory>
+#include <mutex>
 
 #include "nmc/expert/lifting.h"
 #include "nmc/task/task_env.h"
@@ -112,13 +113,12 @@ py::tuple Result(Batch& b) {
   return py::make_tuple(b.obs, b.reward, AsBool(b.terminated), AsBool(b.truncated), info);
 }
 
-// The observation of one environment: its frame and the task's input.
+// The observation of one environment: its frame and the task's input
+// (rendered with the GIL held, so two Python threads cannot race on one
+// environment).
 py::dict Observe(const task::TaskEnv& env) {
   render::Frame f;
-  {
-    py::gil_scoped_release release;
-    env.Render(&f);
-  }
+  env.Render(&f);
   py::dict obs = FrameToDict(std::move(f));
   const task::TaskSet& s = env.set();
   const task::TaskEpisode& e = s.episodes[env.episode()];
@@ -134,6 +134,14 @@ py::dict Observe(const task::TaskEnv& env) {
   return obs;
 }
 
+// The vector environment with a lock: Python threads that share one step it
+// in turn (its thread pool is not reentrant).
+struct VectorEnv {
+  std::unique_ptr<task::VectorTaskEnv> vec;
+  std::mutex mu;
+  bool started = false;
+};
+
 }  // namespace
 
 void BindTask(py::module_& m) {
@@ -144,8 +152,9 @@ void BindTask(py::module_& m) {
         if (!data) ThrowInputError("dataset", "None", "expected a Dataset");
         eqa::Split sp;
         if (!eqa::ParseSplit(split, &sp)) ThrowInputError("split", split, "expected train, val or test");
-        if (image_size < 0 || image_size > 1024)
-          ThrowInputError("image_size", std::to_string(image_size), "expected [0, 1024]");
+        if (image_size != 0 && (image_size < 8 || image_size > 1024))
+          ThrowInputError("image_size", std::to_string(image_size),
+                          "expected 0 (the dataset's) or 8..1024 pixels");
         const task::TaskKind kind = task::ParseTaskKind(task, "task");
         const task::SpawnMode mode = task::ParseSpawnMode(spawns, "spawns");
         py::gil_scoped_release release;
@@ -162,13 +171,18 @@ void BindTask(py::module_& m) {
           const std::string field = "goals[" + std::to_string(i) + "]";
           const Json j = ToJson(goals[i], field);
           const JsonReader r(j, field);
+          if (!j.is_object()) r.Fail("expected a dict with subgoal and start_room");
+          for (auto it = j.begin(); it != j.end(); ++it)
+            if (it.key() != "subgoal" && it.key() != "start_room" && it.key() != "object" &&
+                it.key() != "exit_room" && it.key() != "exit_door")
+              r.Field(it.key()).Fail("unknown goal key (subgoal, start_room, object, exit_room, exit_door)");
           task::SubgoalGoal g;
           g.subgoal = expert::ParseSubgoal(r.String("subgoal"));
           if (g.subgoal < 0) r.Field("subgoal").Fail("not a subgoal name (e.g. find-room[kitchen])");
-          g.start_room = static_cast<int>(r.Int("start_room"));
-          if (r.Has("object")) g.object = static_cast<int>(r.Int("object"));
-          if (r.Has("exit_room")) g.exit_room = static_cast<int>(r.Int("exit_room"));
-          if (r.Has("exit_door")) g.exit_door = static_cast<int>(r.Int("exit_door"));
+          g.start_room = r.Int32("start_room");
+          if (r.Has("object")) g.object = r.Int32("object");
+          if (r.Has("exit_room")) g.exit_room = r.Int32("exit_room");
+          if (r.Has("exit_door")) g.exit_door = r.Int32("exit_door");
           gs.push_back(g);
         }
         const sim::AgentConfig a =
@@ -245,32 +259,40 @@ void BindTask(py::module_& m) {
       .def_property_readonly("episode", &task::TaskEnv::episode)
       .def_property_readonly("running", &task::TaskEnv::running);
 
-  py::class_<task::VectorTaskEnv>(m, "VectorTaskEnv", "A batch of task environments (see nmc.envs).")
+  py::class_<VectorEnv>(m, "VectorTaskEnv", "A batch of task environments (see nmc.envs).")
       .def(py::init([](SetPtr set, int n, const std::vector<std::string>& outputs,
                        py::handle rewards, int max_actions, int threads) {
         if (!set) ThrowInputError("task_set", "None", "expected a TaskSet");
         if (n < 1 || n > 65536) ThrowInputError("num_envs", std::to_string(n), "expected [1, 65536]");
         if (threads < 0 || threads > 1024)
           ThrowInputError("num_threads", std::to_string(threads), "expected [0, 1024] (0: every core)");
-        return std::make_unique<task::VectorTaskEnv>(set, n, EnvConfig(outputs, rewards, max_actions),
-                                                     threads);
+        auto v = std::make_unique<VectorEnv>();
+        v->vec = std::make_unique<task::VectorTaskEnv>(set, n, EnvConfig(outputs, rewards, max_actions),
+                                                       threads);
+        return v;
       }), py::arg("task_set"), py::arg("num_envs"), py::arg("outputs"), py::arg("rewards"),
          py::arg("max_actions"), py::arg("num_threads"))
-      .def("__len__", &task::VectorTaskEnv::size)
-      .def("reset", [](task::VectorTaskEnv& v, uint64_t seed) {
-        Batch b = MakeBatch(v.env(0).set(), v.env(0).config().outputs, v.size(), v.image_size());
+      .def("__len__", [](const VectorEnv& v) { return v.vec->size(); })
+      .def("reset", [](VectorEnv& v, uint64_t seed) {
+        task::VectorTaskEnv& vec = *v.vec;
+        Batch b = MakeBatch(vec.env(0).set(), vec.env(0).config().outputs, vec.size(), vec.image_size());
         {
           py::gil_scoped_release release;
-          v.Reset(seed, b.buffers);
+          std::lock_guard<std::mutex> lock(v.mu);  // taken without the GIL: no deadlock
+          vec.Reset(seed, b.buffers);
+          v.started = true;
         }
         return Result(b);
       }, py::arg("seed"))
-      .def("step", [](task::VectorTaskEnv& v, py::handle actions) {
-        const py::array_t<int32_t> a = IntArray(actions, v.size(), "actions");
-        Batch b = MakeBatch(v.env(0).set(), v.env(0).config().outputs, v.size(), v.image_size());
+      .def("step", [](VectorEnv& v, py::handle actions) {
+        task::VectorTaskEnv& vec = *v.vec;
+        const std::vector<int> a = IntArray(actions, vec.size(), "actions");  // a copy
+        Batch b = MakeBatch(vec.env(0).set(), vec.env(0).config().outputs, vec.size(), vec.image_size());
         {
           py::gil_scoped_release release;
-          v.Step(a.data(), b.buffers);
+          std::lock_guard<std::mutex> lock(v.mu);
+          if (!v.started) ThrowInputError("step", "", "call reset first");
+          vec.Step(a.data(), b.buffers);
         }
         return Result(b);
       }, py::arg("actions"));

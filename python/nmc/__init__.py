@@ -18,6 +18,7 @@ the file, field or argument) or ``RuntimeError`` (a broken invariant).
 from nmc._core import (  # noqa: F401
     FORWARD,
     NUM_ACTIONS,
+    NUM_SUBGOALS,
     STOP,
     TURN_LEFT,
     TURN_RIGHT,
@@ -31,6 +32,7 @@ from nmc._core import (  # noqa: F401
     object_types,
     room_types,
     shortest_path,
+    subgoal_name,
 )
 from nmc import spaces  # noqa: F401
 from nmc.envs import EqaEnv, SubgoalEnv, VectorEnv, make, make_vec  # noqa: F401
@@ -38,6 +40,6 @@ from nmc.envs import EqaEnv, SubgoalEnv, VectorEnv, make, make_vec  # noqa: F401
 __all__ = [
     "FORWARD", "TURN_LEFT", "TURN_RIGHT", "STOP", "NUM_ACTIONS",
     "Pose", "House", "World", "Simulator", "Dataset", "Vocabulary",
-    "action_name", "object_types", "room_types", "shortest_path",
+    "NUM_SUBGOALS", "action_name", "object_types", "room_types", "shortest_path", "subgoal_name",
     "spaces", "EqaEnv", "SubgoalEnv", "VectorEnv", "make", "make_vec",
 ]

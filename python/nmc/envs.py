@@ -26,6 +26,8 @@ Frames returned by single environments share memory with nothing but
 themselves: they stay valid after the environment is gone.
 """
 
+import os
+
 import numpy as np
 
 from nmc import _core, spaces
@@ -37,7 +39,7 @@ SUBGOAL_TASKS = ("exit-room", "find-room", "find-object")
 def _dataset(dataset):
     if isinstance(dataset, _core.Dataset):
         return dataset
-    if isinstance(dataset, str):
+    if isinstance(dataset, (str, os.PathLike)):
         return _core.Dataset.load(dataset)
     raise TypeError(f"dataset: expected a path or an nmc.Dataset, got {type(dataset).__name__}")
 
@@ -56,12 +58,27 @@ def _observation_space(task_set, outputs):
         d["question"] = spaces.Box(0, max(task_set.vocab_size - 1, 0), (task_set.max_tokens,),
                                    np.int32)
     else:
-        d["subgoal"] = spaces.Discrete(64)
+        d["subgoal"] = spaces.Discrete(_core.NUM_SUBGOALS)
     return spaces.Dict(d)
 
 
 def _entropy_seed():
     return int(np.random.SeedSequence().entropy % (2 ** 63))
+
+
+def _int(value, name, lo=None, hi=None):
+    """`value` as an int (Python or NumPy integer, not bool or float) in
+    [lo, hi], else ValueError naming `name`."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name}: {value!r}: expected an integer")
+    v = int(value)
+    if (lo is not None and v < lo) or (hi is not None and v > hi):
+        raise ValueError(f"{name}: {v}: expected an integer in [{lo}, {hi}]")
+    return v
+
+
+def _seed(seed):
+    return _int(seed, "seed", 0, 2 ** 64 - 1)
 
 
 class TaskEnv:
@@ -96,8 +113,9 @@ class TaskEnv:
         ``options`` may pick the episode: ``{"episode": i}`` or, for
         dataset tasks, ``{"question_id": q, "k": 30}`` (``k`` EQA only)."""
         if seed is not None:
-            self._env.seed(int(seed))
-            self.action_space.seed(int(seed))
+            seed = _seed(seed)
+            self._env.seed(seed)
+            self.action_space.seed(seed)
             self._seeded = True
         elif not self._seeded:
             self._env.seed(_entropy_seed())
@@ -109,10 +127,19 @@ class TaskEnv:
             raise ValueError(f"options: unknown key(s) {sorted(unknown)}; expected episode, "
                              "question_id, k")
         if "episode" in options:
-            episode = int(options["episode"])
+            if len(options) > 1:
+                raise ValueError("options: 'episode' names the episode alone")
+            episode = _int(options["episode"], "options['episode']", 0,
+                           self.task_set.num_episodes - 1)
         elif "question_id" in options:
-            episode = self.task_set.find_episode(int(options["question_id"]),
-                                                 int(options.get("k", -1)))
+            k = options.get("k", -1)
+            if k != -1 and self.task_set.task != "eqa":
+                raise ValueError("options: 'k' (the T-k spawn) is for the EQA task")
+            episode = self.task_set.find_episode(
+                _int(options["question_id"], "options['question_id']", -2 ** 31, 2 ** 31 - 1),
+                _int(k, "options['k']", -1, 1000))
+        elif "k" in options:
+            raise ValueError("options: 'k' needs 'question_id'")
         obs = self._env.reset(episode)
         self._last = obs
         info = self.task_set.episode_info(self._env.episode)
@@ -196,7 +223,7 @@ class VectorEnv:
     def __init__(self, task_set, num_envs, outputs=DEFAULT_OUTPUTS, rewards=None,
                  max_actions=0, num_threads=0):
         self.task_set = task_set
-        self.num_envs = int(num_envs)
+        self.num_envs = _int(num_envs, "num_envs", 1, 65536)
         self.outputs = tuple(outputs)
         self._vec = _core.VectorTaskEnv(task_set, self.num_envs, list(self.outputs), rewards,
                                         max_actions, num_threads)
@@ -211,10 +238,9 @@ class VectorEnv:
     def reset(self, seed=None, options=None):
         if options:
             raise ValueError("options: a VectorEnv draws its episodes from its seed")
-        if seed is None:
-            seed = _entropy_seed()
-        self.action_space.seed(int(seed))
-        obs, _, _, _, info = self._vec.reset(int(seed))
+        seed = _entropy_seed() if seed is None else _seed(seed)
+        self.action_space.seed(seed)
+        obs, _, _, _, info = self._vec.reset(seed)
         return obs, info
 
     def step(self, actions):
@@ -251,7 +277,7 @@ def make_vec(task, dataset=None, num_envs=64, split="train", spawns="expert",
     if task == "eqa":
         if house is not None:
             raise ValueError("house: EQA episodes come from a dataset's questions")
-        ts = _core.TaskSet.from_dataset(_dataset(dataset), split, "eqa", "expert", image_size)
+        ts = _core.TaskSet.from_dataset(_dataset(dataset), split, "eqa", spawns, image_size)
     else:
         ts = _subgoal_set(task, dataset, house, split, spawns, goals, spawn_poses, spawn_rooms,
                           agent, image_size)

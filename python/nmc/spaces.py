@@ -32,11 +32,10 @@ class Discrete(Space):
         return int(self._rng.integers(self.n))
 
     def contains(self, x):
-        try:
-            v = int(x)
-        except (TypeError, ValueError):
+        # What step() accepts: Python or NumPy integers, not bools or floats.
+        if isinstance(x, (bool, np.bool_)) or not isinstance(x, (int, np.integer)):
             return False
-        return v == x and 0 <= v < self.n
+        return 0 <= int(x) < self.n
 
     def __repr__(self):
         return f"Discrete({self.n})"
@@ -73,7 +72,17 @@ class Box(Space):
     def sample(self):
         if np.issubdtype(self.dtype, np.integer):
             return self._rng.integers(self.low, self.high, endpoint=True).astype(self.dtype)
-        return self._rng.uniform(self.low, self.high).astype(self.dtype)
+        # As Gymnasium: uniform where bounded, low + exponential where only
+        # the lower bound is finite (depth's Box(0, inf)), normal if neither.
+        lo, hi = self.low.astype(np.float64), self.high.astype(np.float64)
+        out = self._rng.normal(size=self.shape)
+        both = np.isfinite(lo) & np.isfinite(hi)
+        below = np.isfinite(lo) & ~np.isfinite(hi)
+        above = ~np.isfinite(lo) & np.isfinite(hi)
+        out[both] = self._rng.uniform(lo[both], hi[both])
+        out[below] = lo[below] + self._rng.exponential(size=int(below.sum()))
+        out[above] = hi[above] - self._rng.exponential(size=int(above.sum()))
+        return out.astype(self.dtype)
 
     def contains(self, x):
         x = np.asarray(x)

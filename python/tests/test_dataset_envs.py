@@ -201,3 +201,107 @@ def test_env_bad_input(tiny, tmp_path):
     for bad in (4, -1, 2.5, None):
         with pytest.raises(ValueError):
             env.step(bad)
+
+
+# --- Hostile input found in review: each of these crashed, wrapped or gave
+# the wrong exception before.
+
+def test_huge_or_non_finite_positions_are_refused_not_crashes(two_rooms):
+    world = nmc.World(two_rooms)
+    assert not world.is_free(1e10, 0) and not world.is_free(float("inf"), 1.0)
+    for bad in (nmc.Pose(1e10, 0, 0), nmc.Pose(float("inf"), 1.0, 0), nmc.Pose(float("nan"), 1, 0)):
+        with pytest.raises(ValueError, match="pose"):
+            nmc.Simulator(world).reset(bad)
+        with pytest.raises(ValueError, match="start"):
+            nmc.shortest_path(world, bad, nmc.Pose(1.0, 1.0, 0))
+    with pytest.raises(ValueError, match="finite"):
+        world.render(nmc.Pose(float("nan"), 0, 0))
+    with pytest.raises(ValueError, match="spawns"):
+        nmc.SubgoalEnv("exit-room", house=two_rooms, goals=[{"subgoal": "exit-room", "start_room": 0}],
+                       spawn_poses=[nmc.Pose(float("inf"), 0, 0)])
+
+
+def test_integers_are_range_checked_not_wrapped(tiny, two_rooms):
+    env = nmc.make("exit-room", tiny)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="range"):
+        env.step(2 ** 70)
+    with pytest.raises(ValueError):
+        env.step(np.True_)
+    vec = nmc.make_vec("exit-room", tiny, num_envs=4, num_threads=1)
+    with pytest.raises(ValueError, match="reset"):
+        vec.step(np.zeros(4, dtype=np.int64))
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="range"):
+        vec.step(np.array([2 ** 32, 1, 2, 0], dtype=np.int64))
+    with pytest.raises(ValueError, match="range"):
+        vec.step(np.array([2 ** 64 - 1, 0, 0, 0], dtype=np.uint64))
+    goal = {"subgoal": "find-room[kitchen]", "start_room": 2 ** 32}
+    with pytest.raises(ValueError, match="start_room"):
+        nmc.SubgoalEnv("find-room", house=two_rooms, goals=[goal], spawn_rooms=[0])
+    for extra, match in (({"exit_room": 99}, "exit_room"), ({"object": -7}, "object"),
+                         ({"colour": 1}, "unknown")):
+        with pytest.raises(ValueError, match=match):
+            nmc.SubgoalEnv("exit-room", house=two_rooms,
+                           goals=[dict({"subgoal": "exit-room", "start_room": 0}, **extra)])
+    for seed in (-1, 2 ** 64, 1.7, True):
+        with pytest.raises(ValueError, match="seed"):
+            env.reset(seed=seed)
+    with pytest.raises(ValueError, match="num_envs"):
+        nmc.make_vec("exit-room", tiny, num_envs=2.7)
+    with pytest.raises(ValueError, match="question_id"):
+        env.reset(options={"k": 10})
+
+
+def test_wrong_types_give_type_errors_and_bad_values_value_errors(tiny, two_rooms, tmp_path):
+    import pathlib
+
+    with pytest.raises(TypeError):
+        tiny.houses(5)
+    with pytest.raises(TypeError):
+        two_rooms.top_down_map(path=[1, 2])
+    with pytest.raises(ValueError, match="rewards"):
+        nmc.make("eqa", tiny, rewards=[1])
+    with pytest.raises(ValueError, match="image_size"):
+        nmc.make("eqa", tiny, image_size=4)
+    with pytest.raises(ValueError, match="spawns|suitable-room"):
+        nmc.make_vec("eqa", tiny, spawns="suitable-room")
+    far = two_rooms.to_json()
+    far["rooms"][0]["cell"] = [-1e5, 0, 4, 3]
+    with pytest.raises(ValueError, match="rooms"):
+        nmc.House.from_json(far)
+    p = pathlib.Path(tmp_path) / "h.json"
+    two_rooms.save(p)
+    assert nmc.House.load(p).to_json() == two_rooms.to_json()
+
+
+def test_spaces_sample_what_they_contain(tiny):
+    for task in ("eqa", "find-object"):
+        env = nmc.make(task, tiny, outputs=("rgb", "depth", "semantic", "instance"))
+        s = env.observation_space.sample()
+        assert env.observation_space.contains(s)
+        assert not env.action_space.contains(True) and not env.action_space.contains(1.0)
+        assert env.action_space.contains(np.int64(1))
+
+
+def test_one_vector_env_stepped_from_several_threads_stays_consistent(tiny):
+    import threading
+
+    vec = nmc.make_vec("find-room", tiny, num_envs=8, num_threads=2)
+    vec.reset(seed=0)
+    errors = []
+
+    def work():
+        try:
+            for _ in range(20):
+                obs, *_ = vec.step(np.ones(8, dtype=np.int32))
+                assert obs["rgb"].shape == (8, 64, 64, 3)
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=work) for _ in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert errors == []

@@ -80,12 +80,17 @@ def test_expert_path_replays_with_the_simulator(two_rooms):
     assert abs(pose.x - 7.0) < 0.3 and pose.heading == 0
 
 
-def test_no_path_through_a_wall():
+def test_no_path_to_a_goal_inside_a_wall(two_rooms):
+    world = nmc.World(two_rooms)
+    assert nmc.shortest_path(world, nmc.Pose(1.0, 1.5, 0), nmc.Pose(4.0, 0.3, 0),
+                             radius_m=0.05) is None
+
+
+def test_a_house_whose_rooms_are_not_all_reachable_is_refused():
     j = two_rooms_json()
     j["doors"] = []
-    world = nmc.World(nmc.House.from_json(j))
-    assert nmc.shortest_path(world, nmc.Pose(1.0, 1.5, 0), nmc.Pose(7.0, 1.5, 0),
-                             max_expansions=200000) is None
+    with pytest.raises(ValueError, match="doors"):
+        nmc.House.from_json(j)
 
 
 def test_bad_input_raises_value_error(tmp_path, two_rooms):

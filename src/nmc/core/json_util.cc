@@ -1,6 +1,7 @@
 #include "nmc/core/json_util.h"
 
 #include <cmath>
+#include <limits>
 
 #include "nmc/core/file_io.h"
 
@@ -9,7 +10,7 @@ namespace nmc {
 Json ParseJson(const std::string& text, const std::string& source) {
   try {
     return Json::parse(text);
-  } catch (const Json::parse_error& e) {
+  } catch (const Json::exception& e) {  // parse_error, or out_of_range for 1e400
     ThrowInputError(source, "", std::string("not valid JSON: ") + e.what());
   }
 }
@@ -59,7 +60,31 @@ double JsonReader::GetDouble() const {
 
 int64_t JsonReader::GetInt() const {
   if (!j_->is_number_integer()) Fail("expected an integer");
+  if (j_->is_number_unsigned() &&
+      j_->get<uint64_t>() > static_cast<uint64_t>(std::numeric_limits<int64_t>::max()))
+    Fail("integer out of range");
   return j_->get<int64_t>();
+}
+
+int JsonReader::GetInt32() const {
+  const int64_t v = GetInt();
+  if (v < std::numeric_limits<int>::min() || v > std::numeric_limits<int>::max())
+    Fail("integer out of range (" + std::to_string(v) + " does not fit 32 bits)");
+  return static_cast<int>(v);
+}
+
+int JsonReader::GetIntIn(int lo, int hi) const {
+  const int64_t v = GetInt();
+  if (v < lo || v > hi)
+    Fail("expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " +
+         std::to_string(v));
+  return static_cast<int>(v);
+}
+
+uint64_t JsonReader::GetUint64() const {
+  if (!j_->is_number_integer()) Fail("expected an integer");
+  if (!j_->is_number_unsigned() && j_->get<int64_t>() < 0) Fail("expected a non-negative integer");
+  return j_->get<uint64_t>();
 }
 
 bool JsonReader::GetBool() const {

@@ -11,7 +11,8 @@ namespace nmc {
 
 using Json = nlohmann::json;
 
-// Parses `text`; a syntax error throws InputError naming `source`.
+// Parses `text`; a syntax error or a number out of range (1e400) throws
+// InputError naming `source`.
 Json ParseJson(const std::string& text, const std::string& source);
 
 // Reads and parses the JSON file at `path`.
@@ -40,13 +41,24 @@ class JsonReader {
   size_t ArraySize() const;
 
   double GetDouble() const;
+  // An integer that fits int64_t (larger ones fail rather than wrap).
   int64_t GetInt() const;
+  // An integer that fits int (settings, counts, indices): fails rather than
+  // wrapping at 32 bits.
+  int GetInt32() const;
+  // An integer in [lo, hi] (sizes that allocate: a model's hidden size, a
+  // frame count), else a failure naming the range.
+  int GetIntIn(int lo, int hi) const;
+  // A non-negative integer up to 2^64 - 1 (seeds).
+  uint64_t GetUint64() const;
   bool GetBool() const;
   std::string GetString() const;
 
   // Shorthands for Field(key).GetX().
   double Double(const std::string& key) const { return Field(key).GetDouble(); }
   int64_t Int(const std::string& key) const { return Field(key).GetInt(); }
+  int Int32(const std::string& key) const { return Field(key).GetInt32(); }
+  int IntIn(const std::string& key, int lo, int hi) const { return Field(key).GetIntIn(lo, hi); }
   bool Bool(const std::string& key) const { return Field(key).GetBool(); }
   std::string String(const std::string& key) const {
     return Field(key).GetString();

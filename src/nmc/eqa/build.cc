@@ -161,6 +161,15 @@ Dataset BuildDataset(const DatasetConfig& cfg, bool progress) {
       answers.push_back(r.question.answer);
       d.questions.push_back(std::move(r));
     }
+  // A split without questions is useless downstream (and 0 questions is
+  // what a too-small planner budget gives): fail instead of writing it.
+  int per_split[3] = {0, 0, 0};
+  for (const QuestionRecord& r : d.questions) ++per_split[static_cast<int>(d.SplitOf(r.question))];
+  for (int s = 0; s < 3; ++s)
+    if (per_split[s] == 0)
+      ThrowInputError("dataset config", SplitName(static_cast<Split>(s)),
+                      "no question survived the build in this split (too few houses, or a "
+                      "setting such as planner.max_expansions too small for the expert)");
   d.vocab = Vocabulary::Build(texts);
   d.answers = AnswerSet::Build(answers);
   return d;

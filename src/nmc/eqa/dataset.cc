@@ -70,7 +70,7 @@ Json PoseToJson(const sim::Pose& p) { return Json{p.x, p.z, p.heading}; }
 sim::Pose PoseFromJson(const JsonReader& r, int num_headings) {
   if (r.ArraySize() != 3) r.Fail("expected [x, z, heading]");
   sim::Pose p{r.At(0).GetDouble(), r.At(1).GetDouble(),
-              static_cast<int>(r.At(2).GetInt())};
+              r.At(2).GetInt32()};
   if (p.heading < 0 || p.heading >= num_headings)
     r.At(2).Fail("heading out of range");
   return p;
@@ -120,23 +120,23 @@ DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
     if (k == "preset") continue;
-    else if (k == "first_seed") c.first_seed = static_cast<uint64_t>(f.GetInt());
-    else if (k == "train_houses") c.train_houses = static_cast<int>(f.GetInt());
-    else if (k == "val_houses") c.val_houses = static_cast<int>(f.GetInt());
-    else if (k == "test_houses") c.test_houses = static_cast<int>(f.GetInt());
-    else if (k == "max_questions_per_house") c.max_questions_per_house = static_cast<int>(f.GetInt());
+    else if (k == "first_seed") c.first_seed = f.GetUint64();
+    else if (k == "train_houses") c.train_houses = f.GetIntIn(1, 100000);
+    else if (k == "val_houses") c.val_houses = f.GetIntIn(1, 100000);
+    else if (k == "test_houses") c.test_houses = f.GetIntIn(1, 100000);
+    else if (k == "max_questions_per_house") c.max_questions_per_house = f.GetIntIn(1, 10000);
     else if (k == "min_entropy") c.min_entropy = f.GetDouble();
-    else if (k == "min_houses") c.min_houses = static_cast<int>(f.GetInt());
-    else if (k == "max_preposition_share_pct") c.max_preposition_share_pct = static_cast<int>(f.GetInt());
+    else if (k == "min_houses") c.min_houses = f.GetIntIn(1, 100000);
+    else if (k == "max_preposition_share_pct") c.max_preposition_share_pct = f.GetIntIn(0, 100);
     else if (k == "generator") c.generator = sim::GeneratorConfigFromJson(f);
     else if (k == "agent") c.agent = sim::AgentConfigFromJson(f);
     else if (k == "target") {
       for (auto t = f.json().begin(); t != f.json().end(); ++t) {
         const JsonReader v = f.Field(t.key());
         if (t.key() == "near_m") c.target.near_m = v.GetDouble();
-        else if (t.key() == "max_candidates") c.target.max_candidates = static_cast<int>(v.GetInt());
-        else if (t.key() == "heading_window") c.target.heading_window = static_cast<int>(v.GetInt());
-        else if (t.key() == "coverage_size") c.target.coverage_size = static_cast<int>(v.GetInt());
+        else if (t.key() == "max_candidates") c.target.max_candidates = v.GetIntIn(1, 100000);
+        else if (t.key() == "heading_window") c.target.heading_window = v.GetIntIn(0, 360);
+        else if (t.key() == "coverage_size") c.target.coverage_size = v.GetIntIn(8, 512);
         else if (t.key() == "spawn_quantile") c.target.spawn_quantile = v.GetDouble();
         else if (t.key() == "goal_radius_m") c.target.goal_radius_m = v.GetDouble();
         else v.Fail("unknown target setting");
@@ -152,13 +152,13 @@ DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
       for (auto t = f.json().begin(); t != f.json().end(); ++t) {
         const JsonReader v = f.Field(t.key());
         if (t.key() == "merge_cell_m") c.planner.merge_cell_m = v.GetDouble();
-        else if (t.key() == "max_expansions") c.planner.max_expansions = static_cast<int>(v.GetInt());
+        else if (t.key() == "max_expansions") c.planner.max_expansions = v.GetIntIn(1000, 1000000000);
         else if (t.key() == "eqa_box_check") c.planner.eqa_box_check = v.GetBool();
         else v.Fail("unknown planner setting");
       }
       if (!(c.planner.merge_cell_m >= 0.01 && c.planner.merge_cell_m <= 0.5))
         f.Field("merge_cell_m").Fail("expected [0.01, 0.5] m");
-    } else if (k == "num_threads") c.num_threads = static_cast<int>(f.GetInt());
+    } else if (k == "num_threads") c.num_threads = f.GetIntIn(0, 256);
     else f.Fail("unknown dataset setting");
   }
   if (c.train_houses < 1 || c.val_houses < 1 || c.test_houses < 1)
@@ -337,24 +337,24 @@ Dataset LoadDataset(const std::string& dir) {
       const JsonReader e = list.At(i);
       QuestionRecord r;
       Question& q = r.question;
-      q.id = static_cast<int>(e.Int("id"));
+      q.id = e.Int32("id");
       q.house = it.key();
       if (!ParseQuestionType(e.String("type"), &q.type))
         e.Field("type").Fail("unknown question type");
       q.text = e.String("question");
       q.answer = e.String("answer");
       if (d.answers.Id(q.answer) < 0) e.Field("answer").Fail("not in vocab.json's answers");
-      q.target_object = static_cast<int>(e.Int("target_object"));
+      q.target_object = e.Int32("target_object");
       if (q.target_object < 0 || q.target_object >= static_cast<int>(house.objects.size()))
         e.Field("target_object").Fail("no such object in the house");
-      q.target_room = static_cast<int>(e.Int("target_room"));
+      q.target_room = e.Int32("target_room");
       if (q.target_room != house.objects[q.target_object].room)
         e.Field("target_room").Fail("is not the target object's room");
       r.target.pose = PoseFromJson(e.Field("target_pose"), nh);
       r.target.coverage = e.Double("target_coverage");
       for (int k : kSpawnKs) {
         const JsonReader s = e.Field("spawns").Field("T-" + std::to_string(k));
-        r.spawns.push_back({k, static_cast<int>(s.Int("index")),
+        r.spawns.push_back({k, s.Int32("index"),
                             PoseFromJson(s.Field("pose"), nh), s.Double("d0_m")});
       }
       d.questions.push_back(std::move(r));
@@ -380,8 +380,8 @@ Dataset LoadDataset(const std::string& dir) {
       expert::PlanStep st;
       st.subgoal = expert::ParseSubgoal(s.String("subgoal"));
       if (st.subgoal < 0) s.Field("subgoal").Fail("unknown subgoal");
-      st.start = static_cast<int>(s.Int("start"));
-      st.end = static_cast<int>(s.Int("end"));
+      st.start = s.Int32("start");
+      st.end = s.Int32("end");
       r.plan.steps.push_back(st);
     }
   }

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -462,6 +463,38 @@ TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
   // A checkpoint of another kind is refused by name.
   ExpectInputError([&] { train::LoadPolicy(dir + "/full.ckpt", train::BcModel::kMaster, &a); },
                    {"full.ckpt", "pacman", "master"});
+}
+
+// The sub-policies share one optimizer over three tasks' parameters, each
+// batch training one task: a resumed run must take exactly the steps of an
+// uninterrupted one (it diverged while gradients were zeroed, not cleared).
+TEST(BcTest, SubPoliciesResumeRepeatsAnUninterruptedRun) {
+  torch::set_num_threads(TorchThreads());
+  const eqa::Dataset d = eqa::BuildDataset(eqa::testing::SmallestConfig(), false);
+  std::set<int> tasks;
+  for (const eqa::QuestionRecord& r : d.questions)
+    if (d.SplitOf(r.question) == eqa::Split::kTrain)
+      for (const expert::PlanStep& st : r.plan.steps)
+        if (st.subgoal != expert::kAnswerId) tasks.insert(static_cast<int>(expert::SubgoalTask(st.subgoal)));
+  ASSERT_GE(tasks.size(), 2u) << "the fixture must train more than one task";
+  nn::MultitaskCnn cnn = SmallEvalCnn();
+  train::BcConfig cfg;
+  cfg.policy = SmallPolicy(cnn->feature_dim());
+  cfg.threads = TorchThreads();
+  cfg.epochs = 3;
+  const std::string dir = Scratch("resume_sub");
+  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/full.ckpt", false, false);
+  cfg.epochs = 1;
+  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/part.ckpt", false, false);
+  cfg.epochs = 3;
+  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/part.ckpt", true, false);
+  train::PolicyBundle a, b;
+  train::LoadPolicy(dir + "/full.ckpt.last", train::BcModel::kSubPolicies, &a);
+  train::LoadPolicy(dir + "/part.ckpt.last", train::BcModel::kSubPolicies, &b);
+  const auto ta = nn::testing::Tensors(*a.subpolicies), tb = nn::testing::Tensors(*b.subpolicies);
+  int differ = 0;
+  for (const auto& [name, t] : ta) differ += !t.equal(tb.at(name));
+  EXPECT_EQ(differ, 0) << "of " << ta.size() << " tensors";
 }
 
 }  // namespace

@@ -67,11 +67,10 @@ ExecutorConfig ExecutorConfigFromJson(const JsonReader& r) {
     } else if (k == "sample") c.sample = f.GetBool();
     else if (k == "sample_subpolicies") c.sample_subpolicies = f.GetBool();
     else if (k == "ideal_subpolicies") c.ideal_subpolicies = f.GetBool();
-    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "seed") c.seed = f.GetUint64();
     else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
     else {
-      const int v = static_cast<int>(f.GetInt());
-      if (v < 1) f.Fail("must be >= 1");
+      const int v = f.GetIntIn(1, k == "batch" ? 4096 : 100000);
       if (k == "max_actions") c.max_actions = v;
       else if (k == "subgoal_max_actions") c.subgoal_max_actions = v;
       else if (k == "max_master_steps") c.max_master_steps = v;

@@ -42,7 +42,7 @@ std::map<int, MetricMeans> MetricRowFromJson(const JsonReader& r) {
     if (!r.Has(key)) continue;
     const JsonReader m = r.Field(key);
     MetricMeans& a = out[k];
-    a.count = static_cast<int>(m.Int("count"));
+    a.count = m.Int32("count");
     a.d0 = m.Double("d0");
     a.dT = m.Double("dT");
     a.d_delta = m.Double("d_delta");

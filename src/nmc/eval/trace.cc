@@ -17,14 +17,14 @@ std::vector<sim::Pose> PosesFromJson(const JsonReader& r) {
   for (size_t i = 0; i < r.ArraySize(); ++i) {
     const JsonReader p = r.At(i);
     if (p.ArraySize() != 3) p.Fail("expected [x, z, heading]");
-    out.push_back({p.At(0).GetDouble(), p.At(1).GetDouble(), static_cast<int>(p.At(2).GetInt())});
+    out.push_back({p.At(0).GetDouble(), p.At(1).GetDouble(), p.At(2).GetInt32()});
   }
   return out;
 }
 
 std::vector<int> IntsFromJson(const JsonReader& r) {
   std::vector<int> out;
-  for (size_t i = 0; i < r.ArraySize(); ++i) out.push_back(static_cast<int>(r.At(i).GetInt()));
+  for (size_t i = 0; i < r.ArraySize(); ++i) out.push_back(r.At(i).GetInt32());
   return out;
 }
 
@@ -59,13 +59,13 @@ Json Trace::ToJson() const {
 Trace Trace::FromJson(const JsonReader& r) {
   Trace t;
   t.agent = r.String("agent");
-  t.question_id = static_cast<int>(r.Int("question_id"));
+  t.question_id = r.Int32("question_id");
   t.house = r.String("house");
   t.question = r.String("question");
   t.truth = r.String("truth");
-  t.k = static_cast<int>(r.Int("k"));
-  t.spawn_index = static_cast<int>(r.Int("spawn_index"));
-  t.subgoal = static_cast<int>(r.Int("subgoal"));
+  t.k = r.Int32("k");
+  t.spawn_index = r.Int32("spawn_index");
+  t.subgoal = r.Int32("subgoal");
   t.poses = PosesFromJson(r.Field("poses"));
   t.actions = IntsFromJson(r.Field("actions"));
   t.collisions = IntsFromJson(r.Field("collisions"));
@@ -73,8 +73,8 @@ Trace Trace::FromJson(const JsonReader& r) {
   for (size_t i = 0; i < spans.ArraySize(); ++i) {
     const JsonReader s = spans.At(i);
     if (s.ArraySize() != 3) s.Fail("expected [subgoal, start, end]");
-    t.subgoals.push_back({static_cast<int>(s.At(0).GetInt()), static_cast<int>(s.At(1).GetInt()),
-                          static_cast<int>(s.At(2).GetInt())});
+    t.subgoals.push_back({s.At(0).GetInt32(), s.At(1).GetInt32(),
+                          s.At(2).GetInt32()});
     if (t.subgoals.back().start > t.subgoals.back().end) s.Fail("start > end");
   }
   t.stopped = r.Bool("stopped");

@@ -53,6 +53,15 @@ std::map<std::string, torch::Tensor> NamedTensors(const torch::nn::Module& m) {
   return out;
 }
 
+constexpr uint32_t kMaxRank = 8;
+constexpr uint64_t kDTypeBytes[] = {4, 8, 8, 4, 1};  // by DType
+
+std::string ShapeString(const std::vector<int64_t>& s) {
+  std::string out = "[";
+  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
+  return out + "]";
+}
+
 struct Parsed {
   Checkpoint meta;
   struct Entry {
@@ -78,10 +87,10 @@ Parsed Parse(const std::string& bytes, const std::string& path) {
     ThrowInputError(path, "version", "unsupported checkpoint version " + std::to_string(version));
   Parsed p;
   const Json header = ParseJson(in.Bytes(in.Get<uint64_t>("header"), "header"), path);
-  const JsonReader hr(header, path);
+  const JsonReader hr(header, path, "header");
   p.meta.kind = hr.String("kind");
-  p.meta.config = header.at("config");
-  p.meta.state = header.at("state");
+  p.meta.config = hr.Field("config").json();
+  p.meta.state = hr.Field("state").json();
   const uint32_t n = in.Get<uint32_t>("tensor count");
   for (uint32_t i = 0; i < n; ++i) {
     const std::string name = in.Bytes(in.Get<uint32_t>("tensor name"), "tensor name");
@@ -89,21 +98,30 @@ Parsed Parse(const std::string& bytes, const std::string& path) {
     e.dtype = static_cast<DType>(in.Get<uint8_t>("dtype"));
     if (e.dtype > kU8) ThrowInputError(path, name, "unknown dtype");
     const uint32_t rank = in.Get<uint32_t>("rank");
-    for (uint32_t r = 0; r < rank; ++r) e.shape.push_back(in.Get<int64_t>("shape"));
+    if (rank > kMaxRank) ThrowInputError(path, name, "rank " + std::to_string(rank) + " > 8");
+    // The element count, checked against overflow, must match the bytes
+    // stored: a short tensor would be read past its end.
+    uint64_t numel = 1;
+    for (uint32_t r = 0; r < rank; ++r) {
+      const int64_t d = in.Get<int64_t>("shape");
+      if (d < 0 || (d > 0 && numel > (uint64_t{1} << 40) / static_cast<uint64_t>(d)))
+        ThrowInputError(path, name, "shape entry " + std::to_string(d) + " out of range");
+      numel *= static_cast<uint64_t>(d);
+      e.shape.push_back(d);
+    }
     e.bytes = in.Get<uint64_t>("tensor bytes");
+    if (e.bytes != numel * kDTypeBytes[e.dtype])
+      ThrowInputError(path, name, "holds " + std::to_string(e.bytes) + " bytes but its shape " +
+                                      ShapeString(e.shape) + " needs " +
+                                      std::to_string(numel * kDTypeBytes[e.dtype]));
     e.offset = in.pos();
     in.Skip(e.bytes, "tensor data");
-    p.tensors[name] = e;
+    if (!p.tensors.emplace(name, e).second) ThrowInputError(path, name, "tensor stored twice");
   }
   p.meta.optimizer = in.Bytes(in.Get<uint64_t>("optimizer"), "optimizer");
   return p;
 }
 
-std::string ShapeString(const std::vector<int64_t>& s) {
-  std::string out = "[";
-  for (size_t i = 0; i < s.size(); ++i) out += (i ? ", " : "") + std::to_string(s[i]);
-  return out + "]";
-}
 
 }  // namespace
 
@@ -184,12 +202,18 @@ std::string SerializeOptimizer(const torch::optim::Optimizer& opt) {
   return os.str();
 }
 
-void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt) {
+void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt,
+                          const std::string& source) {
   if (bytes.empty()) return;
-  torch::serialize::InputArchive archive;
-  std::istringstream is(bytes);
-  archive.load_from(is);
-  opt->load(archive);
+  try {
+    torch::serialize::InputArchive archive;
+    std::istringstream is(bytes);
+    archive.load_from(is);
+    opt->load(archive);
+  } catch (const c10::Error& e) {
+    ThrowInputError(source, "optimizer",
+                    std::string("unreadable optimizer state: ") + e.what_without_backtrace());
+  }
 }
 
 }  // namespace nmc::nn

@@ -48,7 +48,9 @@ Json CheckpointRecord(const std::string& path);
 
 // Optimizer state to and from a byte string (for Checkpoint::optimizer).
 std::string SerializeOptimizer(const torch::optim::Optimizer& opt);
-void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt);
+// Throws InputError naming `source` if the bytes are not such a state.
+void DeserializeOptimizer(const std::string& bytes, torch::optim::Optimizer* opt,
+                          const std::string& source = "checkpoint");
 
 }  // namespace nmc::nn
 

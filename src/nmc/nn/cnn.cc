@@ -18,13 +18,13 @@ Json CnnConfigToJson(const CnnConfig& c) {
 
 CnnConfig CnnConfigFromJson(const JsonReader& r) {
   CnnConfig c;
-  c.image_size = static_cast<int>(r.Int("image_size"));
-  c.num_classes = static_cast<int>(r.Int("num_classes"));
-  c.kernel = static_cast<int>(r.Int("kernel"));
+  c.image_size = r.IntIn("image_size", 8, 1024);
+  c.num_classes = r.IntIn("num_classes", 1, 1024);
+  c.kernel = r.IntIn("kernel", 1, 15);
   c.padded = r.Bool("padded");
   const JsonReader ch = r.Field("channels");
   c.channels.clear();
-  for (size_t i = 0; i < ch.ArraySize(); ++i) c.channels.push_back(ch.At(i).GetInt());
+  for (size_t i = 0; i < ch.ArraySize(); ++i) c.channels.push_back(ch.At(i).GetIntIn(1, 4096));
   if (c.channels.size() != 4) ch.Fail("expected four encoder blocks");
   EncoderSide(c);
   return c;

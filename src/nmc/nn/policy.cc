@@ -14,12 +14,11 @@ Json QuestionToJson(const QuestionEncoderConfig& q) {
 void QuestionFromJson(const JsonReader& r, QuestionEncoderConfig* q) {
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
     const JsonReader f = r.Field(it.key());
-    if (it.key() == "vocab_size") q->vocab_size = static_cast<int>(f.GetInt());
-    else if (it.key() == "embed_dim") q->embed_dim = static_cast<int>(f.GetInt());
-    else if (it.key() == "hidden") q->hidden = static_cast<int>(f.GetInt());
-    else if (it.key() == "layers") q->layers = static_cast<int>(f.GetInt());
+    if (it.key() == "vocab_size") q->vocab_size = f.GetIntIn(1, nn::kMaxVocab);
+    else if (it.key() == "embed_dim") q->embed_dim = f.GetIntIn(1, nn::kMaxWidth);
+    else if (it.key() == "hidden") q->hidden = f.GetIntIn(1, nn::kMaxWidth);
+    else if (it.key() == "layers") q->layers = f.GetIntIn(1, 8);
     else f.Fail("unknown question encoder setting");
-    if (f.GetInt() < 1) f.Fail("must be >= 1");
   }
 }
 
@@ -78,8 +77,7 @@ PolicyConfig PolicyConfigFromJson(const JsonReader& r) {
       QuestionFromJson(f, &c.pacman_question);
       continue;
     }
-    const int64_t v = f.GetInt();
-    if (v < 1) f.Fail("must be >= 1");
+    const int64_t v = f.GetIntIn(1, k == "pacman_max_repeats" ? 1000 : nn::kMaxWidth);
     if (k == "image_dim") c.image_dim = v;
     else if (k == "image_embed") c.image_embed = static_cast<int>(v);
     else if (k == "action_embed") c.action_embed = static_cast<int>(v);

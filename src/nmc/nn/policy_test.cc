@@ -103,7 +103,7 @@ TEST(PolicyTest, PresetsAndConfigRoundTrip) {
   ExpectInputError([&] { PolicyConfigFromJson(JsonReader(bad, "cfg.json")); }, {"cfg.json", "hiden"});
   bad = j;
   bad["hidden"] = 0;
-  ExpectInputError([&] { PolicyConfigFromJson(JsonReader(bad, "cfg.json")); }, {"hidden", ">= 1"});
+  ExpectInputError([&] { PolicyConfigFromJson(JsonReader(bad, "cfg.json")); }, {"cfg.json", "hidden", "[1, 16384]"});
 }
 
 }  // namespace

@@ -31,14 +31,14 @@ Json VqaConfigToJson(const VqaConfig& c) {
 
 VqaConfig VqaConfigFromJson(const JsonReader& r) {
   VqaConfig c;
-  c.question.vocab_size = static_cast<int>(r.Int("vocab_size"));
-  c.question.embed_dim = static_cast<int>(r.Int("embed_dim"));
-  c.question.hidden = static_cast<int>(r.Int("question_hidden"));
-  c.question.layers = static_cast<int>(r.Int("question_layers"));
-  c.image_dim = r.Int("image_dim");
-  c.frames = static_cast<int>(r.Int("frames"));
-  c.hidden = static_cast<int>(r.Int("hidden"));
-  c.num_answers = static_cast<int>(r.Int("num_answers"));
+  c.question.vocab_size = r.IntIn("vocab_size", 1, kMaxVocab);
+  c.question.embed_dim = r.IntIn("embed_dim", 1, kMaxWidth);
+  c.question.hidden = r.IntIn("question_hidden", 1, kMaxWidth);
+  c.question.layers = r.IntIn("question_layers", 1, 8);
+  c.image_dim = r.IntIn("image_dim", 1, kMaxWidth);
+  c.frames = r.IntIn("frames", 1, 64);
+  c.hidden = r.IntIn("hidden", 1, kMaxWidth);
+  c.num_answers = r.IntIn("num_answers", 1, kMaxVocab);
   c.dropout = r.Double("dropout");
   if (c.question.hidden != c.hidden)
     r.Field("hidden").Fail("must equal question_hidden (the answer MLP multiplies them)");

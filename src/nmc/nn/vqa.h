@@ -10,6 +10,12 @@
 
 namespace nmc::nn {
 
+// Bounds on model sizes read from configs and checkpoints, so that a
+// damaged or hostile header cannot ask for terabytes: widths (hidden,
+// embedding, image feature sizes) and vocabulary / answer counts.
+inline constexpr int kMaxWidth = 16384;
+inline constexpr int kMaxVocab = 1 << 20;
+
 struct QuestionEncoderConfig {
   int vocab_size = 100;
   int embed_dim = 64;

@@ -20,14 +20,14 @@ AgentConfig AgentConfigFromJson(const JsonReader& r) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
     if (k == "step_m") c.step_m = f.GetDouble();
-    else if (k == "num_headings") c.num_headings = static_cast<int>(f.GetInt());
+    else if (k == "num_headings") c.num_headings = f.GetInt32();
     else if (k == "radius_m") c.radius_m = f.GetDouble();
-    else if (k == "collision_samples") c.collision_samples = static_cast<int>(f.GetInt());
+    else if (k == "collision_samples") c.collision_samples = f.GetInt32();
     else if (k == "body_min_y_m") c.body_min_y_m = f.GetDouble();
     else if (k == "body_max_y_m") c.body_max_y_m = f.GetDouble();
     else if (k == "camera_height_m") c.camera_height_m = f.GetDouble();
     else if (k == "fov_deg") c.fov_deg = f.GetDouble();
-    else if (k == "image_size") c.image_size = static_cast<int>(f.GetInt());
+    else if (k == "image_size") c.image_size = f.GetInt32();
     else if (k == "grid_cell_m") c.grid_cell_m = f.GetDouble();
     else f.Fail("unknown agent setting");
   }

@@ -594,8 +594,8 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
-    if (k == "min_rooms") c.min_rooms = static_cast<int>(f.GetInt());
-    else if (k == "max_rooms") c.max_rooms = static_cast<int>(f.GetInt());
+    if (k == "min_rooms") c.min_rooms = f.GetInt32();
+    else if (k == "max_rooms") c.max_rooms = f.GetInt32();
     else if (k == "area_scale") c.area_scale = f.GetDouble();
     else if (k == "max_aspect") c.max_aspect = f.GetDouble();
     else if (k == "max_house_aspect") c.max_house_aspect = f.GetDouble();
@@ -607,7 +607,7 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
     else if (k == "wall_thickness_m") c.wall_thickness_m = f.GetDouble();
     else if (k == "clearance_m") c.clearance_m = f.GetDouble();
     else if (k == "approach_m") c.approach_m = f.GetDouble();
-    else if (k == "max_layout_attempts") c.max_layout_attempts = static_cast<int>(f.GetInt());
+    else if (k == "max_layout_attempts") c.max_layout_attempts = f.GetInt32();
     else f.Fail("unknown generator setting");
   }
   // 15: every room type up to its count (3 bedrooms, 2 bathrooms).
@@ -618,6 +618,20 @@ GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
   if (!(c.door_width_m > 0.5 && c.door_width_m < 3)) r.Field("door_width_m").Fail("expected (0.5, 3) m");
   if (!(c.extra_door_prob >= 0 && c.extra_door_prob <= 1)) r.Field("extra_door_prob").Fail("expected [0, 1]");
   if (!(c.object_density >= 0 && c.object_density <= 5)) r.Field("object_density").Fail("expected [0, 5]");
+  // The ranges the house validator accepts (doors are 2.1 m high, so walls
+  // must be higher), so that a generated house always loads again.
+  auto in = [&](const char* key, double v, double lo, double hi) {
+    if (!(v >= lo && v <= hi))
+      ThrowInputError(r.source(), r.path().empty() ? key : r.path() + "." + key,
+                      "expected [" + Json(lo).dump() + ", " + Json(hi).dump() + "]");
+  };
+  in("wall_height_m", c.wall_height_m, 2.2, 9.9);
+  in("wall_thickness_m", c.wall_thickness_m, 0.01, 0.5);
+  in("max_aspect", c.max_aspect, 1, 10);
+  in("min_side_m", c.min_side_m, 1, 20);
+  in("clearance_m", c.clearance_m, 0, 2);
+  in("approach_m", c.approach_m, 0, 3);
+  in("max_layout_attempts", c.max_layout_attempts, 1, 100000);
   return c;
 }
 

@@ -148,6 +148,7 @@ void ValidateHouse(const House& h, const std::string& source) {
     fail("railing_height_m", "expected a height in (0, wall_height_m]");
   if (h.rooms.empty()) fail("rooms", "a house needs at least one room");
   const int nr = static_cast<int>(h.rooms.size());
+  if (nr > kMaxRooms) fail("rooms", "more than " + std::to_string(kMaxRooms) + " rooms");
   for (int i = 0; i < nr; ++i) {
     const Rect& c = h.rooms[i].cell;
     const std::string f = "rooms[" + std::to_string(i) + "]";
@@ -156,10 +157,19 @@ void ValidateHouse(const House& h, const std::string& source) {
     if (!(c.Width() > 2 * h.wall_thickness_m &&
           c.Depth() > 2 * h.wall_thickness_m))
       fail(f + ".cell", "a room must be wider and deeper than two walls");
+    // Grids and maps are sized by the house (a 0.05 m navigation grid):
+    // bounded coordinates keep them to a few million cells.
+    if (!(std::fabs(c.x0) <= kMaxCoordinateM && std::fabs(c.x1) <= kMaxCoordinateM &&
+          std::fabs(c.z0) <= kMaxCoordinateM && std::fabs(c.z1) <= kMaxCoordinateM))
+      fail(f + ".cell", "coordinates beyond +-" + std::to_string(int(kMaxCoordinateM)) + " m");
     for (int j = 0; j < i; ++j)
       if (c.Inflated(-kEps).Overlaps(h.rooms[j].cell))
         fail(f + ".cell", "overlaps rooms[" + std::to_string(j) + "]");
   }
+  const Rect bounds = h.Bounds();
+  if (bounds.Width() > kMaxHouseSideM || bounds.Depth() > kMaxHouseSideM)
+    fail("rooms", "the house spans more than " + std::to_string(int(kMaxHouseSideM)) +
+                      " m on a side");
   for (size_t i = 0; i < h.doors.size(); ++i) {
     const Door& d = h.doors[i];
     const std::string f = "doors[" + std::to_string(i) + "]";
@@ -192,9 +202,19 @@ void ValidateHouse(const House& h, const std::string& source) {
       fail(f + ".base_y", "the object must fit between floor and ceiling");
     if (!h.rooms[o.room].cell.Inflated(kEps).Contains(o.x, o.z))
       fail(f + ".room", "the object's centre is not inside its room");
+    // Within its room's cell (walls included): no object spans the house.
+    if (!h.rooms[o.room].cell.Inflated(h.wall_thickness_m + kEps).Contains(o.Footprint().x0,
+                                                                            o.Footprint().z0) ||
+        !h.rooms[o.room].cell.Inflated(h.wall_thickness_m + kEps).Contains(o.Footprint().x1,
+                                                                            o.Footprint().z1))
+      fail(f + ".size", "the object's footprint reaches beyond its room");
     if (o.support >= no || o.support == i || o.support < -1)
       fail(f + ".support", "must be -1 or the index of another object");
   }
+  // Every room reachable through doors: agents, questions and plans assume
+  // one connected house.
+  if (!BuildRoomGraph(h).Connected())
+    fail("doors", "not every room can be reached from rooms[0] through doors");
 }
 
 }  // namespace nmc::sim

@@ -16,6 +16,11 @@
 namespace nmc::sim {
 
 inline constexpr int kHouseFormatVersion = 1;
+// What ValidateHouse accepts: at most this many rooms, coordinates within
+// +-kMaxCoordinateM, a house at most kMaxHouseSideM on a side.
+inline constexpr int kMaxRooms = 64;
+inline constexpr double kMaxCoordinateM = 1000;
+inline constexpr double kMaxHouseSideM = 100;
 
 // An axis-aligned rectangle in the floor plane, x0 <= x1, z0 <= z1 (metres).
 struct Rect {
@@ -118,8 +123,9 @@ struct RoomGraph {
 RoomGraph BuildRoomGraph(const House& house);
 
 // Checks that `house` is consistent: rooms don't overlap, doors join two
-// rooms whose cells share the door's segment, objects lie in their room,
-// indices and enums are in range. Throws InputError naming `source` and the
+// rooms whose cells share the door's segment, every room is reachable
+// through doors, objects lie in their room, indices and enums are in range,
+// sizes and coordinates are bounded (kMax* above). Throws InputError naming `source` and the
 // offending field.
 void ValidateHouse(const House& house, const std::string& source);
 

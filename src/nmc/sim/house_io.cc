@@ -94,8 +94,8 @@ House HouseFromJson(const Json& j, const std::string& source) {
     Door d;
     const JsonReader pair = jd.Field("rooms");
     if (pair.ArraySize() != 2) pair.Fail("expected [room_a, room_b]");
-    d.room_a = static_cast<int>(pair.At(0).GetInt());
-    d.room_b = static_cast<int>(pair.At(1).GetInt());
+    d.room_a = pair.At(0).GetInt32();
+    d.room_b = pair.At(1).GetInt32();
     const auto s = Numbers(jd.Field("segment"), 4);
     d.x0 = s[0];
     d.z0 = s[1];
@@ -110,12 +110,12 @@ House HouseFromJson(const Json& j, const std::string& source) {
     o.type = ObjectTypeId(jo.String("type"));
     if (o.type < 0)
       jo.Field("type").Fail("unknown object type '" + jo.String("type") + "'");
-    o.room = static_cast<int>(jo.Int("room"));
+    o.room = jo.Int32("room");
     const auto p = Numbers(jo.Field("position"), 3);
     o.x = p[0];
     o.base_y = p[1];
     o.z = p[2];
-    o.quarter_turns = static_cast<int>(jo.Int("quarter_turns"));
+    o.quarter_turns = jo.Int32("quarter_turns");
     const auto s = Numbers(jo.Field("size"), 3);
     o.width_m = s[0];
     o.height_m = s[1];
@@ -123,7 +123,7 @@ House HouseFromJson(const Json& j, const std::string& source) {
     o.color = ParseColor(jo.String("color"));
     if (o.color < 0)
       jo.Field("color").Fail("unknown colour '" + jo.String("color") + "'");
-    o.support = static_cast<int>(jo.Int("support"));
+    o.support = jo.Int32("support");
     h.objects.push_back(o);
   }
   ValidateHouse(h, source);

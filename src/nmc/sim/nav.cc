@@ -117,9 +117,12 @@ bool NavMap::IsFree(double x, double z) const {
       return true;
   }
   if (!(x >= bx0_ && z >= bz0_)) return false;  // also rejects NaN
-  const int i = static_cast<int>((x - bx0_) / bucket_m_);
-  const int j = static_cast<int>((z - bz0_) / bucket_m_);
-  if (i >= bnx_ || j >= bnz_) return false;
+  // Compared as doubles: a huge or infinite coordinate would overflow the
+  // int conversion.
+  const double fi = (x - bx0_) / bucket_m_, fj = (z - bz0_) / bucket_m_;
+  if (!(fi < bnx_ && fj < bnz_)) return false;
+  const int i = static_cast<int>(fi);
+  const int j = static_cast<int>(fj);
   bool in_room = false;
   for (int k : bucket_rooms_[j * bnx_ + i])
     if (room_cells_[k].Contains(x, z)) {
@@ -175,8 +178,14 @@ StepOutcome NavMap::Step(const Pose& pose, int action) const {
 }
 
 void NavMap::CellOf(double x, double z, int* i, int* j) const {
-  *i = std::clamp(static_cast<int>(std::floor((x - gx0_) / cell_)), 0, nx_ - 1);
-  *j = std::clamp(static_cast<int>(std::floor((z - gz0_) / cell_)), 0, nz_ - 1);
+  // Clamped as doubles (a huge coordinate would overflow the int; NaN
+  // goes to cell 0).
+  auto clamp = [](double v, int n) {
+    if (!(v >= 0)) return 0;
+    return v >= n - 1 ? n - 1 : static_cast<int>(v);
+  };
+  *i = clamp(std::floor((x - gx0_) / cell_), nx_);
+  *j = clamp(std::floor((z - gz0_) / cell_), nz_);
 }
 
 void NavMap::CellCenter(int i, int j, double* x, double* z) const {

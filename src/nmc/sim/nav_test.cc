@@ -39,9 +39,11 @@ Object Fridge(int room, double x, double z) {
 }
 
 TEST(NavTest, FixturesAreValidHouses) {
-  for (const House& h : {OneRoom(), TwoRooms(), TwoRoomsNoDoor(), Corridor(),
-                         LShape(), testing::OneBalcony()})
+  for (const House& h : {OneRoom(), TwoRooms(), Corridor(), LShape(), testing::OneBalcony()})
     EXPECT_NO_THROW(ValidateHouse(h, h.name)) << h.name;
+  // Built for unreachable-goal tests; as a house file it is refused (every
+  // room must be reachable through doors).
+  EXPECT_THROW(ValidateHouse(TwoRoomsNoDoor(), "no_door"), InputError);
 }
 
 TEST(NavTest, RoomAtOnFixtures) {

@@ -79,7 +79,7 @@ Json Curriculum::ToJson() const {
 
 void Curriculum::LoadState(const JsonReader& r) {
   alpha_ = r.Double("alpha");
-  since_check_ = static_cast<int>(r.Int("since_check"));
+  since_check_ = r.Int32("since_check");
   episodes_ = r.Int("episodes");
   window_.clear();
   const JsonReader w = r.Field("window");

@@ -22,6 +22,7 @@ Json RewardConfigToJson(const RewardConfig& c) {
 
 RewardConfig RewardConfigFromJson(const JsonReader& r) {
   RewardConfig c;
+  if (!r.json().is_object()) r.Fail("expected an object of reward settings");
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);

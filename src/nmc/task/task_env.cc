@@ -168,6 +168,31 @@ std::shared_ptr<const TaskSet> GoalTaskSet(sim::House house, const sim::AgentCon
     if (e.goal.start_room < 0 || e.goal.start_room >= rooms)
       ThrowInputError(field + ".start_room", std::to_string(e.goal.start_room),
                       "no such room in the house");
+    const sim::House& h = world.house();
+    if (e.goal.exit_room < -1 || e.goal.exit_room >= rooms || e.goal.exit_room == e.goal.start_room)
+      ThrowInputError(field + ".exit_room", std::to_string(e.goal.exit_room),
+                      "expected -1 or another room of the house");
+    if (e.goal.exit_door < -1 || e.goal.exit_door >= static_cast<int>(h.doors.size()))
+      ThrowInputError(field + ".exit_door", std::to_string(e.goal.exit_door),
+                      "expected -1 or a door of the house");
+    if (e.goal.exit_door >= 0) {
+      const sim::Door& d = h.doors[e.goal.exit_door];
+      const int other = d.room_a == e.goal.start_room ? d.room_b
+                        : d.room_b == e.goal.start_room ? d.room_a : -2;
+      if (other == -2 || (e.goal.exit_room >= 0 && other != e.goal.exit_room))
+        ThrowInputError(field + ".exit_door", std::to_string(e.goal.exit_door),
+                        "the door does not join start_room (and exit_room)");
+    }
+    if ((e.goal.exit_room >= 0 || e.goal.exit_door >= 0) && e.subgoal != expert::kExitRoomId)
+      ThrowInputError(field, expert::SubgoalName(e.subgoal), "exit_room / exit_door are for exit-room");
+    if (e.goal.object != -1) {
+      const int o = e.goal.object;
+      if (e.subgoal == expert::kExitRoomId || expert::SubgoalTask(e.subgoal) != expert::Task::kFindObject ||
+          o < 0 || o >= static_cast<int>(h.objects.size()) || h.objects[o].room != e.goal.start_room ||
+          h.objects[o].type != expert::SubgoalArgument(e.subgoal))
+        ThrowInputError(field + ".object", std::to_string(o),
+                        "expected -1 or, for find-object, an object of that type in start_room");
+    }
     e.spawn = spawns[i];
     e.spawn_room = spawn_rooms.empty() ? -1 : spawn_rooms[i];
     if (e.spawn_room >= rooms)

@@ -61,13 +61,13 @@ BcConfig BcConfigFromJson(const JsonReader& r) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
     if (k == "policy") c.policy = nn::PolicyConfigFromJson(f);
-    else if (k == "epochs") c.epochs = static_cast<int>(f.GetInt());
-    else if (k == "batch") c.batch = static_cast<int>(f.GetInt());
+    else if (k == "epochs") c.epochs = f.GetIntIn(0, 100000);
+    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
     else if (k == "lr") c.lr = f.GetDouble();
     else if (k == "grad_clip") c.grad_clip = f.GetDouble();
-    else if (k == "threads") c.threads = static_cast<int>(f.GetInt());
-    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(f.GetInt());
-    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
+    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
+    else if (k == "seed") c.seed = f.GetUint64();
     else f.Fail("unknown behaviour-cloning setting");
   }
   if (c.batch < 1 || c.epochs < 0 || !(c.lr > 0) || c.checkpoint_every < 1 || c.grad_clip < 0)
@@ -343,6 +343,16 @@ std::vector<std::pair<int, std::vector<int>>> MakeBatches(const std::vector<BcSe
   return out;
 }
 
+// Clears gradients to undefined rather than zero (LibTorch 1.13's
+// zero_grad zeroes them). Adam skips a parameter without a gradient, so a
+// sub-policy batch of one task leaves the other tasks' parameters alone;
+// with zeroed gradients their Adam momentum kept moving them, and a
+// resumed run, whose parameters start without gradients, diverged from an
+// uninterrupted one.
+void ClearGradients(torch::nn::Module& m) {
+  for (torch::Tensor& p : m.parameters()) p.mutable_grad() = torch::Tensor();
+}
+
 void Accumulate(const LossSum& l, BcScores* s) {
   s->loss += l.loss.item<double>();
   s->accuracy += static_cast<double>(l.correct);
@@ -438,7 +448,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     BcScores tr;
     for (const auto& [task, pick] : MakeBatches(train_seqs, cfg.batch, &rng)) {
-      opt->zero_grad();
+      ClearGradients(*module);
       const LossSum l = BatchLoss(model, *module, train, MakeBatch(train, train_seqs, pick), task);
       if (l.decisions == 0) continue;
       (l.loss / static_cast<double>(l.decisions)).backward();

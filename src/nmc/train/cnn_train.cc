@@ -34,18 +34,18 @@ CnnTrainConfig CnnTrainConfigFromJson(const JsonReader& r) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
     if (k == "cnn") c.cnn = nn::CnnConfigFromJson(f);
-    else if (k == "batch") c.batch = static_cast<int>(f.GetInt());
-    else if (k == "steps") c.steps = static_cast<int>(f.GetInt());
+    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
+    else if (k == "steps") c.steps = f.GetIntIn(0, 100000000);
     else if (k == "lr") c.lr = f.GetDouble();
     else if (k == "rgb_weight") c.rgb_weight = f.GetDouble();
     else if (k == "depth_weight") c.depth_weight = f.GetDouble();
     else if (k == "max_depth_m") c.max_depth_m = static_cast<float>(f.GetDouble());
     else if (k == "path_share") c.path_share = f.GetDouble();
-    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(f.GetInt());
-    else if (k == "eval_every") c.eval_every = static_cast<int>(f.GetInt());
-    else if (k == "eval_batches") c.eval_batches = static_cast<int>(f.GetInt());
-    else if (k == "threads") c.threads = static_cast<int>(f.GetInt());
-    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 100000000);
+    else if (k == "eval_every") c.eval_every = f.GetIntIn(1, 100000000);
+    else if (k == "eval_batches") c.eval_batches = f.GetIntIn(1, 10000);
+    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
+    else if (k == "seed") c.seed = f.GetUint64();
     else f.Fail("unknown CNN training setting");
   }
   if (c.batch < 1 || c.steps < 0 || !(c.lr > 0)) r.Fail("batch >= 1, steps >= 0 and lr > 0 are required");

@@ -30,11 +30,14 @@ torch::Tensor RenderBatch(const std::vector<PoseQuery>& queries, int image_size,
   // 1.5x faster than with NCHW, and nothing is transposed here.
   torch::Tensor nhwc = torch::empty({n, s, s, 3}, torch::kFloat);
   float* data = nhwc.data_ptr<float>();
-  thread_local render::Frame frame;
-  pool->ParallelFor(n, [&](int i, int) {
+  // One frame per pool thread for this call (not thread_local: copies in
+  // pool threads outlive their pools and were reported as leaks).
+  std::vector<render::Frame> frames(pool->num_threads());
+  pool->ParallelFor(n, [&](int i, int t) {
     const PoseQuery& q = queries[i];
     render::Camera cam = q.world->CameraAt(q.pose);
     cam.width = cam.height = s;
+    render::Frame& frame = frames[t];
     render::Render(q.world->scene(), cam, render::kRgb, &frame);
     float* dst = data + static_cast<size_t>(i) * 3 * s * s;
     const uint8_t* src = frame.rgb.data();

@@ -67,8 +67,9 @@ FrameBatch FrameSampler::Batch(uint64_t seed, int64_t index, int n) const {
   float* rgb = b.rgb.data_ptr<float>();
   float* depth = b.depth.data_ptr<float>();
   int64_t* sem = b.semantic.data_ptr<int64_t>();
-  thread_local render::Frame frame;
-  pool_->ParallelFor(n, [&](int i, int) {
+  std::vector<render::Frame> frames(pool_->num_threads());  // one per pool thread
+  pool_->ParallelFor(n, [&](int i, int t) {
+    render::Frame& frame = frames[t];
     const env::HouseWorld& w = *worlds_[samples[i].world];
     render::Render(w.scene(), w.CameraAt(samples[i].pose),
                    render::kRgb | render::kDepth | render::kSemantic, &frame);

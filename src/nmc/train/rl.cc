@@ -346,7 +346,7 @@ struct RunState {
   }
   void Load(const Json& j, const std::string& source) {
     const JsonReader r(j, source);
-    updates = static_cast<int>(r.Int("updates"));
+    updates = r.Int32("updates");
     env_steps = r.Int("env_steps");
     next_eval = r.Int("next_eval");
     history = j.at("history");
@@ -355,7 +355,7 @@ struct RunState {
     baseline = r.Double("baseline");
     pacman_m = r.Double("pacman_m");
     m_window_reward = r.Double("m_window_reward");
-    m_window_episodes = static_cast<int>(r.Int("m_window_episodes"));
+    m_window_episodes = r.Int32("m_window_episodes");
   }
 };
 

@@ -21,13 +21,13 @@ VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
   for (auto it = r.json().begin(); it != r.json().end(); ++it) {
     const std::string& k = it.key();
     const JsonReader f = r.Field(k);
-    if (k == "epochs") c.epochs = static_cast<int>(f.GetInt());
-    else if (k == "batch") c.batch = static_cast<int>(f.GetInt());
+    if (k == "epochs") c.epochs = f.GetIntIn(0, 100000);
+    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
     else if (k == "lr") c.lr = f.GetDouble();
-    else if (k == "frames") c.frames = static_cast<int>(f.GetInt());
-    else if (k == "threads") c.threads = static_cast<int>(f.GetInt());
-    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(f.GetInt());
-    else if (k == "seed") c.seed = static_cast<uint64_t>(f.GetInt());
+    else if (k == "frames") c.frames = f.GetIntIn(1, 64);
+    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
+    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
+    else if (k == "seed") c.seed = f.GetUint64();
     else f.Fail("unknown VQA training setting");
   }
   if (c.batch < 1 || c.epochs < 0 || c.frames < 1 || !(c.lr > 0))
