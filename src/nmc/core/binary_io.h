@@ -14,6 +14,8 @@ namespace nmc {
 
 // 64-bit FNV-1a of data[0, n).
 uint64_t Fnv1a64(const char* data, size_t n);
+// Fnv1a64 of `bytes` as 16 lower-case hex digits (checksums in JSON).
+std::string HexChecksum(const std::string& bytes);
 
 // Appends the bytes of a trivially copyable value (host byte order).
 template <typename T>

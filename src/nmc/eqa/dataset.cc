@@ -282,13 +282,42 @@ void SaveDataset(const std::string& dir, const Dataset& d) {
   questions["houses"] = by_house;
   Json plan_file = Header("nmc-eqa-plans");
   plan_file["plans"] = plans;
-  WriteFileAtomic(dir + "/paths.bin", EncodePaths(d.questions));
-  SaveJsonFile(dir + "/plans.json", plan_file);
-  SaveJsonFile(dir + "/questions.json", questions);
-  SaveJsonFile(dir + "/vocab.json", vocab);
+  Json checksums = Json::object();
+  auto write = [&](const std::string& name, const std::string& bytes) {
+    WriteFileAtomic(dir + "/" + name, bytes);
+    checksums[name] = HexChecksum(bytes);
+  };
+  write("paths.bin", EncodePaths(d.questions));
+  write("plans.json", plan_file.dump(1) + "\n");
+  write("questions.json", questions.dump(1) + "\n");
+  write("vocab.json", vocab.dump(1) + "\n");
+  for (const sim::House& h : d.houses) {
+    const std::string name = "houses/" + h.name + ".json";
+    checksums[name] = HexChecksum(ReadFile(dir + "/" + name));
+  }
+  // Every other file's checksum, so that a changed digit in questions.json
+  // is caught on load, not used.
+  meta["checksums"] = checksums;
   // Written last: a directory without it is an unfinished build.
   SaveJsonFile(dir + "/dataset.json", meta);
 }
+
+namespace {
+
+// The file `name` of dataset `dir`, checked against dataset.json's record
+// (datasets written before checksums were recorded have none).
+std::string ReadChecked(const std::string& dir, const std::string& name, const Json& checksums) {
+  const std::string path = dir + "/" + name;
+  std::string bytes = ReadFile(path);
+  if (checksums.is_object() && checksums.contains(name) &&
+      checksums[name] != HexChecksum(bytes))
+    ThrowInputError(path, "checksum",
+                    "does not match the one dataset.json records: the file was changed or "
+                    "damaged after the build");
+  return bytes;
+}
+
+}  // namespace
 
 Dataset LoadDataset(const std::string& dir) {
   Dataset d;
@@ -299,6 +328,7 @@ Dataset LoadDataset(const std::string& dir) {
   const JsonReader mr(meta, meta_path);
   CheckHeader(mr, "nmc-eqa-dataset");
   d.config = DatasetConfigFromJson(mr.Field("config"));
+  const Json checksums = mr.Has("checksums") ? mr.Field("checksums").json() : Json();
   const Split order[3] = {Split::kTrain, Split::kVal, Split::kTest};
   for (Split s : order) {
     const JsonReader names = mr.Field("splits").Field(SplitName(s));
@@ -307,20 +337,23 @@ Dataset LoadDataset(const std::string& dir) {
       if (d.split_of.count(name))
         names.At(i).Fail("house '" + name + "' is in two splits");
       d.split_of[name] = s;
-      d.houses.push_back(sim::LoadHouse(dir + "/houses/" + name + ".json"));
+      const std::string house_file = "houses/" + name + ".json";
+      d.houses.push_back(sim::HouseFromJson(
+          ParseJson(ReadChecked(dir, house_file, checksums), dir + "/" + house_file),
+          dir + "/" + house_file));
       if (d.houses.back().name != name)
         names.At(i).Fail("house file names another house");
     }
   }
   const std::string vocab_path = dir + "/vocab.json";
-  const Json vj = LoadJsonFile(vocab_path);
+  const Json vj = ParseJson(ReadChecked(dir, "vocab.json", checksums), vocab_path);
   const JsonReader vr(vj, vocab_path);
   CheckHeader(vr, "nmc-eqa-vocab");
   d.vocab = Vocabulary::FromJson(vr.Field("question_tokens"));
   d.answers = AnswerSet::FromJson(vr.Field("answers"));
 
   const std::string q_path = dir + "/questions.json";
-  const Json qj = LoadJsonFile(q_path);
+  const Json qj = ParseJson(ReadChecked(dir, "questions.json", checksums), q_path);
   const JsonReader qr(qj, q_path);
   CheckHeader(qr, "nmc-eqa-questions");
   const JsonReader houses = qr.Field("houses");
@@ -370,7 +403,7 @@ Dataset LoadDataset(const std::string& dir) {
                                         " appears twice");
 
   const std::string p_path = dir + "/plans.json";
-  const Json pj = LoadJsonFile(p_path);
+  const Json pj = ParseJson(ReadChecked(dir, "plans.json", checksums), p_path);
   const JsonReader pr(pj, p_path);
   CheckHeader(pr, "nmc-eqa-plans");
   for (QuestionRecord& r : d.questions) {
@@ -386,7 +419,7 @@ Dataset LoadDataset(const std::string& dir) {
     }
   }
   const std::string paths_path = dir + "/paths.bin";
-  DecodePaths(ReadFile(paths_path), paths_path, &d.questions);
+  DecodePaths(ReadChecked(dir, "paths.bin", checksums), paths_path, &d.questions);
   // Cross-file consistency: spans and spawns index into the paths.
   for (const QuestionRecord& r : d.questions) {
     const int n = r.path.size();

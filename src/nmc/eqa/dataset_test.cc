@@ -1,5 +1,6 @@
 #include "nmc/core/test_files.h"
 #include "nmc/eqa/dataset.h"
+#include "nmc/core/binary_io.h"
 
 #include <gtest/gtest.h>
 
@@ -54,6 +55,16 @@ std::map<std::string, std::string> AllFiles(const std::string& dir) {
 
 Json LoadJson(const std::string& path) { return ParseJson(ReadFile(path), path); }
 void SaveJson(const std::string& path, const Json& j) { WriteBytes(path, j.dump(2)); }
+
+// Records the current checksum of `name` in dir/dataset.json, as if the
+// changed file had been built so: the tests of deeper validation get past
+// the checksum.
+void Reseal(const std::string& dir, const std::string& name) {
+  Json meta = LoadJson(dir + "/dataset.json");
+  ASSERT_TRUE(meta["checksums"].contains(name)) << name;
+  meta["checksums"][name] = HexChecksum(ReadFile(dir + "/" + name));
+  SaveJson(dir + "/dataset.json", meta);
+}
 
 DatasetConfig TinyConfig(int num_threads) {
   DatasetConfig c = PresetConfig("tiny");
@@ -400,6 +411,7 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     records[0].path.poses.resize(1);
     records[0].path.actions.assign(1, sim::kStop);
     WriteBytes(dir + "/paths.bin", EncodePaths(records));
+    Reseal(dir, "paths.bin");
     ExpectLoadFails(dir, {"plans.json", "span"});
   }
   {
@@ -409,10 +421,12 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     ASSERT_EQ(j["format"], "nmc-eqa-questions");
     j["format"] = "nmc-eqa-plans";
     SaveJson(dir + "/questions.json", j);
+    Reseal(dir, "questions.json");
     ExpectLoadFails(dir, {"questions.json", "format"});
     j["format"] = "nmc-eqa-questions";
     j["version"] = kDatasetFormatVersion + 1;
     SaveJson(dir + "/questions.json", j);
+    Reseal(dir, "questions.json");
     ExpectLoadFails(dir, {"questions.json", "version"});
   }
   {
@@ -422,6 +436,7 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     ASSERT_TRUE(j["plans"].contains("0"));
     j["plans"]["0"][0]["subgoal"] = "find-object[unicorn]";
     SaveJson(dir + "/plans.json", j);
+    Reseal(dir, "plans.json");
     ExpectLoadFails(dir, {"plans.json", "subgoal"});
   }
   {
@@ -431,6 +446,7 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     ASSERT_FALSE(j["houses"].empty());
     j["houses"].begin().value()[0]["answer"] = "ultraviolet";
     SaveJson(dir + "/questions.json", j);
+    Reseal(dir, "questions.json");
     ExpectLoadFails(dir, {"questions.json", "answer"});
   }
   {
@@ -441,6 +457,17 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     j["splits"]["test"].push_back(j["splits"]["train"][0]);
     SaveJson(dir + "/dataset.json", j);
     ExpectLoadFails(dir, {"dataset.json", "two splits"});
+  }
+  {
+    SCOPED_TRACE("a digit changed in questions.json: caught by dataset.json's checksum");
+    const std::string dir = Copy("digit");
+    std::string text = ReadFile(dir + "/questions.json");
+    const size_t at = text.find("\"target_object\": ");
+    ASSERT_NE(at, std::string::npos);
+    char& digit = text[text.find_first_of("0123456789", at)];
+    digit = digit == '9' ? '8' : digit + 1;
+    WriteBytes(dir + "/questions.json", text);
+    ExpectLoadFails(dir, {"questions.json", "checksum", "changed or damaged"});
   }
   {
     SCOPED_TRACE("no dataset.json");

@@ -150,11 +150,9 @@ void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
 }
 
 Json CheckpointRecord(const std::string& path) {
-  const std::string bytes = ReadFile(path);
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx",
-                static_cast<unsigned long long>(Fnv1a64(bytes.data(), bytes.size())));
-  return {{"path", path}, {"kind", ReadCheckpointHeader(path).kind}, {"fnv1a64", hex}};
+  return {{"path", path},
+          {"kind", ReadCheckpointHeader(path).kind},
+          {"fnv1a64", HexChecksum(ReadFile(path))}};
 }
 
 Checkpoint ReadCheckpointHeader(const std::string& path) {

@@ -5,6 +5,7 @@
 // threads and fixed seeds.
 
 #include <gtest/gtest.h>
+#include <cstring>
 #include <torch/torch.h>
 
 #include <algorithm>
@@ -27,6 +28,8 @@
 #include "nmc/env/env.h"
 #include "nmc/eqa/vocab.h"
 #include "nmc/nn/checkpoint.h"
+#include "nmc/core/binary_io.h"
+#include "nmc/train/bc.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/vqa.h"
@@ -733,6 +736,82 @@ TEST_F(NnTest, CheckpointRejectsOtherArchitecturesKindsAndDamage) {
   SaveCheckpoint(cnn_path, *cnn, cm);
   for (const auto& e : fs::directory_iterator(dir))
     EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
+}
+
+// Rewrites a checkpoint: the first tensor's stored byte count made smaller
+// by `cut` (and its data shortened to match), or `header` in place of the
+// JSON header; the trailing checksum recomputed, so only the loader's own
+// checks can catch it.
+std::string Forge(const std::string& bytes, size_t cut, const std::string* header) {
+  size_t pos = 8 + 4;  // magic, version
+  uint64_t header_len;
+  std::memcpy(&header_len, bytes.data() + pos, 8);
+  std::string out = bytes.substr(0, pos);
+  const std::string h = header ? *header : bytes.substr(pos + 8, header_len);
+  const uint64_t new_len = h.size();
+  out.append(reinterpret_cast<const char*>(&new_len), 8);
+  out += h;
+  pos += 8 + header_len;
+  out += bytes.substr(pos, 4);  // tensor count
+  pos += 4;
+  uint32_t name_len;
+  std::memcpy(&name_len, bytes.data() + pos, 4);
+  uint32_t rank;
+  std::memcpy(&rank, bytes.data() + pos + 4 + name_len + 1, 4);
+  const size_t bytes_at = pos + 4 + name_len + 1 + 4 + 8 * rank;
+  out += bytes.substr(pos, bytes_at - pos);
+  uint64_t n;
+  std::memcpy(&n, bytes.data() + bytes_at, 8);
+  const uint64_t shorter = n - cut;
+  out.append(reinterpret_cast<const char*>(&shorter), 8);
+  out += bytes.substr(bytes_at + 8, shorter);
+  out += bytes.substr(bytes_at + 8 + n, bytes.size() - 8 - (bytes_at + 8 + n));
+  const uint64_t sum = Fnv1a64(out.data(), out.size());
+  out.append(reinterpret_cast<const char*>(&sum), 8);
+  return out;
+}
+
+// Found by a hostile review: a valid checksum over a tensor whose byte
+// count is smaller than its shape crashed the loader (a read past the
+// end); a header without config, or with a huge hidden size, gave a raw
+// JSON or allocation error that named no file.
+TEST_F(NnTest, ForgedCheckpointsAreRejectedNamingTheFile) {
+  const std::string dir = FreshDir("forged");
+  MultitaskCnn cnn(SmallCnn());
+  Checkpoint cm;
+  cm.kind = "cnn";
+  cm.config = CnnConfigToJson(cnn->config());
+  const std::string good = dir + "/good.ckpt";
+  SaveCheckpoint(good, *cnn, cm);
+  const std::string bytes = ReadFile(good);
+  ASSERT_EQ(Forge(bytes, 0, nullptr), bytes);  // the forger itself is faithful
+  const std::string short_tensor = dir + "/short_tensor.ckpt";
+  WriteBytes(short_tensor, Forge(bytes, 4, nullptr));
+  for (int i = 0; i < 4; ++i) {
+    MultitaskCnn m(SmallCnn());
+    ExpectInputError([&] { LoadCheckpoint(short_tensor, "cnn", m.ptr().get()); },
+                     {short_tensor, "bytes", "needs"});
+  }
+  const std::string no_config = dir + "/no_config.ckpt";
+  const std::string header = Json{{"kind", "cnn"}, {"state", Json::object()}}.dump();
+  WriteBytes(no_config, Forge(bytes, 0, &header));
+  ExpectInputError([&] { ReadCheckpointHeader(no_config); }, {no_config, "config"});
+  // A policy checkpoint whose config asks for a hidden size of 1e6.
+  PolicyConfig pc;
+  pc.image_dim = 8;
+  pc.hidden = 16;
+  pc.controller_hidden = 8;
+  MasterPolicy master(pc);
+  Checkpoint mm;
+  mm.kind = "master";
+  Json cfg = PolicyConfigToJson(pc);
+  cfg["hidden"] = 1000000;
+  mm.config = {{"policy", cfg}, {"vocab", eqa::Vocabulary::Build({"what color is it"}).ToJson()}};
+  const std::string huge = dir + "/huge.ckpt";
+  SaveCheckpoint(huge, *master, mm);
+  train::PolicyBundle b;
+  ExpectInputError([&] { train::LoadPolicy(huge, train::BcModel::kMaster, &b); },
+                   {huge, "hidden", "16384"});
 }
 
 }  // namespace

@@ -180,6 +180,21 @@ struct BadCase {
 
 // Each case spoils one field of a valid house file; loading must throw
 // InputError naming the file and the field.
+// 1e400 overflows a double while parsing: an InputError naming the file,
+// not nlohmann's out_of_range.
+TEST(HouseIoTest, NumberOutOfRangeIsRejectedNamingTheFile) {
+  const std::string dir = FreshDir("out_of_range");
+  std::string text = HouseToJson(SmallHouse()).dump();
+  text.replace(text.find("\"wall_height_m\":") + 16, 3, "1e400");
+  WriteBytes(dir + "/h.json", text);
+  try {
+    LoadHouse(dir + "/h.json");
+    ADD_FAILURE() << "accepted 1e400";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(dir + "/h.json"), std::string::npos) << e.what();
+  }
+}
+
 TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
   const std::string dir = FreshDir("malformed");
   const Json good = HouseToJson(SmallHouse());
@@ -266,6 +281,20 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
        "objects[0].size"},
       {"support_is_itself", [](Json* j) { (*j)["objects"][0]["support"] = 0; },
        "objects[0].support"},
+      // Found by a hostile review: each was accepted, and then overflowed
+      // a map, allocated a huge grid, wrapped an index or left rooms
+      // unreachable.
+      {"object_of_1e30_m", [](Json* j) { (*j)["objects"][0]["size"] = {1e30, 1.8, 0.7}; },
+       "objects[0].size"},
+      {"rooms_scaled_1e4",
+       [](Json* j) {
+         (*j)["rooms"][0]["cell"] = {0, 0, 4e4, 3e4};
+         (*j)["rooms"][1]["cell"] = {4e4, 0, 8e4, 3e4};
+       },
+       "rooms[0].cell"},
+      {"object_room_2_to_the_32",
+       [](Json* j) { (*j)["objects"][0]["room"] = 4294967297ll; }, "objects[0].room"},
+      {"no_doors", [](Json* j) { (*j)["doors"] = Json::array(); }, "doors"},
       {"negative_seed", [](Json* j) { (*j)["seed"] = -3; }, "seed"},
   };
   for (const BadCase& c : cases) {
