@@ -14,6 +14,8 @@ option(NMC_BUILD_BENCH "Build the Google Benchmark programs" ON)
 # The Python module (python/): pybind11 bindings over the libraries, which
 # then must be position-independent to link into a shared object.
 option(NMC_BUILD_PYTHON "Build the nmc Python module (pybind11)" OFF)
+# libFuzzer targets (fuzz/; needs clang: the fuzz preset, scripts/fuzz.sh).
+option(NMC_BUILD_FUZZ "Build the libFuzzer targets" OFF)
 if(NMC_BUILD_PYTHON)
   set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 endif()
@@ -41,6 +43,10 @@ add_subdirectory(apps/nmc)
 
 if(NMC_BUILD_PYTHON AND EXISTS ${PROJECT_SOURCE_DIR}/python/CMakeLists.txt)
   add_subdirectory(python)
+endif()
+
+if(NMC_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 if(NMC_BUILD_BENCH)

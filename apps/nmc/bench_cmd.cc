@@ -5,13 +5,17 @@
 #include <memory>
 #include <thread>
 #include <algorithm>
+
+#include <torch/torch.h>
 #include <cmath>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "nmc/core/rng.h"
 #include "nmc/core/thread_pool.h"
+#include "nmc/core/resources.h"
 #include "nmc/env/env.h"
+#include "nmc/eval/soak.h"
 #include "nmc/expert/planner.h"
 #include "nmc/expert/targets.h"
 #include "nmc/render/renderer.h"
@@ -63,6 +67,28 @@ void RegisterBenchCommands(CLI::App* app) {
   CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
   bench->require_subcommand(1);
   RegisterFeatureBench(bench);
+  {
+    auto* cmd = bench->add_subcommand(
+        "memory", "resident memory, descriptors and threads across many resets and loads (JSON)");
+    auto c = std::make_shared<eval::SoakConfig>();
+    c->scratch_dir = "out/soak";
+    cmd->add_option("--resets", c->resets, "environment resets")->capture_default_str()->check(CLI::Range(1, 10000000));
+    cmd->add_option("--house-loads", c->house_loads, "house loads")->capture_default_str()->check(CLI::Range(1, 10000000));
+    cmd->add_option("--checkpoint-loads", c->checkpoint_loads, "CNN checkpoint loads")->capture_default_str()->check(CLI::Range(1, 10000000));
+    cmd->add_option("--scratch", c->scratch_dir, "directory for the saved house and checkpoint")->capture_default_str();
+    cmd->callback([=] {
+      torch::set_num_threads(1);
+      const Resources start = CurrentResources();
+      Json phases = Json::array();
+      for (const eval::SoakPhase& p : eval::RunSoak(*c)) phases.push_back(p.ToJson());
+      const Resources end = CurrentResources();
+      Json out = {{"machine", {{"cpu", CpuModel()}, {"hardware_threads", HardwareThreads()}}},
+                  {"phases", phases},
+                  {"open_fds_start_end", {start.open_fds, end.open_fds}},
+                  {"threads_start_end", {start.threads, end.threads}}};
+      std::printf("%s\n", out.dump(2).c_str());
+    });
+  }
   {
     auto* cmd = bench->add_subcommand(
         "paths", "shortest action counts from far spawns to objects (house-size tuning)");

@@ -18,6 +18,11 @@
 #include "nmc/core/file_io.h"
 #include "nmc/core/json_util.h"
 #include "nmc/core/test_files.h"
+#include "nmc/core/thread_pool.h"
+
+#include <atomic>
+#include <stdexcept>
+#include <vector>
 
 namespace nmc {
 namespace {
@@ -111,6 +116,36 @@ TEST(FileIoTest, CheckWritableDirFailsEarlyNamingTheFlag) {
   EXPECT_NE(ErrorOf([&] { CheckWritableDir(dir + "/file", "--out"); }).find("--out"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { CheckWritableDir("/proc/nmc_no_such_dir", "--out"); }).find("--out"),
             std::string::npos);
+}
+
+// The pool every parallel part uses (also run under ThreadSanitizer by
+// scripts/sanitize.sh): each index exactly once, thread indices in range,
+// reuse across calls, and the first exception rethrown after all work
+// stopped.
+TEST(ThreadPoolTest, EveryIndexOnceAcrossReusedCalls) {
+  ThreadPool pool(3);
+  for (int round = 0; round < 50; ++round) {
+    const int n = 1 + round * 7;
+    std::vector<std::atomic<int>> hits(n);
+    std::atomic<int> bad_thread{0};
+    pool.ParallelFor(n, [&](int i, int t) {
+      hits[i].fetch_add(1);
+      if (t < 0 || t >= pool.num_threads()) bad_thread.fetch_add(1);
+    });
+    for (int i = 0; i < n; ++i) ASSERT_EQ(hits[i].load(), 1) << "round " << round << " i " << i;
+    ASSERT_EQ(bad_thread.load(), 0);
+  }
+  pool.ParallelFor(0, [](int, int) { FAIL(); });
+}
+
+TEST(ThreadPoolTest, TheFirstExceptionIsRethrownAndThePoolStaysUsable) {
+  ThreadPool pool(2);
+  EXPECT_THROW(pool.ParallelFor(100, [](int i, int) {
+    if (i == 37) throw std::runtime_error("boom");
+  }), std::runtime_error);
+  std::atomic<int> sum{0};
+  pool.ParallelFor(10, [&](int i, int) { sum += i; });
+  EXPECT_EQ(sum.load(), 45);
 }
 
 }  // namespace

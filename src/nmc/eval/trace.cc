@@ -1,6 +1,7 @@
 #include "nmc/eval/trace.h"
 
 #include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
 
 namespace nmc::eval {
 
@@ -109,7 +110,11 @@ void SaveTraces(const std::string& path, const std::vector<Trace>& traces) {
 }
 
 std::vector<Trace> LoadTraces(const std::string& path) {
-  const Json j = LoadJsonFile(path);
+  return ParseTraces(ReadFile(path), path);
+}
+
+std::vector<Trace> ParseTraces(const std::string& text, const std::string& path) {
+  const Json j = ParseJson(text, path);
   const JsonReader r(j, path);
   if (r.String("format") != "nmc-traces") r.Field("format").Fail("expected \"nmc-traces\"");
   if (r.Int("version") != kTraceFormatVersion)

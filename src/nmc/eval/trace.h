@@ -57,6 +57,8 @@ struct Trace {
 // atomically; LoadTraces reads that file back.
 void SaveTraces(const std::string& path, const std::vector<Trace>& traces);
 std::vector<Trace> LoadTraces(const std::string& path);
+// The same from a file's text; errors name `source`.
+std::vector<Trace> ParseTraces(const std::string& text, const std::string& source);
 
 }  // namespace nmc::eval
 

@@ -159,9 +159,17 @@ Checkpoint ReadCheckpointHeader(const std::string& path) {
   return Parse(ReadFile(path), path).meta;
 }
 
+Checkpoint ParseCheckpointHeader(const std::string& bytes, const std::string& source) {
+  return Parse(bytes, source).meta;
+}
+
 Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
                           torch::nn::Module* module) {
-  const std::string bytes = ReadFile(path);
+  return LoadCheckpointFromBytes(ReadFile(path), path, kind, module);
+}
+
+Checkpoint LoadCheckpointFromBytes(const std::string& bytes, const std::string& path,
+                                   const std::string& kind, torch::nn::Module* module) {
   const Parsed p = Parse(bytes, path);
   if (p.meta.kind != kind)
     ThrowInputError(path, "kind", "holds a '" + p.meta.kind + "' model, expected '" + kind + "'");

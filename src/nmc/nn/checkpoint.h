@@ -41,6 +41,11 @@ Checkpoint ReadCheckpointHeader(const std::string& path);
 // path and the tensor). Returns the header.
 Checkpoint LoadCheckpoint(const std::string& path, const std::string& kind,
                           torch::nn::Module* module);
+// The same from a file's bytes (errors name `source`); ParseCheckpointHeader
+// is ReadCheckpointHeader's.
+Checkpoint LoadCheckpointFromBytes(const std::string& bytes, const std::string& source,
+                                   const std::string& kind, torch::nn::Module* module);
+Checkpoint ParseCheckpointHeader(const std::string& bytes, const std::string& source);
 
 // Where a result came from: {"path", "kind", "fnv1a64" (hex checksum of
 // the whole file)}. Throws InputError naming the path if it is unreadable.
