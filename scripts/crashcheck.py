@@ -9,6 +9,8 @@ runs' weights can be compared.
 
     scripts/crashcheck.py DIR            exit 1 if a file is damaged
     scripts/crashcheck.py --digest DIR   print tensor digests
+    scripts/crashcheck.py --max-diff A B the largest |a - b| over the tensors
+                                         of the checkpoints in dirs A and B
 """
 
 import hashlib
@@ -58,6 +60,46 @@ def tensor_digest(data):
     return h.hexdigest()[:16]
 
 
+def tensors(data):
+    """A checkpoint's tensors as {name: float64 array} (needs NumPy)."""
+    import numpy as np  # noqa: PLC0415 - only --max-diff needs it
+
+    dtypes = [np.float32, np.float64, np.int64, np.int32, np.uint8]
+    pos = 12
+    (header_len,) = struct.unpack_from("<Q", data, pos)
+    pos += 8 + header_len
+    (count,) = struct.unpack_from("<I", data, pos)
+    pos += 4
+    out = {}
+    for _ in range(count):
+        (name_len,) = struct.unpack_from("<I", data, pos)
+        name = data[pos + 4:pos + 4 + name_len].decode()
+        pos += 4 + name_len
+        dtype = data[pos]
+        (rank,) = struct.unpack_from("<I", data, pos + 1)
+        pos += 5 + 8 * rank
+        (n,) = struct.unpack_from("<Q", data, pos)
+        pos += 8
+        out[name] = np.frombuffer(data[pos:pos + n], dtype=dtypes[dtype]).astype(np.float64)
+        pos += n
+    return out
+
+
+def max_diff(a_dir, b_dir):
+    worst = 0.0
+    for f in sorted(os.listdir(a_dir)):
+        if not (f.endswith(".ckpt") or f.endswith(".ckpt.last")):
+            continue
+        with open(os.path.join(a_dir, f), "rb") as fa, open(os.path.join(b_dir, f), "rb") as fb:
+            ta, tb = tensors(fa.read()), tensors(fb.read())
+        if ta.keys() != tb.keys():
+            return float("inf")
+        for k in ta:
+            if ta[k].size:
+                worst = max(worst, float(abs(ta[k] - tb[k]).max()))
+    return worst
+
+
 def check(path):
     """None if the file is whole, else what is wrong with it."""
     with open(path, "rb") as f:
@@ -82,6 +124,9 @@ def check(path):
 
 def main():
     args = sys.argv[1:]
+    if args and args[0] == "--max-diff" and len(args) == 3:
+        print(f"{max_diff(args[1], args[2]):.3g}")
+        return 0
     digest = args and args[0] == "--digest"
     if digest:
         args = args[1:]

@@ -1,3 +1,9 @@
 add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc)
 target_link_libraries(nmc PRIVATE nmc::lib nmc::nn CLI11::CLI11)
 target_include_directories(nmc PRIVATE ${PROJECT_SOURCE_DIR})
+
+if(NMC_BUILD_TESTS)
+  # Flag validation of every command group: bad values fail early, naming the flag.
+  add_test(NAME cli.flags COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nmc>)
+  set_tests_properties(cli.flags PROPERTIES LABELS unit)
+endif()

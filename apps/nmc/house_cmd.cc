@@ -28,7 +28,7 @@ struct HouseFlags {
 void AddHouseFlags(CLI::App* cmd, HouseFlags* f) {
   cmd->add_option("--house", f->house_path, "house JSON file (default: generate from --seed)");
   cmd->add_option("--seed", f->seed, "generator seed when no --house is given")
-      ->capture_default_str();
+      ->capture_default_str()->check(CLI::NonNegativeNumber);
   AddSettingsFlags(cmd, &f->settings);
 }
 
@@ -132,7 +132,7 @@ void RegisterHouseCommands(CLI::App* app) {
     auto f = std::make_shared<HouseFlags>();
     auto out = std::make_shared<std::string>();
     auto count = std::make_shared<int>(1);
-    cmd->add_option("--seed", f->seed, "generator seed (first seed with --count)")->capture_default_str();
+    cmd->add_option("--seed", f->seed, "generator seed (first seed with --count)")->capture_default_str()->check(CLI::NonNegativeNumber);
     cmd->add_option("--out", *out, "output JSON file (with --count: a directory)")->required();
     cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str()->check(CLI::Range(1, 1000000));
     AddSettingsFlags(cmd, &f->settings);

@@ -192,8 +192,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "JSON report")->capture_default_str();
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
+      const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      const eqa::Split sp = SplitFromFlag(*split);
       eval::ExecutorConfig ec = ExecutorFromFlags(*f);
       nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
       train::PolicyBundle policies;
@@ -243,8 +243,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
+      const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      const eqa::Split sp = SplitFromFlag(*split);
       nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
       train::PolicyBundle policies;
       train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
@@ -278,8 +278,8 @@ void RegisterPolicyCommands(CLI::App* app) {
         ->capture_default_str();
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
+      const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      const eqa::Split sp = SplitFromFlag(*split);
       std::vector<eval::AgentKind> kinds;
       for (const std::string& m : *models) kinds.push_back(eval::ParseAgent(m, "--model"));
       if (!label->empty() && kinds.size() != 1)

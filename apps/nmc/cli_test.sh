@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Flag validation of every command group (ctest: cli.flags): bad values
+# fail at parse time or before any work, exit non-zero, name the flag or
+# setting, and leave nothing behind.   apps/nmc/cli_test.sh path/to/nmc
+set -uo pipefail
+nmc="$1"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+
+# expect_error "what must appear in the message" nmc-arguments...
+expect_error() {
+  local want="$1"
+  shift
+  local out rc
+  out=$(OMP_WAIT_POLICY=PASSIVE "$nmc" "$@" 2>&1)
+  rc=$?
+  if [ "$rc" -eq 0 ] || ! grep -qF -- "$want" <<<"$out"; then
+    echo "FAIL: nmc $* (exit $rc) should fail naming '$want'; said: $(head -c 300 <<<"$out")"
+    fails=$((fails + 1))
+  fi
+}
+
+# house
+expect_error "--size" house render --size 0
+expect_error "--size" house render --size 100000
+expect_error "--pixels-per-m" house map --pixels-per-m 0 --out "$tmp/m.png"
+expect_error "--seed" house generate --seed -1 --out "$tmp/h.json"
+expect_error "--count" house generate --count 0 --out "$tmp/hs"
+expect_error "--steps" house tour --steps 0 --out "$tmp/tour"
+expect_error "agent.image_size" house render --set agent.image_size=1e400
+expect_error "agent.image_size" house render --set agent.image_size=4294967360
+expect_error "generator.wall_height_m" house generate --set generator.wall_height_m=-1 --out "$tmp/h.json"
+# writing never replaces a directory or a device
+mkdir -p "$tmp/a_dir"
+expect_error "not a regular file" house map --out "$tmp/a_dir"
+expect_error "not a regular file" house map --out /dev/null
+[ -d "$tmp/a_dir" ] || { echo "FAIL: a_dir was replaced"; fails=$((fails + 1)); }
+# bench
+expect_error "--batch" bench render --batch 0
+expect_error "--seconds" bench render --seconds 0
+expect_error "--resets" bench memory --resets 0
+# data: checked before the build starts
+expect_error "--out" data build --preset tiny --out /proc/nmc_no_such/dir
+expect_error "planner.max_expansions" data build --preset tiny --out "$tmp/d" --set planner.max_expansions=1
+expect_error "max_questions_per_house" data build --preset tiny --out "$tmp/d" --set max_questions_per_house=4294967297
+expect_error "num_threads" data build --preset tiny --out "$tmp/d" --set num_threads=100000
+[ -e "$tmp/d/dataset.json" ] && { echo "FAIL: a refused build wrote a dataset"; fails=$((fails + 1)); }
+# train: the output is checked before the dataset is even read
+expect_error "--out" train cnn --data "$tmp/none" --out /dev/null
+expect_error "--out" train vqa --data "$tmp/none" --out "$tmp/a_dir"
+expect_error "--out" train bc --model master --data "$tmp/none" --out /proc/nmc_no_such/m.ckpt
+expect_error "--model" train bc --model wizard --data "$tmp/none"
+expect_error "--out" train rl --model subpolicies --task exit-room --data "$tmp/none" --out /dev/null
+# eval
+expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 0
+expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 100000
+expect_error "--split" eval eqa --data "$tmp/none" --model nmc --split holdout
+expect_error "dataset.json" eval eqa --data "$tmp/none" --model oracle
+# ask, episode
+expect_error "--top" ask --top 0
+expect_error "--k" episode render --question 1 --k 20
+
+left=$(find "$tmp" -name '*.tmp.*' | wc -l)
+[ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }
+if [ "$fails" -gt 0 ]; then
+  echo "$fails flag check(s) failed"
+  exit 1
+fi
+echo "all flag checks passed"
