@@ -7,3 +7,11 @@ if(NMC_BUILD_TESTS)
   add_test(NAME cli.flags COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nmc>)
   set_tests_properties(cli.flags PROPERTIES LABELS unit)
 endif()
+
+if(NMC_BUILD_TESTS)
+  # Every long job killed twice at random moments, resumed, and checked for
+  # half-written files and against an uninterrupted run (tiny preset).
+  add_test(NAME crashtest.tiny COMMAND ${PROJECT_SOURCE_DIR}/scripts/crashtest.sh 1)
+  set_tests_properties(crashtest.tiny PROPERTIES LABELS integration TIMEOUT 900
+                       ENVIRONMENT "CRASH_WORK=${CMAKE_BINARY_DIR}/crashtest")
+endif()

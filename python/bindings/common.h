@@ -19,6 +19,7 @@
 #include "nmc/core/check.h"
 #include "nmc/core/image.h"
 #include "nmc/core/json_util.h"
+#include "nmc/expert/planner.h"
 #include "nmc/render/renderer.h"
 #include "nmc/sim/agent.h"
 
@@ -155,6 +156,20 @@ inline void CheckPoseValue(const sim::Pose& p, int num_headings, const std::stri
   if (p.heading < 0 || p.heading >= num_headings)
     ThrowInputError(field, std::to_string(p.heading),
                     "heading must be in [0, " + std::to_string(num_headings) + ")");
+}
+
+// An expert path as (poses (n, 3) float64 x, z, heading; actions (n,)
+// int32).
+inline py::tuple PathArrays(const expert::ExpertPath& p) {
+  const py::ssize_t n = static_cast<py::ssize_t>(p.poses.size());
+  py::array_t<double> poses({n, py::ssize_t{3}});
+  auto w = poses.mutable_unchecked<2>();
+  for (py::ssize_t i = 0; i < n; ++i) {
+    w(i, 0) = p.poses[i].x;
+    w(i, 1) = p.poses[i].z;
+    w(i, 2) = p.poses[i].heading;
+  }
+  return py::make_tuple(poses, py::array_t<int32_t>(p.actions.size(), p.actions.data()));
 }
 
 // Maps nmc::InputError (bad input) and JSON errors to ValueError with the

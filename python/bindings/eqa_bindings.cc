@@ -139,16 +139,7 @@ void BindEqa(py::module_& m) {
       .def("question", [](const eqa::Dataset& d, int id) { return QuestionDict(d, Record(d, id)); },
            py::arg("id"))
       .def("expert_path", [](const eqa::Dataset& d, int id) {
-        const expert::ExpertPath& p = Record(d, id).path;
-        const py::ssize_t n = static_cast<py::ssize_t>(p.poses.size());
-        py::array_t<double> poses({n, py::ssize_t{3}});
-        auto w = poses.mutable_unchecked<2>();
-        for (py::ssize_t i = 0; i < n; ++i) {
-          w(i, 0) = p.poses[i].x;
-          w(i, 1) = p.poses[i].z;
-          w(i, 2) = p.poses[i].heading;
-        }
-        return py::make_tuple(poses, py::array_t<int32_t>(p.actions.size(), p.actions.data()));
+        return PathArrays(Record(d, id).path);
       }, py::arg("id"),
          "The expert's path of question `id`: (poses (n, 3) float64 x, z, heading; actions "
          "(n,) int32), action i taken at pose i, the last one stop.")

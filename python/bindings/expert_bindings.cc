@@ -41,15 +41,7 @@ void BindExpert(py::module_& m) {
       found = expert::PlanPath(w.nav(), start, g, config, &path);
     }
     if (!found) return py::none();
-    const py::ssize_t n = static_cast<py::ssize_t>(path.poses.size());
-    py::array_t<double> poses({n, py::ssize_t{3}});
-    auto out = poses.mutable_unchecked<2>();
-    for (py::ssize_t i = 0; i < n; ++i) {
-      out(i, 0) = path.poses[i].x;
-      out(i, 1) = path.poses[i].z;
-      out(i, 2) = path.poses[i].heading;
-    }
-    return py::make_tuple(poses, py::array_t<int32_t>(path.actions.size(), path.actions.data()));
+    return PathArrays(path);
   }, py::arg("world"), py::arg("start"), py::arg("goal"), py::arg("radius_m") = 0.3,
      py::arg("max_expansions") = 4000000,
      "The fewest actions from `start` to a pose within radius_m of goal's (x, z) with goal's "

@@ -441,27 +441,37 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
   EXPECT_DOUBLE_EQ(m.iou, 1.0);
 }
 
-TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
-  torch::set_num_threads(TorchThreads());
-  const eqa::Dataset d = CorridorDataset(3);
+// Trains `model` for `epochs` in one go, and for `stop` epochs then
+// resumed to `epochs`; returns how many of the tensors differ.
+int BcResumeDifferences(const eqa::Dataset& d, train::BcModel model, int stop, int epochs,
+                        const std::string& dir) {
   nn::MultitaskCnn cnn = SmallEvalCnn();
   train::BcConfig cfg;
   cfg.policy = SmallPolicy(cnn->feature_dim());
   cfg.threads = TorchThreads();
-  cfg.epochs = 4;
-  const std::string dir = Scratch("resume");
-  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/full.ckpt", false, false);
-  cfg.epochs = 2;
-  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/part.ckpt", false, false);
-  cfg.epochs = 4;
-  train::TrainBc(d, cnn, train::BcModel::kPacman, cfg, dir + "/part.ckpt", true, false);
+  cfg.epochs = epochs;
+  train::TrainBc(d, cnn, model, cfg, dir + "/full.ckpt", false, false);
+  cfg.epochs = stop;
+  train::TrainBc(d, cnn, model, cfg, dir + "/part.ckpt", false, false);
+  cfg.epochs = epochs;
+  train::TrainBc(d, cnn, model, cfg, dir + "/part.ckpt", true, false);
   train::PolicyBundle a, b;
-  train::LoadPolicy(dir + "/full.ckpt.last", train::BcModel::kPacman, &a);
-  train::LoadPolicy(dir + "/part.ckpt.last", train::BcModel::kPacman, &b);
-  const auto ta = nn::testing::Tensors(*a.pacman), tb = nn::testing::Tensors(*b.pacman);
-  for (const auto& [name, t] : ta) EXPECT_TRUE(t.equal(tb.at(name))) << name;
+  const auto ta = nn::testing::Tensors(*train::LoadPolicy(dir + "/full.ckpt.last", model, &a));
+  const auto tb = nn::testing::Tensors(*train::LoadPolicy(dir + "/part.ckpt.last", model, &b));
+  int differ = 0;
+  for (const auto& [n, t] : ta) differ += !t.equal(tb.at(n));
+  return differ;
+}
+
+TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
+  torch::set_num_threads(TorchThreads());
+  const eqa::Dataset d = CorridorDataset(3);
+  const std::string dir = Scratch("resume");
+  EXPECT_EQ(BcResumeDifferences(d, train::BcModel::kPacman, 2, 4, dir), 0);
   // A checkpoint of another kind is refused by name.
-  ExpectInputError([&] { train::LoadPolicy(dir + "/full.ckpt", train::BcModel::kMaster, &a); },
+  train::PolicyBundle a;
+  const std::string full = dir + "/full.ckpt";
+  ExpectInputError([&] { train::LoadPolicy(full, train::BcModel::kMaster, &a); },
                    {"full.ckpt", "pacman", "master"});
 }
 
@@ -477,24 +487,7 @@ TEST(BcTest, SubPoliciesResumeRepeatsAnUninterruptedRun) {
       for (const expert::PlanStep& st : r.plan.steps)
         if (st.subgoal != expert::kAnswerId) tasks.insert(static_cast<int>(expert::SubgoalTask(st.subgoal)));
   ASSERT_GE(tasks.size(), 2u) << "the fixture must train more than one task";
-  nn::MultitaskCnn cnn = SmallEvalCnn();
-  train::BcConfig cfg;
-  cfg.policy = SmallPolicy(cnn->feature_dim());
-  cfg.threads = TorchThreads();
-  cfg.epochs = 3;
-  const std::string dir = Scratch("resume_sub");
-  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/full.ckpt", false, false);
-  cfg.epochs = 1;
-  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/part.ckpt", false, false);
-  cfg.epochs = 3;
-  train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, dir + "/part.ckpt", true, false);
-  train::PolicyBundle a, b;
-  train::LoadPolicy(dir + "/full.ckpt.last", train::BcModel::kSubPolicies, &a);
-  train::LoadPolicy(dir + "/part.ckpt.last", train::BcModel::kSubPolicies, &b);
-  const auto ta = nn::testing::Tensors(*a.subpolicies), tb = nn::testing::Tensors(*b.subpolicies);
-  int differ = 0;
-  for (const auto& [name, t] : ta) differ += !t.equal(tb.at(name));
-  EXPECT_EQ(differ, 0) << "of " << ta.size() << " tensors";
+  EXPECT_EQ(BcResumeDifferences(d, train::BcModel::kSubPolicies, 1, 3, Scratch("resume_sub")), 0);
 }
 
 }  // namespace
