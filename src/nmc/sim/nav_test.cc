@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+
+#include <cmath>
 #include <vector>
 
 #include "nmc/core/check.h"
@@ -44,6 +47,21 @@ TEST(NavTest, FixturesAreValidHouses) {
   // Built for unreachable-goal tests; as a house file it is refused (every
   // room must be reachable through doors).
   EXPECT_THROW(ValidateHouse(TwoRoomsNoDoor(), "no_door"), InputError);
+}
+
+// Found through the Python module: a huge or infinite coordinate overflowed
+// the bucket index (a crash); such points are simply not free.
+TEST(NavTest, HugeAndNonFiniteCoordinatesAreNotFree) {
+  const House h = TwoRooms();
+  const NavMap nav(h, AgentConfig{});
+  const double inf = std::numeric_limits<double>::infinity();
+  for (double x : {1e10, -1e10, 3e9, inf, -inf, std::nan("")})
+    for (double z : {1.5, 1e10, inf}) EXPECT_FALSE(nav.IsFree(x, z)) << x << ", " << z;
+  int i = -1, j = -1;
+  nav.CellOf(1e300, -inf, &i, &j);
+  EXPECT_EQ(i, nav.grid_nx() - 1);
+  EXPECT_EQ(j, 0);
+  EXPECT_TRUE(nav.IsFree(2.0, 1.5));
 }
 
 TEST(NavTest, RoomAtOnFixtures) {
