@@ -25,7 +25,7 @@ THREADED='^(ThreadPoolTest|EnvTest|TaskEnvTest|TaskTargetCacheTest|FeatureTest|E
 asan() {
   local t0=$SECONDS
   cmake --preset debug >/dev/null
-  cmake --build --preset debug --target nmc_tests nmc_nn_tests
+  cmake --build --preset debug --target nmc_tests nmc_nn_tests nmc  # nmc: the CLI flag checks
   local t1=$SECONDS
   ctest --preset debug --timeout 600
   echo "sanitize asan: build $((t1 - t0)) s, unit suite $((SECONDS - t1)) s"

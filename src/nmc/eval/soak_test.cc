@@ -26,11 +26,15 @@ TEST(SoakTest, ResidentMemoryStaysFlatAndNothingIsLeftOpen) {
   const Resources after = CurrentResources();
   ASSERT_EQ(phases.size(), 3u);
   for (const SoakPhase& p : phases) {
+#ifndef __SANITIZE_ADDRESS__
     // 5% of the resident size, or 4 MB for allocator slack in a small
-    // process, whichever is larger.
+    // process, whichever is larger. (Under AddressSanitizer freed memory
+    // sits in its quarantine, so resident size grows without a leak; there
+    // LeakSanitizer checks this test instead.)
     const int64_t allowed = std::max<int64_t>(p.after_warmup.resident_bytes / 20, 4 << 20);
     EXPECT_LE(p.at_end.resident_bytes - p.after_warmup.resident_bytes, allowed)
         << p.ToJson().dump();
+#endif
     EXPECT_EQ(p.at_end.open_fds, p.after_warmup.open_fds) << p.name;
     EXPECT_EQ(p.at_end.threads, p.after_warmup.threads) << p.name;
   }
