@@ -38,25 +38,33 @@ def sealed(data, magic):
     return stored == fnv1a64(data[:-8])
 
 
-def tensor_digest(data):
-    """Hash of a checkpoint's tensors (names and bytes), skipping the header."""
+def raw_tensors(data):
+    """A checkpoint's tensors as (name bytes, dtype code, data bytes), in
+    file order, skipping the header."""
     pos = 12
     (header_len,) = struct.unpack_from("<Q", data, pos)
     pos += 8 + header_len
     (count,) = struct.unpack_from("<I", data, pos)
     pos += 4
-    h = hashlib.sha256()
     for _ in range(count):
         (name_len,) = struct.unpack_from("<I", data, pos)
-        pos += 4
-        h.update(data[pos:pos + name_len])
-        pos += name_len + 1
-        (rank,) = struct.unpack_from("<I", data, pos)
-        pos += 4 + 8 * rank
+        name = data[pos + 4:pos + 4 + name_len]
+        pos += 4 + name_len
+        dtype = data[pos]
+        (rank,) = struct.unpack_from("<I", data, pos + 1)
+        pos += 5 + 8 * rank
         (n,) = struct.unpack_from("<Q", data, pos)
         pos += 8
-        h.update(data[pos:pos + n])
+        yield name, dtype, data[pos:pos + n]
         pos += n
+
+
+def tensor_digest(data):
+    """Hash of a checkpoint's tensors (names and bytes), skipping the header."""
+    h = hashlib.sha256()
+    for name, _, raw in raw_tensors(data):
+        h.update(name)
+        h.update(raw)
     return h.hexdigest()[:16]
 
 
@@ -65,24 +73,8 @@ def tensors(data):
     import numpy as np  # noqa: PLC0415 - only --max-diff needs it
 
     dtypes = [np.float32, np.float64, np.int64, np.int32, np.uint8]
-    pos = 12
-    (header_len,) = struct.unpack_from("<Q", data, pos)
-    pos += 8 + header_len
-    (count,) = struct.unpack_from("<I", data, pos)
-    pos += 4
-    out = {}
-    for _ in range(count):
-        (name_len,) = struct.unpack_from("<I", data, pos)
-        name = data[pos + 4:pos + 4 + name_len].decode()
-        pos += 4 + name_len
-        dtype = data[pos]
-        (rank,) = struct.unpack_from("<I", data, pos + 1)
-        pos += 5 + 8 * rank
-        (n,) = struct.unpack_from("<Q", data, pos)
-        pos += 8
-        out[name] = np.frombuffer(data[pos:pos + n], dtype=dtypes[dtype]).astype(np.float64)
-        pos += n
-    return out
+    return {name.decode(): np.frombuffer(raw, dtype=dtypes[dtype]).astype(np.float64)
+            for name, dtype, raw in raw_tensors(data)}
 
 
 def max_diff(a_dir, b_dir):

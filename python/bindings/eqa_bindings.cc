@@ -116,9 +116,10 @@ void BindEqa(py::module_& m) {
       })
       .def("houses", [](const eqa::Dataset& d, py::handle split) {
         std::vector<std::string> out;
+        const bool all = split.is_none();
+        const eqa::Split s = all ? eqa::Split::kTrain : SplitArg(split.cast<std::string>());
         for (const sim::House& h : d.houses)
-          if (split.is_none() || d.split_of.at(h.name) == SplitArg(split.cast<std::string>()))
-            out.push_back(h.name);
+          if (all || d.split_of.at(h.name) == s) out.push_back(h.name);
         return out;
       }, py::arg("split") = py::none(), "House names (of one split).")
       .def("house", [](const eqa::Dataset& d, const std::string& name) {

@@ -247,7 +247,6 @@ void SaveDataset(const std::string& dir, const Dataset& d) {
   Json splits = {{"train", Json::array()}, {"val", Json::array()}, {"test", Json::array()}};
   for (const sim::House& h : d.houses) {
     splits[SplitName(d.split_of.at(h.name))].push_back(h.name);
-    sim::SaveHouse(dir + "/houses/" + h.name + ".json", h);
   }
   meta["splits"] = splits;
   Json vocab = Header("nmc-eqa-vocab");
@@ -291,10 +290,9 @@ void SaveDataset(const std::string& dir, const Dataset& d) {
   write("plans.json", plan_file.dump(1) + "\n");
   write("questions.json", questions.dump(1) + "\n");
   write("vocab.json", vocab.dump(1) + "\n");
-  for (const sim::House& h : d.houses) {
-    const std::string name = "houses/" + h.name + ".json";
-    checksums[name] = HexChecksum(ReadFile(dir + "/" + name));
-  }
+  // As sim::SaveHouse writes them (SaveJsonFile's layout), checksummed as written.
+  for (const sim::House& h : d.houses)
+    write("houses/" + h.name + ".json", sim::HouseToJson(h).dump(1) + "\n");
   // Every other file's checksum, so that a changed digit in questions.json
   // is caught on load, not used.
   meta["checksums"] = checksums;

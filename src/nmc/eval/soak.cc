@@ -77,7 +77,8 @@ std::vector<SoakPhase> RunSoak(const SoakConfig& c) {
       const sim::Rect b = nav.house().Bounds();
       sim::Pose p;
       do {
-        p = {rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
+        p = {rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1),
+             rng.UniformInt(0, nav.config().num_headings - 1)};
       } while (!nav.IsFree(p.x, p.z));
       e.Reset(p);
       e.Observe();
