@@ -17,7 +17,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 preset="${1:-small}"
 out="${2:-out/$preset}"
-nmc=./build/release/apps/nmc/nmc
+nmc="${NMC:-./build/release/apps/nmc/nmc}"   # NMC= runs a frozen copy (long studies)
 [ -x "$nmc" ] || { echo "pipeline: build first (scripts/bootstrap.sh build)" >&2; exit 2; }
 mkdir -p "$out"
 step() { echo; echo "=== pipeline: $* ==="; }
@@ -74,12 +74,18 @@ for task in exit-room find-room find-object; do
 done
 sub_rl="$rl/sub_find-object_bc_s1.ckpt"
 
-step "reinforcement fine-tuning: master (on the fine-tuned sub-policies)"
-$nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
-  --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master.ckpt" --set "env_steps=$master_rl_steps"
-step "REINFORCE: PACMAN"
-$nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
-  --vqa "$out/vqa.ckpt" --out "$rl/pacman.ckpt" --set "env_steps=$pacman_rl_steps"
+step "reinforcement fine-tuning: master (on the fine-tuned sub-policies) and PACMAN's REINFORCE"
+# RL_SEEDS runs each; seed 1 is rl/master.ckpt and rl/pacman.ckpt, the
+# others rl/master_s<seed>.ckpt and rl/pacman_s<seed>.ckpt.
+for seed in $(seq 1 "$rl_seeds"); do
+  suffix=""
+  [ "$seed" -eq 1 ] || suffix="_s$seed"
+  $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
+    --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
+    --set "env_steps=$master_rl_steps" "seed=$seed"
+  $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
+    --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed"
+done
 
 step "evaluation"
 mkdir -p "$out/eval"
@@ -97,6 +103,12 @@ $nmc eval eqa "${eqa[@]}" --master "$out/master.ckpt" --subpolicies "$out/subpol
   --model nmc --label "NMC (BC)"
 $nmc eval eqa "${eqa[@]}" --master "$rl/master.ckpt" --subpolicies "$sub_rl" \
   --model nmc --label "NMC (BC+A3C)"
+for seed in $(seq 2 "$rl_seeds"); do
+  $nmc eval eqa "${eqa[@]}" --pacman "$rl/pacman_s$seed.ckpt" --model pacman \
+    --label "PACMAN (BC+REINFORCE) seed $seed"
+  $nmc eval eqa "${eqa[@]}" --master "$rl/master_s$seed.ckpt" --subpolicies "$sub_rl" \
+    --model nmc --label "NMC (BC+A3C) seed $seed"
+done
 $nmc eval eqa "${eqa[@]}" --model random oracle | tee "$out/eval/table1.txt"
 
 step "Fig. 3"
