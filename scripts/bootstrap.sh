@@ -23,14 +23,18 @@ PACKAGES=(
   pybind11-dev python3-dev python3-numpy python3-pytest
 )
 
+# The tests also need a real browser for the study report's check
+# (ctest report.chromium).
+TEST_PACKAGES=(chromium)
+
 install_packages() {
   local missing=()
-  for p in "${PACKAGES[@]}"; do
+  for p in "${PACKAGES[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" ||
       missing+=("$p")
   done
   if [ ${#missing[@]} -eq 0 ]; then
-    echo "bootstrap: all ${#PACKAGES[@]} packages present"
+    echo "bootstrap: all $(( ${#PACKAGES[@]} + $# )) packages present"
     return
   fi
   echo "bootstrap: installing ${missing[*]}"
@@ -55,7 +59,7 @@ case "$mode" in
     ./build/release/apps/nmc/nmc demo --out out/demo
     ;;
   test)
-    install_packages
+    install_packages "${TEST_PACKAGES[@]}"
     build
     ctest --preset release
     ;;

@@ -7,7 +7,7 @@
 namespace nmc::app {
 
 void RegisterHouseCommands(CLI::App* app);
-void RegisterDemoCommand(CLI::App* app);
+void RegisterMissionCommands(CLI::App* app);  // demo, ask, models
 void RegisterBenchCommands(CLI::App* app);
 void RegisterDataCommands(CLI::App* app);
 void RegisterTrainCommands(CLI::App* app);

@@ -1,4 +1,4 @@
-// nmc house generate|render|map|tour, and nmc demo.
+// nmc house generate|render|map|tour.
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -218,16 +218,6 @@ void RegisterHouseCommands(CLI::App* app) {
     cmd->add_option("--every", *every, "keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
     cmd->callback([f, out, steps, every] { RunTour(*f, *out, *steps, *every, true); });
   }
-}
-
-void RegisterDemoCommand(CLI::App* app) {
-  auto* cmd = app->add_subcommand(
-      "demo", "the main job on the embedded default: generate a house, tour it, map it");
-  auto f = std::make_shared<HouseFlags>();
-  auto out = std::make_shared<std::string>("out/demo");
-  AddHouseFlags(cmd, f.get());
-  cmd->add_option("--out", *out, "output directory")->capture_default_str();
-  cmd->callback([f, out] { RunTour(*f, *out, 400, 4, true); });
 }
 
 }  // namespace nmc::app

@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   CLI::App app{"nmc: Neural Modular Control for Embodied Question Answering"};
   app.require_subcommand(1);
   nmc::app::RegisterHouseCommands(&app);
-  nmc::app::RegisterDemoCommand(&app);
+  nmc::app::RegisterMissionCommands(&app);
   nmc::app::RegisterBenchCommands(&app);
   nmc::app::RegisterDataCommands(&app);
   nmc::app::RegisterTrainCommands(&app);

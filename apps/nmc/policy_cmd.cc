@@ -311,11 +311,17 @@ void RegisterPolicyCommands(CLI::App* app) {
         const auto t0 = Clock::now();
         const std::vector<eval::Trace> traces = eval::RunEpisodes(k, specs, agents, &fx, ec, true);
         const double secs = Since(t0);
-        const auto by_k = eval::ScoreEqa(d, specs, traces);
+        const auto columns = eval::ScoreEqaEpisodes(d, specs, traces);
         const std::string name = label->empty() ? eval::AgentName(k) : *label;
-        rows[name] = by_k;
         Json row;
-        for (const auto& [kk, m] : by_k) row["T-" + std::to_string(kk)] = m.ToJson();
+        for (const auto& [kk, c] : columns) {
+          const eval::MetricMeans m = eval::Average(c.metrics);
+          rows[name][kk] = m;
+          Json col = m.ToJson();
+          col["ci95"] = eval::MetricIntervals(c);  // bootstrap over questions
+          col["episodes"] = eval::EpisodeColumnToJson(c);
+          row["T-" + std::to_string(kk)] = col;
+        }
         row["agent"] = eval::AgentName(k);
         row["episodes"] = specs.size();
         row["data"] = f->data;  // rows of other runs merged into the table keep theirs
@@ -335,12 +341,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         row["checkpoints"] = ckpts;
         row["warm_start"] = eval::WarmStartName(ec.warm_start);
         table["rows"][name] = row;
-        std::string slug;  // a file name for the row: "NMC (BC+A3C)" -> "nmc_bc_a3c"
-        for (char ch : name)
-          if (std::isalnum(static_cast<unsigned char>(ch))) slug += static_cast<char>(std::tolower(ch));
-          else if (!slug.empty() && slug.back() != '_') slug += '_';
-        while (!slug.empty() && slug.back() == '_') slug.pop_back();
-        eval::SaveTraces(*out + "/traces_" + slug + ".json", traces);
+        eval::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
       }
       SaveJsonFile(table_path, table);
@@ -350,6 +351,39 @@ void RegisterPolicyCommands(CLI::App* app) {
           rows[it.key()] = eval::MetricRowFromJson(JsonReader(it.value(), table_path, it.key()));
       std::printf("%s", eval::FormatTable(rows).c_str());
       std::printf("wrote %s and traces_<model>.json there\n", table_path.c_str());
+    });
+  }
+  {
+    auto* cmd = evl->add_subcommand(
+        "compare", "paired bootstrap of two Table 1 rows on the same questions and spawns (a - b)");
+    auto table = std::make_shared<std::string>("out/eval/table1.json");
+    auto a = std::make_shared<std::string>();
+    auto b = std::make_shared<std::string>();
+    auto json = std::make_shared<std::string>();
+    cmd->add_option("--table", *table, "table1.json (nmc eval eqa writes it)")->capture_default_str();
+    cmd->add_option("--a", *a, "row label, e.g. \"NMC (BC+A3C)\"")->required();
+    cmd->add_option("--b", *b, "row label, e.g. \"PACMAN (BC+REINFORCE)\"")->required();
+    cmd->add_option("--json", *json, "also write the comparison here");
+    cmd->callback([=] {
+      if (!json->empty()) CheckOutputFile(*json, "--json");
+      const Json t = LoadJsonFile(*table);
+      const JsonReader rows = JsonReader(t, *table).Field("rows");
+      for (const std::string* l : {a.get(), b.get()})
+        if (!rows.Has(*l)) ThrowInputError(*table, "rows", "has no row '" + *l + "'");
+      Json cmp = eval::PairedComparison(rows.Field(*a), rows.Field(*b));
+      std::printf("%s - %s (paired bootstrap, 95%%, 10,000 resamples over questions)\n",
+                  a->c_str(), b->c_str());
+      for (auto it = cmp.begin(); it != cmp.end(); ++it) {
+        const Json& c = it.value();
+        std::printf("%s (%d pairs):", it.key().c_str(), c["pairs"].get<int>());
+        for (const char* m : {"dT", "d_delta", "accuracy"})
+          std::printf("  %s %+.2f [%+.2f, %+.2f] p(<=0) %.3f", m, c[m]["mean"].get<double>(),
+                      c[m]["lo"].get<double>(), c[m]["hi"].get<double>(),
+                      c[m]["p_not_above"].get<double>());
+        std::printf("\n");
+      }
+      cmp = {{"a", *a}, {"b", *b}, {"table", *table}, {"columns", cmp}};
+      if (!json->empty()) SaveJsonFile(*json, cmp);
     });
   }
   {

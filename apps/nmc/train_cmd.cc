@@ -37,26 +37,6 @@ void PrintReport(const char* split, const train::VqaReport& r) {
                 s.mrr, s.count);
 }
 
-// Parses "x,z,h; x,z,h; ..." into poses.
-std::vector<sim::Pose> ParsePoses(const std::string& text, int num_headings) {
-  std::vector<sim::Pose> out;
-  size_t start = 0;
-  while (start < text.size()) {
-    size_t end = text.find(';', start);
-    if (end == std::string::npos) end = text.size();
-    const std::string item = text.substr(start, end - start);
-    start = end + 1;
-    if (item.find_first_not_of(" ") == std::string::npos) continue;
-    double x, z;
-    int h;
-    if (std::sscanf(item.c_str(), " %lf , %lf , %d", &x, &z, &h) != 3 || h < 0 || h >= num_headings)
-      ThrowInputError("--poses", item, "expected 'x,z,heading' with heading 0.." +
-                                           std::to_string(num_headings - 1));
-    out.push_back({x, z, h});
-  }
-  if (out.empty()) ThrowInputError("--poses", "", "no poses given");
-  return out;
-}
 
 // Random free poses over `worlds`' houses (drawn before any timing).
 std::vector<train::PoseQuery> RandomPosePool(
@@ -204,81 +184,6 @@ void RegisterTrainCommands(CLI::App* app) {
       std::printf("baselines on test: question-only %.1f%%, answer prior %.1f%%\n",
                   100 * st.question_only_test_acc, 100 * st.answer_prior_test_acc);
       if (!json->empty()) SaveJsonFile(*json, out);
-    });
-  }
-  {
-    auto* cmd = app->add_subcommand("ask", "ask the VQA model a question about a pose sequence or an expert path");
-    auto data = std::make_shared<std::string>();
-    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
-    auto ckpt = std::make_shared<std::string>("out/vqa.ckpt");
-    auto question = std::make_shared<std::string>();
-    auto qid = std::make_shared<int>(-1);
-    auto house = std::make_shared<std::string>();
-    auto poses = std::make_shared<std::string>();
-    auto top = std::make_shared<int>(5);
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
-    cmd->add_option("--checkpoint", *ckpt, "VQA checkpoint")->capture_default_str();
-    cmd->add_option("--question", *question, "the question (default: the dataset question's own)");
-    cmd->add_option("--question-id", *qid, "use this question's house and expert path");
-    cmd->add_option("--house", *house, "house name (with --poses)");
-    cmd->add_option("--poses", *poses, "'x,z,heading; ...': the frames to look at (the last 5 are used)");
-    cmd->add_option("--top", *top, "answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
-    cmd->callback([=] {
-      const eqa::Dataset d = eqa::LoadDataset(*data);
-      torch::set_num_threads(2);
-      nn::MultitaskCnn c = train::LoadCnn(*cnn);
-      train::VqaBundle b = train::LoadVqa(*ckpt);
-      const int frames = b.model->config().frames;
-      std::vector<sim::Pose> seq;
-      std::string house_name = *house, text = *question;
-      if (*qid >= 0) {
-        if (*qid >= static_cast<int>(d.questions.size()))
-          ThrowInputError("--question-id", "", "no such question");
-        const eqa::QuestionRecord& r = d.questions[*qid];
-        house_name = r.question.house;
-        seq = r.path.poses;
-        if (text.empty()) text = r.question.text;
-        std::printf("question %d: %s (true answer: %s)\n", *qid, r.question.text.c_str(),
-                    r.question.answer.c_str());
-      } else {
-        if (house_name.empty() || poses->empty())
-          ThrowInputError("nmc ask", "", "give --question-id, or --house and --poses");
-        seq = ParsePoses(*poses, d.config.agent.num_headings);
-      }
-      if (text.empty()) ThrowInputError("--question", "", "no question given");
-      const sim::House* h = nullptr;
-      for (const sim::House& x : d.houses)
-        if (x.name == house_name) h = &x;
-      if (!h) ThrowInputError("--house", house_name, "no such house in the dataset");
-      sim::AgentConfig agent = d.config.agent;
-      agent.image_size = c->config().image_size;
-      env::HouseWorld world(*h, agent);
-      for (const sim::Pose& p : seq)
-        if (!world.nav().IsFree(p.x, p.z))
-          ThrowInputError("--poses", std::to_string(p.x) + "," + std::to_string(p.z),
-                          "pose is inside a wall or an object, or outside the house");
-      std::vector<train::PoseQuery> q;
-      for (int k = 0; k < frames; ++k)
-        q.push_back({&world, seq[std::max<int>(0, static_cast<int>(seq.size()) - frames + k)]});
-      train::FeatureExtractor fx(c);
-      const torch::Tensor feats = fx.Features(q).unsqueeze(0);
-      torch::Tensor tokens, lengths;
-      std::vector<std::string> unknown;
-      train::EncodeQuestion(b.vocab, text, &tokens, &lengths, &unknown);
-      for (const std::string& u : unknown)
-        std::printf("note: '%s' is not in the vocabulary; read as <UNK>\n", u.c_str());
-      torch::NoGradGuard ng;
-      const nn::VqaOutputs o = b.model->Forward(feats, tokens, lengths);
-      const torch::Tensor p = torch::softmax(o.logits[0], 0);
-      const auto [vals, idx] = p.topk(std::min<int64_t>(*top, p.size(0)));
-      std::printf("%s\n", text.c_str());
-      for (int64_t i = 0; i < vals.size(0); ++i)
-        std::printf("  %-16s %5.1f%%\n", b.answers.Answer(static_cast<int>(idx[i].item<int64_t>())).c_str(),
-                    100 * vals[i].item<double>());
-      std::printf("attention over the last %d frames:", frames);
-      for (int k = 0; k < frames; ++k) std::printf(" %.2f", o.attention[0][k].item<double>());
-      std::printf("\n");
     });
   }
 }

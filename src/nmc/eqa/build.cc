@@ -74,6 +74,20 @@ std::vector<Question> SelectQuestions(std::vector<Question> candidates,
   return out;
 }
 
+std::vector<QuestionRecord> BuildHouseQuestions(const env::HouseWorld& world,
+                                                const DatasetConfig& cfg, int max_questions,
+                                                uint64_t seed) {
+  Rng rng(DeriveSeed(seed, 0xDE770));
+  std::vector<QuestionRecord> out;
+  for (const Question& q : SelectQuestions(CandidateQuestions(world.house()), max_questions, &rng)) {
+    QuestionRecord r;
+    if (!ComputeExpert(world, q, cfg, &rng, &r)) continue;
+    r.question.id = static_cast<int>(out.size());
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 Dataset BuildDataset(const DatasetConfig& cfg, bool progress) {
   Dataset d;
   d.config = cfg;

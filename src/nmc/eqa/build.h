@@ -20,6 +20,15 @@ bool ComputeExpert(const env::HouseWorld& world, const Question& question,
 std::vector<Question> SelectQuestions(std::vector<Question> candidates,
                                       int max_per_house, Rng* rng);
 
+// Questions about one house outside any dataset (a demo, a user's house):
+// the templates' candidates (no entropy filter: one house has no answer
+// distribution), at most `max_questions` picked round-robin over types,
+// each with its expert path, spawns and plan; ids from 0. Deterministic
+// given the seed.
+std::vector<QuestionRecord> BuildHouseQuestions(const env::HouseWorld& world,
+                                                const DatasetConfig& config,
+                                                int max_questions, uint64_t seed);
+
 // Builds the whole dataset of `config` (parallel over houses, progress bar
 // when `progress`). Deterministic given the config, whatever the thread
 // count.

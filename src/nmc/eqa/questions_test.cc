@@ -366,6 +366,13 @@ TEST(VocabTest, Tokenize) {
             (std::vector<std::string>{"what", "is", "on", "the", "coffee_machine",
                                       "in", "the", "living", "room"}));
   EXPECT_TRUE(Tokenize(" ?? ").empty());
+  // Non-ASCII words stay whole and are reported unknown, not split or dropped.
+  EXPECT_EQ(Tokenize("What color is the Caf\xc3\xa9 sofa?"),
+            (std::vector<std::string>{"what", "color", "is", "the", "caf\xc3\xa9", "sofa"}));
+  const Vocabulary v = Vocabulary::Build({"what color is the sofa"});
+  std::vector<std::string> unknown;
+  v.Encode("what color is the \xc3\xa9tag\xc3\xa8re?", &unknown);
+  EXPECT_EQ(unknown, (std::vector<std::string>{"\xc3\xa9tag\xc3\xa8re"}));
 }
 
 TEST(VocabTest, SpecialsSortedWordsAndEncode) {

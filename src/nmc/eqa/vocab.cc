@@ -11,8 +11,10 @@ std::vector<std::string> Tokenize(const std::string& text) {
   std::string cur;
   for (char ch : text) {
     const unsigned char c = static_cast<unsigned char>(ch);
-    if (std::isalnum(c) || c == '_' || c == '\'') {
-      cur += static_cast<char>(std::tolower(c));
+    // Bytes of multi-byte UTF-8 characters stay inside their word, so "café"
+    // is one (unknown) word instead of "caf" and a silent split.
+    if (std::isalnum(c) || c == '_' || c == '\'' || c >= 0x80) {
+      cur += c >= 0x80 ? ch : static_cast<char>(std::tolower(c));
     } else if (!cur.empty()) {
       out.push_back(cur);
       cur.clear();

@@ -12,6 +12,8 @@ namespace nmc::eqa {
 
 // Splits a question into lower-case word tokens; punctuation ('?', ',',
 // '.') is dropped. "What color is the sofa?" -> what color is the sofa.
+// Non-ASCII letters stay in their word ("Café?" -> café), so an encoder
+// reports the word as unknown instead of splitting it silently.
 std::vector<std::string> Tokenize(const std::string& text);
 
 // Token vocabulary with EQA's specials: <NULL> = 0 (padding), <START> = 1,

@@ -1,6 +1,7 @@
 #include "nmc/eval/episode_render.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "nmc/core/check.h"
@@ -41,7 +42,7 @@ std::string SubgoalAt(const Trace& t, int i) {
 void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConfig& agent_in,
                    const std::string& out_dir, const EpisodeRenderOptions& o) {
   NMC_CHECK(house.name == t.house);
-  MakeDirs(out_dir + "/frames");
+  MakeDirs(o.write_frames ? out_dir + "/frames" : out_dir);
   // The map: one colour per subgoal span, legend in span order.
   render::MapOptions mo;
   mo.pixels_per_m = o.pixels_per_m;
@@ -78,9 +79,23 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
   DrawText(&sheet, 4, 24,
            "A: " + t.answer + " (truth: " + t.truth + ")   " + Header(t),
            t.answer == t.truth ? Rgb{120, 230, 120} : Rgb{240, 120, 120}, 1);
+  // The strip: strip_frames poses spread evenly from the first to the last.
+  std::vector<int> strip_picks;
+  for (int j = 0; j < o.strip_frames; ++j)
+    strip_picks.push_back(o.strip_frames == 1 ? n - 1
+                                              : static_cast<int>(std::lround(
+                                                    static_cast<double>(j) * (n - 1) /
+                                                    (o.strip_frames - 1))));
+  Image strip(std::max(1, o.strip_frames) * cell, cell + caption, {30, 30, 30});
   render::Frame frame;
   size_t next_pick = 0;
   for (int i = 0; i < n; ++i) {
+    const bool in_strip = std::find(strip_picks.begin(), strip_picks.end(), i) != strip_picks.end();
+    const bool in_sheet = o.write_sheet && next_pick < picks.size() && picks[next_pick] == i;
+    if (!o.write_frames && !in_strip && !in_sheet) {
+      if (next_pick < picks.size() && picks[next_pick] == i) ++next_pick;
+      continue;
+    }
     render::Render(world.scene(), world.CameraAt(t.poses[i]), render::kRgb, &frame);
     Image img = frame.ToImage();
     const std::string sub = i < static_cast<int>(t.actions.size()) ? SubgoalAt(t, i) : "";
@@ -89,9 +104,18 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
                                 : (t.stopped ? "stop" : "cap");
     FillRect(&img, 0, 0, img.width - 1, 10, {0, 0, 0});
     DrawText(&img, 2, 1, sub.empty() ? act : sub, {255, 255, 0});
-    char name[64];
-    std::snprintf(name, sizeof name, "/frames/step_%04d.png", i);
-    SavePng(out_dir + name, img);
+    if (o.write_frames) {
+      char name[64];
+      std::snprintf(name, sizeof name, "/frames/step_%04d.png", i);
+      SavePng(out_dir + name, img);
+    }
+    for (size_t j = 0; j < strip_picks.size(); ++j)
+      if (strip_picks[j] == i) {
+        const int cx = static_cast<int>(j) * cell + 2;
+        Paste(&strip, img, cx, 2);
+        DrawText(&strip, cx, o.frame_size + 4, "step " + std::to_string(i) + ": " + act,
+                 {220, 220, 220});
+      }
     if (next_pick < picks.size() && picks[next_pick] == i) {
       const int k = static_cast<int>(next_pick++);
       const int cx = (k % cols) * cell + 2, cy = head + (k / cols) * (cell + caption) + 2;
@@ -100,7 +124,8 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
                {220, 220, 220});
     }
   }
-  SavePng(out_dir + "/sheet.png", sheet);
+  if (o.write_sheet) SavePng(out_dir + "/sheet.png", sheet);
+  if (o.strip_frames > 0) SavePng(out_dir + "/strip.png", strip);
 }
 
 }  // namespace nmc::eval

@@ -18,6 +18,9 @@ struct EpisodeRenderOptions {
   int frame_size = 128;  // first-person frame side (pixels)
   int sheet_every = 0;   // contact sheet: every n-th frame; 0 picks <= 48 frames
   double pixels_per_m = 40;
+  bool write_frames = true;  // frames/step_NNNN.png, one per pose
+  bool write_sheet = true;   // sheet.png
+  int strip_frames = 0;      // > 0: strip.png, this many frames in one row (first to last)
   // Points (x, z) marked on the map, e.g. the question's target pose.
   std::vector<std::pair<double, double>> markers;
 };
@@ -25,8 +28,8 @@ struct EpisodeRenderOptions {
 // The subgoal name shown for action i of `trace` ("" outside every span).
 std::string SubgoalAt(const Trace& trace, int action_index);
 
-// Writes into `out_dir`: map.png, frames/step_NNNN.png (one per pose) and
-// sheet.png. `house` must be the trace's house.
+// Writes into `out_dir`: map.png, frames/step_NNNN.png (one per pose),
+// sheet.png and strip.png as the options ask. `house` must be the trace's house.
 void RenderEpisode(const Trace& trace, const sim::House& house, const sim::AgentConfig& agent,
                    const std::string& out_dir, const EpisodeRenderOptions& options = {});
 

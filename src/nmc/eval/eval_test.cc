@@ -492,3 +492,61 @@ TEST(BcTest, SubPoliciesResumeRepeatsAnUninterruptedRun) {
 
 }  // namespace
 }  // namespace nmc::eval
+
+namespace nmc::eval {
+namespace {
+
+TEST(MetricsTest, OrderedIouPenalisesAnotherOrder) {
+  EXPECT_DOUBLE_EQ(OrderedSequenceIou({}, {}), 1);
+  EXPECT_DOUBLE_EQ(OrderedSequenceIou({1, 2, 3}, {1, 2, 3}), 1);
+  // Same multiset, reversed: LCS 1 of 3 + 3 - 1.
+  EXPECT_DOUBLE_EQ(OrderedSequenceIou({1, 2, 3}, {3, 2, 1}), 0.2);
+  EXPECT_DOUBLE_EQ(SequenceIou({1, 2, 3}, {3, 2, 1}), 1);
+  // One missing: LCS 2 of 3 + 2 - 2.
+  EXPECT_DOUBLE_EQ(OrderedSequenceIou({1, 2, 3}, {1, 3}), 2.0 / 3);
+}
+
+Json HandRow(const std::vector<int>& questions, const std::vector<double>& dT,
+             const std::vector<int>& correct) {
+  EpisodeColumn c;
+  c.question = questions;
+  for (size_t i = 0; i < dT.size(); ++i) {
+    EpisodeMetrics m;
+    m.dT = dT[i];
+    m.correct = correct[i];
+    c.metrics.push_back(m);
+  }
+  Json col = Average(c.metrics).ToJson();
+  col["ci95"] = MetricIntervals(c);
+  col["episodes"] = EpisodeColumnToJson(c);
+  return {{"T-30", col}};
+}
+
+TEST(MetricsTest, PairedComparisonMatchesEpisodesByQuestion) {
+  // b's episodes are in another order and one question only a has; a is
+  // 1 m closer on every shared question and right on one more of them.
+  const Json a = HandRow({1, 2, 3, 4}, {1, 2, 3, 9}, {1, 1, 0, 0});
+  const Json b = HandRow({3, 2, 1}, {4, 3, 2}, {0, 1, 0});
+  const Json cmp = PairedComparison(JsonReader(a, "a"), JsonReader(b, "b"));
+  const Json& c = cmp["T-30"];
+  EXPECT_EQ(c["pairs"].get<int>(), 3);
+  EXPECT_DOUBLE_EQ(c["dT"]["mean"].get<double>(), -1);
+  EXPECT_DOUBLE_EQ(c["dT"]["lo"].get<double>(), -1);
+  EXPECT_DOUBLE_EQ(c["dT"]["hi"].get<double>(), -1);
+  EXPECT_DOUBLE_EQ(c["dT"]["p_not_above"].get<double>(), 1);
+  EXPECT_NEAR(c["accuracy"]["mean"].get<double>(), 100.0 / 3, 1e-9);
+  // The per-episode values survive the JSON round trip.
+  const EpisodeColumn back = EpisodeColumnFromJson(JsonReader(a["T-30"]["episodes"], "a"));
+  EXPECT_EQ(back.question, (std::vector<int>{1, 2, 3, 4}));
+  EXPECT_EQ(back.metrics[3].dT, 9);
+  EXPECT_TRUE(back.metrics[0].correct);
+  // Rows without per-episode values, or with none shared, are input errors.
+  Json bare = a;
+  bare["T-30"].erase("episodes");
+  EXPECT_THROW(PairedComparison(JsonReader(bare, "a"), JsonReader(b, "b")), InputError);
+  const Json other = HandRow({7}, {1}, {1});
+  EXPECT_THROW(PairedComparison(JsonReader(a, "a"), JsonReader(other, "c")), InputError);
+}
+
+}  // namespace
+}  // namespace nmc::eval

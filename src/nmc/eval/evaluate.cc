@@ -1,5 +1,6 @@
 #include "nmc/eval/evaluate.h"
 
+#include <cctype>
 #include <cstdio>
 
 #include "nmc/core/check.h"
@@ -119,11 +120,11 @@ std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
   return out;
 }
 
-std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
-                                    const std::vector<EpisodeSpec>& specs,
-                                    const std::vector<Trace>& traces) {
+std::map<int, EpisodeColumn> ScoreEqaEpisodes(const eqa::Dataset& data,
+                                              const std::vector<EpisodeSpec>& specs,
+                                              const std::vector<Trace>& traces) {
   NMC_CHECK(specs.size() == traces.size());
-  std::map<int, std::vector<EpisodeMetrics>> by_k;
+  std::map<int, EpisodeColumn> by_k;
   // Per question id: the spec's own distance where it carries one.
   std::map<int, std::shared_ptr<const TargetDistance>> dist;
   for (size_t i = 0; i < specs.size(); ++i) {
@@ -131,11 +132,28 @@ std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
     auto& d = dist[r.question.id];
     if (!d) d = specs[i].distance ? specs[i].distance
                                   : std::make_shared<const TargetDistance>(specs[i].world->nav(), r);
-    by_k[specs[i].k].push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
+    EpisodeColumn& c = by_k[specs[i].k];
+    c.question.push_back(r.question.id);
+    c.metrics.push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
   }
+  return by_k;
+}
+
+std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
+                                    const std::vector<EpisodeSpec>& specs,
+                                    const std::vector<Trace>& traces) {
   std::map<int, MetricMeans> out;
-  for (const auto& [k, ms] : by_k) out[k] = Average(ms);
+  for (const auto& [k, c] : ScoreEqaEpisodes(data, specs, traces)) out[k] = Average(c.metrics);
   return out;
+}
+
+std::string RowSlug(const std::string& label) {
+  std::string slug;
+  for (char ch : label)
+    if (std::isalnum(static_cast<unsigned char>(ch))) slug += static_cast<char>(std::tolower(ch));
+    else if (!slug.empty() && slug.back() != '_') slug += '_';
+  while (!slug.empty() && slug.back() == '_') slug.pop_back();
+  return slug;
 }
 
 std::string FormatTable(const std::map<std::string, std::map<int, MetricMeans>>& rows) {

@@ -77,10 +77,17 @@ MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
 std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
                                      const Worlds& worlds);
 
-// Metrics of EqaEpisodes traces, averaged per k.
+// Metrics of EqaEpisodes traces per k, episode by episode.
+std::map<int, EpisodeColumn> ScoreEqaEpisodes(const eqa::Dataset& data,
+                                              const std::vector<EpisodeSpec>& specs,
+                                              const std::vector<Trace>& traces);
+// The same averaged per k.
 std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
                                     const std::vector<EpisodeSpec>& specs,
                                     const std::vector<Trace>& traces);
+
+// A file name for a Table 1 row: "NMC (BC+A3C)" -> "nmc_bc_a3c".
+std::string RowSlug(const std::string& label);
 
 // Table 1 as text: one row per agent, columns d0, dT, d_delta, d_min, %r_T,
 // %r_e, %stop, accuracy and MRR at T-10 / T-30 / T-50.

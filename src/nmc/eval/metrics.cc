@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "nmc/core/bootstrap.h"
 #include "nmc/core/check.h"
 #include "nmc/expert/lifting.h"
 
@@ -75,6 +76,126 @@ MetricMeans Average(const std::vector<EpisodeMetrics>& ms) {
   for (double* v : {&a.d0, &a.dT, &a.d_delta, &a.d_min, &a.mrr}) *v /= n;
   for (double* v : {&a.r_T, &a.r_e, &a.stop, &a.accuracy}) *v *= 100.0 / n;
   return a;
+}
+
+Json EpisodeColumnToJson(const EpisodeColumn& c) {
+  Json j;
+  j["question"] = c.question;
+  auto col = [&](const char* name, auto get) {
+    Json v = Json::array();
+    for (const EpisodeMetrics& m : c.metrics) v.push_back(get(m));
+    j[name] = std::move(v);
+  };
+  col("d0", [](const EpisodeMetrics& m) { return m.d0; });
+  col("dT", [](const EpisodeMetrics& m) { return m.dT; });
+  col("d_delta", [](const EpisodeMetrics& m) { return m.d_delta; });
+  col("d_min", [](const EpisodeMetrics& m) { return m.d_min; });
+  col("correct", [](const EpisodeMetrics& m) { return m.correct ? 1 : 0; });
+  col("r_T", [](const EpisodeMetrics& m) { return m.reached_room ? 1 : 0; });
+  col("r_e", [](const EpisodeMetrics& m) { return m.entered_room ? 1 : 0; });
+  col("stop", [](const EpisodeMetrics& m) { return m.stopped ? 1 : 0; });
+  col("rr", [](const EpisodeMetrics& m) { return m.reciprocal_rank; });
+  return j;
+}
+
+EpisodeColumn EpisodeColumnFromJson(const JsonReader& r) {
+  EpisodeColumn c;
+  const JsonReader q = r.Field("question");
+  const size_t n = q.ArraySize();
+  for (size_t i = 0; i < n; ++i) c.question.push_back(q.At(i).GetInt32());
+  c.metrics.resize(n);
+  auto col = [&](const char* name, auto set) {
+    const JsonReader v = r.Field(name);
+    if (v.ArraySize() != n) v.Fail("has " + std::to_string(v.ArraySize()) + " values, \"question\" has " +
+                              std::to_string(n));
+    for (size_t i = 0; i < n; ++i) set(&c.metrics[i], v.At(i).GetDouble());
+  };
+  col("d0", [](EpisodeMetrics* m, double x) { m->d0 = x; });
+  col("dT", [](EpisodeMetrics* m, double x) { m->dT = x; });
+  col("d_delta", [](EpisodeMetrics* m, double x) { m->d_delta = x; });
+  col("d_min", [](EpisodeMetrics* m, double x) { m->d_min = x; });
+  col("correct", [](EpisodeMetrics* m, double x) { m->correct = x != 0; });
+  col("r_T", [](EpisodeMetrics* m, double x) { m->reached_room = x != 0; });
+  col("r_e", [](EpisodeMetrics* m, double x) { m->entered_room = x != 0; });
+  col("stop", [](EpisodeMetrics* m, double x) { m->stopped = x != 0; });
+  col("rr", [](EpisodeMetrics* m, double x) { m->reciprocal_rank = x; });
+  return c;
+}
+
+namespace {
+
+struct MetricGetter {
+  const char* name;
+  double scale;  // 100 for the percentages
+  double (*get)(const EpisodeMetrics&);
+};
+const MetricGetter kIntervalMetrics[] = {
+    {"dT", 1, [](const EpisodeMetrics& m) { return m.dT; }},
+    {"d_delta", 1, [](const EpisodeMetrics& m) { return m.d_delta; }},
+    {"d_min", 1, [](const EpisodeMetrics& m) { return m.d_min; }},
+    {"r_T", 100, [](const EpisodeMetrics& m) { return m.reached_room ? 1.0 : 0.0; }},
+    {"stop", 100, [](const EpisodeMetrics& m) { return m.stopped ? 1.0 : 0.0; }},
+    {"accuracy", 100, [](const EpisodeMetrics& m) { return m.correct ? 1.0 : 0.0; }},
+    {"mrr", 1, [](const EpisodeMetrics& m) { return m.reciprocal_rank; }},
+};
+
+std::vector<double> Values(const std::vector<EpisodeMetrics>& ms, const MetricGetter& g) {
+  std::vector<double> v;
+  v.reserve(ms.size());
+  for (const EpisodeMetrics& m : ms) v.push_back(g.scale * g.get(m));
+  return v;
+}
+
+}  // namespace
+
+Json MetricIntervals(const EpisodeColumn& c, uint64_t seed) {
+  BootstrapConfig bc;
+  bc.seed = seed;
+  Json j;
+  for (const MetricGetter& g : kIntervalMetrics)
+    j[g.name] = BootstrapMean(Values(c.metrics, g), bc).ToJson();
+  return j;
+}
+
+Json PairedComparison(const JsonReader& a, const JsonReader& b, uint64_t seed) {
+  BootstrapConfig bc;
+  bc.seed = seed;
+  Json out;
+  for (int k : eqa::kSpawnKs) {
+    const std::string key = "T-" + std::to_string(k);
+    if (!a.Has(key) || !b.Has(key)) continue;
+    for (const JsonReader* r : {&a, &b})
+      if (!r->Field(key).Has("episodes"))
+        r->Field(key).Fail("has no per-episode values (\"episodes\"): rerun nmc eval eqa");
+    const EpisodeColumn ca = EpisodeColumnFromJson(a.Field(key).Field("episodes"));
+    const EpisodeColumn cb = EpisodeColumnFromJson(b.Field(key).Field("episodes"));
+    std::map<int, size_t> in_b;
+    for (size_t i = 0; i < cb.question.size(); ++i) in_b[cb.question[i]] = i;
+    std::vector<EpisodeMetrics> pa, pb;
+    for (size_t i = 0; i < ca.question.size(); ++i) {
+      auto it = in_b.find(ca.question[i]);
+      if (it == in_b.end()) continue;
+      pa.push_back(ca.metrics[i]);
+      pb.push_back(cb.metrics[it->second]);
+    }
+    if (pa.empty()) a.Field(key).Fail("shares no question with the other row");
+    Json col = {{"pairs", pa.size()}};
+    for (const MetricGetter& g : kIntervalMetrics)
+      col[g.name] = PairedBootstrap(Values(pa, g), Values(pb, g), bc).ToJson();
+    out[key] = col;
+  }
+  if (out.is_null()) a.Fail("shares no T-k column with the other row");
+  return out;
+}
+
+double OrderedSequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
+  if (a.empty() && b.empty()) return 1;
+  std::vector<std::vector<int>> l(a.size() + 1, std::vector<int>(b.size() + 1, 0));
+  for (size_t i = 1; i <= a.size(); ++i)
+    for (size_t j = 1; j <= b.size(); ++j)
+      l[i][j] = a[i - 1] == b[j - 1] ? l[i - 1][j - 1] + 1 : std::max(l[i - 1][j], l[i][j - 1]);
+  const double lcs = l[a.size()][b.size()];
+  return lcs / (static_cast<double>(a.size() + b.size()) - lcs);
 }
 
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {

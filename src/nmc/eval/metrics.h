@@ -42,10 +42,36 @@ MetricMeans Average(const std::vector<EpisodeMetrics>& m);
 // (other fields ignored).
 std::map<int, MetricMeans> MetricRowFromJson(const JsonReader& r);
 
+// Per-episode values of one T-k column, in episode order, as Table 1 rows
+// store them (table1.json "episodes"): {"question": [ids], "dT": [...],
+// "d_delta", "d_min", "d0", "correct" (0/1), "r_T", "stop", "rr"}.
+struct EpisodeColumn {
+  std::vector<int> question;
+  std::vector<EpisodeMetrics> metrics;
+};
+Json EpisodeColumnToJson(const EpisodeColumn& c);
+EpisodeColumn EpisodeColumnFromJson(const JsonReader& r);
+
+// 95% percentile-bootstrap intervals over the column's episodes (one per
+// question at a T-k) of the mean dT, d_delta, d_min and of accuracy, %r_T,
+// %stop (percent) and MRR: {"dT": {"n","mean","lo","hi"}, ...}.
+Json MetricIntervals(const EpisodeColumn& c, uint64_t seed = 1);
+
+// The paired bootstrap of two rows (a - b) on the episodes they share
+// (same question at the same T-k; table1.json rows as `nmc eval eqa` wrote
+// them, with "episodes"): per T-k, {"pairs", "dT", "d_delta", "accuracy"}
+// each an interval of the mean difference with "p_not_above" (the share of
+// resamples where a - b <= 0). Throws InputError naming `source` if a row
+// has no per-episode values or they share no episode.
+Json PairedComparison(const JsonReader& a, const JsonReader& b, uint64_t seed = 1);
+
 // Intersection over union of two subgoal sequences as multisets:
 // sum over subgoals of min(count in a, count in b) over the sum of max.
 // 1 for two empty sequences.
 double SequenceIou(const std::vector<int>& a, const std::vector<int>& b);
+// Order-aware IoU: the longest common subsequence L over |a| + |b| - L, so
+// the same subgoals in another order score lower. 1 for two empty ones.
+double OrderedSequenceIou(const std::vector<int>& a, const std::vector<int>& b);
 
 
 }  // namespace nmc::eval

@@ -155,6 +155,16 @@ Json CheckpointRecord(const std::string& path) {
           {"fnv1a64", HexChecksum(ReadFile(path))}};
 }
 
+std::string StripOptimizer(const std::string& bytes, const std::string& source) {
+  const Parsed p = Parse(bytes, source);
+  // The blob and its length sit just before the trailing checksum.
+  const size_t blob_at = bytes.size() - 8 - p.meta.optimizer.size() - 8;
+  std::string out = bytes.substr(0, blob_at);
+  AppendPod<uint64_t>(&out, 0);
+  AppendPod<uint64_t>(&out, Fnv1a64(out.data(), out.size()));
+  return out;
+}
+
 Checkpoint ReadCheckpointHeader(const std::string& path) {
   return Parse(ReadFile(path), path).meta;
 }

@@ -51,6 +51,11 @@ Checkpoint ParseCheckpointHeader(const std::string& bytes, const std::string& so
 // the whole file)}. Throws InputError naming the path if it is unreadable.
 Json CheckpointRecord(const std::string& path);
 
+// The checkpoint's bytes without its optimizer state (a smaller file that
+// loads the same weights; for shipping models). Throws InputError naming
+// `source` if the bytes are not a checkpoint.
+std::string StripOptimizer(const std::string& bytes, const std::string& source);
+
 // Optimizer state to and from a byte string (for Checkpoint::optimizer).
 std::string SerializeOptimizer(const torch::optim::Optimizer& opt);
 // Throws InputError naming `source` if the bytes are not such a state.

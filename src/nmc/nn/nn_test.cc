@@ -560,6 +560,18 @@ TEST_F(NnTest, CnnCheckpointRoundTripsExactly) {
   torch::NoGradGuard no_grad;
   const torch::Tensor x = torch::rand({2, 3, 64, 64});
   EXPECT_TRUE(torch::equal(a->Encode(x), b->Encode(x)));
+
+  // Without its optimizer state (shipped models) it is smaller and loads
+  // the same weights and header.
+  const std::string bytes = ReadFile(path);
+  const std::string stripped = StripOptimizer(bytes, path);
+  EXPECT_EQ(stripped.size(), bytes.size() - meta.optimizer.size());
+  MultitaskCnn c(CnnConfigFromJson(JsonReader(header.config, path)));
+  const Checkpoint lc = LoadCheckpointFromBytes(stripped, "stripped", "cnn", c.ptr().get());
+  EXPECT_EQ(lc.state, meta.state);
+  EXPECT_EQ(lc.optimizer, "");
+  ExpectSameTensors(*a, *c);
+  EXPECT_THROW(StripOptimizer(bytes.substr(0, bytes.size() - 3), path), InputError);
 }
 
 TEST_F(NnTest, VqaCheckpointRoundTripsExactly) {

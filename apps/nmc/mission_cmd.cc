@@ -1,0 +1,327 @@
+// nmc demo (the mission with the shipped models), nmc ask, nmc models ship.
+#include <torch/torch.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include "apps/nmc/commands.h"
+#include "apps/nmc/common.h"
+#include "nmc/core/binary_io.h"
+#include "nmc/core/file_io.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/demo.h"
+#include "nmc/eval/report.h"
+#include "nmc/nn/checkpoint.h"
+#include "nmc/train/cnn_train.h"
+#include "nmc/train/features.h"
+#include "nmc/train/vqa_train.h"
+
+namespace nmc::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct MissionFlags {
+  std::string models = "models";
+  uint64_t house_seed = eval::DemoConfig{}.house_seed;
+  int questions = eval::DemoConfig{}.questions;
+  int k = 30;
+  int threads = 2;
+};
+
+void AddMissionFlags(CLI::App* cmd, MissionFlags* f) {
+  cmd->add_option("--models", f->models, "shipped models directory (manifest.json)")
+      ->capture_default_str();
+  cmd->add_option("--house-seed", f->house_seed, "generator seed of the house")
+      ->capture_default_str();
+  cmd->add_option("--k", f->k, "spawn: k expert actions before the target (10, 30, 50)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({10, 30, 50}));
+  cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+}
+
+eval::DemoConfig ConfigOf(const MissionFlags& f) {
+  eval::DemoConfig c;
+  c.house_seed = f.house_seed;
+  c.questions = f.questions;
+  c.k = f.k;
+  c.threads = f.threads;
+  return c;
+}
+
+void PrintRun(const eval::DemoRun& run) {
+  for (size_t i = 0; i < run.specs.size(); ++i) {
+    const eqa::Question& q = run.specs[i].record->question;
+    std::printf("Q%zu: %s  (truth: %s)\n", i + 1, q.text.c_str(),
+                q.answer.empty() ? "unknown" : q.answer.c_str());
+    for (size_t a = 0; a < run.agents.size(); ++a) {
+      const eval::Trace& t = run.traces[a][i];
+      std::printf("    %-24s %-14s %s  %3zu actions, dT %.2f m\n", run.agents[a].label.c_str(),
+                  t.answer.c_str(),
+                  q.answer.empty() ? "" : t.answer == q.answer ? "right" : "wrong",
+                  t.actions.size(), run.metrics[a][i].dT);
+    }
+  }
+}
+
+// Parses "x,z,h; x,z,h; ..." into poses.
+std::vector<sim::Pose> ParsePoses(const std::string& text, int num_headings) {
+  std::vector<sim::Pose> out;
+  size_t start = 0;
+  while (start < text.size()) {
+    size_t end = text.find(';', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(start, end - start);
+    start = end + 1;
+    if (item.find_first_not_of(" ") == std::string::npos) continue;
+    double x, z;
+    int h;
+    if (std::sscanf(item.c_str(), " %lf , %lf , %d", &x, &z, &h) != 3 || h < 0 || h >= num_headings)
+      ThrowInputError("--poses", item, "expected 'x,z,heading' with heading 0.." +
+                                           std::to_string(num_headings - 1));
+    out.push_back({x, z, h});
+  }
+  if (out.empty()) ThrowInputError("--poses", "", "no poses given");
+  return out;
+}
+
+// The VQA model alone on a dataset's expert path or given poses (the old
+// nmc ask).
+struct VqaAskFlags {
+  std::string data, cnn = "out/cnn.ckpt", vqa = "out/vqa.ckpt", house, poses;
+  int question_id = -1, top = 5;
+};
+
+void RunVqaAsk(const VqaAskFlags& f, std::string text) {
+  const eqa::Dataset d = eqa::LoadDataset(f.data);
+  torch::set_num_threads(2);
+  nn::MultitaskCnn c = train::LoadCnn(f.cnn);
+  train::VqaBundle b = train::LoadVqa(f.vqa);
+  const int frames = b.model->config().frames;
+  std::vector<sim::Pose> seq;
+  std::string house_name = f.house;
+  if (f.question_id >= 0) {
+    if (f.question_id >= static_cast<int>(d.questions.size()))
+      ThrowInputError("--question-id", "", "no such question");
+    const eqa::QuestionRecord& r = d.questions[f.question_id];
+    house_name = r.question.house;
+    seq = r.path.poses;
+    if (text.empty()) text = r.question.text;
+    std::printf("question %d: %s (true answer: %s)\n", f.question_id, r.question.text.c_str(),
+                r.question.answer.c_str());
+  } else {
+    if (house_name.empty() || f.poses.empty())
+      ThrowInputError("nmc ask --data", "", "give --question-id, or --house and --poses");
+    seq = ParsePoses(f.poses, d.config.agent.num_headings);
+  }
+  if (text.empty()) ThrowInputError("--question", "", "no question given");
+  const sim::House* h = nullptr;
+  for (const sim::House& x : d.houses)
+    if (x.name == house_name) h = &x;
+  if (!h) ThrowInputError("--house", house_name, "no such house in the dataset");
+  sim::AgentConfig agent = d.config.agent;
+  agent.image_size = c->config().image_size;
+  env::HouseWorld world(*h, agent);
+  for (const sim::Pose& p : seq)
+    if (!world.nav().IsFree(p.x, p.z))
+      ThrowInputError("--poses", std::to_string(p.x) + "," + std::to_string(p.z),
+                      "pose is inside a wall or an object, or outside the house");
+  std::vector<train::PoseQuery> q;
+  for (int k = 0; k < frames; ++k)
+    q.push_back({&world, seq[std::max<int>(0, static_cast<int>(seq.size()) - frames + k)]});
+  train::FeatureExtractor fx(c);
+  const torch::Tensor feats = fx.Features(q).unsqueeze(0);
+  torch::Tensor tokens, lengths;
+  std::vector<std::string> unknown;
+  train::EncodeQuestion(b.vocab, text, &tokens, &lengths, &unknown);
+  for (const std::string& u : unknown)
+    std::fprintf(stderr, "warning: '%s' is not in the vocabulary; read as <UNK>\n", u.c_str());
+  torch::NoGradGuard ng;
+  const nn::VqaOutputs o = b.model->Forward(feats, tokens, lengths);
+  const torch::Tensor p = torch::softmax(o.logits[0], 0);
+  const auto [vals, idx] = p.topk(std::min<int64_t>(f.top, p.size(0)));
+  std::printf("%s\n", text.c_str());
+  for (int64_t i = 0; i < vals.size(0); ++i)
+    std::printf("  %-16s %5.1f%%\n", b.answers.Answer(static_cast<int>(idx[i].item<int64_t>())).c_str(),
+                100 * vals[i].item<double>());
+  std::printf("attention over the last %d frames:", frames);
+  for (int k = 0; k < frames; ++k) std::printf(" %.2f", o.attention[0][k].item<double>());
+  std::printf("\n");
+}
+
+// Study outputs (scripts/pipeline.sh) by shipped role.
+const std::pair<const char*, const char*> kStudyFiles[] = {
+    {"cnn", "cnn.ckpt"},
+    {"vqa", "vqa.ckpt"},
+    {"nmc_bc_master", "master.ckpt"},
+    {"nmc_bc_subpolicies", "subpolicies.ckpt"},
+    {"nmc_rl_master", "rl/master.ckpt"},
+    {"nmc_rl_subpolicies", "rl/sub_find-object_bc_s1.ckpt"},
+    {"pacman_bc", "pacman.ckpt"},
+    {"pacman_rl", "rl/pacman.ckpt"},
+};
+
+}  // namespace
+
+void RegisterMissionCommands(CLI::App* app) {
+  {
+    auto* cmd = app->add_subcommand(
+        "demo",
+        "the main job: a house the models never saw, EQA questions, NMC and PACMAN with the "
+        "shipped models from T-30 spawns, and out/demo/index.html");
+    auto f = std::make_shared<MissionFlags>();
+    auto out = std::make_shared<std::string>("out/demo");
+    auto all = std::make_shared<bool>(false);
+    AddMissionFlags(cmd, f.get());
+    cmd->add_option("--questions", f->questions, "questions to ask")
+        ->capture_default_str()
+        ->check(CLI::Range(1, 50));
+    cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
+    cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
+    cmd->callback([=] {
+      CheckWritableDir(*out, "--out");
+      const eval::ShippedModels m = eval::LoadShippedModels(f->models);
+      const eval::DemoConfig c = ConfigOf(*f);
+      const auto run = eval::RunDemo(m, eval::ShippedAgents(m, *all), c);
+      PrintRun(*run);
+      eval::WriteDemoPage(*run, c, *out);
+      std::printf("agents ran in %.1f s; wrote %s/index.html\n", run->seconds, out->c_str());
+    });
+  }
+  {
+    auto* cmd = app->add_subcommand(
+        "ask",
+        "ask a question: the shipped agents navigate a generated house from a spawn and answer "
+        "(or, with --data, the VQA model alone on an expert path or given poses)");
+    auto f = std::make_shared<MissionFlags>();
+    auto v = std::make_shared<VqaAskFlags>();
+    auto question = std::make_shared<std::string>();
+    auto agent = std::make_shared<std::string>("both");
+    auto out = std::make_shared<std::string>();
+    cmd->add_option("question", *question, "the question, e.g. \"what color is the sofa?\"");
+    cmd->add_option("--question", *question, "the same as the positional argument");
+    AddMissionFlags(cmd, f.get());
+    cmd->add_option("--agent", *agent, "nmc | pacman | both")
+        ->capture_default_str()
+        ->check(CLI::IsMember({"nmc", "pacman", "both"}));
+    cmd->add_option("--out", *out, "also write a page (index.html) here");
+    cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
+    cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str();
+    cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str();
+    cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path");
+    cmd->add_option("--house", v->house, "with --data: house name (with --poses)");
+    cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)");
+    cmd->add_option("--top", v->top, "with --data: answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
+    cmd->callback([=] {
+      if (!v->data.empty()) return RunVqaAsk(*v, *question);
+      if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
+      if (!out->empty()) CheckWritableDir(*out, "--out");
+      const eval::ShippedModels m = eval::LoadShippedModels(f->models);
+      eval::DemoConfig c = ConfigOf(*f);
+      c.question = *question;
+      c.questions = 50;  // look for the typed question among all of the house's
+      std::vector<eval::DemoAgent> agents;
+      for (const eval::DemoAgent& a : eval::ShippedAgents(m, false))
+        if (*agent == "both" || (*agent == "nmc") == (a.kind == eval::AgentKind::kNmc))
+          agents.push_back(a);
+      const auto run = eval::RunDemo(m, agents, c);
+      for (const std::string& w : run->unknown_words)
+        std::fprintf(stderr, "warning: '%s' is not in the models' vocabulary; read as <UNK>\n",
+                     w.c_str());
+      if (!run->typed_has_truth)
+        std::fprintf(stderr,
+                     "note: not one of this house's questions, so no ground truth; the agents "
+                     "start from the spawn of the house's first question\n");
+      PrintRun(*run);
+      if (!out->empty()) {
+        eval::WriteDemoPage(*run, c, *out);
+        std::printf("wrote %s/index.html\n", out->c_str());
+      }
+    });
+  }
+  {
+    auto* cmd = app->add_subcommand(
+        "report", "one static HTML page over a study (scripts/pipeline.sh output): dataset, Table 1 "
+                  "with intervals beside the paper's, Fig. 3, sub-policies, VQA, timings, gallery");
+    auto study = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>("out/report");
+    auto opts = std::make_shared<eval::ReportOptions>();
+    cmd->add_option("study", *study, "study directory")->required();
+    cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
+    cmd->add_option("--title", opts->title, "page title")->capture_default_str();
+    cmd->add_option("--gallery", opts->gallery_per_kind, "successes and failures per agent")
+        ->capture_default_str()
+        ->check(CLI::Range(0, 50));
+    cmd->callback([=] {
+      CheckWritableDir(*out, "--out");
+      const int images = eval::WriteStudyReport(*study, *out, *opts);
+      std::printf("wrote %s/index.html (%d images)\n", out->c_str(), images);
+    });
+  }
+  {
+    CLI::App* models = app->add_subcommand("models", "ship trained models");
+    models->require_subcommand(1);
+    auto* cmd = models->add_subcommand(
+        "ship", "copy a study's models without optimizer state, with manifest.json (checksums, "
+                "dataset config, code version, Table 1, regression answers)");
+    auto study = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>("models");
+    auto code = std::make_shared<std::string>("unknown");
+    auto f = std::make_shared<MissionFlags>();
+    cmd->add_option("--study", *study, "a scripts/pipeline.sh output directory")->required();
+    cmd->add_option("--out", *out, "models directory")->capture_default_str();
+    cmd->add_option("--code", *code, "code version that trained them (git commit)")->capture_default_str();
+    cmd->add_option("--house-seed", f->house_seed, "regression house")->capture_default_str();
+    cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
+    cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+    cmd->callback([=] {
+      MakeDirs(*out);
+      CheckWritableDir(*out, "--out");
+      const std::string dataset_json = *study + "/data/dataset.json";
+      const Json ds = LoadJsonFile(dataset_json);
+      Json manifest = {{"format", "nmc-models"}, {"version", 1}, {"code", *code},
+                       {"study", *study},
+                       {"dataset", JsonReader(ds, dataset_json).Field("config").json()},
+                       {"dataset_checksum", HexChecksum(ReadFile(dataset_json))}};
+      int64_t total = 0;
+      for (const auto& [role, file] : kStudyFiles) {
+        const std::string src = *study + "/" + file;
+        const std::string bytes = nn::StripOptimizer(ReadFile(src), src);
+        const std::string name = std::string(role) + ".ckpt";
+        WriteFileAtomic(*out + "/" + name, bytes);
+        manifest["models"][role] = {{"file", name},
+                                    {"kind", nn::ParseCheckpointHeader(bytes, src).kind},
+                                    {"from", file},
+                                    {"from_fnv1a64", HexChecksum(ReadFile(src))},
+                                    {"fnv1a64", HexChecksum(bytes)},
+                                    {"bytes", bytes.size()}};
+        total += static_cast<int64_t>(bytes.size());
+      }
+      // Table 1 means and intervals (not the per-episode values).
+      const std::string table_path = *study + "/eval/table1.json";
+      if (fs::exists(table_path)) {
+        Json t = LoadJsonFile(table_path);
+        for (auto& [label, row] : t["rows"].items())
+          for (auto& [key, col] : row.items())
+            if (col.is_object()) col.erase("episodes");
+        manifest["table1"] = t;
+      }
+      // Write the manifest without the regression record first so that the
+      // models load, then record what they answer.
+      manifest["regression"] = nullptr;
+      SaveJsonFile(*out + "/manifest.json", manifest);
+      const eval::ShippedModels m = eval::LoadShippedModels(*out);
+      const eval::DemoConfig c = ConfigOf(*f);
+      const auto run = eval::RunDemo(m, eval::ShippedAgents(m, true), c);
+      PrintRun(*run);
+      manifest["regression"] = eval::DemoRecord(*run, c);
+      manifest["regression"]["threads"] = c.threads;
+      SaveJsonFile(*out + "/manifest.json", manifest);
+      std::printf("wrote %s: %d models, %.1f MB\n", out->c_str(), 8, total / 1e6);
+    });
+  }
+}
+
+}  // namespace nmc::app

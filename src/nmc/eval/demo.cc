@@ -1,0 +1,300 @@
+#include "nmc/eval/demo.h"
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "nmc/core/binary_io.h"
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/core/image.h"
+#include "nmc/eqa/build.h"
+#include "nmc/eval/episode_render.h"
+#include "nmc/expert/lifting.h"
+#include "nmc/render/topdown_map.h"
+#include "nmc/sim/generator.h"
+#include "nmc/train/bc.h"
+#include "nmc/train/cnn_train.h"
+#include "nmc/train/features.h"
+#include "nmc/train/vqa_train.h"
+
+namespace nmc::eval {
+
+std::string ShippedModels::Path(const std::string& role) const {
+  const JsonReader r(manifest, dir + "/manifest.json");
+  return dir + "/" + r.Field("models").Field(role).String("file");
+}
+
+ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
+  ShippedModels m;
+  m.dir = dir;
+  const std::string path = dir + "/manifest.json";
+  if (!std::filesystem::exists(path))
+    ThrowInputError(path, "manifest", "not found: --models must name a models directory");
+  m.manifest = LoadJsonFile(path);
+  const JsonReader r(m.manifest, path);
+  if (r.String("format") != "nmc-models") r.Field("format").Fail("must be \"nmc-models\"");
+  if (r.Int32("version") != 1) r.Field("version").Fail("unsupported version");
+  m.dataset = eqa::DatasetConfigFromJson(r.Field("dataset"));
+  const JsonReader models = r.Field("models");
+  for (const char* role : kModelRoles) {
+    const JsonReader e = models.Field(role);
+    const std::string file = dir + "/" + e.String("file");
+    if (!verify) continue;
+    if (!std::filesystem::exists(file)) e.Field("file").Fail("file " + file + " is missing");
+    const std::string bytes = ReadFile(file);
+    if (static_cast<int64_t>(bytes.size()) != e.Int("bytes") ||
+        HexChecksum(bytes) != e.String("fnv1a64"))
+      ThrowInputError(file, "fnv1a64", "does not match " + path + " (damaged or replaced)");
+  }
+  return m;
+}
+
+std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
+  std::vector<DemoAgent> out;
+  auto nmc = [&](const char* label, const char* master, const char* sub) {
+    DemoAgent a;
+    a.label = label;
+    a.kind = AgentKind::kNmc;
+    a.master = m.Path(master);
+    a.subpolicies = m.Path(sub);
+    out.push_back(a);
+  };
+  auto pacman = [&](const char* label, const char* role) {
+    DemoAgent a;
+    a.label = label;
+    a.kind = AgentKind::kPacman;
+    a.pacman = m.Path(role);
+    out.push_back(a);
+  };
+  nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
+  pacman("PACMAN (BC+REINFORCE)", "pacman_rl");
+  if (all) {
+    nmc("NMC (BC)", "nmc_bc_master", "nmc_bc_subpolicies");
+    pacman("PACMAN (BC)", "pacman_bc");
+    DemoAgent o;
+    o.label = "oracle";
+    o.kind = AgentKind::kOracle;
+    out.push_back(o);
+  }
+  return out;
+}
+
+namespace {
+
+std::string Joined(const std::vector<std::string>& tokens) {
+  std::string s;
+  for (const std::string& t : tokens) s += (s.empty() ? "" : " ") + t;
+  return s;
+}
+
+}  // namespace
+
+std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<DemoAgent>& agents,
+                                 const DemoConfig& config) {
+  const auto t0 = std::chrono::steady_clock::now();
+  torch::set_num_threads(config.threads);
+  auto run = std::make_unique<DemoRun>();
+  run->agents = agents;
+  eqa::Dataset& d = run->data;
+  d.config = models.dataset;
+  d.houses = {sim::GenerateHouse(config.house_seed, models.dataset.generator)};
+  const sim::House& house = d.houses.front();
+  d.split_of[house.name] = eqa::Split::kTest;
+  train::VqaBundle vqa = train::LoadVqa(models.Path("vqa"));
+  nn::MultitaskCnn cnn = train::LoadCnn(models.Path("cnn"));
+  d.vocab = vqa.vocab;
+  d.answers = vqa.answers;
+
+  // The house's questions that the models can take.
+  const env::HouseWorld expert_world(house, models.dataset.agent);
+  std::vector<eqa::QuestionRecord> all =
+      eqa::BuildHouseQuestions(expert_world, models.dataset, 4 * config.questions, config.house_seed);
+  for (eqa::QuestionRecord& r : all) {
+    std::vector<std::string> unknown;
+    vqa.vocab.Encode(r.question.text, &unknown);
+    if (!unknown.empty())
+      run->skipped.push_back("\"" + r.question.text + "\": words outside the vocabulary (" +
+                             Joined(unknown) + ")");
+    else if (vqa.answers.Id(r.question.answer) < 0)
+      run->skipped.push_back("\"" + r.question.text + "\": answer '" + r.question.answer +
+                             "' is not among the VQA model's answers");
+    else if (static_cast<int>(d.questions.size()) < config.questions)
+      d.questions.push_back(std::move(r));
+  }
+  if (!config.question.empty()) {
+    vqa.vocab.Encode(config.question, &run->unknown_words);
+    const std::string typed = Joined(eqa::Tokenize(config.question));
+    std::vector<eqa::QuestionRecord> pick;
+    for (eqa::QuestionRecord& r : d.questions)
+      if (Joined(eqa::Tokenize(r.question.text)) == typed) pick.push_back(r);
+    run->typed_has_truth = !pick.empty();
+    if (pick.empty() && !d.questions.empty()) {
+      pick.push_back(d.questions.front());
+      pick.back().question.text = config.question;
+      pick.back().question.answer = "";  // no ground truth
+    }
+    d.questions = std::move(pick);
+  }
+  for (size_t i = 0; i < d.questions.size(); ++i) d.questions[i].question.id = static_cast<int>(i);
+  if (d.questions.empty())
+    ThrowInputError("house seed " + std::to_string(config.house_seed), "questions",
+                    "the house has no question the shipped models can take; try another seed");
+
+  run->worlds = std::make_unique<Worlds>(d, cnn->config().image_size);
+  for (const EpisodeSpec& s : EqaEpisodes(d, eqa::Split::kTest, *run->worlds))
+    if (s.k == config.k) run->specs.push_back(s);
+  train::FeatureExtractor fx(cnn, config.threads);
+  const ExecutorConfig ec;
+  for (const DemoAgent& a : agents) {
+    train::PolicyBundle policies;
+    if (a.kind == AgentKind::kNmc) {
+      train::LoadPolicy(a.master, train::BcModel::kMaster, &policies);
+      train::LoadPolicy(a.subpolicies, train::BcModel::kSubPolicies, &policies);
+    } else if (a.kind == AgentKind::kPacman) {
+      train::LoadPolicy(a.pacman, train::BcModel::kPacman, &policies);
+    }
+    const Agents with{&policies, &vqa};
+    run->traces.push_back(RunEpisodes(a.kind, run->specs, with, &fx, ec, false));
+    const auto columns = ScoreEqaEpisodes(d, run->specs, run->traces.back());
+    run->metrics.push_back(columns.empty() ? std::vector<EpisodeMetrics>{}
+                                           : columns.begin()->second.metrics);
+  }
+  run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return run;
+}
+
+Json DemoRecord(const DemoRun& run, const DemoConfig& config) {
+  Json j = {{"house_seed", config.house_seed}, {"k", config.k}, {"questions", Json::array()}};
+  for (const EpisodeSpec& s : run.specs) j["questions"].push_back(s.record->question.text);
+  for (size_t a = 0; a < run.agents.size(); ++a) {
+    Json answers = Json::array(), actions = Json::array();
+    for (const Trace& t : run.traces[a]) {
+      answers.push_back(t.answer);
+      actions.push_back(t.actions.size());
+    }
+    j["agents"][run.agents[a].label] = {{"answers", answers}, {"actions", actions}};
+  }
+  return j;
+}
+
+std::string HtmlEscape(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+namespace {
+
+constexpr const char* kPageStyle =
+    "body{font-family:sans-serif;margin:2em;max-width:1400px;color:#222}"
+    "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;"
+    "text-align:left}th{background:#eee}.ok{color:#186a18;font-weight:bold}"
+    ".bad{color:#a01818;font-weight:bold}img{max-width:100%;border:1px solid #ccc}"
+    ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1;min-width:420px}"
+    "section{border-top:2px solid #ddd;margin-top:2em}";
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir) {
+  MakeDirs(out_dir + "/episodes");
+  const sim::House& house = run.data.houses.front();
+  render::MapOptions mo;
+  mo.num_headings = run.data.config.agent.num_headings;
+  SavePng(out_dir + "/house.png", render::RenderTopDownMap(house, mo));
+  std::string h = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>NMC demo: " +
+                  HtmlEscape(house.name) + "</title><style>" + kPageStyle + "</style></head><body>";
+  h += "<h1>Embodied question answering in a house the models never saw</h1>";
+  h += "<p>House <b>" + HtmlEscape(house.name) + "</b> (generator seed " +
+       std::to_string(config.house_seed) + ", " + std::to_string(house.rooms.size()) +
+       " rooms). Each agent starts " + std::to_string(config.k) +
+       " expert actions before the target (T-" + std::to_string(config.k) +
+       "), navigates from its first-person frames alone and answers. Paths on the maps are "
+       "coloured by subgoal (NMC) or drawn in one colour (PACMAN); the magenta mark is the "
+       "question's target view. " +
+       std::to_string(run.specs.size()) + " questions, " + Fixed(run.seconds, 1) +
+       " s for every agent.</p>";
+  h += "<img src=\"house.png\" alt=\"house map\" style=\"max-width:600px\">";
+  // Summary table.
+  h += "<h2>Answers</h2><table id=\"answers\"><tr><th>#</th><th>question</th><th>truth</th>";
+  for (const DemoAgent& a : run.agents)
+    h += "<th>" + HtmlEscape(a.label) + "<br>answer (d<sub>T</sub> m)</th>";
+  h += "</tr>";
+  for (size_t i = 0; i < run.specs.size(); ++i) {
+    const eqa::Question& q = run.specs[i].record->question;
+    h += "<tr><td><a href=\"#q" + std::to_string(i) + "\">" + std::to_string(i + 1) +
+         "</a></td><td>" + HtmlEscape(q.text) + "</td><td>" +
+         (q.answer.empty() ? "<i>unknown</i>" : HtmlEscape(q.answer)) + "</td>";
+    for (size_t a = 0; a < run.agents.size(); ++a) {
+      const Trace& t = run.traces[a][i];
+      const bool ok = !q.answer.empty() && t.answer == q.answer;
+      h += "<td><span class=\"" + std::string(q.answer.empty() ? "" : ok ? "ok" : "bad") + "\">" +
+           HtmlEscape(t.answer) + "</span> (" + Fixed(run.metrics[a][i].dT, 2) + ")</td>";
+    }
+    h += "</tr>";
+  }
+  h += "</table>";
+  if (!run.unknown_words.empty()) {
+    h += "<p class=\"bad\">Words outside the models' vocabulary (read as &lt;UNK&gt;): ";
+    for (const std::string& w : run.unknown_words) h += HtmlEscape(w) + " ";
+    h += "</p>";
+  }
+  // One section per question.
+  for (size_t i = 0; i < run.specs.size(); ++i) {
+    const eqa::QuestionRecord& r = *run.specs[i].record;
+    h += "<section id=\"q" + std::to_string(i) + "\"><h2>" + std::to_string(i + 1) + ". " +
+         HtmlEscape(r.question.text) + "</h2><p>Ground truth: <b>" +
+         (r.question.answer.empty() ? "unknown (a typed question)" : HtmlEscape(r.question.answer)) +
+         "</b>; start d<sub>0</sub> " + Fixed(r.spawns.empty() ? 0 : run.metrics[0][i].d0, 2) +
+         " m from the target.</p><div class=\"agents\">";
+    for (size_t a = 0; a < run.agents.size(); ++a) {
+      const Trace& t = run.traces[a][i];
+      const std::string rel = "episodes/q" + std::to_string(i) + "_" + RowSlug(run.agents[a].label);
+      EpisodeRenderOptions o;
+      o.frame_size = 96;
+      o.write_frames = false;
+      o.write_sheet = false;
+      o.strip_frames = 8;
+      o.pixels_per_m = 30;
+      o.markers.push_back({r.target.pose.x, r.target.pose.z});
+      RenderEpisode(t, house, run.data.config.agent, out_dir + "/" + rel, o);
+      const EpisodeMetrics& m = run.metrics[a][i];
+      std::string plan;
+      for (const SubgoalSpan& s : t.subgoals) plan += (plan.empty() ? "" : " &rarr; ") +
+                                                    HtmlEscape(expert::SubgoalName(s.subgoal));
+      h += "<div class=\"agent\"><h3>" + HtmlEscape(run.agents[a].label) + ": <span class=\"" +
+           (r.question.answer.empty() ? "" : t.answer == r.question.answer ? "ok" : "bad") +
+           "\">" + HtmlEscape(t.answer) + "</span></h3><p>" + std::to_string(t.actions.size()) +
+           " actions, " + (t.stopped ? "stopped" : "ran out of actions") + "; d<sub>T</sub> " +
+           Fixed(m.dT, 2) + " m, " + (m.reached_room ? "in" : "not in") + " the target room" +
+           (plan.empty() ? "" : "; subgoals: " + plan) + "</p><img src=\"" + rel +
+           "/map.png\" alt=\"path of " + HtmlEscape(run.agents[a].label) + "\"><br><img src=\"" +
+           rel + "/strip.png\" alt=\"frames of " + HtmlEscape(run.agents[a].label) + "\"></div>";
+    }
+    h += "</div></section>";
+  }
+  if (!run.skipped.empty()) {
+    h += "<h2>Questions left out</h2><ul>";
+    for (const std::string& s : run.skipped) h += "<li>" + HtmlEscape(s) + "</li>";
+    h += "</ul>";
+  }
+  h += "</body></html>\n";
+  WriteFileAtomic(out_dir + "/index.html", h);
+}
+
+}  // namespace nmc::eval

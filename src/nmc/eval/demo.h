@@ -1,0 +1,96 @@
+// Shipped models and the mission: a house the models never saw, EQA
+// questions about it, NMC and PACMAN run from T-k spawns with the shipped
+// models, and a static page of what they did.
+//
+// A models directory holds checkpoints without optimizer state and
+// manifest.json:
+//   {"format": "nmc-models", "version": 1, "code": ..., "dataset": {config},
+//    "models": {"<role>": {"file", "kind", "fnv1a64", "bytes"}, ...},
+//    "table1": {...}, "regression": {...}}
+// with the roles cnn, vqa, nmc_bc_master, nmc_bc_subpolicies,
+// nmc_rl_master, nmc_rl_subpolicies, pacman_bc, pacman_rl.
+#ifndef NMC_EVAL_DEMO_H_
+#define NMC_EVAL_DEMO_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/evaluate.h"
+#include "nmc/eval/executor.h"
+
+namespace nmc::eval {
+
+inline constexpr const char* kModelRoles[] = {
+    "cnn",           "vqa",           "nmc_bc_master", "nmc_bc_subpolicies",
+    "nmc_rl_master", "nmc_rl_subpolicies", "pacman_bc", "pacman_rl"};
+
+struct ShippedModels {
+  std::string dir;
+  Json manifest;
+  eqa::DatasetConfig dataset;  // the training houses' settings (generator, agent)
+  // The file of a role; throws InputError naming the manifest if absent.
+  std::string Path(const std::string& role) const;
+};
+// Reads `dir`/manifest.json; with `verify`, checks every file's size and
+// checksum (InputError naming the file on a mismatch).
+ShippedModels LoadShippedModels(const std::string& dir, bool verify = true);
+
+// One agent row of a demo run.
+struct DemoAgent {
+  std::string label;  // "NMC (BC+A3C)", ...
+  AgentKind kind = AgentKind::kNmc;
+  std::string master, subpolicies, pacman;  // checkpoints its kind uses
+};
+// The shipped rows: NMC (BC+A3C) and PACMAN (BC+REINFORCE); with `all`,
+// also NMC (BC), PACMAN (BC) and the oracle (expert path + the same VQA).
+std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all);
+
+struct DemoConfig {
+  uint64_t house_seed = 900001;  // far from every preset's houses (1 ...)
+  int questions = 6;
+  int k = 30;        // spawn: k actions before the end of the expert path
+  int threads = 2;
+  // A question typed by the user instead of the house's own (nmc ask):
+  // asked from the spawn of the house question with the same text if there
+  // is one (then with its ground truth), else from the first question's.
+  std::string question;
+};
+
+struct DemoRun {
+  eqa::Dataset data;                 // one house (test split) and its questions
+  std::unique_ptr<Worlds> worlds;
+  std::vector<EpisodeSpec> specs;    // one per question at T-k
+  std::vector<DemoAgent> agents;
+  std::vector<std::vector<Trace>> traces;       // [agent][episode]
+  std::vector<std::vector<EpisodeMetrics>> metrics;  // [agent][episode]
+  std::vector<std::string> skipped;  // house questions the models cannot take, and why
+  std::vector<std::string> unknown_words;  // of a typed question
+  bool typed_has_truth = false;      // the typed question is one of the house's
+  double seconds = 0;
+};
+
+// Generates the house (the models' generator settings, `config.house_seed`),
+// builds its questions, keeps those whose words and answer the VQA model
+// knows, and runs every agent from the T-k spawns.
+std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<DemoAgent>& agents,
+                                 const DemoConfig& config);
+
+// What a run answered, to compare against later runs (the shipped-model
+// regression test): {"house_seed", "k", "questions": [...], "agents":
+// {label: {"answers": [...], "actions": [...]}}}.
+Json DemoRecord(const DemoRun& run, const DemoConfig& config);
+
+// Writes `out_dir`/index.html with house.png and, per question and agent,
+// episodes/q<i>_<row>/{map,strip}.png: the question, each agent's answer
+// against the truth, its path on the map coloured by subgoal and a strip of
+// first-person frames with the subgoal on them.
+void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir);
+
+// Text made safe inside HTML.
+std::string HtmlEscape(const std::string& s);
+
+}  // namespace nmc::eval
+
+#endif  // NMC_EVAL_DEMO_H_

@@ -1,0 +1,379 @@
+#include "nmc/eval/report.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+#include <vector>
+
+#include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
+#include "nmc/core/json_util.h"
+#include "nmc/eqa/dataset.h"
+#include "nmc/eval/demo.h"
+#include "nmc/eval/episode_render.h"
+#include "nmc/eval/metrics.h"
+#include "nmc/eval/trace.h"
+
+namespace nmc::eval {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// The paper's Table 1 (EQA v1 test): d_T and accuracy at T-10 / 30 / 50.
+struct PaperRow {
+  const char* label;
+  double dT[3], d_delta[3], accuracy[3];
+};
+constexpr PaperRow kPaperRows[] = {
+    {"PACMAN (BC)", {1.19, 4.25, 8.12}, {-0.04, 0.62, 1.52}, {48.48, 40.59, 39.87}},
+    {"PACMAN (BC+REINFORCE)", {1.05, 4.22, 8.13}, {0.10, 0.65, 1.51}, {50.21, 42.26, 40.76}},
+    {"NMC (BC)", {1.44, 4.14, 8.43}, {-0.29, 0.73, 1.21}, {43.14, 41.96, 38.74}},
+    {"NMC (BC+A3C)", {1.06, 3.72, 7.94}, {0.09, 1.15, 1.70}, {53.58, 46.21, 44.32}},
+};
+constexpr double kPaperD0[3] = {1.15, 4.87, 9.64};
+
+std::string ReadText(const std::string& path) {
+  return fs::exists(path) ? ReadFile(path) : std::string();
+}
+
+std::string Missing(const std::string& what) {
+  return "<p class=\"missing\">missing: " + HtmlEscape(what) + "</p>";
+}
+
+// "mean [lo, hi]" of a Table 1 column's ci95 entry (or the bare mean).
+std::string CiCell(const Json& col, const char* metric, int digits) {
+  if (!col.contains(metric)) return "-";
+  std::string s = Fixed(col[metric].get<double>(), digits);
+  if (col.contains("ci95") && col["ci95"].contains(metric)) {
+    const Json& c = col["ci95"][metric];
+    s += " <small>[" + Fixed(c["lo"].get<double>(), digits) + ", " +
+         Fixed(c["hi"].get<double>(), digits) + "]</small>";
+  }
+  return s;
+}
+
+// Copies `src` to out_dir/rel if it exists; returns an <img> or "missing".
+std::string Image(const std::string& src, const std::string& out_dir, const std::string& rel,
+                  const std::string& alt, int* images) {
+  if (!fs::exists(src)) return Missing(src);
+  MakeDirs(fs::path(out_dir + "/" + rel).parent_path().string());
+  fs::copy_file(src, out_dir + "/" + rel, fs::copy_options::overwrite_existing);
+  ++*images;
+  return "<figure><img src=\"" + rel + "\" alt=\"" + HtmlEscape(alt) + "\"><figcaption>" +
+         HtmlEscape(alt) + "</figcaption></figure>";
+}
+
+std::string Machine() {
+  std::string cpu = "unknown CPU";
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) {
+      cpu = line.substr(line.find(':') + 2);
+      break;
+    }
+  double mem_gb = 0;
+  std::ifstream mi("/proc/meminfo");
+  for (std::string line; std::getline(mi, line);)
+    if (line.rfind("MemTotal:", 0) == 0) mem_gb = std::stod(line.substr(9)) / (1024.0 * 1024.0);
+  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
+         Fixed(mem_gb, 0) + " GiB";
+}
+
+std::string Table1(const Json& table) {
+  const int ks[3] = {10, 30, 50};
+  std::string h = "<table id=\"table1\"><tr><th rowspan=2>agent</th>";
+  for (const char* m : {"d<sub>0</sub>", "d<sub>T</sub> (lower is better)",
+                        "d<sub>&Delta;</sub> (higher is better)", "accuracy % (higher is better)"})
+    h += std::string("<th colspan=3>") + m + "</th>";
+  h += "</tr><tr>";
+  for (int i = 0; i < 4; ++i)
+    for (int k : ks) h += "<th>T-" + std::to_string(k) + "</th>";
+  h += "</tr>";
+  for (const auto& [label, row] : table["rows"].items()) {
+    h += "<tr><td>" + HtmlEscape(label) + "</td>";
+    for (int k : ks) {
+      const std::string key = "T-" + std::to_string(k);
+      h += "<td>" + (row.contains(key) ? Fixed(row[key]["d0"].get<double>(), 2) : "-") + "</td>";
+    }
+    for (auto [metric, digits] : {std::pair{"dT", 2}, {"d_delta", 2}, {"accuracy", 1}})
+      for (int k : ks) {
+        const std::string key = "T-" + std::to_string(k);
+        h += "<td>" + (row.contains(key) ? CiCell(row[key], metric, digits) : "-") + "</td>";
+      }
+    h += "</tr>";
+  }
+  for (const PaperRow& p : kPaperRows) {
+    h += "<tr class=\"paper\"><td>paper: " + HtmlEscape(p.label) + "</td>";
+    for (double v : kPaperD0) h += "<td>" + Fixed(v, 2) + "</td>";
+    for (double v : p.dT) h += "<td>" + Fixed(v, 2) + "</td>";
+    for (double v : p.d_delta) h += "<td>" + Fixed(v, 2) + "</td>";
+    for (double v : p.accuracy) h += "<td>" + Fixed(v, 1) + "</td>";
+    h += "</tr>";
+  }
+  return h + "</table>";
+}
+
+std::string Paired(const Json& table, const std::string& source) {
+  const char* a = "NMC (BC+A3C)";
+  const char* b = "PACMAN (BC+REINFORCE)";
+  const Json& rows = table["rows"];
+  if (!rows.contains(a) || !rows.contains(b)) return Missing(std::string("rows ") + a + " and " + b);
+  const Json cmp = PairedComparison(JsonReader(rows[a], source, a), JsonReader(rows[b], source, b));
+  std::string h = "<table id=\"paired\"><tr><th>T-k</th><th>pairs</th><th>d<sub>T</sub> a - b</th>"
+                  "<th>d<sub>&Delta;</sub> a - b</th><th>accuracy a - b (points)</th></tr>";
+  for (const auto& [key, c] : cmp.items()) {
+    h += "<tr><td>" + key + "</td><td>" + std::to_string(c["pairs"].get<int>()) + "</td>";
+    for (const char* m : {"dT", "d_delta", "accuracy"}) {
+      const Json& i = c[m];
+      h += "<td>" + Fixed(i["mean"].get<double>(), 2) + " <small>[" +
+           Fixed(i["lo"].get<double>(), 2) + ", " + Fixed(i["hi"].get<double>(), 2) +
+           "]; share &le; 0: " + Fixed(i["p_not_above"].get<double>(), 3) + "</small></td>";
+    }
+    h += "</tr>";
+  }
+  return "<p>a = " + HtmlEscape(a) + ", b = " + HtmlEscape(b) +
+         "; the same questions and spawns, 10,000 resamples of the questions.</p>" + h + "</table>";
+}
+
+// Rows "X", "X seed 2", "X seed 3": mean and range over the seeds.
+std::string Seeds(const Json& table) {
+  std::string h = "<table id=\"seeds\"><tr><th>agent</th><th>seeds</th><th>T-k</th>"
+                  "<th>d<sub>T</sub> mean [min, max]</th><th>accuracy mean [min, max]</th></tr>";
+  int found = 0;
+  for (const char* base : {"NMC (BC+A3C)", "PACMAN (BC+REINFORCE)"}) {
+    std::vector<const Json*> rows;
+    for (const auto& [label, row] : table["rows"].items())
+      if (label == base || label.rfind(std::string(base) + " seed ", 0) == 0) rows.push_back(&row);
+    if (rows.size() < 2) continue;
+    ++found;
+    for (int k : {10, 30, 50}) {
+      const std::string key = "T-" + std::to_string(k);
+      h += "<tr><td>" + HtmlEscape(base) + "</td><td>" + std::to_string(rows.size()) + "</td><td>" +
+           key + "</td>";
+      for (const char* m : {"dT", "accuracy"}) {
+        double sum = 0, lo = 1e30, hi = -1e30;
+        for (const Json* r : rows) {
+          const double v = (*r)[key][m].get<double>();
+          sum += v;
+          lo = std::min(lo, v);
+          hi = std::max(hi, v);
+        }
+        h += "<td>" + Fixed(sum / rows.size(), 2) + " [" + Fixed(lo, 2) + ", " + Fixed(hi, 2) +
+             "]</td>";
+      }
+      h += "</tr>";
+    }
+  }
+  return found ? h + "</table>" : Missing("RL rows of several seeds (\"... seed 2\")");
+}
+
+std::string SubPolicies(const std::string& study) {
+  const std::string bc_path = study + "/eval_subpolicies.json";
+  if (!fs::exists(bc_path)) return Missing(bc_path);
+  const Json bc = LoadJsonFile(bc_path);
+  const std::string rl_path = study + "/eval_subpolicies_rl.json";
+  const Json rl = fs::exists(rl_path) ? LoadJsonFile(rl_path) : Json::object();
+  std::string h = "<table id=\"subpolicies\"><tr><th>spawns</th><th>policy</th>";
+  const char* tasks[] = {"exit-room", "find-room", "find-object"};
+  for (const char* t : tasks) h += std::string("<th>") + t + " success %</th>";
+  h += "</tr>";
+  auto rows = [&](const Json& j, const std::string& spawns) {
+    for (const auto& [label, v] : j.items()) {
+      if (!v.is_object() || !v.contains("exit-room")) continue;
+      h += "<tr><td>" + spawns + "</td><td>" + HtmlEscape(label) + "</td>";
+      for (const char* t : tasks)
+        h += "<td>" + Fixed(v[t]["success_pct"].get<double>(), 1) + " <small>(" +
+             std::to_string(v[t]["episodes"].get<int>()) + ")</small></td>";
+      h += "</tr>";
+    }
+  };
+  for (const Json* j : {&bc, &rl}) {
+    rows(*j, "expert-step");
+    if (j->contains("suitable-room")) rows((*j)["suitable-room"], "suitable-room");
+  }
+  return h + "</table>";
+}
+
+std::string Vqa(const std::string& study) {
+  const std::string path = study + "/vqa_eval.json";
+  if (!fs::exists(path)) return Missing(path);
+  const Json v = LoadJsonFile(path);
+  std::string h = "<table id=\"vqa\"><tr><th>split</th><th>questions</th><th>accuracy %</th>"
+                  "<th>MRR</th><th>question-only %</th><th>answer prior %</th></tr>";
+  for (const char* s : {"val", "test"}) {
+    if (!v.contains(s)) continue;
+    const Json& x = v[s];
+    h += std::string("<tr><td>") + s + "</td><td>" + std::to_string(x["count"].get<int>()) +
+         "</td><td>" + Fixed(100 * x["accuracy"].get<double>(), 1) + "</td><td>" +
+         Fixed(x["mrr"].get<double>(), 3) + "</td><td>" +
+         (x.contains("question_only_baseline")
+              ? Fixed(100 * x["question_only_baseline"].get<double>(), 1)
+              : "-") +
+         "</td><td>" +
+         (x.contains("answer_prior_baseline")
+              ? Fixed(100 * x["answer_prior_baseline"].get<double>(), 1)
+              : "-") +
+         "</td></tr>";
+  }
+  return h + "</table><p>EQA v1 reports 58.5% test accuracy with ground-truth navigation.</p>";
+}
+
+std::string Timings(const std::string& study, const Json& table) {
+  std::string h = "<table id=\"timings\"><tr><th>stage</th><th>seconds</th></tr>";
+  for (const char* f : {"cnn.ckpt.json", "vqa.ckpt.json", "master.ckpt.json", "subpolicies.ckpt.json",
+                        "pacman.ckpt.json", "rl/master.ckpt.json", "rl/pacman.ckpt.json"}) {
+    const std::string p = study + "/" + f;
+    if (!fs::exists(p)) continue;
+    const Json j = LoadJsonFile(p);
+    double s = j.value("seconds", 0.0) + j.value("feature_seconds", 0.0);
+    if (j.contains("seconds") && j["seconds"].is_object()) s = 0;
+    h += std::string("<tr><td>train ") + f + "</td><td>" + Fixed(s, 0) + "</td></tr>";
+  }
+  double rl = 0;
+  int runs = 0;
+  if (fs::exists(study + "/rl"))
+    for (const auto& e : fs::directory_iterator(study + "/rl")) {
+      const std::string n = e.path().filename().string();
+      if (n.rfind("sub_", 0) != 0 || n.size() < 10 || n.substr(n.size() - 10) != ".ckpt.json") continue;
+      const Json j = LoadJsonFile(e.path().string());
+      rl += j.value("seconds", 0.0);
+      ++runs;
+    }
+  if (runs) h += "<tr><td>RL sub-policy runs (" + std::to_string(runs) + ")</td><td>" + Fixed(rl, 0) + "</td></tr>";
+  for (const auto& [label, row] : table["rows"].items())
+    h += "<tr><td>eval eqa: " + HtmlEscape(label) + " (" + std::to_string(row.value("episodes", 0)) +
+         " episodes)</td><td>" + Fixed(row.value("seconds", 0.0), 1) + "</td></tr>";
+  return h + "</table>";
+}
+
+std::string Gallery(const std::string& study, const Json& table, const std::string& out_dir,
+                    const ReportOptions& o, int* images) {
+  const std::string data_dir = study + "/data";
+  if (!fs::exists(data_dir + "/dataset.json")) return Missing(data_dir);
+  const eqa::Dataset d = eqa::LoadDataset(data_dir);
+  std::map<int, const eqa::QuestionRecord*> by_id;
+  for (const eqa::QuestionRecord& r : d.questions) by_id[r.question.id] = &r;
+  std::string h;
+  for (const auto& [label, row] : table["rows"].items()) {
+    if (label.find(" seed ") != std::string::npos) continue;
+    const std::string traces_path = study + "/eval/traces_" + RowSlug(label) + ".json";
+    if (!fs::exists(traces_path)) continue;
+    const std::vector<Trace> traces = LoadTraces(traces_path);
+    std::vector<const Trace*> right, wrong;
+    for (const Trace& t : traces) {
+      if (t.k != o.gallery_k || !by_id.count(t.question_id)) continue;
+      auto& v = t.answer == t.truth ? right : wrong;
+      if (static_cast<int>(v.size()) < o.gallery_per_kind) v.push_back(&t);
+    }
+    h += "<h3>" + HtmlEscape(label) + "</h3><div class=\"gallery\">";
+    for (const auto* list : {&right, &wrong})
+      for (const Trace* t : *list) {
+        const std::string rel = "gallery/" + RowSlug(label) + "_q" + std::to_string(t->question_id);
+        const eqa::QuestionRecord& r = *by_id[t->question_id];
+        EpisodeRenderOptions eo;
+        eo.frame_size = 80;
+        eo.write_frames = false;
+        eo.write_sheet = false;
+        eo.strip_frames = 6;
+        eo.pixels_per_m = 25;
+        eo.markers.push_back({r.target.pose.x, r.target.pose.z});
+        RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, out_dir + "/" + rel, eo);
+        *images += 2;
+        const bool ok = t->answer == t->truth;
+        h += "<div class=\"episode\"><p><b class=\"" + std::string(ok ? "ok" : "bad") + "\">" +
+             (ok ? "right" : "wrong") + "</b>: " + HtmlEscape(t->question) + " &rarr; " +
+             HtmlEscape(t->answer) + " (truth " + HtmlEscape(t->truth) + ")</p><img src=\"" + rel +
+             "/map.png\" alt=\"map\"><br><img src=\"" + rel + "/strip.png\" alt=\"frames\"></div>";
+      }
+    h += "</div>";
+  }
+  return h.empty() ? Missing("traces in " + study + "/eval") : h;
+}
+
+}  // namespace
+
+int WriteStudyReport(const std::string& study, const std::string& out_dir, const ReportOptions& o) {
+  const std::string table_path = study + "/eval/table1.json";
+  if (!fs::exists(table_path))
+    ThrowInputError(table_path, "table1", "not found: STUDY_DIR must be a scripts/pipeline.sh output");
+  const Json table = LoadJsonFile(table_path);
+  if (!table.contains("rows") || !table["rows"].is_object())
+    ThrowInputError(table_path, "rows", "missing: not a table nmc eval eqa wrote");
+  MakeDirs(out_dir);
+  int images = 0;
+  std::string h =
+      "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>" + HtmlEscape(o.title) +
+      "</title><style>body{font-family:sans-serif;margin:2em;max-width:1500px;color:#222}"
+      "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:3px 7px}"
+      "th{background:#eee}tr.paper td{color:#666;font-style:italic}small{color:#555}"
+      ".missing{color:#a01818}.ok{color:#186a18}.bad{color:#a01818}"
+      "figure{display:inline-block;margin:0.5em;width:46%;vertical-align:top}figure img{width:100%}"
+      "img{max-width:100%;border:1px solid #ccc}"
+      ".gallery{display:flex;flex-wrap:wrap;gap:1em}.episode{max-width:520px}pre{background:#f5f5f5;"
+      "padding:1em}</style></head><body>";
+  h += "<h1>" + HtmlEscape(o.title) + "</h1>";
+  const std::string code = ReadText(study + "/../CODE_VERSION");
+  std::time_t now = std::time(nullptr);
+  char when[64];
+  std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  h += "<p>Study <code>" + HtmlEscape(study) + "</code>; report written " + when + " on " +
+       HtmlEscape(Machine()) + (code.empty() ? "" : "; code: " + HtmlEscape(code)) + ".</p>";
+
+  h += "<h2>Dataset</h2>";
+  const std::string stats = ReadText(study + "/stats.txt");
+  h += stats.empty() ? Missing(study + "/stats.txt") : "<pre>" + HtmlEscape(stats) + "</pre>";
+  for (const char* p : {"path_lengths", "d0_T30", "questions_per_type", "subgoal_share"})
+    h += Image(study + "/data/stats/" + p + ".png", out_dir, std::string("stats/") + p + ".png", p,
+               &images);
+
+  h += "<h2>Table 1</h2><p>Test split, " + std::string(table.value("split", "test")) +
+       "; intervals: 95% percentile bootstrap over questions (10,000 resamples). Paper rows "
+       "(italic) are EQA v1 test figures, on other houses and a different simulator; d in "
+       "EQA's connMap metres both.</p>" +
+       Table1(table);
+  h += "<h3>NMC (BC+A3C) against PACMAN (BC+REINFORCE), paired</h3>" + Paired(table, table_path);
+  h += "<h3>RL seeds</h3>" + Seeds(table);
+
+  h += "<h2>Fig. 3: sub-policy fine-tuning and the master's cloning</h2>";
+  for (const char* p : {"fig3_exit-room", "fig3_find-room", "fig3_find-object", "fig3d_master_bc"})
+    h += Image(study + "/fig3/" + p + ".png", out_dir, std::string("fig3/") + p + ".png", p, &images);
+  const std::string master = study + "/master.ckpt.eval.json";
+  if (fs::exists(master)) {
+    const Json m = LoadJsonFile(master);
+    h += "<p>Master (BC), teacher-forced along the expert's trajectory, multiset IoU with the "
+         "ground-truth subgoal sequence on " + m.value("split", std::string("val")) + ": <b>" +
+         Fixed(100 * m.value("iou", 0.0), 1) + "%</b> (" + std::to_string(m.value("questions", 0)) +
+         " questions; per-decision accuracy " + Fixed(100 * m.value("accuracy", 0.0), 1) +
+         "%; the paper: ~48%).</p>";
+  } else {
+    h += Missing(master);
+  }
+  h += "<h2>Sub-policy success</h2>" + SubPolicies(study);
+  h += "<h2>VQA with ground-truth navigation</h2>" + Vqa(study);
+  h += "<h2>Timings</h2>" + Timings(study, table);
+  h += "<h2>Gallery (T-" + std::to_string(o.gallery_k) + ", successes then failures)</h2>" +
+       Gallery(study, table, out_dir, o, &images);
+  // Filled in by the browser: what rendered (the report's Chromium check
+  // reads it from the DOM).
+  h += "<p id=\"render-check\">not rendered by a browser</p><script>window.addEventListener('load',"
+       "function(){var im=document.images,ok=0;for(var i=0;i<im.length;i++)if(im[i].complete&&"
+       "im[i].naturalWidth>0)ok++;var t=document.getElementsByTagName('table');var rows=0;for(var "
+       "j=0;j<t.length;j++)rows+=t[j].rows.length;document.getElementById('render-check')."
+       "textContent='rendered: images '+ok+'/'+im.length+', tables '+t.length+', table rows '+"
+       "rows;});</script></body></html>\n";
+  WriteFileAtomic(out_dir + "/index.html", h);
+  return images;
+}
+
+}  // namespace nmc::eval
