@@ -60,6 +60,16 @@ expect_error "dataset.json" eval eqa --data "$tmp/none" --model oracle
 # ask, episode
 expect_error "--top" ask --top 0
 expect_error "--k" episode render --question 1 --k 20
+expect_error "question" ask --models "$tmp/none"
+expect_error "manifest.json" ask "what color is the sofa?" --models "$tmp/none"
+expect_error "--k" ask "what color is the sofa?" --k 20
+# demo, report, models, compare
+expect_error "--questions" demo --questions 0 --out "$tmp/demo"
+expect_error "manifest.json" demo --models "$tmp/none" --out "$tmp/demo"
+expect_error "--out" demo --out /dev/null
+expect_error "table1.json" report "$tmp/none" --out "$tmp/report"
+expect_error "dataset.json" models ship --study "$tmp/none" --out "$tmp/models"
+expect_error "table1.json" eval compare --table "$tmp/none/table1.json" --a x --b y
 
 left=$(find "$tmp" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }

@@ -251,8 +251,15 @@ void RegisterPolicyCommands(CLI::App* app) {
       const eval::Worlds worlds(d, cnn->config().image_size);
       train::FeatureExtractor fx(cnn, f->threads);
       const eval::MasterScores m = eval::EvaluateMaster(d, sp, policies, &fx, worlds);
+      const eval::FreeMasterScores fm = eval::EvaluateFreeMaster(d, sp, policies, &fx, worlds);
+      // "iou": teacher-forced along the expert's trajectory, multiset (the
+      // paper's ~48%); "free_running": the master's own subgoals, each run
+      // by an expert, from the path's start.
       const Json j = {{"split", *split}, {"iou", m.iou}, {"accuracy", m.accuracy},
-                      {"questions", m.questions}};
+                      {"questions", m.questions},
+                      {"free_running", {{"ordered_iou", fm.ordered_iou},
+                                        {"multiset_iou", fm.multiset_iou},
+                                        {"questions", fm.questions}}}};
       std::printf("%s\n", j.dump(2).c_str());
       SaveJsonFile(f->master + ".eval.json", j);
     });

@@ -1,5 +1,6 @@
 #include "nmc/eval/evaluate.h"
 
+#include <algorithm>
 #include <cctype>
 #include <cstdio>
 
@@ -116,6 +117,44 @@ std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
       s.k = sp.k;
       out.push_back(s);
     }
+  }
+  return out;
+}
+
+FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
+                                    train::PolicyBundle policies,
+                                    train::FeatureExtractor* features, const Worlds& worlds) {
+  std::vector<EpisodeSpec> specs;
+  for (const eqa::QuestionRecord& r : data.questions) {
+    if (data.SplitOf(r.question) != split) continue;
+    EpisodeSpec s;
+    s.record = &r;
+    s.world = &worlds.Of(r.question.house);
+    s.spawn_index = 0;
+    specs.push_back(s);
+  }
+  ExecutorConfig ec;
+  ec.ideal_subpolicies = true;
+  ec.warm_start = WarmStart::kNone;
+  const Agents agents{&policies, nullptr};
+  const std::vector<Trace> traces = RunEpisodes(AgentKind::kNmc, specs, agents, features, ec);
+  FreeMasterScores out;
+  auto without_answer = [](std::vector<int> v) {
+    v.erase(std::remove(v.begin(), v.end(), expert::kAnswerId), v.end());
+    return v;
+  };
+  for (size_t i = 0; i < specs.size(); ++i) {
+    std::vector<int> got;
+    for (const SubgoalSpan& s : traces[i].subgoals) got.push_back(s.subgoal);
+    got = without_answer(got);
+    const std::vector<int> truth = without_answer(specs[i].record->plan.Subgoals());
+    out.ordered_iou += OrderedSequenceIou(got, truth);
+    out.multiset_iou += SequenceIou(got, truth);
+  }
+  out.questions = static_cast<int>(specs.size());
+  if (out.questions) {
+    out.ordered_iou /= out.questions;
+    out.multiset_iou /= out.questions;
   }
   return out;
 }

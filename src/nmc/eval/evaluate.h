@@ -73,6 +73,20 @@ MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
                             train::PolicyBundle policies,
                             train::FeatureExtractor* features, const Worlds& worlds);
 
+// The master free-running from the start of each question's expert path
+// (no warm start), each of its subgoals executed by an expert (the ideal
+// sub-policies, task::IdealAction): the mean order-aware IoU
+// (OrderedSequenceIou) and the multiset IoU of its subgoal sequence
+// against the ground-truth plan, answer left out of both.
+struct FreeMasterScores {
+  double ordered_iou = 0;
+  double multiset_iou = 0;
+  int questions = 0;
+};
+FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
+                                    train::PolicyBundle policies,
+                                    train::FeatureExtractor* features, const Worlds& worlds);
+
 // EQA episodes of `split` from every stored T-k spawn.
 std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
                                      const Worlds& worlds);

@@ -356,6 +356,14 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
          Fixed(100 * m.value("iou", 0.0), 1) + "%</b> (" + std::to_string(m.value("questions", 0)) +
          " questions; per-decision accuracy " + Fixed(100 * m.value("accuracy", 0.0), 1) +
          "%; the paper: ~48%).</p>";
+    if (m.contains("free_running")) {
+      const Json& f = m["free_running"];
+      h += "<p>Master (BC) free-running from the start of the expert path, each of its "
+           "subgoals executed by an expert (ideal sub-policies): order-aware IoU (longest common "
+           "subsequence) <b>" + Fixed(100 * f.value("ordered_iou", 0.0), 1) + "%</b>, multiset IoU " +
+           Fixed(100 * f.value("multiset_iou", 0.0), 1) + "% (answer left out of both; " +
+           std::to_string(f.value("questions", 0)) + " questions). Not the paper's measure.</p>";
+    }
   } else {
     h += Missing(master);
   }

@@ -27,6 +27,7 @@
 #include "nmc/core/rng.h"
 #include "nmc/env/env.h"
 #include "nmc/eqa/vocab.h"
+#include "nmc/nn/adamax.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/core/binary_io.h"
 #include "nmc/train/bc.h"
@@ -604,6 +605,40 @@ TEST_F(NnTest, VqaCheckpointRoundTripsExactly) {
 
 // Adam's state survives SerializeOptimizer / DeserializeOptimizer: a step
 // after restoring equals the step the original would have taken.
+TEST_F(NnTest, AdamaxTakesTheHandComputedSteps) {
+  auto p = torch::tensor({1.0, -2.0}, torch::kDouble).requires_grad_(true);
+  auto frozen = torch::tensor({7.0}, torch::kDouble).requires_grad_(true);  // never gets a gradient
+  Adamax opt({p, frozen}, AdamaxOptions(0.1));
+  // Step 1, g = (0.5, -0.1): m = 0.1 g, u = |g| + eps, lr / (1 - 0.9) = 1.
+  p.mutable_grad() = torch::tensor({0.5, -0.1}, torch::kDouble);
+  opt.step();
+  EXPECT_NEAR(p[0].item<double>(), 1 - 0.05 / (0.5 + 1e-8), 1e-12);
+  EXPECT_NEAR(p[1].item<double>(), -2 + 0.01 / (0.1 + 1e-8), 1e-12);
+  // Step 2, g = (-0.5, 0.3): m = (-0.005, 0.021), u = (max(0.4995, 0.5 + eps),
+  // max(0.0999, 0.3 + eps)), lr / (1 - 0.81).
+  p.mutable_grad() = torch::tensor({-0.5, 0.3}, torch::kDouble);
+  const double p0 = p[0].item<double>(), p1 = p[1].item<double>();
+  opt.step();
+  const double clr = 0.1 / (1 - 0.81);
+  EXPECT_NEAR(p[0].item<double>(), p0 - clr * -0.005 / (0.5 + 1e-8), 1e-12);
+  EXPECT_NEAR(p[1].item<double>(), p1 - clr * 0.021 / (0.3 + 1e-8), 1e-12);
+  EXPECT_EQ(frozen.item<double>(), 7.0);
+  // The state saves and loads: a copy continues exactly as the original.
+  const std::string state = SerializeOptimizer(opt);
+  auto q = p.detach().clone().requires_grad_(true);
+  auto q_frozen = frozen.detach().clone().requires_grad_(true);
+  Adamax copy({q, q_frozen}, AdamaxOptions(0.1));
+  DeserializeOptimizer(state, &copy);
+  for (auto* t : {&p, &q}) t->mutable_grad() = torch::tensor({0.2, 0.2}, torch::kDouble);
+  opt.step();
+  copy.step();
+  EXPECT_TRUE(torch::equal(p, q));
+  // A state for another number of parameters is refused.
+  auto r = torch::zeros({2}, torch::kDouble).requires_grad_(true);
+  Adamax other({r}, AdamaxOptions(0.1));
+  EXPECT_THROW(DeserializeOptimizer(state, &other), InputError);
+}
+
 TEST_F(NnTest, OptimizerStateRoundTrips) {
   const std::string path = FreshDir("optimizer") + "/cnn.ckpt";
   const torch::Tensor x = torch::rand({2, 3, 64, 64});

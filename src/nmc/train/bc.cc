@@ -8,6 +8,7 @@
 #include "nmc/core/check.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
+#include "nmc/nn/adamax.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/vqa_train.h"
@@ -49,6 +50,7 @@ Json BcConfigToJson(const BcConfig& c) {
           {"epochs", c.epochs},
           {"batch", c.batch},
           {"lr", c.lr},
+          {"optimizer", c.optimizer},
           {"grad_clip", c.grad_clip},
           {"threads", c.threads},
           {"checkpoint_every", c.checkpoint_every},
@@ -64,7 +66,10 @@ BcConfig BcConfigFromJson(const JsonReader& r) {
     else if (k == "epochs") c.epochs = f.GetIntIn(0, 100000);
     else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
     else if (k == "lr") c.lr = f.GetDouble();
-    else if (k == "grad_clip") c.grad_clip = f.GetDouble();
+    else if (k == "optimizer") {
+      c.optimizer = f.GetString();
+      if (c.optimizer != "adam" && c.optimizer != "adamax") f.Fail("must be \"adam\" or \"adamax\"");
+    } else if (k == "grad_clip") c.grad_clip = f.GetDouble();
     else if (k == "threads") c.threads = f.GetIntIn(1, 256);
     else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
     else if (k == "seed") c.seed = f.GetUint64();
@@ -410,10 +415,13 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
 
   std::shared_ptr<torch::nn::Module> module = MakeModule(model, cfg.policy);
-  // EQA's PACMAN used Adamax; LibTorch's C++ API has no Adamax, so every
-  // model uses Adam at the paper's rate.
-  auto opt = std::make_unique<torch::optim::Adam>(module->parameters(),
-                                                  torch::optim::AdamOptions(cfg.lr));
+  // Adam by default; Adamax (our own, nn/adamax.h) as EQA trains PACMAN.
+  std::unique_ptr<torch::optim::Optimizer> opt;
+  if (cfg.optimizer == "adamax")
+    opt = std::make_unique<nn::Adamax>(module->parameters(), nn::AdamaxOptions(cfg.lr));
+  else
+    opt = std::make_unique<torch::optim::Adam>(module->parameters(),
+                                               torch::optim::AdamOptions(cfg.lr));
   const std::string kind = BcModelName(model);
   const std::string last = ckpt + ".last";
   int epoch = 0;

@@ -27,7 +27,8 @@ struct BcConfig {
   nn::PolicyConfig policy;    // image_dim and vocab sizes follow the data
   int epochs = 15;            // small preset: val loss bottoms out near 13
   int batch = 32;             // sequences per batch (EQA's PACMAN: 20)
-  double lr = 1e-3;           // Adam (EQA's PACMAN: Adamax, not in LibTorch C++)
+  double lr = 1e-3;
+  std::string optimizer = "adam";  // "adam" | "adamax" (nn/adamax.h; EQA's PACMAN)
   double grad_clip = 5.0;     // global gradient-norm clip; 0: none
   int threads = 2;            // LibTorch and rendering threads
   int checkpoint_every = 1;   // epochs
