@@ -6,7 +6,9 @@
 # (NMC, PACMAN, random, oracle) -> a rendered episode of each agent.
 # then reinforcement fine-tuning (sub-policy A2C+GAE per task, from BC and
 # from scratch, RL_SEEDS runs each; the master on the fine-tuned
-# sub-policies; PACMAN's REINFORCE), Table 1 with all six rows and Fig. 3.
+# sub-policies; PACMAN's REINFORCE), Table 1 with all six rows and bootstrap
+# intervals, the paired NMC - PACMAN comparison, Fig. 3 and the HTML study
+# report (OUT/report/index.html).
 # Training lengths can be shortened for a smoke run:
 #   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
 #     PACMAN_RL_STEPS=2000 RL_SEEDS=1 scripts/pipeline.sh tiny out/tiny
@@ -121,5 +123,10 @@ for row in nmc_bc_a3c pacman_bc_reinforce nmc_bc pacman_bc; do
   $nmc episode render --traces "$out/eval/traces_$row.json" --data "$data" --index 1 \
     --out "$out/episodes/$row"
 done
+step "paired comparison and the study report"
+$nmc eval compare --table "$out/eval/table1.json" --a "NMC (BC+A3C)" --b "PACMAN (BC+REINFORCE)" \
+  --json "$out/eval/compare.json" | tee "$out/eval/compare.txt"
+$nmc report "$out" --out "$out/report" --title "NMC study ($preset preset)"
+
 echo
 echo "pipeline: done in $(( $(date +%s) - t0 )) s; Table 1: $out/eval/table1.json"
