@@ -58,10 +58,13 @@ void PrintRun(const eval::DemoRun& run) {
                 q.answer.empty() ? "unknown" : q.answer.c_str());
     for (size_t a = 0; a < run.agents.size(); ++a) {
       const eval::Trace& t = run.traces[a][i];
-      std::printf("    %-24s %-14s %s  %3zu actions, dT %.2f m\n", run.agents[a].label.c_str(),
-                  t.answer.c_str(),
-                  q.answer.empty() ? "" : t.answer == q.answer ? "right" : "wrong",
-                  t.actions.size(), run.metrics[a][i].dT);
+      if (q.answer.empty())  // a typed question: no target to measure against
+        std::printf("    %-24s %-14s %3zu actions\n", run.agents[a].label.c_str(),
+                    t.answer.c_str(), t.actions.size());
+      else
+        std::printf("    %-24s %-14s %s  %3zu actions, dT %.2f m\n", run.agents[a].label.c_str(),
+                    t.answer.c_str(), t.answer == q.answer ? "right" : "wrong", t.actions.size(),
+                    run.metrics[a][i].dT);
     }
   }
 }
@@ -288,13 +291,14 @@ void RegisterMissionCommands(CLI::App* app) {
       int64_t total = 0;
       for (const auto& [role, file] : kStudyFiles) {
         const std::string src = *study + "/" + file;
-        const std::string bytes = nn::StripOptimizer(ReadFile(src), src);
+        const std::string original = ReadFile(src);
+        const std::string bytes = nn::StripOptimizer(original, src);
         const std::string name = std::string(role) + ".ckpt";
         WriteFileAtomic(*out + "/" + name, bytes);
         manifest["models"][role] = {{"file", name},
                                     {"kind", nn::ParseCheckpointHeader(bytes, src).kind},
                                     {"from", file},
-                                    {"from_fnv1a64", HexChecksum(ReadFile(src))},
+                                    {"from_fnv1a64", HexChecksum(original)},
                                     {"fnv1a64", HexChecksum(bytes)},
                                     {"bytes", bytes.size()}};
         total += static_cast<int64_t>(bytes.size());

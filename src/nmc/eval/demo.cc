@@ -203,6 +203,13 @@ constexpr const char* kPageStyle =
     ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1;min-width:420px}"
     "section{border-top:2px solid #ddd;margin-top:2em}";
 
+// d0 of the question's T-k spawn.
+double SpawnD0(const eqa::QuestionRecord& r, int k) {
+  for (const eqa::SpawnPoint& s : r.spawns)
+    if (s.k == k) return s.d0_m;
+  return 0;
+}
+
 std::string Fixed(double v, int digits) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
@@ -222,13 +229,14 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
   h += "<h1>Embodied question answering in a house the models never saw</h1>";
   h += "<p>House <b>" + HtmlEscape(house.name) + "</b> (generator seed " +
        std::to_string(config.house_seed) + ", " + std::to_string(house.rooms.size()) +
-       " rooms). Each agent starts " + std::to_string(config.k) +
-       " expert actions before the target (T-" + std::to_string(config.k) +
-       "), navigates from its first-person frames alone and answers. Paths on the maps are "
-       "coloured by subgoal (NMC) or drawn in one colour (PACMAN); the magenta mark is the "
-       "question's target view. " +
-       std::to_string(run.specs.size()) + " questions, " + Fixed(run.seconds, 1) +
-       " s for every agent.</p>";
+       " rooms). Each agent is walked along the expert's path (its recurrent state "
+       "teacher-forced) up to " + std::to_string(config.k) +
+       " actions before the target (T-" + std::to_string(config.k) +
+       "), then navigates from its first-person frames alone and answers (the oracle instead "
+       "follows the expert path to its end). Paths on the maps are coloured by subgoal (NMC) or "
+       "drawn in one colour (PACMAN); the magenta mark is the question's target view. " +
+       std::to_string(run.specs.size()) + " questions; " + Fixed(run.seconds, 1) +
+       " s in all (house, questions, models and every agent's episodes).</p>";
   h += "<img src=\"house.png\" alt=\"house map\" style=\"max-width:600px\">";
   // Summary table.
   h += "<h2>Answers</h2><table id=\"answers\"><tr><th>#</th><th>question</th><th>truth</th>";
@@ -244,7 +252,8 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       const Trace& t = run.traces[a][i];
       const bool ok = !q.answer.empty() && t.answer == q.answer;
       h += "<td><span class=\"" + std::string(q.answer.empty() ? "" : ok ? "ok" : "bad") + "\">" +
-           HtmlEscape(t.answer) + "</span> (" + Fixed(run.metrics[a][i].dT, 2) + ")</td>";
+           HtmlEscape(t.answer) + "</span>" +
+           (q.answer.empty() ? "" : " (" + Fixed(run.metrics[a][i].dT, 2) + ")") + "</td>";
     }
     h += "</tr>";
   }
@@ -257,11 +266,15 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
   // One section per question.
   for (size_t i = 0; i < run.specs.size(); ++i) {
     const eqa::QuestionRecord& r = *run.specs[i].record;
+    const bool typed = r.question.answer.empty();  // no ground truth, no target
     h += "<section id=\"q" + std::to_string(i) + "\"><h2>" + std::to_string(i + 1) + ". " +
          HtmlEscape(r.question.text) + "</h2><p>Ground truth: <b>" +
          (r.question.answer.empty() ? "unknown (a typed question)" : HtmlEscape(r.question.answer)) +
-         "</b>; start d<sub>0</sub> " + Fixed(r.spawns.empty() ? 0 : run.metrics[0][i].d0, 2) +
-         " m from the target.</p><div class=\"agents\">";
+         "</b>" + (typed ? std::string("; no target (not one of the house's questions)")
+                         : "; start d<sub>0</sub> " + Fixed(run.specs[i].record->spawns.empty() ? 0
+                                                           : SpawnD0(*run.specs[i].record, config.k), 2) +
+                               " m from the target") +
+         ".</p><div class=\"agents\">";
     for (size_t a = 0; a < run.agents.size(); ++a) {
       const Trace& t = run.traces[a][i];
       const std::string rel = "episodes/q" + std::to_string(i) + "_" + RowSlug(run.agents[a].label);
@@ -271,7 +284,7 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       o.write_sheet = false;
       o.strip_frames = 8;
       o.pixels_per_m = 30;
-      o.markers.push_back({r.target.pose.x, r.target.pose.z});
+      if (!typed) o.markers.push_back({r.target.pose.x, r.target.pose.z});
       RenderEpisode(t, house, run.data.config.agent, out_dir + "/" + rel, o);
       const EpisodeMetrics& m = run.metrics[a][i];
       std::string plan;
@@ -280,8 +293,10 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       h += "<div class=\"agent\"><h3>" + HtmlEscape(run.agents[a].label) + ": <span class=\"" +
            (r.question.answer.empty() ? "" : t.answer == r.question.answer ? "ok" : "bad") +
            "\">" + HtmlEscape(t.answer) + "</span></h3><p>" + std::to_string(t.actions.size()) +
-           " actions, " + (t.stopped ? "stopped" : "ran out of actions") + "; d<sub>T</sub> " +
-           Fixed(m.dT, 2) + " m, " + (m.reached_room ? "in" : "not in") + " the target room" +
+           " actions, " + (t.stopped ? "stopped" : "ran out of actions") +
+           (typed ? std::string()
+                  : "; d<sub>T</sub> " + Fixed(m.dT, 2) + " m, " +
+                        (m.reached_room ? "in" : "not in") + " the target room") +
            (plan.empty() ? "" : "; subgoals: " + plan) + "</p><img src=\"" + rel +
            "/map.png\" alt=\"path of " + HtmlEscape(run.agents[a].label) + "\"><br><img src=\"" +
            rel + "/strip.png\" alt=\"frames of " + HtmlEscape(run.agents[a].label) + "\"></div>";

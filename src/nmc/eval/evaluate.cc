@@ -136,6 +136,9 @@ FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
   ExecutorConfig ec;
   ec.ideal_subpolicies = true;
   ec.warm_start = WarmStart::kNone;
+  // From the path's start the whole plan must fit: twice the longest path.
+  for (const EpisodeSpec& s : specs)
+    ec.max_actions = std::max<int>(ec.max_actions, 2 * static_cast<int>(s.record->path.actions.size()));
   const Agents agents{&policies, nullptr};
   const std::vector<Trace> traces = RunEpisodes(AgentKind::kNmc, specs, agents, features, ec);
   FreeMasterScores out;

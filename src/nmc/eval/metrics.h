@@ -52,17 +52,20 @@ struct EpisodeColumn {
 Json EpisodeColumnToJson(const EpisodeColumn& c);
 EpisodeColumn EpisodeColumnFromJson(const JsonReader& r);
 
-// 95% percentile-bootstrap intervals over the column's episodes (one per
-// question at a T-k) of the mean dT, d_delta, d_min and of accuracy, %r_T,
-// %stop (percent) and MRR: {"dT": {"n","mean","lo","hi"}, ...}.
+// 95% percentile-bootstrap intervals (10,000 resamples) over the column's
+// episodes (one per question at a T-k) of the mean dT, d_delta, d_min, of
+// accuracy, %r_T and %stop (percent) and of MRR: {"dT": {"n", "mean",
+// "lo", "hi"}, ...}.
 Json MetricIntervals(const EpisodeColumn& c, uint64_t seed = 1);
 
 // The paired bootstrap of two rows (a - b) on the episodes they share
 // (same question at the same T-k; table1.json rows as `nmc eval eqa` wrote
-// them, with "episodes"): per T-k, {"pairs", "dT", "d_delta", "accuracy"}
-// each an interval of the mean difference with "p_not_above" (the share of
-// resamples where a - b <= 0). Throws InputError naming `source` if a row
-// has no per-episode values or they share no episode.
+// them, with "episodes"): per T-k, {"pairs", and for each metric of
+// MetricIntervals an interval of the mean difference with "p_not_above",
+// the share of resamples where a - b <= 0 (for dT, where lower is better,
+// that is the share where a ends closer)}. Throws InputError naming the
+// readers' source if a row has no per-episode values or they share no
+// episode.
 Json PairedComparison(const JsonReader& a, const JsonReader& b, uint64_t seed = 1);
 
 // Intersection over union of two subgoal sequences as multisets:

@@ -54,11 +54,11 @@ std::string Missing(const std::string& what) {
 // "mean [lo, hi]" of a Table 1 column's ci95 entry (or the bare mean).
 std::string CiCell(const Json& col, const char* metric, int digits) {
   if (!col.contains(metric)) return "-";
-  std::string s = Fixed(col[metric].get<double>(), digits);
-  if (col.contains("ci95") && col["ci95"].contains(metric)) {
-    const Json& c = col["ci95"][metric];
-    s += " <small>[" + Fixed(c["lo"].get<double>(), digits) + ", " +
-         Fixed(c["hi"].get<double>(), digits) + "]</small>";
+  std::string s = Fixed(col.at(metric).get<double>(), digits);
+  if (col.contains("ci95") && col.at("ci95").contains(metric)) {
+    const Json& c = col.at("ci95").at(metric);
+    s += " <small>[" + Fixed(c.at("lo").get<double>(), digits) + ", " +
+         Fixed(c.at("hi").get<double>(), digits) + "]</small>";
   }
   return s;
 }
@@ -72,6 +72,17 @@ std::string Image(const std::string& src, const std::string& out_dir, const std:
   ++*images;
   return "<figure><img src=\"" + rel + "\" alt=\"" + HtmlEscape(alt) + "\"><figcaption>" +
          HtmlEscape(alt) + "</figcaption></figure>";
+}
+
+// One part of the page; a damaged or foreign study file shows as missing
+// (naming the file and what was wrong) instead of failing the report.
+template <typename F>
+std::string Guarded(const std::string& what, F make) {
+  try {
+    return make();
+  } catch (const std::exception& e) {
+    return Missing(what + " (" + e.what() + ")");
+  }
 }
 
 std::string Machine() {
@@ -100,16 +111,16 @@ std::string Table1(const Json& table) {
   for (int i = 0; i < 4; ++i)
     for (int k : ks) h += "<th>T-" + std::to_string(k) + "</th>";
   h += "</tr>";
-  for (const auto& [label, row] : table["rows"].items()) {
+  for (const auto& [label, row] : table.at("rows").items()) {
     h += "<tr><td>" + HtmlEscape(label) + "</td>";
     for (int k : ks) {
       const std::string key = "T-" + std::to_string(k);
-      h += "<td>" + (row.contains(key) ? Fixed(row[key]["d0"].get<double>(), 2) : "-") + "</td>";
+      h += "<td>" + (row.contains(key) ? Fixed(row.at(key).at("d0").get<double>(), 2) : "-") + "</td>";
     }
     for (auto [metric, digits] : {std::pair{"dT", 2}, {"d_delta", 2}, {"accuracy", 1}})
       for (int k : ks) {
         const std::string key = "T-" + std::to_string(k);
-        h += "<td>" + (row.contains(key) ? CiCell(row[key], metric, digits) : "-") + "</td>";
+        h += "<td>" + (row.contains(key) ? CiCell(row.at(key), metric, digits) : "-") + "</td>";
       }
     h += "</tr>";
   }
@@ -127,18 +138,25 @@ std::string Table1(const Json& table) {
 std::string Paired(const Json& table, const std::string& source) {
   const char* a = "NMC (BC+A3C)";
   const char* b = "PACMAN (BC+REINFORCE)";
-  const Json& rows = table["rows"];
+  const Json& rows = table.at("rows");
   if (!rows.contains(a) || !rows.contains(b)) return Missing(std::string("rows ") + a + " and " + b);
-  const Json cmp = PairedComparison(JsonReader(rows[a], source, a), JsonReader(rows[b], source, b));
-  std::string h = "<table id=\"paired\"><tr><th>T-k</th><th>pairs</th><th>d<sub>T</sub> a - b</th>"
-                  "<th>d<sub>&Delta;</sub> a - b</th><th>accuracy a - b (points)</th></tr>";
+  Json cmp;
+  try {
+    cmp = PairedComparison(JsonReader(rows.at(a), source, a), JsonReader(rows.at(b), source, b));
+  } catch (const InputError& e) {
+    return Missing(e.what());
+  }
+  std::string h = "<table id=\"paired\"><tr><th>T-k</th><th>pairs</th>"
+                  "<th>d<sub>T</sub> a - b (negative: a ends closer)</th>"
+                  "<th>d<sub>&Delta;</sub> a - b (positive: a progresses more)</th>"
+                  "<th>accuracy a - b, points (positive: a answers better)</th></tr>";
   for (const auto& [key, c] : cmp.items()) {
-    h += "<tr><td>" + key + "</td><td>" + std::to_string(c["pairs"].get<int>()) + "</td>";
+    h += "<tr><td>" + key + "</td><td>" + std::to_string(c.at("pairs").get<int>()) + "</td>";
     for (const char* m : {"dT", "d_delta", "accuracy"}) {
-      const Json& i = c[m];
-      h += "<td>" + Fixed(i["mean"].get<double>(), 2) + " <small>[" +
-           Fixed(i["lo"].get<double>(), 2) + ", " + Fixed(i["hi"].get<double>(), 2) +
-           "]; share &le; 0: " + Fixed(i["p_not_above"].get<double>(), 3) + "</small></td>";
+      const Json& i = c.at(m);
+      h += "<td>" + Fixed(i.at("mean").get<double>(), 2) + " <small>[" +
+           Fixed(i.at("lo").get<double>(), 2) + ", " + Fixed(i.at("hi").get<double>(), 2) +
+           "]; resamples &le; 0: " + Fixed(i.at("p_not_above").get<double>(), 3) + "</small></td>";
     }
     h += "</tr>";
   }
@@ -153,7 +171,7 @@ std::string Seeds(const Json& table) {
   int found = 0;
   for (const char* base : {"NMC (BC+A3C)", "PACMAN (BC+REINFORCE)"}) {
     std::vector<const Json*> rows;
-    for (const auto& [label, row] : table["rows"].items())
+    for (const auto& [label, row] : table.at("rows").items())
       if (label == base || label.rfind(std::string(base) + " seed ", 0) == 0) rows.push_back(&row);
     if (rows.size() < 2) continue;
     ++found;
@@ -164,7 +182,7 @@ std::string Seeds(const Json& table) {
       for (const char* m : {"dT", "accuracy"}) {
         double sum = 0, lo = 1e30, hi = -1e30;
         for (const Json* r : rows) {
-          const double v = (*r)[key][m].get<double>();
+          const double v = r->at(key).at(m).get<double>();
           sum += v;
           lo = std::min(lo, v);
           hi = std::max(hi, v);
@@ -188,19 +206,20 @@ std::string SubPolicies(const std::string& study) {
   const char* tasks[] = {"exit-room", "find-room", "find-object"};
   for (const char* t : tasks) h += std::string("<th>") + t + " success %</th>";
   h += "</tr>";
-  auto rows = [&](const Json& j, const std::string& spawns) {
+  auto rows = [&](const Json& j, const std::string& spawns, bool baselines) {
     for (const auto& [label, v] : j.items()) {
       if (!v.is_object() || !v.contains("exit-room")) continue;
+      if (!baselines && (label == "random" || label == "expert")) continue;
       h += "<tr><td>" + spawns + "</td><td>" + HtmlEscape(label) + "</td>";
       for (const char* t : tasks)
-        h += "<td>" + Fixed(v[t]["success_pct"].get<double>(), 1) + " <small>(" +
-             std::to_string(v[t]["episodes"].get<int>()) + ")</small></td>";
+        h += "<td>" + Fixed(v.at(t).at("success_pct").get<double>(), 1) + " <small>(" +
+             std::to_string(v.at(t).at("episodes").get<int>()) + ")</small></td>";
       h += "</tr>";
     }
   };
   for (const Json* j : {&bc, &rl}) {
-    rows(*j, "expert-step");
-    if (j->contains("suitable-room")) rows((*j)["suitable-room"], "suitable-room");
+    rows(*j, "expert-step", j == &bc);
+    if (j->contains("suitable-room")) rows(j->at("suitable-room"), "suitable-room", j == &bc);
   }
   return h + "</table>";
 }
@@ -214,15 +233,15 @@ std::string Vqa(const std::string& study) {
   for (const char* s : {"val", "test"}) {
     if (!v.contains(s)) continue;
     const Json& x = v[s];
-    h += std::string("<tr><td>") + s + "</td><td>" + std::to_string(x["count"].get<int>()) +
-         "</td><td>" + Fixed(100 * x["accuracy"].get<double>(), 1) + "</td><td>" +
-         Fixed(x["mrr"].get<double>(), 3) + "</td><td>" +
+    h += std::string("<tr><td>") + s + "</td><td>" + std::to_string(x.at("count").get<int>()) +
+         "</td><td>" + Fixed(100 * x.at("accuracy").get<double>(), 1) + "</td><td>" +
+         Fixed(x.at("mrr").get<double>(), 3) + "</td><td>" +
          (x.contains("question_only_baseline")
-              ? Fixed(100 * x["question_only_baseline"].get<double>(), 1)
+              ? Fixed(100 * x.at("question_only_baseline").get<double>(), 1)
               : "-") +
          "</td><td>" +
          (x.contains("answer_prior_baseline")
-              ? Fixed(100 * x["answer_prior_baseline"].get<double>(), 1)
+              ? Fixed(100 * x.at("answer_prior_baseline").get<double>(), 1)
               : "-") +
          "</td></tr>";
   }
@@ -236,8 +255,9 @@ std::string Timings(const std::string& study, const Json& table) {
     const std::string p = study + "/" + f;
     if (!fs::exists(p)) continue;
     const Json j = LoadJsonFile(p);
-    double s = j.value("seconds", 0.0) + j.value("feature_seconds", 0.0);
-    if (j.contains("seconds") && j["seconds"].is_object()) s = 0;
+    double s = 0;
+    for (const char* k : {"seconds", "feature_seconds"})
+      if (j.contains(k) && j.at(k).is_number()) s += j.at(k).get<double>();
     h += std::string("<tr><td>train ") + f + "</td><td>" + Fixed(s, 0) + "</td></tr>";
   }
   double rl = 0;
@@ -251,7 +271,7 @@ std::string Timings(const std::string& study, const Json& table) {
       ++runs;
     }
   if (runs) h += "<tr><td>RL sub-policy runs (" + std::to_string(runs) + ")</td><td>" + Fixed(rl, 0) + "</td></tr>";
-  for (const auto& [label, row] : table["rows"].items())
+  for (const auto& [label, row] : table.at("rows").items())
     h += "<tr><td>eval eqa: " + HtmlEscape(label) + " (" + std::to_string(row.value("episodes", 0)) +
          " episodes)</td><td>" + Fixed(row.value("seconds", 0.0), 1) + "</td></tr>";
   return h + "</table>";
@@ -265,14 +285,16 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
   std::map<int, const eqa::QuestionRecord*> by_id;
   for (const eqa::QuestionRecord& r : d.questions) by_id[r.question.id] = &r;
   std::string h;
-  for (const auto& [label, row] : table["rows"].items()) {
+  for (const auto& [label, row] : table.at("rows").items()) {
     if (label.find(" seed ") != std::string::npos) continue;
     const std::string traces_path = study + "/eval/traces_" + RowSlug(label) + ".json";
     if (!fs::exists(traces_path)) continue;
     const std::vector<Trace> traces = LoadTraces(traces_path);
     std::vector<const Trace*> right, wrong;
     for (const Trace& t : traces) {
-      if (t.k != o.gallery_k || !by_id.count(t.question_id)) continue;
+      if (t.k != o.gallery_k || !by_id.count(t.question_id) ||
+          by_id[t.question_id]->question.house != t.house)
+        continue;
       auto& v = t.answer == t.truth ? right : wrong;
       if (static_cast<int>(v.size()) < o.gallery_per_kind) v.push_back(&t);
     }
@@ -308,7 +330,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   if (!fs::exists(table_path))
     ThrowInputError(table_path, "table1", "not found: STUDY_DIR must be a scripts/pipeline.sh output");
   const Json table = LoadJsonFile(table_path);
-  if (!table.contains("rows") || !table["rows"].is_object())
+  if (!table.contains("rows") || !table.at("rows").is_object())
     ThrowInputError(table_path, "rows", "missing: not a table nmc eval eqa wrote");
   MakeDirs(out_dir);
   int images = 0;
@@ -337,41 +359,46 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
     h += Image(study + "/data/stats/" + p + ".png", out_dir, std::string("stats/") + p + ".png", p,
                &images);
 
-  h += "<h2>Table 1</h2><p>Test split, " + std::string(table.value("split", "test")) +
+  h += "<h2>Table 1</h2><p>Split: " + HtmlEscape(table.value("split", std::string("test"))) +
        "; intervals: 95% percentile bootstrap over questions (10,000 resamples). Paper rows "
        "(italic) are EQA v1 test figures, on other houses and a different simulator; d in "
        "EQA's connMap metres both.</p>" +
-       Table1(table);
-  h += "<h3>NMC (BC+A3C) against PACMAN (BC+REINFORCE), paired</h3>" + Paired(table, table_path);
-  h += "<h3>RL seeds</h3>" + Seeds(table);
+       Guarded(table_path, [&] { return Table1(table); });
+  h += "<h3>NMC (BC+A3C) against PACMAN (BC+REINFORCE), paired</h3>" +
+       Guarded(table_path, [&] { return Paired(table, table_path); });
+  h += "<h3>RL seeds</h3>" + Guarded(table_path, [&] { return Seeds(table); });
 
   h += "<h2>Fig. 3: sub-policy fine-tuning and the master's cloning</h2>";
   for (const char* p : {"fig3_exit-room", "fig3_find-room", "fig3_find-object", "fig3d_master_bc"})
     h += Image(study + "/fig3/" + p + ".png", out_dir, std::string("fig3/") + p + ".png", p, &images);
   const std::string master = study + "/master.ckpt.eval.json";
-  if (fs::exists(master)) {
-    const Json m = LoadJsonFile(master);
-    h += "<p>Master (BC), teacher-forced along the expert's trajectory, multiset IoU with the "
-         "ground-truth subgoal sequence on " + m.value("split", std::string("val")) + ": <b>" +
-         Fixed(100 * m.value("iou", 0.0), 1) + "%</b> (" + std::to_string(m.value("questions", 0)) +
-         " questions; per-decision accuracy " + Fixed(100 * m.value("accuracy", 0.0), 1) +
-         "%; the paper: ~48%).</p>";
-    if (m.contains("free_running")) {
-      const Json& f = m["free_running"];
-      h += "<p>Master (BC) free-running from the start of the expert path, each of its "
-           "subgoals executed by an expert (ideal sub-policies): order-aware IoU (longest common "
-           "subsequence) <b>" + Fixed(100 * f.value("ordered_iou", 0.0), 1) + "%</b>, multiset IoU " +
-           Fixed(100 * f.value("multiset_iou", 0.0), 1) + "% (answer left out of both; " +
-           std::to_string(f.value("questions", 0)) + " questions). Not the paper's measure.</p>";
+  h += Guarded(master, [&] {
+    std::string part;
+    if (fs::exists(master)) {
+      const Json m = LoadJsonFile(master);
+      part += "<p>Master (BC), teacher-forced along the expert's trajectory, multiset IoU with the "
+           "ground-truth subgoal sequence on " + m.value("split", std::string("val")) + ": <b>" +
+           Fixed(100 * m.value("iou", 0.0), 1) + "%</b> (" + std::to_string(m.value("questions", 0)) +
+           " questions; per-decision accuracy " + Fixed(100 * m.value("accuracy", 0.0), 1) +
+           "%; the paper: ~48%).</p>";
+      if (m.contains("free_running")) {
+        const Json& f = m.at("free_running");
+        part += "<p>Master (BC) free-running from the start of the expert path, each of its "
+             "subgoals executed by an expert (ideal sub-policies): order-aware IoU (longest common "
+             "subsequence) <b>" + Fixed(100 * f.value("ordered_iou", 0.0), 1) + "%</b>, multiset IoU " +
+             Fixed(100 * f.value("multiset_iou", 0.0), 1) + "% (answer left out of both; " +
+             std::to_string(f.value("questions", 0)) + " questions). Not the paper's measure.</p>";
+      }
+    } else {
+      part += Missing(master);
     }
-  } else {
-    h += Missing(master);
-  }
-  h += "<h2>Sub-policy success</h2>" + SubPolicies(study);
-  h += "<h2>VQA with ground-truth navigation</h2>" + Vqa(study);
-  h += "<h2>Timings</h2>" + Timings(study, table);
+    return part;
+  });
+  h += "<h2>Sub-policy success</h2>" + Guarded("sub-policy evaluations", [&] { return SubPolicies(study); });
+  h += "<h2>VQA with ground-truth navigation</h2>" + Guarded(study + "/vqa_eval.json", [&] { return Vqa(study); });
+  h += "<h2>Timings</h2>" + Guarded("training reports", [&] { return Timings(study, table); });
   h += "<h2>Gallery (T-" + std::to_string(o.gallery_k) + ", successes then failures)</h2>" +
-       Gallery(study, table, out_dir, o, &images);
+       Guarded("gallery", [&] { return Gallery(study, table, out_dir, o, &images); });
   // Filled in by the browser: what rendered (the report's Chromium check
   // reads it from the DOM).
   h += "<p id=\"render-check\">not rendered by a browser</p><script>window.addEventListener('load',"

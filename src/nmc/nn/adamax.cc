@@ -45,9 +45,12 @@ torch::Tensor Adamax::step(LossClosure closure) {
 }
 
 void Adamax::save(torch::serialize::OutputArchive& archive) const {
-  archive.write("adamax_params", torch::tensor(static_cast<int64_t>(states_.size())));
-  for (size_t i = 0; i < states_.size(); ++i) {
-    const State& s = states_[i];
+  // Every parameter, stepped or not (step 0: no moments yet), so a state
+  // saved before the first step loads too.
+  const size_t n = parameters().size();
+  archive.write("adamax_params", torch::tensor(static_cast<int64_t>(n)));
+  for (size_t i = 0; i < n; ++i) {
+    const State s = i < states_.size() ? states_[i] : State{};
     const std::string k = "p" + std::to_string(i);
     archive.write(k + ".step", torch::tensor(s.step));
     if (s.exp_avg.defined()) {

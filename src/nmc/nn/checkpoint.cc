@@ -119,6 +119,7 @@ Parsed Parse(const std::string& bytes, const std::string& path) {
     if (!p.tensors.emplace(name, e).second) ThrowInputError(path, name, "tensor stored twice");
   }
   p.meta.optimizer = in.Bytes(in.Get<uint64_t>("optimizer"), "optimizer");
+  if (in.pos() != body) ThrowInputError(path, "optimizer", "bytes after the optimizer state");
   return p;
 }
 

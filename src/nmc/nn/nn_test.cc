@@ -609,6 +609,11 @@ TEST_F(NnTest, AdamaxTakesTheHandComputedSteps) {
   auto p = torch::tensor({1.0, -2.0}, torch::kDouble).requires_grad_(true);
   auto frozen = torch::tensor({7.0}, torch::kDouble).requires_grad_(true);  // never gets a gradient
   Adamax opt({p, frozen}, AdamaxOptions(0.1));
+  // A state saved before any step loads (a checkpoint at epoch 0).
+  {
+    Adamax fresh({p, frozen}, AdamaxOptions(0.1));
+    DeserializeOptimizer(SerializeOptimizer(fresh), &fresh);
+  }
   // Step 1, g = (0.5, -0.1): m = 0.1 g, u = |g| + eps, lr / (1 - 0.9) = 1.
   p.mutable_grad() = torch::tensor({0.5, -0.1}, torch::kDouble);
   opt.step();
