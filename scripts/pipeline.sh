@@ -12,6 +12,7 @@
 # Training lengths can be shortened for a smoke run:
 #   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
 #     PACMAN_RL_STEPS=2000 RL_SEEDS=1 scripts/pipeline.sh tiny out/tiny
+# SUB_RL_SEEDS (default RL_SEEDS) sets the sub-policy runs per Fig. 3 curve.
 # Every step resumes: a finished step is skipped or returns at once, and a
 # killed training run continues from its last checkpoint.
 set -euo pipefail
@@ -31,7 +32,8 @@ bc_sets=()
 rl_steps="${RL_STEPS:-200000}"              # per sub-policy run
 master_rl_steps="${MASTER_RL_STEPS:-150000}"
 pacman_rl_steps="${PACMAN_RL_STEPS:-150000}"
-rl_seeds="${RL_SEEDS:-3}"                   # runs per Fig. 3 curve
+rl_seeds="${RL_SEEDS:-3}"                   # runs of the master's and PACMAN's RL
+sub_rl_seeds="${SUB_RL_SEEDS:-$rl_seeds}"   # runs per Fig. 3 curve (sub-policies)
 
 data="$out/data"
 if [ -f "$data/dataset.json" ]; then
@@ -64,7 +66,7 @@ mkdir -p "$rl"
 # (BC+A3C); every run's evaluation at step 0 is still its task's BC policy.
 chain="$out/subpolicies.ckpt"
 for task in exit-room find-room find-object; do
-  for seed in $(seq 1 "$rl_seeds"); do
+  for seed in $(seq 1 "$sub_rl_seeds"); do
     init="$out/subpolicies.ckpt"
     [ "$seed" -ne 1 ] || init="$chain"
     $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
