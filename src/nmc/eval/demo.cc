@@ -278,12 +278,7 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
     for (size_t a = 0; a < run.agents.size(); ++a) {
       const Trace& t = run.traces[a][i];
       const std::string rel = "episodes/q" + std::to_string(i) + "_" + RowSlug(run.agents[a].label);
-      EpisodeRenderOptions o;
-      o.frame_size = 96;
-      o.write_frames = false;
-      o.write_sheet = false;
-      o.strip_frames = 8;
-      o.pixels_per_m = 30;
+      EpisodeRenderOptions o = EpisodeRenderOptions::MapAndStrip(96, 8, 30);
       if (!typed) o.markers.push_back({r.target.pose.x, r.target.pose.z});
       RenderEpisode(t, house, run.data.config.agent, out_dir + "/" + rel, o);
       const EpisodeMetrics& m = run.metrics[a][i];

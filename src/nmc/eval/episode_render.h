@@ -21,6 +21,16 @@ struct EpisodeRenderOptions {
   bool write_frames = true;  // frames/step_NNNN.png, one per pose
   bool write_sheet = true;   // sheet.png
   int strip_frames = 0;      // > 0: strip.png, this many frames in one row (first to last)
+  // Only map.png and strip.png (pages: the demo, the study report's gallery).
+  static EpisodeRenderOptions MapAndStrip(int frame_size, int strip_frames, double pixels_per_m) {
+    EpisodeRenderOptions o;
+    o.frame_size = frame_size;
+    o.write_frames = false;
+    o.write_sheet = false;
+    o.strip_frames = strip_frames;
+    o.pixels_per_m = pixels_per_m;
+    return o;
+  }
   // Points (x, z) marked on the map, e.g. the question's target pose.
   std::vector<std::pair<double, double>> markers;
 };

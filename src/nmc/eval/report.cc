@@ -303,12 +303,7 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
       for (const Trace* t : *list) {
         const std::string rel = "gallery/" + RowSlug(label) + "_q" + std::to_string(t->question_id);
         const eqa::QuestionRecord& r = *by_id[t->question_id];
-        EpisodeRenderOptions eo;
-        eo.frame_size = 80;
-        eo.write_frames = false;
-        eo.write_sheet = false;
-        eo.strip_frames = 6;
-        eo.pixels_per_m = 25;
+        EpisodeRenderOptions eo = EpisodeRenderOptions::MapAndStrip(80, 6, 25);
         eo.markers.push_back({r.target.pose.x, r.target.pose.z});
         RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, out_dir + "/" + rel, eo);
         *images += 2;
