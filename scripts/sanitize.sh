@@ -27,7 +27,9 @@ asan() {
   cmake --preset debug >/dev/null
   cmake --build --preset debug --target nmc_tests nmc_nn_tests nmc  # nmc: the CLI flag checks
   local t1=$SECONDS
-  ctest --preset debug --timeout 600
+  # The shipped-model regression compares answers exactly as recorded by a
+  # release build; -O1 code may round differently, so it runs in release only.
+  ctest --preset debug --timeout 600 -E 'ShippedModelsTest\.Reproduce'
   echo "sanitize asan: build $((t1 - t0)) s, unit suite $((SECONDS - t1)) s"
 }
 
