@@ -1,7 +1,6 @@
 // nmc bench render: renderer, raw Embree and environment throughput as JSON.
 #include <chrono>
 #include <cstdio>
-#include <fstream>
 #include <memory>
 #include <thread>
 #include <algorithm>
@@ -25,14 +24,6 @@ namespace nmc::app {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-std::string CpuModel() {
-  std::ifstream in("/proc/cpuinfo");
-  std::string line;
-  while (std::getline(in, line))
-    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
-  return "unknown";
-}
 
 // Random free poses spread over the house, fixed by the seed.
 std::vector<sim::Pose> BenchPoses(const sim::NavMap& nav, int n, uint64_t seed) {

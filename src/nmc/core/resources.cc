@@ -6,6 +6,13 @@
 
 namespace nmc {
 
+std::string CpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  for (std::string line; std::getline(in, line);)
+    if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+  return "unknown";
+}
+
 Resources CurrentResources() {
   Resources r;
   std::ifstream status("/proc/self/status");

@@ -1,10 +1,11 @@
 // What this process holds, read from /proc (Linux): resident memory, open
 // file descriptors, threads. For the resource checks (`nmc bench memory`,
-// the memory-flatness test).
+// the memory-flatness test). And the machine's CPU model, for reports.
 #ifndef NMC_CORE_RESOURCES_H_
 #define NMC_CORE_RESOURCES_H_
 
 #include <cstdint>
+#include <string>
 
 namespace nmc {
 
@@ -16,6 +17,9 @@ struct Resources {
 
 // The current figures; zeros where /proc cannot be read.
 Resources CurrentResources();
+
+// The "model name" of /proc/cpuinfo; "unknown" where it cannot be read.
+std::string CpuModel();
 
 }  // namespace nmc
 

@@ -210,13 +210,13 @@ double SpawnD0(const eqa::QuestionRecord& r, int k) {
   return 0;
 }
 
+}  // namespace
+
 std::string Fixed(double v, int digits) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
-
-}  // namespace
 
 void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir) {
   MakeDirs(out_dir + "/episodes");
@@ -271,8 +271,7 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
          HtmlEscape(r.question.text) + "</h2><p>Ground truth: <b>" +
          (r.question.answer.empty() ? "unknown (a typed question)" : HtmlEscape(r.question.answer)) +
          "</b>" + (typed ? std::string("; no target (not one of the house's questions)")
-                         : "; start d<sub>0</sub> " + Fixed(run.specs[i].record->spawns.empty() ? 0
-                                                           : SpawnD0(*run.specs[i].record, config.k), 2) +
+                         : "; start d<sub>0</sub> " + Fixed(SpawnD0(r, config.k), 2) +
                                " m from the target") +
          ".</p><div class=\"agents\">";
     for (size_t a = 0; a < run.agents.size(); ++a) {

@@ -88,8 +88,10 @@ Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 // first-person frames with the subgoal on them.
 void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir);
 
-// Text made safe inside HTML.
+// Page helpers (the demo page, the study report): text made safe inside
+// HTML, and a number with `digits` decimals.
 std::string HtmlEscape(const std::string& s);
+std::string Fixed(double v, int digits);
 
 }  // namespace nmc::eval
 

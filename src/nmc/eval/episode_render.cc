@@ -90,12 +90,12 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
   render::Frame frame;
   size_t next_pick = 0;
   for (int i = 0; i < n; ++i) {
-    const bool in_strip = std::find(strip_picks.begin(), strip_picks.end(), i) != strip_picks.end();
-    const bool in_sheet = o.write_sheet && next_pick < picks.size() && picks[next_pick] == i;
-    if (!o.write_frames && !in_strip && !in_sheet) {
-      if (next_pick < picks.size() && picks[next_pick] == i) ++next_pick;
-      continue;
-    }
+    const bool sheet_pick = next_pick < picks.size() && picks[next_pick] == i;
+    const int sheet_slot = sheet_pick ? static_cast<int>(next_pick++) : -1;
+    const bool in_sheet = o.write_sheet && sheet_pick;
+    const auto strip_it = std::find(strip_picks.begin(), strip_picks.end(), i);
+    const bool in_strip = strip_it != strip_picks.end();
+    if (!o.write_frames && !in_strip && !in_sheet) continue;  // nothing shows this pose
     render::Render(world.scene(), world.CameraAt(t.poses[i]), render::kRgb, &frame);
     Image img = frame.ToImage();
     const std::string sub = i < static_cast<int>(t.actions.size()) ? SubgoalAt(t, i) : "";
@@ -109,16 +109,15 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
       std::snprintf(name, sizeof name, "/frames/step_%04d.png", i);
       SavePng(out_dir + name, img);
     }
-    for (size_t j = 0; j < strip_picks.size(); ++j)
-      if (strip_picks[j] == i) {
-        const int cx = static_cast<int>(j) * cell + 2;
-        Paste(&strip, img, cx, 2);
-        DrawText(&strip, cx, o.frame_size + 4, "step " + std::to_string(i) + ": " + act,
-                 {220, 220, 220});
-      }
-    if (next_pick < picks.size() && picks[next_pick] == i) {
-      const int k = static_cast<int>(next_pick++);
-      const int cx = (k % cols) * cell + 2, cy = head + (k / cols) * (cell + caption) + 2;
+    // Evenly spread picks of a short episode can repeat a pose: fill each slot.
+    for (auto it = strip_it; it != strip_picks.end(); it = std::find(it + 1, strip_picks.end(), i)) {
+      const int cx = static_cast<int>(it - strip_picks.begin()) * cell + 2;
+      Paste(&strip, img, cx, 2);
+      DrawText(&strip, cx, o.frame_size + 4, "step " + std::to_string(i) + ": " + act,
+               {220, 220, 220});
+    }
+    if (in_sheet) {
+      const int cx = (sheet_slot % cols) * cell + 2, cy = head + (sheet_slot / cols) * (cell + caption) + 2;
       Paste(&sheet, img, cx, cy);
       DrawText(&sheet, cx, cy + o.frame_size + 2, "step " + std::to_string(i) + ": " + act,
                {220, 220, 220});

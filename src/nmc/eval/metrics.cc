@@ -78,23 +78,48 @@ MetricMeans Average(const std::vector<EpisodeMetrics>& ms) {
   return a;
 }
 
+namespace {
+
+// The per-episode columns of table1.json: name, read as a number, set from
+// one; the flags are written as 0 / 1.
+struct EpisodeField {
+  const char* name;
+  bool flag;
+  double (*get)(const EpisodeMetrics&);
+  void (*set)(EpisodeMetrics*, double);
+};
+const EpisodeField kEpisodeFields[] = {
+    {"d0", false, [](const EpisodeMetrics& m) { return m.d0; }, [](EpisodeMetrics* m, double x) { m->d0 = x; }},
+    {"dT", false, [](const EpisodeMetrics& m) { return m.dT; }, [](EpisodeMetrics* m, double x) { m->dT = x; }},
+    {"d_delta", false, [](const EpisodeMetrics& m) { return m.d_delta; },
+     [](EpisodeMetrics* m, double x) { m->d_delta = x; }},
+    {"d_min", false, [](const EpisodeMetrics& m) { return m.d_min; },
+     [](EpisodeMetrics* m, double x) { m->d_min = x; }},
+    {"correct", true, [](const EpisodeMetrics& m) { return m.correct ? 1.0 : 0.0; },
+     [](EpisodeMetrics* m, double x) { m->correct = x != 0; }},
+    {"r_T", true, [](const EpisodeMetrics& m) { return m.reached_room ? 1.0 : 0.0; },
+     [](EpisodeMetrics* m, double x) { m->reached_room = x != 0; }},
+    {"r_e", true, [](const EpisodeMetrics& m) { return m.entered_room ? 1.0 : 0.0; },
+     [](EpisodeMetrics* m, double x) { m->entered_room = x != 0; }},
+    {"stop", true, [](const EpisodeMetrics& m) { return m.stopped ? 1.0 : 0.0; },
+     [](EpisodeMetrics* m, double x) { m->stopped = x != 0; }},
+    {"rr", false, [](const EpisodeMetrics& m) { return m.reciprocal_rank; },
+     [](EpisodeMetrics* m, double x) { m->reciprocal_rank = x; }},
+};
+
+}  // namespace
+
 Json EpisodeColumnToJson(const EpisodeColumn& c) {
   Json j;
   j["question"] = c.question;
-  auto col = [&](const char* name, auto get) {
+  for (const EpisodeField& f : kEpisodeFields) {
     Json v = Json::array();
-    for (const EpisodeMetrics& m : c.metrics) v.push_back(get(m));
-    j[name] = std::move(v);
-  };
-  col("d0", [](const EpisodeMetrics& m) { return m.d0; });
-  col("dT", [](const EpisodeMetrics& m) { return m.dT; });
-  col("d_delta", [](const EpisodeMetrics& m) { return m.d_delta; });
-  col("d_min", [](const EpisodeMetrics& m) { return m.d_min; });
-  col("correct", [](const EpisodeMetrics& m) { return m.correct ? 1 : 0; });
-  col("r_T", [](const EpisodeMetrics& m) { return m.reached_room ? 1 : 0; });
-  col("r_e", [](const EpisodeMetrics& m) { return m.entered_room ? 1 : 0; });
-  col("stop", [](const EpisodeMetrics& m) { return m.stopped ? 1 : 0; });
-  col("rr", [](const EpisodeMetrics& m) { return m.reciprocal_rank; });
+    for (const EpisodeMetrics& m : c.metrics) {
+      if (f.flag) v.push_back(static_cast<int>(f.get(m)));
+      else v.push_back(f.get(m));
+    }
+    j[f.name] = std::move(v);
+  }
   return j;
 }
 
@@ -104,21 +129,12 @@ EpisodeColumn EpisodeColumnFromJson(const JsonReader& r) {
   const size_t n = q.ArraySize();
   for (size_t i = 0; i < n; ++i) c.question.push_back(q.At(i).GetInt32());
   c.metrics.resize(n);
-  auto col = [&](const char* name, auto set) {
-    const JsonReader v = r.Field(name);
-    if (v.ArraySize() != n) v.Fail("has " + std::to_string(v.ArraySize()) + " values, \"question\" has " +
-                              std::to_string(n));
-    for (size_t i = 0; i < n; ++i) set(&c.metrics[i], v.At(i).GetDouble());
-  };
-  col("d0", [](EpisodeMetrics* m, double x) { m->d0 = x; });
-  col("dT", [](EpisodeMetrics* m, double x) { m->dT = x; });
-  col("d_delta", [](EpisodeMetrics* m, double x) { m->d_delta = x; });
-  col("d_min", [](EpisodeMetrics* m, double x) { m->d_min = x; });
-  col("correct", [](EpisodeMetrics* m, double x) { m->correct = x != 0; });
-  col("r_T", [](EpisodeMetrics* m, double x) { m->reached_room = x != 0; });
-  col("r_e", [](EpisodeMetrics* m, double x) { m->entered_room = x != 0; });
-  col("stop", [](EpisodeMetrics* m, double x) { m->stopped = x != 0; });
-  col("rr", [](EpisodeMetrics* m, double x) { m->reciprocal_rank = x; });
+  for (const EpisodeField& f : kEpisodeFields) {
+    const JsonReader v = r.Field(f.name);
+    if (v.ArraySize() != n)
+      v.Fail("has " + std::to_string(v.ArraySize()) + " values, \"question\" has " + std::to_string(n));
+    for (size_t i = 0; i < n; ++i) f.set(&c.metrics[i], v.At(i).GetDouble());
+  }
   return c;
 }
 

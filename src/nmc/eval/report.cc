@@ -12,6 +12,7 @@
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/json_util.h"
+#include "nmc/core/resources.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
@@ -23,12 +24,6 @@ namespace nmc::eval {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string Fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
 
 // The paper's Table 1 (EQA v1 test): d_T and accuracy at T-10 / 30 / 50.
 struct PaperRow {
@@ -86,18 +81,11 @@ std::string Guarded(const std::string& what, F make) {
 }
 
 std::string Machine() {
-  std::string cpu = "unknown CPU";
-  std::ifstream in("/proc/cpuinfo");
-  for (std::string line; std::getline(in, line);)
-    if (line.rfind("model name", 0) == 0) {
-      cpu = line.substr(line.find(':') + 2);
-      break;
-    }
   double mem_gb = 0;
   std::ifstream mi("/proc/meminfo");
   for (std::string line; std::getline(mi, line);)
     if (line.rfind("MemTotal:", 0) == 0) mem_gb = std::stod(line.substr(9)) / (1024.0 * 1024.0);
-  return cpu + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
+  return CpuModel() + ", " + std::to_string(std::thread::hardware_concurrency()) + " cores, " +
          Fixed(mem_gb, 0) + " GiB";
 }
 
