@@ -13,7 +13,9 @@ Json CnnConfigToJson(const CnnConfig& c) {
           {"num_classes", c.num_classes},
           {"kernel", c.kernel},
           {"padded", c.padded},
-          {"channels", c.channels}};
+          {"channels", c.channels},
+          {"decoder", c.decoder},
+          {"decoder_channels", c.decoder_channels}};
 }
 
 CnnConfig CnnConfigFromJson(const JsonReader& r) {
@@ -26,6 +28,11 @@ CnnConfig CnnConfigFromJson(const JsonReader& r) {
   c.channels.clear();
   for (size_t i = 0; i < ch.ArraySize(); ++i) c.channels.push_back(ch.At(i).GetIntIn(1, 4096));
   if (c.channels.size() != 4) ch.Fail("expected four encoder blocks");
+  // Checkpoints written before the "eqa" decoder have neither field.
+  c.decoder = r.Has("decoder") ? r.Field("decoder").GetString() : "small";
+  if (c.decoder != "small" && c.decoder != "eqa")
+    r.Field("decoder").Fail("'" + c.decoder + "' is not one of small, eqa");
+  c.decoder_channels = r.Has("decoder_channels") ? r.IntIn("decoder_channels", 1, 4096) : 512;
   EncoderSide(c);
   return c;
 }
@@ -58,17 +65,49 @@ MultitaskCnnImpl::MultitaskCnnImpl(const CnnConfig& config) : config_(config) {
   }
   feature_dim_ = in * side * side;
   register_module("encoder", encoder_);
-  // Decoder: two 3x3 conv layers on the feature map, then 1x1 heads and a
-  // bilinear upsample to the input size.
-  decoder_ = torch::nn::Sequential(
-      torch::nn::Conv2d(torch::nn::Conv2dOptions(in, 32, 3).padding(1)),
-      torch::nn::ReLU(),
-      torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 32, 3).padding(1)),
-      torch::nn::ReLU());
+  using torch::nn::Conv2d;
+  using torch::nn::Conv2dOptions;
+  int64_t width = 32;
+  if (config.decoder == "eqa") {
+    // EQA's classifier block: conv k x k -> 512, BN, ReLU, Dropout2d,
+    // conv 1x1 512 -> 512, BN, ReLU, Dropout2d. EQA's first conv is
+    // unpadded (10x10 -> 6x6 at 224); padded here like the encoder, so a
+    // 4x4 map at 64 keeps its side.
+    width = config.decoder_channels;
+    decoder_ = torch::nn::Sequential(
+        Conv2d(Conv2dOptions(in, width, config.kernel).padding(pad)), torch::nn::BatchNorm2d(width),
+        torch::nn::ReLU(), torch::nn::Dropout2d(),
+        Conv2d(Conv2dOptions(width, width, 1)), torch::nn::BatchNorm2d(width), torch::nn::ReLU(),
+        torch::nn::Dropout2d());
+    const int64_t outs[3] = {config.num_classes, 1, 3};
+    const char* names[3] = {"seg", "depth", "rgb"};
+    for (int h = 0; h < 3; ++h) {
+      skip2_[h] = register_module(std::string("skip2_") + names[h],
+                                  Conv2d(Conv2dOptions(config.channels[1], outs[h], 1)));
+      skip3_[h] = register_module(std::string("skip3_") + names[h],
+                                  Conv2d(Conv2dOptions(config.channels[2], outs[h], 1)));
+    }
+  } else {
+    // Two 3x3 conv layers on the feature map, then 1x1 heads and a
+    // bilinear upsample to the input size.
+    decoder_ = torch::nn::Sequential(Conv2d(Conv2dOptions(in, 32, 3).padding(1)), torch::nn::ReLU(),
+                                     Conv2d(Conv2dOptions(32, 32, 3).padding(1)), torch::nn::ReLU());
+  }
   register_module("decoder", decoder_);
-  seg_head_ = register_module("seg_head", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, config.num_classes, 1)));
-  depth_head_ = register_module("depth_head", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 1, 1)));
-  rgb_head_ = register_module("rgb_head", torch::nn::Conv2d(torch::nn::Conv2dOptions(32, 3, 1)));
+  seg_head_ = register_module("seg_head", Conv2d(Conv2dOptions(width, config.num_classes, 1)));
+  depth_head_ = register_module("depth_head", Conv2d(Conv2dOptions(width, 1, 1)));
+  rgb_head_ = register_module("rgb_head", Conv2d(Conv2dOptions(width, 3, 1)));
+}
+
+std::vector<torch::Tensor> MultitaskCnnImpl::EncoderBlocks(const torch::Tensor& rgb) {
+  std::vector<torch::Tensor> blocks;
+  torch::Tensor x = rgb;
+  size_t i = 0;
+  for (auto& m : *encoder_) {
+    x = m.forward(x);
+    if (++i % 4 == 0) blocks.push_back(x);
+  }
+  return blocks;
 }
 
 torch::Tensor MultitaskCnnImpl::EncodeMapUnfused(const torch::Tensor& rgb) {
@@ -170,18 +209,35 @@ torch::Tensor MultitaskCnnImpl::Encode(const torch::Tensor& rgb) {
 }
 
 CnnOutputs MultitaskCnnImpl::Forward(const torch::Tensor& rgb) {
-  const torch::Tensor h = decoder_->forward(EncodeMap(rgb));
   namespace F = torch::nn::functional;
-  auto up = [&](const torch::Tensor& t) {
+  auto up = [](const torch::Tensor& t, const torch::Tensor& like) {
     return F::interpolate(t, F::InterpolateFuncOptions()
-                                 .size(std::vector<int64_t>{rgb.size(2), rgb.size(3)})
+                                 .size(std::vector<int64_t>{like.size(2), like.size(3)})
                                  .mode(torch::kBilinear)
                                  .align_corners(false));
   };
   CnnOutputs out;
-  out.seg_logits = up(seg_head_->forward(h));
-  out.depth = torch::sigmoid(up(depth_head_->forward(h)));
-  out.rgb = torch::sigmoid(up(rgb_head_->forward(h)));
+  if (config_.decoder != "eqa") {
+    const torch::Tensor h = decoder_->forward(EncodeMap(rgb));
+    out.seg_logits = up(seg_head_->forward(h), rgb);
+    out.depth = torch::sigmoid(up(depth_head_->forward(h), rgb));
+    out.rgb = torch::sigmoid(up(rgb_head_->forward(h), rgb));
+    return out;
+  }
+  // EQA: score = up(head(classifier(block 4)), block 3) + skip3(block 3),
+  // then up(score, block 2) + skip2(block 2), then up to the input.
+  const std::vector<torch::Tensor> b = EncoderBlocks(rgb);
+  const torch::Tensor h = decoder_->forward(b[3]);
+  torch::nn::Conv2d* heads[3] = {&seg_head_, &depth_head_, &rgb_head_};
+  torch::Tensor score[3];
+  for (int k = 0; k < 3; ++k) {
+    torch::Tensor s = up((*heads[k])->forward(h), b[2]) + skip3_[k]->forward(b[2]);
+    s = up(s, b[1]) + skip2_[k]->forward(b[1]);
+    score[k] = up(s, rgb);
+  }
+  out.seg_logits = score[0];
+  out.depth = torch::sigmoid(score[1]);
+  out.rgb = torch::sigmoid(score[2]);
   return out;
 }
 

@@ -1,6 +1,10 @@
 // EQA's multitask perception CNN: a four-block convolutional encoder whose
 // flattened output is the image feature, and decoder heads for semantic
 // segmentation, depth and RGB reconstruction used only while pretraining.
+// Two decoders: "small" (two 3x3 convolutions on the last block, 1x1 heads,
+// one bilinear upsample) and "eqa" (EQA's: a classifier block of two
+// 512-channel convolutions with BatchNorm and Dropout2d, 1x1 heads, and
+// skip scores from the second and third blocks added while upsampling).
 #ifndef NMC_NN_CNN_H_
 #define NMC_NN_CNN_H_
 
@@ -8,6 +12,7 @@
 
 #include <cstdint>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "nmc/core/json_util.h"
@@ -23,6 +28,9 @@ struct CnnConfig {
   // (64 -> 4x4, 224 -> 14x14) and keeps EQA's four-block shape.
   bool padded = true;
   std::vector<int64_t> channels = {8, 16, 32, 32};
+  // "small" or "eqa" (see above); checkpoints without the field are "small".
+  std::string decoder = "small";
+  int decoder_channels = 512;  // "eqa": the classifier block's width (EQA: 512)
 };
 Json CnnConfigToJson(const CnnConfig& c);
 CnnConfig CnnConfigFromJson(const JsonReader& r);
@@ -68,8 +76,15 @@ class MultitaskCnnImpl : public torch::nn::Module {
   CnnConfig config_;
   int64_t feature_dim_ = 0;
   torch::nn::Sequential encoder_{nullptr};
+  // The encoder's four block outputs, [B, C_i, s_i, s_i] (unfused).
+  std::vector<torch::Tensor> EncoderBlocks(const torch::Tensor& rgb);
+
   torch::nn::Conv2d seg_head_{nullptr}, depth_head_{nullptr}, rgb_head_{nullptr};
   torch::nn::Sequential decoder_{nullptr};
+  // "eqa": 1x1 score convolutions on blocks 2 and 3, per head
+  // (segmentation, depth, RGB).
+  torch::nn::Conv2d skip2_[3] = {nullptr, nullptr, nullptr};
+  torch::nn::Conv2d skip3_[3] = {nullptr, nullptr, nullptr};
   // The folded encoder: weight and bias per block, and the (storage,
   // version) of every encoder tensor they were computed from.
   std::mutex folded_mu_;

@@ -199,6 +199,43 @@ TEST_F(NnTest, CnnOutputShapesAt64And224) {
   }
 }
 
+// EQA's decoder: the 512-channel classifier block and the skip scores from
+// blocks 2 and 3 reach every head (a loss on each head's output gives the
+// skip convolutions a gradient), the feature is the encoder's as before,
+// and Dropout2d makes training-mode outputs random but eval-mode ones not.
+TEST_F(NnTest, EqaDecoderShapesSkipsAndDropout) {
+  for (const bool padded : {true, false}) {
+    CnnConfig c;
+    c.decoder = "eqa";
+    c.decoder_channels = 24;  // EQA: 512; small for the test
+    c.padded = padded;
+    c.image_size = padded ? 64 : 224;
+    MultitaskCnn cnn(c);
+    const int s = c.image_size;
+    const torch::Tensor x = torch::rand({2, 3, s, s});
+    cnn->train();
+    const CnnOutputs out = cnn->Forward(x);
+    EXPECT_EQ(out.seg_logits.sizes(), (std::vector<int64_t>{2, 54, s, s}));
+    EXPECT_EQ(out.depth.sizes(), (std::vector<int64_t>{2, 1, s, s}));
+    EXPECT_EQ(out.rgb.sizes(), (std::vector<int64_t>{2, 3, s, s}));
+    (out.seg_logits.mean() + out.depth.mean() + out.rgb.mean()).backward();
+    int skips = 0;
+    for (const auto& p : cnn->named_parameters()) {
+      if (p.key().rfind("skip", 0) != 0) continue;
+      ++skips;
+      ASSERT_TRUE(p.value().grad().defined()) << p.key();
+      EXPECT_GT(p.value().grad().abs().sum().item<float>(), 0.f) << p.key();
+    }
+    EXPECT_EQ(skips, 12);  // 2 blocks x 3 heads x (weight, bias)
+    const CnnOutputs again = cnn->Forward(x);
+    EXPECT_FALSE(torch::allclose(again.depth, out.depth));  // Dropout2d
+    torch::NoGradGuard no_grad;
+    cnn->eval();
+    EXPECT_TRUE(torch::equal(cnn->Forward(x).depth, cnn->Forward(x).depth));
+    EXPECT_EQ(cnn->Encode(x).size(1), cnn->feature_dim());
+  }
+}
+
 TEST_F(NnTest, CnnConfigJsonRoundTrip) {
   CnnConfig c;
   c.image_size = 224;
@@ -216,6 +253,19 @@ TEST_F(NnTest, CnnConfigJsonRoundTrip) {
   Json small = j;
   small["image_size"] = 64;
   ExpectInputError([&] { CnnConfigFromJson(JsonReader(small, "cnn")); }, {"image_size"});
+  c.decoder = "eqa";
+  c.decoder_channels = 64;
+  const CnnConfig eqa = CnnConfigFromJson(JsonReader(CnnConfigToJson(c), "cnn"));
+  EXPECT_EQ(eqa.decoder, "eqa");
+  EXPECT_EQ(eqa.decoder_channels, 64);
+  // A checkpoint from before the field has the small decoder.
+  Json old = j;
+  old.erase("decoder");
+  old.erase("decoder_channels");
+  EXPECT_EQ(CnnConfigFromJson(JsonReader(old, "cnn")).decoder, "small");
+  Json bad = j;
+  bad["decoder"] = "unet";
+  ExpectInputError([&] { CnnConfigFromJson(JsonReader(bad, "cnn.json")); }, {"cnn.json", "decoder", "unet"});
 }
 
 // Largest absolute difference of two tensors.
@@ -511,6 +561,32 @@ TEST_F(NnTest, VqaConfigJsonRoundTrip) {
   Json bad = j;
   bad["hidden"] = 16;
   ExpectInputError([&] { VqaConfigFromJson(JsonReader(bad, "vqa")); }, {"hidden", "question_hidden"});
+  // A checkpoint from before EQA's transforms loads without them.
+  Json old = j;
+  old.erase("question_transforms");
+  EXPECT_FALSE(VqaConfigFromJson(JsonReader(old, "vqa")).question_transforms);
+}
+
+// EQA's question and image transforms: two more layers, dropout only in
+// training mode, attention still a distribution over the frames.
+TEST_F(NnTest, VqaQuestionTransforms) {
+  VqaConfig c = SmallVqa(20, 48, 7, 0.5);
+  VqaModel plain(c);
+  c.question_transforms = true;
+  VqaModel tr(c);
+  EXPECT_EQ(tr->parameters().size(), plain->parameters().size() + 4);
+  EXPECT_TRUE(VqaConfigFromJson(JsonReader(VqaConfigToJson(c), "vqa")).question_transforms);
+  const torch::Tensor feats = torch::rand({3, 5, 48});
+  const torch::Tensor tokens = torch::randint(1, 20, {3, 6}, torch::kLong);
+  const torch::Tensor lengths = torch::full({3}, 6, torch::kLong);
+  torch::NoGradGuard no_grad;
+  tr->eval();
+  const VqaOutputs a = tr->Forward(feats, tokens, lengths);
+  EXPECT_TRUE(torch::equal(a.logits, tr->Forward(feats, tokens, lengths).logits));
+  EXPECT_EQ(a.logits.sizes(), (std::vector<int64_t>{3, 7}));
+  EXPECT_TRUE(torch::allclose(a.attention.sum(1), torch::ones({3})));
+  tr->train();
+  EXPECT_FALSE(torch::allclose(tr->Forward(feats, tokens, lengths).logits, a.logits));
 }
 
 // --- Checkpoints ------------------------------------------------------------

@@ -39,6 +39,13 @@ RecurrentOutput RunGru(torch::nn::GRU& gru, torch::nn::Linear& policy, torch::nn
   return o;
 }
 
+// relu(fc(image)) with the configured dropout in training mode.
+torch::Tensor ImageLayer(torch::nn::Linear& fc, const torch::Tensor& image, double dropout,
+                         bool training) {
+  const torch::Tensor x = torch::relu(fc->forward(image));
+  return dropout > 0 ? torch::dropout(x, dropout, training) : x;
+}
+
 }  // namespace
 
 PolicyConfig PolicyPreset(const std::string& name) {
@@ -61,7 +68,9 @@ Json PolicyConfigToJson(const PolicyConfig& c) {
           {"controller_hidden", c.controller_hidden},
           {"master_question", QuestionToJson(c.master_question)},
           {"pacman_question", QuestionToJson(c.pacman_question)},
-          {"pacman_max_repeats", c.pacman_max_repeats}};
+          {"pacman_max_repeats", c.pacman_max_repeats},
+          {"image_dropout", c.image_dropout},
+          {"pacman_question_transform", c.pacman_question_transform}};
 }
 
 PolicyConfig PolicyConfigFromJson(const JsonReader& r) {
@@ -77,6 +86,15 @@ PolicyConfig PolicyConfigFromJson(const JsonReader& r) {
       QuestionFromJson(f, &c.pacman_question);
       continue;
     }
+    if (k == "image_dropout") {
+      c.image_dropout = f.GetDouble();
+      if (!(c.image_dropout >= 0 && c.image_dropout < 1)) f.Fail("must be in [0, 1)");
+      continue;
+    }
+    if (k == "pacman_question_transform") {
+      c.pacman_question_transform = f.GetBool();
+      continue;
+    }
     const int64_t v = f.GetIntIn(1, k == "pacman_max_repeats" ? 1000 : nn::kMaxWidth);
     if (k == "image_dim") c.image_dim = v;
     else if (k == "image_embed") c.image_embed = static_cast<int>(v);
@@ -88,6 +106,8 @@ PolicyConfig PolicyConfigFromJson(const JsonReader& r) {
     else if (k == "pacman_max_repeats") c.pacman_max_repeats = static_cast<int>(v);
     else f.Fail("unknown policy setting");
   }
+  if (!r.Has("image_dropout")) c.image_dropout = 0;
+  if (!r.Has("pacman_question_transform")) c.pacman_question_transform = false;
   return c;
 }
 
@@ -113,14 +133,15 @@ RecurrentOutput MasterPolicyImpl::Forward(const torch::Tensor& question,
                                           const torch::Tensor& h0) {
   const int64_t t = image.size(1);
   const torch::Tensor x = torch::cat(
-      {question.unsqueeze(1).expand({-1, t, -1}), torch::relu(image_fc_->forward(image)),
+      {question.unsqueeze(1).expand({-1, t, -1}),
+       ImageLayer(image_fc_, image, config_.image_dropout, is_training()),
        subgoal_embed_->forward(prev_subgoal)},
       -1);
   return RunGru(gru_, policy_, value_, x, h0);
 }
 
 TaskPolicyImpl::TaskPolicyImpl(const PolicyConfig& c, int num_arguments)
-    : num_arguments_(num_arguments) {
+    : num_arguments_(num_arguments), image_dropout_(c.image_dropout) {
   image_fc_ = register_module("image_fc", torch::nn::Linear(c.image_dim, c.image_embed));
   action_embed_ =
       register_module("action_embed", torch::nn::Embedding(kNumActions + 1, c.action_embed));
@@ -138,8 +159,8 @@ RecurrentOutput TaskPolicyImpl::Forward(const torch::Tensor& image,
                                         const torch::Tensor& h0) {
   const int64_t t = image.size(1);
   const torch::Tensor x = torch::cat(
-      {torch::relu(image_fc_->forward(image)), action_embed_->forward(prev_action),
-       argument_embed_->forward(argument).unsqueeze(1).expand({-1, t, -1})},
+      {ImageLayer(image_fc_, image, image_dropout_, is_training()),
+       action_embed_->forward(prev_action), argument_embed_->forward(argument).unsqueeze(1).expand({-1, t, -1})},
       -1);
   return RunGru(gru_, policy_, value_, x, h0);
 }
@@ -163,18 +184,28 @@ PacmanImpl::PacmanImpl(const PolicyConfig& c) : config_(c) {
       "control_fc",
       torch::nn::Linear(c.image_embed + c.action_embed + c.hidden, c.controller_hidden));
   control_out_ = register_module("control_out", torch::nn::Linear(c.controller_hidden, 2));
+  if (c.pacman_question_transform) {
+    const int64_t q = c.pacman_question.hidden;
+    question_fc_ = register_module("question_fc", torch::nn::Linear(q, q));
+  }
 }
 
 torch::Tensor PacmanImpl::EncodeQuestion(const torch::Tensor& tokens,
                                          const torch::Tensor& lengths) {
-  return question_->Forward(tokens, lengths);
+  const torch::Tensor q = question_->Forward(tokens, lengths);
+  if (!config_.pacman_question_transform) return q;
+  return torch::dropout(torch::relu(question_fc_->forward(q)), 0.5, is_training());  // EQA's ques_tr
+}
+
+torch::Tensor PacmanImpl::Image(const torch::Tensor& image) {
+  return ImageLayer(image_fc_, image, config_.image_dropout, is_training());
 }
 
 RecurrentOutput PacmanImpl::Plan(const torch::Tensor& question, const torch::Tensor& image,
                                  const torch::Tensor& prev_action, const torch::Tensor& h0) {
   const int64_t t = image.size(1);
   const torch::Tensor x =
-      torch::cat({torch::relu(image_fc_->forward(image)), question.unsqueeze(1).expand({-1, t, -1}),
+      torch::cat({Image(image), question.unsqueeze(1).expand({-1, t, -1}),
                   action_embed_->forward(prev_action)},
                  -1);
   return RunGru(gru_, policy_, value_, x, h0);
@@ -183,7 +214,7 @@ RecurrentOutput PacmanImpl::Plan(const torch::Tensor& question, const torch::Ten
 torch::Tensor PacmanImpl::Control(const torch::Tensor& image, const torch::Tensor& action,
                                   const torch::Tensor& planner_state) {
   const torch::Tensor x = torch::cat(
-      {torch::relu(image_fc_->forward(image)), action_embed_->forward(action), planner_state}, -1);
+      {Image(image), action_embed_->forward(action), planner_state}, -1);
   return control_out_->forward(torch::relu(control_fc_->forward(x)));
 }
 

@@ -40,12 +40,21 @@ struct PolicyConfig {
   QuestionEncoderConfig master_question{100, 64, 128, 2};  // paper: 128
   QuestionEncoderConfig pacman_question{100, 64, 64, 2};   // EQA: 64
   int pacman_max_repeats = 5;  // a planner action is repeated at most this often
+  // Dropout on every policy's image layer (image_fc -> ReLU -> dropout), as
+  // EQA's cnn_fc_layer (EQA: 0.5). Active in training mode only: behaviour
+  // cloning; reinforcement learning runs its policies in eval mode.
+  double image_dropout = 0;
+  // EQA's PACMAN question transform: question encoding -> Linear -> ReLU ->
+  // dropout 0.5 before the planner sees it.
+  bool pacman_question_transform = false;
 };
 // "cpu" (the default above: hidden 256) or "paper" (hidden 1024). Throws
 // InputError for another name.
 PolicyConfig PolicyPreset(const std::string& name);
 Json PolicyConfigToJson(const PolicyConfig& c);
-// Missing fields keep their defaults; unknown ones are an error.
+// Missing fields keep their defaults, except image_dropout and
+// pacman_question_transform, which are off when missing (checkpoints from
+// before they existed); unknown fields are an error.
 PolicyConfig PolicyConfigFromJson(const JsonReader& r);
 
 // One recurrent pass: outputs at every step and the final hidden state.
@@ -91,6 +100,7 @@ class TaskPolicyImpl : public torch::nn::Module {
 
  private:
   int num_arguments_;
+  double image_dropout_;
   torch::nn::Linear image_fc_{nullptr}, policy_{nullptr}, value_{nullptr};
   torch::nn::Embedding action_embed_{nullptr}, argument_embed_{nullptr};
   torch::nn::GRU gru_{nullptr};
@@ -130,10 +140,13 @@ class PacmanImpl : public torch::nn::Module {
   const PolicyConfig& config() const { return config_; }
 
  private:
+  torch::Tensor Image(const torch::Tensor& image);
+
   PolicyConfig config_;
   QuestionEncoder question_{nullptr};
   torch::nn::Linear image_fc_{nullptr}, policy_{nullptr}, value_{nullptr};
   torch::nn::Linear control_fc_{nullptr}, control_out_{nullptr};
+  torch::nn::Linear question_fc_{nullptr};  // pacman_question_transform
   torch::nn::Embedding action_embed_{nullptr};
   torch::nn::GRU gru_{nullptr};
 };

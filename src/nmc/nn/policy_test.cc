@@ -106,5 +106,46 @@ TEST(PolicyTest, PresetsAndConfigRoundTrip) {
   ExpectInputError([&] { PolicyConfigFromJson(JsonReader(bad, "cfg.json")); }, {"cfg.json", "hidden", "[1, 16384]"});
 }
 
+// EQA's dropout on the image layer and PACMAN's question transform: random
+// in training mode only, off when a checkpoint's config lacks them.
+TEST(PolicyTest, ImageDropoutAndPacmanQuestionTransform) {
+  PolicyConfig c = Small();
+  c.image_dropout = 0.5;
+  c.pacman_question_transform = true;
+  const Json j = PolicyConfigToJson(c);
+  const PolicyConfig back = PolicyConfigFromJson(JsonReader(j, "test"));
+  EXPECT_DOUBLE_EQ(back.image_dropout, 0.5);
+  EXPECT_TRUE(back.pacman_question_transform);
+  Json old = j;
+  old.erase("image_dropout");
+  old.erase("pacman_question_transform");
+  const PolicyConfig off = PolicyConfigFromJson(JsonReader(old, "test"));
+  EXPECT_DOUBLE_EQ(off.image_dropout, 0);
+  EXPECT_FALSE(off.pacman_question_transform);
+  Json bad = j;
+  bad["image_dropout"] = 1.0;
+  ExpectInputError([&] { PolicyConfigFromJson(JsonReader(bad, "cfg.json")); }, {"cfg.json", "image_dropout"});
+
+  EXPECT_EQ(Pacman(c)->parameters().size(), Pacman(Small())->parameters().size() + 2);
+  SubPolicies sub(c);
+  Pacman pac(c);
+  const torch::Tensor image = torch::rand({2, 3, 40});
+  const torch::Tensor prev = torch::full({2, 3}, kStartAction, torch::kLong);
+  const torch::Tensor arg = torch::zeros({2}, torch::kLong);
+  const torch::Tensor lengths = torch::full({2}, 6, torch::kLong);
+  const torch::Tensor tokens = Tokens(2);
+  torch::NoGradGuard no_grad;
+  for (const bool training : {false, true}) {
+    sub->train(training);
+    pac->train(training);
+    const torch::Tensor s1 = sub->task(2)->Forward(image, prev, arg).logits;
+    const torch::Tensor s2 = sub->task(2)->Forward(image, prev, arg).logits;
+    const torch::Tensor q1 = pac->EncodeQuestion(tokens, lengths);
+    const torch::Tensor q2 = pac->EncodeQuestion(tokens, lengths);
+    EXPECT_EQ(torch::equal(s1, s2), !training);
+    EXPECT_EQ(torch::equal(q1, q2), !training);
+  }
+}
+
 }  // namespace
 }  // namespace nmc::nn

@@ -26,7 +26,7 @@ Json VqaConfigToJson(const VqaConfig& c) {
           {"question_hidden", c.question.hidden}, {"question_layers", c.question.layers},
           {"image_dim", c.image_dim},             {"frames", c.frames},
           {"hidden", c.hidden},                   {"num_answers", c.num_answers},
-          {"dropout", c.dropout}};
+          {"dropout", c.dropout},             {"question_transforms", c.question_transforms}};
 }
 
 VqaConfig VqaConfigFromJson(const JsonReader& r) {
@@ -40,6 +40,7 @@ VqaConfig VqaConfigFromJson(const JsonReader& r) {
   c.hidden = r.IntIn("hidden", 1, kMaxWidth);
   c.num_answers = r.IntIn("num_answers", 1, kMaxVocab);
   c.dropout = r.Double("dropout");
+  c.question_transforms = r.Has("question_transforms") && r.Bool("question_transforms");
   if (c.question.hidden != c.hidden)
     r.Field("hidden").Fail("must equal question_hidden (the answer MLP multiplies them)");
   return c;
@@ -54,6 +55,10 @@ VqaModelImpl::VqaModelImpl(const VqaConfig& c) : config_(c) {
   hidden_fc_ = register_module("hidden_fc", torch::nn::Linear(c.hidden, c.hidden));
   hidden_drop_ = register_module("hidden_drop", torch::nn::Dropout(c.dropout));
   out_fc_ = register_module("out_fc", torch::nn::Linear(c.hidden, c.num_answers));
+  if (c.question_transforms) {
+    question_tr_ = register_module("question_tr", torch::nn::Linear(c.hidden, c.hidden));
+    image_tr_ = register_module("image_tr", torch::nn::Linear(c.hidden, c.hidden));
+  }
 }
 
 VqaOutputs VqaModelImpl::Forward(const torch::Tensor& features,
@@ -61,12 +66,22 @@ VqaOutputs VqaModelImpl::Forward(const torch::Tensor& features,
                                  const torch::Tensor& lengths) {
   const torch::Tensor q = question_->Forward(tokens, lengths);            // [B, H]
   const torch::Tensor img = image_drop_->forward(torch::relu(image_fc_->forward(features)));  // [B, K, H]
-  const torch::Tensor qk = q.unsqueeze(1).expand_as(img);
-  const torch::Tensor scores = attend_->forward(torch::tanh(torch::cat({qk, img}, 2))).squeeze(2);
+  const bool tr = config_.question_transforms;
+  const double p = config_.dropout;
+  const bool training = is_training();
+  // EQA: the attention reads the transformed question and frames; the
+  // answer MLP the untransformed ones.
+  const torch::Tensor qa = tr ? torch::dropout(question_tr_->forward(q), p, training) : q;
+  const torch::Tensor ia = tr ? torch::dropout(image_tr_->forward(img), p, training) : img;
+  torch::Tensor joint = torch::tanh(torch::cat({qa.unsqueeze(1).expand_as(ia), ia}, 2));
+  if (tr) joint = torch::dropout(joint, p, training);
+  const torch::Tensor scores = attend_->forward(joint).squeeze(2);
   VqaOutputs out;
   out.attention = torch::softmax(scores, 1);                              // [B, K]
   const torch::Tensor attended = (out.attention.unsqueeze(2) * img).sum(1);  // [B, H]
-  const torch::Tensor h = hidden_drop_->forward(torch::relu(hidden_fc_->forward(q * attended)));
+  torch::Tensor mul = q * attended;
+  if (tr) mul = torch::dropout(mul, p, training);
+  const torch::Tensor h = hidden_drop_->forward(torch::relu(hidden_fc_->forward(mul)));
   out.logits = out_fc_->forward(h);
   return out;
 }

@@ -44,6 +44,10 @@ struct VqaConfig {
   int hidden = 64;
   int num_answers = 30;
   double dropout = 0.5;
+  // EQA's transforms: question and image each through Linear + dropout
+  // before the attention, dropout after its tanh, and dropout on the answer
+  // MLP's input. Off in checkpoints without the field.
+  bool question_transforms = false;
 };
 Json VqaConfigToJson(const VqaConfig& c);
 VqaConfig VqaConfigFromJson(const JsonReader& r);
@@ -66,6 +70,7 @@ class VqaModelImpl : public torch::nn::Module {
   QuestionEncoder question_{nullptr};
   torch::nn::Linear image_fc_{nullptr}, attend_{nullptr}, hidden_fc_{nullptr}, out_fc_{nullptr};
   torch::nn::Dropout image_drop_{nullptr}, hidden_drop_{nullptr};
+  torch::nn::Linear question_tr_{nullptr}, image_tr_{nullptr};  // question_transforms
 };
 TORCH_MODULE(VqaModel);
 

@@ -445,7 +445,9 @@ class Trainer {
     const auto t1 = Clock::now();
     int64_t taken = 0;
     for (const eval::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
-    module_->train();
+    // Eval mode for the update too: the policies' only mode-dependent
+    // layers are BC's dropout, and the update must score the actions with
+    // the policy that sampled them.
     Json h = model_ == RlModel::kPacman ? PacmanUpdate(specs, traces, steps)
                                         : ActorCriticUpdate(specs, traces, steps);
     state_.env_steps += taken;

@@ -13,7 +13,7 @@ namespace nmc::train {
 Json VqaTrainConfigToJson(const VqaTrainConfig& c) {
   return {{"epochs", c.epochs}, {"batch", c.batch},   {"lr", c.lr},
           {"frames", c.frames}, {"threads", c.threads}, {"checkpoint_every", c.checkpoint_every},
-          {"seed", c.seed}};
+          {"seed", c.seed}, {"question_transforms", c.question_transforms}};
 }
 
 VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
@@ -28,6 +28,7 @@ VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
     else if (k == "threads") c.threads = f.GetIntIn(1, 256);
     else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
     else if (k == "seed") c.seed = f.GetUint64();
+    else if (k == "question_transforms") c.question_transforms = f.GetBool();
     else f.Fail("unknown VQA training setting");
   }
   if (c.batch < 1 || c.epochs < 0 || c.frames < 1 || !(c.lr > 0))
@@ -181,6 +182,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   mc.image_dim = cnn->feature_dim();
   mc.frames = cfg.frames;
   mc.num_answers = data.answers.size();
+  mc.question_transforms = cfg.question_transforms;
   nn::VqaModel model(mc);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
   // Periodic (resumable) state lives in <ckpt>.last; the best epoch in ckpt.

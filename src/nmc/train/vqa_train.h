@@ -22,6 +22,7 @@ struct VqaTrainConfig {
   int threads = 2;
   int checkpoint_every = 5;  // epochs
   uint64_t seed = 1;
+  bool question_transforms = false;  // nn::VqaConfig::question_transforms (EQA's)
 };
 Json VqaTrainConfigToJson(const VqaTrainConfig& c);
 VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r);
