@@ -5,7 +5,9 @@
 #    are allowed and cleaned up by the next write);
 #  - after the rerun: the job resumed and finished, and in single-thread
 #    mode its final artefacts equal an uninterrupted run's (dataset files
-#    byte for byte; checkpoints tensor for tensor).
+#    byte for byte; checkpoints tensor for tensor);
+#  - a training job run again once finished trains nothing and keeps the
+#    report (<checkpoint>.json) of the run that did the work.
 #   scripts/crashtest.sh [TRIALS] [JOBS...]
 # TRIALS (default 2) runs per job, each killed twice before it may finish;
 # JOBS from: data cnn vqa bc rl (default all). Prints a JSON line per job
@@ -68,6 +70,13 @@ for job in $jobs_wanted; do
   $(job_cmd "$job" "$ref") >"$ref.log" 2>&1
   secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
   want=$(fingerprint "$job" "$ref")
+  kept=true
+  case "$job" in cnn) ck=cnn ;; vqa) ck=vqa ;; bc) ck=sub ;; rl) ck=rl ;; *) ck="" ;; esac
+  if [ -n "$ck" ]; then
+    before=$(sha256sum < "$ref/$ck.ckpt.json")
+    $(job_cmd "$job" "$ref") >"$ref.rerun.log" 2>&1 || kept=false
+    [ "$(sha256sum < "$ref/$ck.ckpt.json")" = "$before" ] && grep -q "already trained" "$ref.rerun.log" || kept=false
+  fi
   kills=0 resumed=0 damaged=0 equal=0 diffs=""
   for trial in $(seq 1 "$trials"); do
     dir="$work/${job}_$trial"
@@ -91,16 +100,16 @@ for job in $jobs_wanted; do
     if [ "$job" = rl ]; then diffs="$diffs $(max_weight_diff "$ref" "$dir")"; fi
   done
   if [ "$job" = rl ]; then
-    ok=$([ "$resumed" -eq "$trials" ] && [ "$damaged" -eq 0 ] && echo true || echo false)
+    ok=$([ "$resumed" -eq "$trials" ] && [ "$damaged" -eq 0 ] && [ "$kept" = true ] && echo true || echo false)
     extra=", \"max_weight_diff_per_trial\": [$(echo $diffs | tr ' ' ',')]"
   else
-    ok=$([ "$resumed" -eq "$trials" ] && [ "$damaged" -eq 0 ] && [ "$equal" -eq "$trials" ] && echo true || echo false)
+    ok=$([ "$resumed" -eq "$trials" ] && [ "$damaged" -eq 0 ] && [ "$equal" -eq "$trials" ] && [ "$kept" = true ] && echo true || echo false)
     extra=""
   fi
   [ "$ok" = true ] || total_fail=$((total_fail + 1))
   total_kills=$((total_kills + kills))
   total_damaged=$((total_damaged + damaged))
-  echo "{\"job\": \"$job\", \"uninterrupted_s\": $secs, \"trials\": $trials, \"kills\": $kills, \"resumed\": $resumed, \"damaged_checks\": $damaged, \"equal_to_uninterrupted\": $equal$extra, \"ok\": $ok}"
+  echo "{\"job\": \"$job\", \"uninterrupted_s\": $secs, \"trials\": $trials, \"kills\": $kills, \"resumed\": $resumed, \"damaged_checks\": $damaged, \"equal_to_uninterrupted\": $equal, \"rerun_kept_report\": $kept$extra, \"ok\": $ok}"
 done
 echo "crashtest: $total_kills kills, $total_damaged damaged-file checks, $total_fail job(s) failing; logs in $work"
 [ "$total_fail" -eq 0 ]

@@ -1,5 +1,6 @@
 #include "apps/nmc/common.h"
 
+#include <cstdio>
 #include <filesystem>
 
 #include "nmc/core/file_io.h"
@@ -83,6 +84,13 @@ void CheckOutPath(const std::string& path, const std::string& flag) {
   CheckOutputFile(path, flag);
   const std::filesystem::path p(path);
   CheckWritableDir(p.has_parent_path() ? p.parent_path().string() : ".", flag);
+}
+
+bool KeepFinishedReport(const std::string& checkpoint, bool finished) {
+  if (!finished || !std::filesystem::exists(checkpoint + ".json")) return false;
+  std::printf("%s: already trained to its settings' length; kept %s.json (--fresh retrains)\n",
+              checkpoint.c_str(), checkpoint.c_str());
+  return true;
 }
 
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,

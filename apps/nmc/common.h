@@ -43,6 +43,12 @@ void ApplySetOverrides(Json* j, const std::vector<std::string>& sets);
 // naming `flag`.
 void CheckOutPath(const std::string& path, const std::string& flag);
 
+// Training commands resume, so re-running a finished one trains nothing.
+// True (after saying so) when `finished` and `<checkpoint>.json` exists:
+// the caller then keeps that report of the run that did the work instead
+// of overwriting it with a no-op's timing.
+bool KeepFinishedReport(const std::string& checkpoint, bool finished);
+
 // Loads a house file, or generates the house of `seed` when path is empty.
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings);

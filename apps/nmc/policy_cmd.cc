@@ -115,6 +115,9 @@ void RegisterPolicyCommands(CLI::App* app) {
       Json cj = train::BcConfigToJson(defaults);
       ApplySetOverrides(&cj, *sets);
       const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
+      if (KeepFinishedReport(path, !*fresh && std::filesystem::exists(path) &&
+                                       nn::CheckpointReached(path + ".last", "epoch", cfg.epochs)))
+        return;
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
       const train::BcReport r = train::TrainBc(d, train::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
@@ -168,6 +171,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
       const train::RlReport r = train::TrainRl(d, train::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
+      if (KeepFinishedReport(path, !r.trained)) return;
       Json report = r.ToJson();
       report["config"] = train::RlConfigToJson(cfg);
       report["evaluations"] = r.history;

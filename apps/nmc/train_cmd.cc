@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <memory>
 
 #include "apps/nmc/commands.h"
@@ -12,6 +13,7 @@
 #include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/stats.h"
+#include "nmc/nn/checkpoint.h"
 #include "nmc/train/cnn_train.h"
 #include "nmc/train/features.h"
 #include "nmc/train/rl.h"
@@ -92,6 +94,7 @@ void RegisterTrainCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       const Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
+      if (KeepFinishedReport(*out, !*fresh && nn::CheckpointReached(*out, "step", cfg.steps))) return;
       const auto t0 = Clock::now();
       const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -144,6 +147,9 @@ void RegisterTrainCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
+      if (KeepFinishedReport(*out, !*fresh && std::filesystem::exists(*out) &&
+                                       nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs)))
+        return;
       const auto t0 = Clock::now();
       const train::VqaReport r = train::TrainVqa(d, train::LoadCnn(*cnn), cfg, *out, !*fresh, true);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();

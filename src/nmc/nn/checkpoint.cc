@@ -1,5 +1,7 @@
 #include "nmc/nn/checkpoint.h"
 
+#include <filesystem>
+
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -168,6 +170,12 @@ std::string StripOptimizer(const std::string& bytes, const std::string& source) 
 
 Checkpoint ReadCheckpointHeader(const std::string& path) {
   return Parse(ReadFile(path), path).meta;
+}
+
+bool CheckpointReached(const std::string& path, const std::string& key, int64_t target) {
+  if (!std::filesystem::exists(path)) return false;
+  const Json& state = ReadCheckpointHeader(path).state;
+  return state.contains(key) && state[key].is_number_integer() && state[key].get<int64_t>() >= target;
 }
 
 Checkpoint ParseCheckpointHeader(const std::string& bytes, const std::string& source) {

@@ -36,6 +36,11 @@ void SaveCheckpoint(const std::string& path, const torch::nn::Module& module,
 // path on a damaged or foreign file.
 Checkpoint ReadCheckpointHeader(const std::string& path);
 
+// True when `path` exists and its training state's integer `key` ("step",
+// "epoch") is at least `target`: a finished run that resuming would not
+// train any further.
+bool CheckpointReached(const std::string& path, const std::string& key, int64_t target);
+
 // Loads `path` into `module`: the kind must be `kind` and every parameter
 // and buffer must match by name, dtype and shape (else InputError naming the
 // path and the tensor). Returns the header.

@@ -856,6 +856,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   rep.updates = st.updates;
   rep.seconds = Since(t0);
   rep.steps_per_s = rep.seconds > 0 ? (st.env_steps - start_steps) / rep.seconds : 0;
+  rep.trained = st.env_steps > start_steps;
   rep.history = st.evaluations;
   return rep;
 }

@@ -83,6 +83,7 @@ struct RlReport {
   int updates = 0;
   double seconds = 0;        // this process's training time
   double steps_per_s = 0;    // env steps per second, learning included
+  bool trained = false;      // this process took env steps (false: the run was finished)
   Json history;              // per update and per evaluation
   Json ToJson() const;
 };
