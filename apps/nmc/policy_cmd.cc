@@ -111,7 +111,15 @@ void RegisterPolicyCommands(CLI::App* app) {
       CheckOutPath(path, "--out");
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
-      if (m == train::BcModel::kPacman) defaults.batch = 20;  // EQA
+      // Per model, from the small-preset ablation (README, "Closer to EQA's
+      // models"): EQA's batch and question transform for PACMAN, EQA's
+      // image dropout for the master (not for the sub-policies or PACMAN,
+      // where it did not help).
+      if (m == train::BcModel::kPacman) {
+        defaults.batch = 20;
+        defaults.policy.pacman_question_transform = true;
+      }
+      if (m == train::BcModel::kMaster) defaults.policy.image_dropout = 0.5;
       Json cj = train::BcConfigToJson(defaults);
       ApplySetOverrides(&cj, *sets);
       const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));

@@ -92,8 +92,9 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->callback([=] {
       CheckOutPath(*out, "--out");
       const eqa::Dataset d = eqa::LoadDataset(*data);
-      const Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
+      Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
+      cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
       if (KeepFinishedReport(*out, !*fresh && nn::CheckpointReached(*out, "step", cfg.steps))) return;
       const auto t0 = Clock::now();
       const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true);

@@ -5,6 +5,7 @@
 #include "nmc/core/check.h"
 #include "nmc/core/image.h"
 #include "nmc/core/progress.h"
+#include "nmc/core/rng.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/render/renderer.h"
 
@@ -154,6 +155,9 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
   bar.Add(step);
   while (step < cfg.steps) {
     const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch);
+    // Per step, so that a resumed run draws the EQA decoder's Dropout2d
+    // masks as an uninterrupted one does.
+    torch::manual_seed(DeriveSeed(cfg.seed, 0xC7Bu + static_cast<uint64_t>(step)));
     opt.zero_grad();
     const torch::Tensor loss = Loss(cnn->Forward(b.rgb), b, cfg);
     loss.backward();
