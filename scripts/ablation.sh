@@ -53,7 +53,8 @@ vqa() {  # vqa NAME DATA CNN [SET...]
     --json "$o/vqa_${name}_eval.json"
 }
 
-# Baselines (the pipeline's settings) with this binary.
+# Baselines (the pipeline's settings) with this binary; the CNN is SMALL's.
+cp "$small/cnn.ckpt.json" "$o/cnn_base.ckpt.json"
 vqa base "$d" "$cnn"
 sub base "$d" "$cnn"
 t bc_pac_base "$n" train bc --data "$d" --cnn "$cnn" --model pacman --out "$o/pac_base.ckpt"

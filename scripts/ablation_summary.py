@@ -59,7 +59,10 @@ print("BC 15 epochs). Small splits: rates carry their counts and 95% Wilson inte
 print("## CNN (validation frames)\n")
 print("| CNN | steps | pixel acc | mIoU | depth err (m) | rgb err | loss | s / 100 steps (idle) |")
 print("|---|---|---|---|---|---|---|---|")
-for name, path, cost in (("64, small decoder (baseline)", f"{small}/cnn.ckpt.json", "base"),
+base_cnn = f"{out}/cnn_base.ckpt.json"  # scripts/ablation.sh copies SMALL's report here
+if not os.path.exists(base_cnn):
+    base_cnn = f"{small}/cnn.ckpt.json"
+for name, path, cost in (("64, small decoder (baseline)", base_cnn, "base"),
                          ("64, EQA decoder", f"{out}/cnn_eqa.ckpt.json", "eqa"),
                          ("64, small decoder", f"{out}/cnn_64s1600.ckpt.json", "base"),
                          ("128, small decoder", f"{out}/cnn_128.ckpt.json", "128")):
