@@ -5,9 +5,10 @@ Every rate comes with its count and a 95% Wilson interval (success rates,
 VQA accuracy); PACMAN's Table 1 rows with their bootstrap intervals and the
 paired differences that `nmc eval compare` wrote (OUT/compare_*.json)."""
 import json
-import math
 import os
 import sys
+
+from wilson import wilson_cell
 
 out = sys.argv[1]
 small = sys.argv[2] if len(sys.argv) > 2 else "out/small"
@@ -23,12 +24,7 @@ def load(path):
 
 def wilson(p, n):
     """95% Wilson interval of a rate p (0..1) over n trials, in percent."""
-    if not n:
-        return "-"
-    z = 1.96
-    c = (p + z * z / (2 * n)) / (1 + z * z / n)
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / (1 + z * z / n)
-    return f"{100 * p:.1f} [{100 * (c - h):.1f}, {100 * (c + h):.1f}]"
+    return wilson_cell(p, n) if n else "-"
 
 
 times = {}

@@ -11,18 +11,9 @@ end within 1 m and 2 m of the target (dT), each with its episode count and a
 the ceiling the answering model reaches from the expert's last frames.
 """
 import json
-import math
 import sys
 
-
-def wilson(k, n, z=1.96):
-    if n == 0:
-        return float("nan"), float("nan")
-    p = k / n
-    d = 1 + z * z / n
-    c = (p + z * z / (2 * n)) / d
-    h = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
-    return 100 * (c - h), 100 * (c + h)
+from wilson import wilson_cell
 
 
 def cell(correct, mask):
@@ -30,9 +21,7 @@ def cell(correct, mask):
     n = len(picked)
     if n == 0:
         return "- (0)"
-    k = sum(picked)
-    lo, hi = wilson(k, n)
-    return f"{100 * k / n:.1f} [{lo:.1f}, {hi:.1f}] ({n})"
+    return f"{wilson_cell(sum(picked) / n, n)} ({n})"
 
 
 def main(argv):
