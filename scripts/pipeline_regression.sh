@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The refactoring guard (docs/architecture.md): runs scripts/pipeline.sh on
+# the tiny preset with short training lengths from a fixed seed and compares
+# every checkpoint's tensors and every JSON result (Table 1's episodes, the
+# traces, the reports without their timings) with the record committed in
+# results/regression/pipeline_tiny.json (scripts/pipeline_digest.py).
+#   scripts/pipeline_regression.sh            run and check (ctest pipeline.regression)
+#   scripts/pipeline_regression.sh --record   run and write the record
+# A difference means a change altered what the pipeline computes: either a
+# bug, or an intended change of results, which then records anew and says
+# so in its commit.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+record=results/regression/pipeline_tiny.json
+work="${NMC_REGRESSION_DIR:-$(mktemp -d /tmp/nmc-regression.XXXXXX)}"
+mkdir -p "$work"
+trap '[ -n "${NMC_REGRESSION_DIR:-}" ] || rm -rf "$work"' EXIT
+export CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
+  PACMAN_RL_STEPS=2000 RL_SEEDS=1
+export OMP_WAIT_POLICY=PASSIVE
+scripts/pipeline.sh tiny "$work/tiny" > "$work/pipeline.log" 2>&1 ||
+  { tail -30 "$work/pipeline.log"; echo "pipeline_regression: the pipeline failed" >&2; exit 1; }
+if [ "${1:-}" = "--record" ]; then
+  mkdir -p "$(dirname "$record")"
+  scripts/pipeline_digest.py record "$work/tiny" > "$record.tmp"
+  mv "$record.tmp" "$record"
+  echo "pipeline_regression: recorded $(grep -c '"' "$record") lines in $record"
+else
+  scripts/pipeline_digest.py check "$record" "$work/tiny"
+fi
