@@ -10,7 +10,8 @@ What is digested, for every file under DIR:
     header holds timings and is left out; scripts/crashcheck.py parses it);
   * JSON files: the document with every timing field removed (keys named
     seconds, *_seconds, *_s, *per_s, wall*, date*, machine, cpu, code*,
-    binary*), dumped canonically;
+    binary*, and checkpoint checksums, fnv1a64) and the run's directory replaced by <run> in every string,
+    dumped canonically;
   * everything else (PNG plots, HTML, text tables) is not compared: plots
     and pages embed timings and versions.
 Table 1's episodes (eval/table1.json) and every trace file are JSON, so
@@ -26,18 +27,23 @@ import sys
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import crashcheck  # noqa: E402  (the checkpoint parser)
 
-TIMING = re.compile(r"^(seconds|.*_seconds|.*_s|.*per_s|wall.*|date.*|machine|cpu.*|code.*|binary.*)$")
+# fnv1a64: a checkpoint file's checksum, which covers its header's timings
+# (the tensors are compared through the checkpoint itself).
+TIMING = re.compile(r"^(seconds|.*_seconds|.*_s|.*per_s|wall.*|date.*|machine|cpu.*|code.*|binary.*|fnv1a64)$")
 
 
-def strip_timings(j):
+def strip_timings(j, root):
+    """`j` without timing fields, with the run's directory written <run>."""
     if isinstance(j, dict):
-        return {k: strip_timings(v) for k, v in j.items() if not TIMING.match(k)}
+        return {k: strip_timings(v, root) for k, v in j.items() if not TIMING.match(k)}
     if isinstance(j, list):
-        return [strip_timings(v) for v in j]
+        return [strip_timings(v, root) for v in j]
+    if isinstance(j, str):
+        return j.replace(root, "<run>")
     return j
 
 
-def digest_file(path):
+def digest_file(path, root):
     """The digest of one file, or None if it is not compared."""
     name = os.path.basename(path)
     with open(path, "rb") as f:
@@ -45,13 +51,14 @@ def digest_file(path):
     if name.endswith(".ckpt") or name.endswith(".ckpt.last"):
         return "tensors:" + crashcheck.tensor_digest(data)
     if name.endswith(".json"):
-        doc = strip_timings(json.loads(data))
+        doc = strip_timings(json.loads(data), root)
         text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
         return "json:" + hashlib.sha256(text.encode()).hexdigest()[:16]
     return None
 
 
 def record(root):
+    root = root.rstrip("/")
     out = {}
     for dirpath, dirnames, filenames in os.walk(root):
         dirnames.sort()
@@ -59,7 +66,7 @@ def record(root):
         dirnames[:] = [d for d in dirnames if d not in ("report", "episodes", "fig3")]
         for fn in sorted(filenames):
             p = os.path.join(dirpath, fn)
-            d = digest_file(p)
+            d = digest_file(p, root)
             if d is not None:
                 out[os.path.relpath(p, root)] = d
     return out
