@@ -1,12 +1,12 @@
-// Fuzzes the trace reader (eval::ParseTraces, what LoadTraces reads).
+// Fuzzes the trace reader (task::ParseTraces, what LoadTraces reads).
 #include "fuzz/fuzz_common.h"
 #include "nmc/core/json_util.h"
-#include "nmc/eval/trace.h"
+#include "nmc/task/trace.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
   const std::string seeds = nmc::fuzz::SeedDir();
   if (seeds.empty()) return 0;
-  nmc::eval::Trace t;
+  nmc::task::Trace t;
   t.agent = "nmc";
   t.question_id = 3;
   t.house = "house_7";
@@ -27,13 +27,13 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   t.truth_rank = 1.0;
   t.top_answers = {{"red", 0.7}, {"blue", 0.2}};
   const std::string dir = nmc::fuzz::Scratch();
-  nmc::eval::SaveTraces(dir + "/t.json", {t, t});
+  nmc::task::SaveTraces(dir + "/t.json", {t, t});
   nmc::fuzz::WriteSeed(seeds, "traces.json", nmc::ReadFile(dir + "/t.json"));
   std::exit(0);
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  nmc::fuzz::ExpectOnlyInputErrors([&] { nmc::eval::ParseTraces(text, "fuzz"); });
+  nmc::fuzz::ExpectOnlyInputErrors([&] { nmc::task::ParseTraces(text, "fuzz"); });
   return 0;
 }

@@ -13,9 +13,8 @@
 #include "nmc/eval/demo.h"
 #include "nmc/eval/report.h"
 #include "nmc/nn/checkpoint.h"
-#include "nmc/train/cnn_train.h"
-#include "nmc/train/features.h"
-#include "nmc/train/vqa_train.h"
+#include "nmc/agent/features.h"
+#include "nmc/agent/models.h"
 
 namespace nmc::app {
 
@@ -57,7 +56,7 @@ void PrintRun(const eval::DemoRun& run) {
     std::printf("Q%zu: %s  (truth: %s)\n", i + 1, q.text.c_str(),
                 q.answer.empty() ? "unknown" : q.answer.c_str());
     for (size_t a = 0; a < run.agents.size(); ++a) {
-      const eval::Trace& t = run.traces[a][i];
+      const task::Trace& t = run.traces[a][i];
       if (q.answer.empty())  // a typed question: no target to measure against
         std::printf("    %-24s %-14s %3zu actions\n", run.agents[a].label.c_str(),
                     t.answer.c_str(), t.actions.size());
@@ -100,8 +99,8 @@ struct VqaAskFlags {
 void RunVqaAsk(const VqaAskFlags& f, std::string text) {
   const eqa::Dataset d = eqa::LoadDataset(f.data);
   torch::set_num_threads(2);
-  nn::MultitaskCnn c = train::LoadCnn(f.cnn);
-  train::VqaBundle b = train::LoadVqa(f.vqa);
+  nn::MultitaskCnn c = agent::LoadCnn(f.cnn);
+  agent::VqaBundle b = agent::LoadVqa(f.vqa);
   const int frames = b.model->config().frames;
   std::vector<sim::Pose> seq;
   std::string house_name = f.house;
@@ -131,14 +130,14 @@ void RunVqaAsk(const VqaAskFlags& f, std::string text) {
     if (!world.nav().IsFree(p.x, p.z))
       ThrowInputError("--poses", std::to_string(p.x) + "," + std::to_string(p.z),
                       "pose is inside a wall or an object, or outside the house");
-  std::vector<train::PoseQuery> q;
+  std::vector<agent::PoseQuery> q;
   for (int k = 0; k < frames; ++k)
     q.push_back({&world, seq[std::max<int>(0, static_cast<int>(seq.size()) - frames + k)]});
-  train::FeatureExtractor fx(c);
+  agent::FeatureExtractor fx(c);
   const torch::Tensor feats = fx.Features(q).unsqueeze(0);
   torch::Tensor tokens, lengths;
   std::vector<std::string> unknown;
-  train::EncodeQuestion(b.vocab, text, &tokens, &lengths, &unknown);
+  agent::EncodeQuestion(b.vocab, text, &tokens, &lengths, &unknown);
   for (const std::string& u : unknown)
     std::fprintf(stderr, "warning: '%s' is not in the vocabulary; read as <UNK>\n", u.c_str());
   torch::NoGradGuard ng;
@@ -227,7 +226,7 @@ void RegisterMissionCommands(CLI::App* app) {
       c.questions = 50;  // look for the typed question among all of the house's
       std::vector<eval::DemoAgent> agents;
       for (const eval::DemoAgent& a : eval::ShippedAgents(m, false))
-        if (*agent == "both" || (*agent == "nmc") == (a.kind == eval::AgentKind::kNmc))
+        if (*agent == "both" || (*agent == "nmc") == (a.agent == "nmc"))
           agents.push_back(a);
       const auto run = eval::RunDemo(m, agents, c);
       for (const std::string& w : run->unknown_words)

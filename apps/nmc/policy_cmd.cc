@@ -13,11 +13,12 @@
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
+#include "nmc/agent/executor.h"
+#include "nmc/agent/models.h"
+#include "nmc/agent/registry.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/bc.h"
-#include "nmc/train/cnn_train.h"
 #include "nmc/train/rl.h"
 
 namespace nmc::app {
@@ -53,10 +54,18 @@ void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, 
   cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100")->take_all();
 }
 
-eval::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
-  Json j = eval::ExecutorConfigToJson(eval::ExecutorConfig());
+agent::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
+  Json j = agent::ExecutorConfigToJson(agent::ExecutorConfig());
   ApplySetOverrides(&j, f.sets);
-  return eval::ExecutorConfigFromJson(JsonReader(j, "--set flags"));
+  return agent::ExecutorConfigFromJson(JsonReader(j, "--set flags"));
+}
+
+agent::AgentCheckpoints CheckpointsFromFlags(const EvalFlags& f) {
+  agent::AgentCheckpoints c;
+  c.master = f.master;
+  c.subpolicies = f.subpolicies;
+  c.pacman = f.pacman;
+  return c;
 }
 
 eqa::Split SplitFromFlag(const std::string& name) {
@@ -65,17 +74,16 @@ eqa::Split SplitFromFlag(const std::string& name) {
   return s;
 }
 
-void PrintTasks(const char* label, const std::vector<eval::TaskSuccess>& s) {
+void PrintTasks(const char* label, const std::vector<agent::TaskSuccess>& s) {
   std::printf("%-8s exit-room %5.1f%% (%d)  find-room %5.1f%% (%d)  find-object %5.1f%% (%d)\n",
               label, s[0].Rate(), s[0].episodes, s[1].Rate(), s[1].episodes, s[2].Rate(),
               s[2].episodes);
 }
 
-Json TasksJson(const std::vector<eval::TaskSuccess>& s) {
-  const char* names[] = {"exit-room", "find-room", "find-object"};
+Json TasksJson(const std::vector<agent::TaskSuccess>& s) {
   Json j;
   for (int t = 0; t < nn::kNumSubTasks; ++t)
-    j[names[t]] = {{"success_pct", s[t].Rate()},
+    j[expert::TaskName(static_cast<expert::Task>(t))] = {{"success_pct", s[t].Rate()},
                    {"stopped_pct", s[t].episodes ? 100.0 * s[t].stopped / s[t].episodes : 0},
                    {"episodes", s[t].episodes}};
   return j;
@@ -106,13 +114,13 @@ void RegisterPolicyCommands(CLI::App* app) {
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
-      const train::BcModel m = train::ParseBcModel(*model, "--model");
+      const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
       CheckOutPath(path, "--out");
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
-      // Per model, from the small-preset ablation (README, "Closer to EQA's
-      // models"): EQA's batch and question transform for PACMAN, EQA's
+      // Per model, from the small-preset ablation (docs/training.md, "Model
+      // choices from the ablation"): EQA's batch and question transform for PACMAN, EQA's
       // image dropout for the master (not for the sub-policies or PACMAN,
       // where it did not help).
       if (m == train::BcModel::kPacman) {
@@ -128,7 +136,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         return;
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
-      const train::BcReport r = train::TrainBc(d, train::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
+      const train::BcReport r = train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
       const Json report = r.ToJson();
       SaveJsonFile(path + ".json", report);
       std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), path.c_str(), path.c_str());
@@ -158,17 +166,16 @@ void RegisterPolicyCommands(CLI::App* app) {
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
-      const train::RlModel m = train::ParseRlModel(*model, "--model");
+      const train::RlModel m = train::RlModelNames().Parse(*model, "--model", "model");
       Json cj = train::RlConfigToJson(train::RlConfig());
       ApplySetOverrides(&cj, *sets);
       train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
       if (m == train::RlModel::kSubPolicies) {
-        int t = -1;
-        for (int k = 0; k < nn::kNumSubTasks; ++k)
-          if (*task_name == expert::TaskName(static_cast<expert::Task>(k))) t = k;
-        if (t < 0) ThrowInputError("--task", "task", "'" + *task_name +
-                                                         "': give exit-room, find-room or find-object");
-        cfg.task = t;
+        const auto t = expert::TaskNames().Find(*task_name);
+        if (!t || *t == expert::Task::kAnswer)
+          ThrowInputError("--task", "task", "'" + *task_name +
+                                                "': give exit-room, find-room or find-object");
+        cfg.task = *t;
       } else if (!task_name->empty()) {
         ThrowInputError("--task", "task", "only sub-policies have a task");
       }
@@ -178,7 +185,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       CheckOutPath(path, "--out");
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
-      const train::RlReport r = train::TrainRl(d, train::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
+      const train::RlReport r = train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
       if (KeepFinishedReport(path, !r.trained)) return;
       Json report = r.ToJson();
       report["config"] = train::RlConfigToJson(cfg);
@@ -206,39 +213,41 @@ void RegisterPolicyCommands(CLI::App* app) {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      eval::ExecutorConfig ec = ExecutorFromFlags(*f);
-      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
-      train::PolicyBundle policies;
-      train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
-      const eval::Worlds worlds(d, cnn->config().image_size);
-      train::FeatureExtractor fx(cnn, f->threads);
+      agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
+      agent::LoadOptions sub_only;
+      sub_only.without_master = true;
+      const std::vector<agent::LoadedAgent> agents =
+          agent::LoadAgents({"nmc", "random", "oracle"}, CheckpointsFromFlags(*f), sub_only);
+      const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+      agent::FeatureExtractor fx(cnn, f->threads);
       task::TargetCache targets;
-      eval::Agents agents{&policies, nullptr};
       Json report = {{"split", *split},
                      {"subpolicies", nn::CheckpointRecord(f->subpolicies)},
-                     {"executor", eval::ExecutorConfigToJson(ec)}};
-      for (eval::SubgoalSpawns spawns :
-           {eval::SubgoalSpawns::kExpertStep, eval::SubgoalSpawns::kSuitableRoom}) {
-        const std::vector<eval::EpisodeSpec> specs =
-            eval::SubgoalEpisodes(d, sp, worlds, &targets, spawns, -1, ec.seed);
-        const std::string mode = eval::SubgoalSpawnsName(spawns);
+                     {"executor", agent::ExecutorConfigToJson(ec)}};
+      for (task::SpawnMode spawns : {task::SpawnMode::kExpert, task::SpawnMode::kSuitableRoom}) {
+        const std::vector<agent::EpisodeSpec> specs = agent::SubgoalEpisodes(
+            d, sp, worlds, &targets, spawns, expert::Task::kAnswer, ec.seed);
+        // "expert-step": the name earlier reports and trace files use.
+        const bool expert = spawns == task::SpawnMode::kExpert;
+        const std::string mode = expert ? "expert-step" : task::SpawnModeName(spawns);
         std::printf("spawns: %s\n", mode.c_str());
-        for (eval::AgentKind a : {eval::AgentKind::kNmc, eval::AgentKind::kRandom, eval::AgentKind::kOracle}) {
+        for (const agent::LoadedAgent& a : agents) {
           // The expert's path exists only from its own spawns.
-          if (a == eval::AgentKind::kOracle && spawns != eval::SubgoalSpawns::kExpertStep) continue;
+          if (!agent::FindAgent(a.name, "agent").free_spawns && !expert) continue;
           const auto t0 = Clock::now();
-          const std::vector<eval::Trace> traces = eval::RunEpisodes(a, specs, agents, &fx, ec, true);
-          const auto s = eval::ScoreSubgoals(d, specs, traces);
-          const std::string label = a == eval::AgentKind::kNmc      ? *label_flag
-                                    : a == eval::AgentKind::kRandom ? "random"
-                                                                    : "expert";
+          const std::vector<task::Trace> traces =
+              agent::RunEpisodes(a, specs, nullptr, &fx, ec, true);
+          const auto s = agent::ScoreSubgoals(d, specs, traces);
+          const std::string label = a.name == "nmc" ? *label_flag
+                                    : a.name == "oracle" ? "expert" : a.name;
           PrintTasks(label.c_str(), s);
-          Json& slot = spawns == eval::SubgoalSpawns::kExpertStep ? report[label] : report[mode][label];
+          Json& slot = expert ? report[label] : report[mode][label];
           slot = TasksJson(s);
           slot["seconds"] = Since(t0);
           if (!traces_dir->empty()) {
             MakeDirs(*traces_dir);
-            eval::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces);
+            task::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces);
           }
         }
       }
@@ -257,11 +266,11 @@ void RegisterPolicyCommands(CLI::App* app) {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
-      train::PolicyBundle policies;
-      train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
-      const eval::Worlds worlds(d, cnn->config().image_size);
-      train::FeatureExtractor fx(cnn, f->threads);
+      nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
+      agent::PolicyBundle policies;
+      agent::LoadPolicy(f->master, agent::PolicyKind::kMaster, &policies);
+      const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+      agent::FeatureExtractor fx(cnn, f->threads);
       const eval::MasterScores m = eval::EvaluateMaster(d, sp, policies, &fx, worlds);
       const eval::FreeMasterScores fm = eval::EvaluateFreeMaster(d, sp, policies, &fx, worlds);
       // "iou": teacher-forced along the expert's trajectory, multiset (the
@@ -299,75 +308,64 @@ void RegisterPolicyCommands(CLI::App* app) {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       const eqa::Dataset d = eqa::LoadDataset(f->data);
-      std::vector<eval::AgentKind> kinds;
-      for (const std::string& m : *models) kinds.push_back(eval::ParseAgent(m, "--model"));
-      if (!label->empty() && kinds.size() != 1)
+      for (const std::string& m : *models) agent::FindAgent(m, "--model");
+      if (!label->empty() && models->size() != 1)
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
-      const eval::ExecutorConfig ec = ExecutorFromFlags(*f);
-      nn::MultitaskCnn cnn = train::LoadCnn(f->cnn);
-      train::VqaBundle vqa = train::LoadVqa(f->vqa);
-      train::PolicyBundle policies;
-      for (eval::AgentKind k : kinds) {
-        if (k == eval::AgentKind::kNmc) {
-          train::LoadPolicy(f->master, train::BcModel::kMaster, &policies);
-          if (!ec.ideal_subpolicies)
-            train::LoadPolicy(f->subpolicies, train::BcModel::kSubPolicies, &policies);
-        }
-        if (k == eval::AgentKind::kPacman)
-          train::LoadPolicy(f->pacman, train::BcModel::kPacman, &policies);
-      }
-      const eval::Worlds worlds(d, cnn->config().image_size);
-      train::FeatureExtractor fx(cnn, f->threads);
-      const std::vector<eval::EpisodeSpec> specs = eval::EqaEpisodes(d, sp, worlds);
+      const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
+      agent::VqaBundle vqa = agent::LoadVqa(f->vqa);
+      agent::LoadOptions load;
+      load.without_subpolicies = ec.ideal_subpolicies;
+      const std::vector<agent::LoadedAgent> agents =
+          agent::LoadAgents(*models, CheckpointsFromFlags(*f), load);
+      const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+      agent::FeatureExtractor fx(cnn, f->threads);
+      const std::vector<agent::EpisodeSpec> specs = agent::EqaEpisodes(d, sp, worlds);
       MakeDirs(*out);
       const std::string table_path = *out + "/table1.json";
       Json table = std::filesystem::exists(table_path) ? LoadJsonFile(table_path) : Json::object();
       table["split"] = *split;
-      table["executor"] = eval::ExecutorConfigToJson(ec);
-      eval::Agents agents{&policies, &vqa};
-      std::map<std::string, std::map<int, eval::MetricMeans>> rows;
-      for (eval::AgentKind k : kinds) {
+      table["executor"] = agent::ExecutorConfigToJson(ec);
+      std::map<std::string, std::map<int, task::MetricMeans>> rows;
+      for (const agent::LoadedAgent& a : agents) {
         const auto t0 = Clock::now();
-        const std::vector<eval::Trace> traces = eval::RunEpisodes(k, specs, agents, &fx, ec, true);
+        const std::vector<task::Trace> traces = agent::RunEpisodes(a, specs, &vqa, &fx, ec, true);
         const double secs = Since(t0);
-        const auto columns = eval::ScoreEqaEpisodes(d, specs, traces);
-        const std::string name = label->empty() ? eval::AgentName(k) : *label;
+        const auto columns = agent::ScoreEqaEpisodes(d, specs, traces);
+        const std::string name = label->empty() ? a.name : *label;
         Json row;
         for (const auto& [kk, c] : columns) {
-          const eval::MetricMeans m = eval::Average(c.metrics);
+          const task::MetricMeans m = task::Average(c.metrics);
           rows[name][kk] = m;
           Json col = m.ToJson();
-          col["ci95"] = eval::MetricIntervals(c);  // bootstrap over questions
-          col["episodes"] = eval::EpisodeColumnToJson(c);
+          col["ci95"] = task::MetricIntervals(c);  // bootstrap over questions
+          col["episodes"] = task::EpisodeColumnToJson(c);
           row["T-" + std::to_string(kk)] = col;
         }
-        row["agent"] = eval::AgentName(k);
+        row["agent"] = a.name;
         row["episodes"] = specs.size();
         row["data"] = f->data;  // rows of other runs merged into the table keep theirs
         row["seconds"] = secs;
         // The checkpoints the row came from, with checksums.
         Json ckpts = {{"cnn", nn::CheckpointRecord(f->cnn)}};
-        if (k != eval::AgentKind::kOracle && k != eval::AgentKind::kRandom) {
-          if (k == eval::AgentKind::kNmc) {
-            ckpts["master"] = nn::CheckpointRecord(f->master);
-            ckpts["subpolicies"] = ec.ideal_subpolicies ? Json("ideal (task::IdealAction)")
-                                                        : nn::CheckpointRecord(f->subpolicies);
-          } else {
-            ckpts["pacman"] = nn::CheckpointRecord(f->pacman);
-          }
+        for (agent::PolicyKind k : agent::FindAgent(a.name, "--model").needs) {
+          const bool ideal = k == agent::PolicyKind::kSubPolicies && ec.ideal_subpolicies;
+          ckpts[agent::PolicyKindName(k)] =
+              ideal ? Json("ideal (task::IdealAction)")
+                    : nn::CheckpointRecord(CheckpointsFromFlags(*f).Of(k));
         }
         ckpts["vqa"] = nn::CheckpointRecord(f->vqa);
         row["checkpoints"] = ckpts;
-        row["warm_start"] = eval::WarmStartName(ec.warm_start);
+        row["warm_start"] = agent::WarmStartName(ec.warm_start);
         table["rows"][name] = row;
-        eval::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces);
+        task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
       }
       SaveJsonFile(table_path, table);
       // Every row of the table, this run's and earlier runs'.
       for (auto it = table["rows"].begin(); it != table["rows"].end(); ++it)
         if (!rows.count(it.key()))
-          rows[it.key()] = eval::MetricRowFromJson(JsonReader(it.value(), table_path, it.key()));
+          rows[it.key()] = task::MetricRowFromJson(JsonReader(it.value(), table_path, it.key()));
       std::printf("%s", eval::FormatTable(rows).c_str());
       std::printf("wrote %s and traces_<model>.json there\n", table_path.c_str());
     });
@@ -389,7 +387,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       const JsonReader rows = JsonReader(t, *table).Field("rows");
       for (const std::string* l : {a.get(), b.get()})
         if (!rows.Has(*l)) ThrowInputError(*table, "rows", "has no row '" + *l + "'");
-      Json cmp = eval::PairedComparison(rows.Field(*a), rows.Field(*b));
+      Json cmp = task::PairedComparison(rows.Field(*a), rows.Field(*b));
       std::printf("%s - %s (paired bootstrap, 95%%, 10,000 resamples over questions)\n",
                   a->c_str(), b->c_str());
       for (auto it = cmp.begin(); it != cmp.end(); ++it) {
@@ -425,10 +423,10 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str()->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
     cmd->callback([=] {
-      const std::vector<eval::Trace> all = eval::LoadTraces(*traces);
-      const eval::Trace* t = nullptr;
+      const std::vector<task::Trace> all = task::LoadTraces(*traces);
+      const task::Trace* t = nullptr;
       if (*question >= 0) {
-        for (const eval::Trace& c : all)
+        for (const task::Trace& c : all)
           if (c.question_id == *question && (*k < 0 || c.k == *k)) t = &c;
         if (!t) ThrowInputError(*traces, "question", "no trace of question " + std::to_string(*question));
       } else {

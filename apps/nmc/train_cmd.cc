@@ -9,13 +9,14 @@
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
+#include "nmc/agent/features.h"
+#include "nmc/agent/models.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/stats.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/cnn_train.h"
-#include "nmc/train/features.h"
 #include "nmc/train/rl.h"
 #include "nmc/train/vqa_train.h"
 
@@ -41,12 +42,11 @@ void PrintReport(const char* split, const train::VqaReport& r) {
 
 
 // Random free poses over `worlds`' houses (drawn before any timing).
-std::vector<train::PoseQuery> RandomPosePool(
-    const std::vector<std::unique_ptr<env::HouseWorld>>& worlds, size_t n) {
+std::vector<agent::PoseQuery> RandomPosePool(const env::Worlds& worlds, size_t n) {
   Rng rng(5);
-  std::vector<train::PoseQuery> pool;
+  std::vector<agent::PoseQuery> pool;
   while (pool.size() < n) {
-    const auto& w = worlds[rng.UniformInt(0, static_cast<int>(worlds.size()) - 1)];
+    const auto& w = worlds.all()[rng.UniformInt(0, worlds.size() - 1)];
     const sim::Rect b = w->house().Bounds();
     const sim::Pose p{rng.Uniform(b.x0, b.x1), rng.Uniform(b.z0, b.z1), rng.UniformInt(0, 39)};
     if (w->nav().IsFree(p.x, p.z)) pool.push_back({w.get(), p});
@@ -56,14 +56,14 @@ std::vector<train::PoseQuery> RandomPosePool(
 
 // Frames per second of `fx` on batches of `batch` poses from `pool` for
 // about `seconds`.
-double FeatureFps(train::FeatureExtractor* fx, const std::vector<train::PoseQuery>& pool,
+double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuery>& pool,
                   int batch, double seconds) {
   int64_t frames = 0;
   size_t next = 0;
   const auto t0 = Clock::now();
   double el = 0;
   while (el < seconds) {
-    std::vector<train::PoseQuery> q;
+    std::vector<agent::PoseQuery> q;
     for (int i = 0; i < batch; ++i) q.push_back(pool[next++ % pool.size()]);
     fx->Features(q);
     frames += batch;
@@ -102,7 +102,7 @@ void RegisterTrainCommands(CLI::App* app) {
       ThreadPool pool(cfg.threads);
       const train::FrameSampler val(d, eqa::Split::kVal, d.config.agent.image_size, cfg.path_share,
                                     cfg.max_depth_m, &pool);
-      train::WriteCnnPredictions(train::LoadCnn(*out), val, cfg, 8, *out + ".predictions.png");
+      train::WriteCnnPredictions(agent::LoadCnn(*out), val, cfg, 8, *out + ".predictions.png");
       Json report = {{"validation", m.ToJson()}, {"seconds", secs}, {"config", cj}};
       SaveJsonFile(*out + ".json", report);
       std::printf("%s\nwrote %s, %s.predictions.png, %s.json\n", report["validation"].dump(2).c_str(),
@@ -121,7 +121,7 @@ void RegisterTrainCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       train::CnnTrainConfig cfg;
       torch::set_num_threads(cfg.threads);
-      nn::MultitaskCnn cnn = train::LoadCnn(*ckpt);
+      nn::MultitaskCnn cnn = agent::LoadCnn(*ckpt);
       cfg.cnn = cnn->config();
       ThreadPool pool(cfg.threads);
       const train::FrameSampler val(d, eqa::Split::kVal, cnn->config().image_size, cfg.path_share,
@@ -152,7 +152,7 @@ void RegisterTrainCommands(CLI::App* app) {
                                        nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs)))
         return;
       const auto t0 = Clock::now();
-      const train::VqaReport r = train::TrainVqa(d, train::LoadCnn(*cnn), cfg, *out, !*fresh, true);
+      const train::VqaReport r = train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       PrintReport("val", r);
       SaveJsonFile(*out + ".json", {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}});
@@ -172,12 +172,12 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->callback([=] {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       torch::set_num_threads(2);
-      nn::MultitaskCnn c = train::LoadCnn(*cnn);
-      train::VqaBundle b = train::LoadVqa(*ckpt);
+      nn::MultitaskCnn c = agent::LoadCnn(*cnn);
+      agent::VqaBundle b = agent::LoadVqa(*ckpt);
       if (b.answers.size() != d.answers.size() || b.vocab.size() != d.vocab.size())
         ThrowInputError(*ckpt, "vocab", "was trained on a dataset with another vocabulary");
-      const auto worlds = train::MakeWorlds(d, c->config().image_size);
-      train::FeatureExtractor fx(c);
+      const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
+      agent::FeatureExtractor fx(c);
       Json out;
       for (eqa::Split s : {eqa::Split::kVal, eqa::Split::kTest}) {
         const train::VqaExamples ex = train::MakeVqaExamples(d, s, b.model->config().frames, &fx, worlds);
@@ -216,18 +216,18 @@ void RegisterFeatureBench(CLI::App* bench) {
       Json cj = train::RlConfigToJson(train::RlConfig());
       ApplySetOverrides(&cj, *sets);
       const train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
-      nn::MultitaskCnn c = train::LoadCnn(*cnn);
+      nn::MultitaskCnn c = agent::LoadCnn(*cnn);
       const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates);
       // The feature pipeline alone (batch 64, uncached) on the same houses.
-      const auto worlds = train::MakeWorlds(d, c->config().image_size);
-      train::FeatureExtractor fx(c, cfg.threads, 0);
+      const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
+      agent::FeatureExtractor fx(c, cfg.threads, 0);
       const double fps = FeatureFps(&fx, RandomPosePool(worlds, 4096), 64, 3.0);
       const char* wait = std::getenv("OMP_WAIT_POLICY");
       const Json out = {{"machine", {{"hardware_threads", HardwareThreads()},
                                      {"torch_threads", cfg.threads},
                                      {"omp_wait_policy", wait ? wait : "(unset)"}}},
                         {"rl", {{"algorithm", "sub-policy A2C + GAE (synchronous, batched), learning included"},
-                                {"task", cfg.task},
+                                {"task", static_cast<int>(cfg.task)},
                                 {"init", init->empty() ? "scratch" : *init},
                                 {"episodes_per_update", cfg.episodes_per_update},
                                 {"image_size", c->config().image_size},
@@ -251,34 +251,33 @@ void RegisterFeatureBench(CLI::App* bench) {
     torch::set_num_threads(2);
     nn::CnnConfig cc;
     cc.image_size = d.config.agent.image_size;
-    nn::MultitaskCnn c = cnn->empty() ? nn::MultitaskCnn(cc) : train::LoadCnn(*cnn);
-    const auto worlds = train::MakeWorlds(d, c->config().image_size);
+    nn::MultitaskCnn c = cnn->empty() ? nn::MultitaskCnn(cc) : agent::LoadCnn(*cnn);
+    const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
     Json out;
     const char* wait = std::getenv("OMP_WAIT_POLICY");
     out["machine"] = {{"hardware_threads", HardwareThreads()},
                       {"torch_threads", torch::get_num_threads()},
                       {"omp_wait_policy", wait ? wait : "(unset: libgomp default, active)"}};
     Json rows = Json::array();
-    const std::vector<train::PoseQuery> pool_q = RandomPosePool(worlds, 4096);
+    const std::vector<agent::PoseQuery> pool_q = RandomPosePool(worlds, 4096);
     for (int batch : {1, 16, 64}) {
-      train::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
+      agent::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
       const double fps = FeatureFps(&fx, pool_q, batch, *seconds);
-      const train::FeatureStats& s = fx.stats();
+      const agent::FeatureStats& s = fx.stats();
       rows.push_back({{"batch", batch}, {"frames_per_s", fps},
                       {"cnn_share", s.cnn_s / std::max(1e-9, s.cnn_s + s.render_s)}});
     }
     out["uncached"] = rows;
     // Expert-path workload: every question's path walked in batches of 64
     // poses, twice (as a second training epoch would).
-    train::FeatureExtractor fx(c, 2);
-    const auto by_name = train::WorldsByName(worlds);
-    std::vector<train::PoseQuery> all;
+    agent::FeatureExtractor fx(c, 2);
+    std::vector<agent::PoseQuery> all;
     for (const eqa::QuestionRecord& r : d.questions)
-      for (const sim::Pose& p : r.path.poses) all.push_back({by_name.at(r.question.house), p});
+      for (const sim::Pose& p : r.path.poses) all.push_back({&worlds.Of(r.question.house), p});
     const auto t0 = Clock::now();
     for (int epoch = 0; epoch < 2; ++epoch)
       for (size_t s = 0; s < all.size(); s += 64)
-        fx.Features(std::vector<train::PoseQuery>(all.begin() + s, all.begin() + std::min(all.size(), s + 64)));
+        fx.Features(std::vector<agent::PoseQuery>(all.begin() + s, all.begin() + std::min(all.size(), s + 64)));
     const double el = std::chrono::duration<double>(Clock::now() - t0).count();
     out["expert_paths"] = {{"queries", fx.stats().queries}, {"hit_rate", fx.stats().HitRate()},
                            {"queries_per_s", fx.stats().queries / el}};

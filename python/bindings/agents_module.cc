@@ -5,13 +5,13 @@
 
 #include <set>
 
-#include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
+#include "nmc/agent/episodes.h"
+#include "nmc/agent/executor.h"
+#include "nmc/agent/features.h"
+#include "nmc/agent/models.h"
+#include "nmc/agent/registry.h"
+#include "nmc/env/worlds.h"
 #include "nmc/nn/checkpoint.h"
-#include "nmc/train/bc.h"
-#include "nmc/train/cnn_train.h"
-#include "nmc/train/features.h"
-#include "nmc/train/vqa_train.h"
 #include "python/bindings/common.h"
 
 namespace nmc::python {
@@ -30,30 +30,29 @@ Json RunAgent(const std::string& data_dir, const std::string& model, const std::
     ThrowInputError("threads", std::to_string(threads), "expected [1, 256]");
   eqa::Split sp;
   if (!eqa::ParseSplit(split, &sp)) ThrowInputError("split", split, "expected train, val or test");
-  const eval::AgentKind kind = eval::ParseAgent(model, "model");
-  Json ej = eval::ExecutorConfigToJson(eval::ExecutorConfig());
+  agent::FindAgent(model, "model");
+  Json ej = agent::ExecutorConfigToJson(agent::ExecutorConfig());
   if (!executor.is_object()) ThrowInputError("executor", executor.dump(), "expected a dict");
   for (auto it = executor.begin(); it != executor.end(); ++it) ej[it.key()] = it.value();
-  const eval::ExecutorConfig ec = eval::ExecutorConfigFromJson(JsonReader(ej, "executor"));
+  const agent::ExecutorConfig ec = agent::ExecutorConfigFromJson(JsonReader(ej, "executor"));
   torch::set_num_threads(threads);
   const eqa::Dataset d = eqa::LoadDataset(data_dir);
-  nn::MultitaskCnn cnn = train::LoadCnn(cnn_path);
-  train::VqaBundle vqa = train::LoadVqa(vqa_path);
-  train::PolicyBundle policies;
-  if (kind == eval::AgentKind::kNmc) {
-    train::LoadPolicy(master_path, train::BcModel::kMaster, &policies);
-    if (!ec.ideal_subpolicies)
-      train::LoadPolicy(subpolicies_path, train::BcModel::kSubPolicies, &policies);
-  }
-  if (kind == eval::AgentKind::kPacman)
-    train::LoadPolicy(pacman_path, train::BcModel::kPacman, &policies);
-  const eval::Worlds worlds(d, cnn->config().image_size);
-  train::FeatureExtractor fx(cnn, threads);
+  nn::MultitaskCnn cnn = agent::LoadCnn(cnn_path);
+  agent::VqaBundle vqa = agent::LoadVqa(vqa_path);
+  agent::AgentCheckpoints ckpts;
+  ckpts.master = master_path;
+  ckpts.subpolicies = subpolicies_path;
+  ckpts.pacman = pacman_path;
+  agent::LoadOptions load;
+  load.without_subpolicies = ec.ideal_subpolicies;
+  const agent::LoadedAgent loaded = agent::LoadAgent(model, ckpts, load);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, threads);
   const std::set<int> ids(question_ids.begin(), question_ids.end());
   const std::set<int> kset(ks.begin(), ks.end());
-  std::vector<eval::EpisodeSpec> specs;
+  std::vector<agent::EpisodeSpec> specs;
   std::set<int> seen;
-  for (const eval::EpisodeSpec& s : eval::EqaEpisodes(d, sp, worlds)) {
+  for (const agent::EpisodeSpec& s : agent::EqaEpisodes(d, sp, worlds)) {
     const int id = s.record->question.id;
     if (!ids.empty() && !ids.count(id)) continue;
     seen.insert(id);
@@ -65,10 +64,9 @@ Json RunAgent(const std::string& data_dir, const std::string& model, const std::
       ThrowInputError("question_ids", std::to_string(id), "no such question in split " + split);
   for (int k : kset)
     if (k != 10 && k != 30 && k != 50) ThrowInputError("ks", std::to_string(k), "expected 10, 30 or 50");
-  eval::Agents agents{&policies, &vqa};
-  const std::vector<eval::Trace> traces = eval::RunEpisodes(kind, specs, agents, &fx, ec);
+  const std::vector<task::Trace> traces = agent::RunEpisodes(loaded, specs, &vqa, &fx, ec);
   Json out = Json::array();
-  for (const eval::Trace& t : traces) out.push_back(t.ToJson());
+  for (const task::Trace& t : traces) out.push_back(t.ToJson());
   return out;
 }
 

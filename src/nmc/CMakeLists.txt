@@ -45,15 +45,16 @@ endif()
 add_library(nmc::lib ALIAS nmc_lib)
 
 # --- Neural networks (LibTorch) --------------------------------------------
-# nn/ holds the models, train/ the loops that join them with the simulator,
-# eval/ the executors, metrics and evaluation runners.
+# nn/ holds the models, agent/ loads them and runs them as agents (features,
+# decompositions of expert paths, the executor), train/ the training loops,
+# eval/ the evaluation runners, demo and report.
 # They form a second library so that LibTorch's heavy headers (about 20 s a
 # file) never reach the simulator, renderer, dataset or planner code; a
 # precompiled header keeps their own builds tolerable.
 
 set(NMC_NN_SOURCES)
 set(NMC_NN_TEST_SOURCES)
-foreach(module nn train eval)
+foreach(module nn agent train eval)
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)
   foreach(f ${module_sources})
     if(f MATCHES "_test\\.cc$")

@@ -56,14 +56,6 @@ DatasetConfig PresetConfig(const std::string& name) {
 
 namespace {
 
-Json TargetToJson(const expert::TargetConfig& t) {
-  return {{"near_m", t.near_m},
-          {"max_candidates", t.max_candidates},
-          {"heading_window", t.heading_window},
-          {"coverage_size", t.coverage_size},
-          {"spawn_quantile", t.spawn_quantile},
-          {"goal_radius_m", t.goal_radius_m}};
-}
 
 Json PoseToJson(const sim::Pose& p) { return Json{p.x, p.z, p.heading}; }
 
@@ -95,76 +87,38 @@ constexpr char kMagic[8] = {'N', 'M', 'C', 'P', 'A', 'T', 'H', 'S'};
 
 }  // namespace
 
-Json DatasetConfigToJson(const DatasetConfig& c) {
-  return {{"preset", c.preset},
-          {"first_seed", c.first_seed},
-          {"train_houses", c.train_houses},
-          {"val_houses", c.val_houses},
-          {"test_houses", c.test_houses},
-          {"max_questions_per_house", c.max_questions_per_house},
-          {"min_entropy", c.min_entropy},
-          {"min_houses", c.min_houses},
-          {"max_preposition_share_pct", c.max_preposition_share_pct},
-          {"generator", sim::GeneratorConfigToJson(c.generator)},
-          {"agent", sim::AgentConfigToJson(c.agent)},
-          {"target", TargetToJson(c.target)},
-          {"planner", {{"merge_cell_m", c.planner.merge_cell_m},
-                       {"max_expansions", c.planner.max_expansions},
-                       {"eqa_box_check", c.planner.eqa_box_check}}},
-          {"num_threads", c.num_threads}};
+const FieldTable<DatasetConfig>& DatasetConfigFields() {
+  using C = DatasetConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("DatasetConfig", "dataset setting")
+          .String("preset", &C::preset, {"tiny", "small", "paper"},
+                  "the preset the other fields start from")
+          .Seed("first_seed", &C::first_seed, "house i has generator seed first_seed + i")
+          .Int("train_houses", &C::train_houses, 1, 100000, "houses in the train split")
+          .Int("val_houses", &C::val_houses, 1, 100000, "houses in the val split")
+          .Int("test_houses", &C::test_houses, 1, 100000, "houses in the test split")
+          .Int("max_questions_per_house", &C::max_questions_per_house, 1, 10000,
+               "questions kept per house after the entropy filter")
+          .Real("min_entropy", &C::min_entropy, Range::Any(), "EQA's entropy filter")
+          .Int("min_houses", &C::min_houses, 1, 100000,
+               "a question's answer must vary over this many houses")
+          .Int("max_preposition_share_pct", &C::max_preposition_share_pct, 0, 100,
+               "cap on preposition questions, as in EQA's few percent")
+          .Section("generator", &C::generator, sim::GeneratorConfigFields(), "the house generator")
+          .Section("agent", &C::agent, sim::AgentConfigFields(), "the agent and its camera")
+          .Section("target", &C::target, expert::TargetConfigFields(), "target poses and spawns")
+          .Section("planner", &C::planner, expert::PlannerConfigFields(), "the expert's A*")
+          .Int("num_threads", &C::num_threads, 0, 256, "build threads; 0: every core");
+  return t;
 }
 
+Json DatasetConfigToJson(const DatasetConfig& c) { return DatasetConfigFields().ToJson(c); }
+
+// The fields present in `r` read over the preset it names (small if none).
 DatasetConfig DatasetConfigFromJson(const JsonReader& r) {
-  DatasetConfig c = PresetConfig(r.Has("preset") ? r.String("preset") : "small");
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "preset") continue;
-    else if (k == "first_seed") c.first_seed = f.GetUint64();
-    else if (k == "train_houses") c.train_houses = f.GetIntIn(1, 100000);
-    else if (k == "val_houses") c.val_houses = f.GetIntIn(1, 100000);
-    else if (k == "test_houses") c.test_houses = f.GetIntIn(1, 100000);
-    else if (k == "max_questions_per_house") c.max_questions_per_house = f.GetIntIn(1, 10000);
-    else if (k == "min_entropy") c.min_entropy = f.GetDouble();
-    else if (k == "min_houses") c.min_houses = f.GetIntIn(1, 100000);
-    else if (k == "max_preposition_share_pct") c.max_preposition_share_pct = f.GetIntIn(0, 100);
-    else if (k == "generator") c.generator = sim::GeneratorConfigFromJson(f);
-    else if (k == "agent") c.agent = sim::AgentConfigFromJson(f);
-    else if (k == "target") {
-      for (auto t = f.json().begin(); t != f.json().end(); ++t) {
-        const JsonReader v = f.Field(t.key());
-        if (t.key() == "near_m") c.target.near_m = v.GetDouble();
-        else if (t.key() == "max_candidates") c.target.max_candidates = v.GetIntIn(1, 100000);
-        else if (t.key() == "heading_window") c.target.heading_window = v.GetIntIn(0, 360);
-        else if (t.key() == "coverage_size") c.target.coverage_size = v.GetIntIn(8, 512);
-        else if (t.key() == "spawn_quantile") c.target.spawn_quantile = v.GetDouble();
-        else if (t.key() == "goal_radius_m") c.target.goal_radius_m = v.GetDouble();
-        else v.Fail("unknown target setting");
-      }
-      if (!(c.target.near_m > 0 && c.target.near_m < 3)) f.Field("near_m").Fail("expected (0, 3) m");
-      if (!(c.target.goal_radius_m >= 0.05 && c.target.goal_radius_m <= 1))
-        f.Field("goal_radius_m").Fail("expected [0.05, 1] m");
-      if (!(c.target.spawn_quantile >= 0 && c.target.spawn_quantile < 1))
-        f.Field("spawn_quantile").Fail("expected [0, 1)");
-      if (c.target.max_candidates < 1 || c.target.coverage_size < 4)
-        f.Fail("max_candidates must be >= 1 and coverage_size >= 4");
-    } else if (k == "planner") {
-      for (auto t = f.json().begin(); t != f.json().end(); ++t) {
-        const JsonReader v = f.Field(t.key());
-        if (t.key() == "merge_cell_m") c.planner.merge_cell_m = v.GetDouble();
-        else if (t.key() == "max_expansions") c.planner.max_expansions = v.GetIntIn(1000, 1000000000);
-        else if (t.key() == "eqa_box_check") c.planner.eqa_box_check = v.GetBool();
-        else v.Fail("unknown planner setting");
-      }
-      if (!(c.planner.merge_cell_m >= 0.01 && c.planner.merge_cell_m <= 0.5))
-        f.Field("merge_cell_m").Fail("expected [0.01, 0.5] m");
-    } else if (k == "num_threads") c.num_threads = f.GetIntIn(0, 256);
-    else f.Fail("unknown dataset setting");
-  }
-  if (c.train_houses < 1 || c.val_houses < 1 || c.test_houses < 1)
-    r.Fail("every split needs at least one house");
-  if (c.max_questions_per_house < 1) r.Field("max_questions_per_house").Fail("expected >= 1");
-  return c;
+  if (!r.json().is_object()) r.Fail("expected an object of dataset settings");
+  const std::string preset = r.Has("preset") ? r.String("preset") : "small";
+  return DatasetConfigFields().FromJson(r, PresetConfig(preset));
 }
 
 const sim::House& Dataset::HouseOf(const Question& q) const {

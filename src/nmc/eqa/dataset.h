@@ -57,6 +57,7 @@ struct DatasetConfig {
 // The named presets: tiny (tests), small (about 60 houses), paper (EQA v1's
 // scale: 648 / 68 / 58 houses).
 DatasetConfig PresetConfig(const std::string& name);
+const FieldTable<DatasetConfig>& DatasetConfigFields();
 Json DatasetConfigToJson(const DatasetConfig& c);
 DatasetConfig DatasetConfigFromJson(const JsonReader& r);
 

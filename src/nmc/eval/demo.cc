@@ -13,10 +13,6 @@
 #include "nmc/expert/lifting.h"
 #include "nmc/render/topdown_map.h"
 #include "nmc/sim/generator.h"
-#include "nmc/train/bc.h"
-#include "nmc/train/cnn_train.h"
-#include "nmc/train/features.h"
-#include "nmc/train/vqa_train.h"
 
 namespace nmc::eval {
 
@@ -55,16 +51,16 @@ std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
   auto nmc = [&](const char* label, const char* master, const char* sub) {
     DemoAgent a;
     a.label = label;
-    a.kind = AgentKind::kNmc;
-    a.master = m.Path(master);
-    a.subpolicies = m.Path(sub);
+    a.agent = "nmc";
+    a.checkpoints.master = m.Path(master);
+    a.checkpoints.subpolicies = m.Path(sub);
     out.push_back(a);
   };
   auto pacman = [&](const char* label, const char* role) {
     DemoAgent a;
     a.label = label;
-    a.kind = AgentKind::kPacman;
-    a.pacman = m.Path(role);
+    a.agent = "pacman";
+    a.checkpoints.pacman = m.Path(role);
     out.push_back(a);
   };
   nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
@@ -74,7 +70,7 @@ std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
     pacman("PACMAN (BC)", "pacman_bc");
     DemoAgent o;
     o.label = "oracle";
-    o.kind = AgentKind::kOracle;
+    o.agent = "oracle";
     out.push_back(o);
   }
   return out;
@@ -101,8 +97,8 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   d.houses = {sim::GenerateHouse(config.house_seed, models.dataset.generator)};
   const sim::House& house = d.houses.front();
   d.split_of[house.name] = eqa::Split::kTest;
-  train::VqaBundle vqa = train::LoadVqa(models.Path("vqa"));
-  nn::MultitaskCnn cnn = train::LoadCnn(models.Path("cnn"));
+  agent::VqaBundle vqa = agent::LoadVqa(models.Path("vqa"));
+  nn::MultitaskCnn cnn = agent::LoadCnn(models.Path("cnn"));
   d.vocab = vqa.vocab;
   d.answers = vqa.answers;
 
@@ -141,22 +137,15 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
     ThrowInputError("house seed " + std::to_string(config.house_seed), "questions",
                     "the house has no question the shipped models can take; try another seed");
 
-  run->worlds = std::make_unique<Worlds>(d, cnn->config().image_size);
-  for (const EpisodeSpec& s : EqaEpisodes(d, eqa::Split::kTest, *run->worlds))
+  run->worlds = std::make_unique<env::Worlds>(d.houses, d.config.agent, cnn->config().image_size);
+  for (const EpisodeSpec& s : agent::EqaEpisodes(d, eqa::Split::kTest, *run->worlds))
     if (s.k == config.k) run->specs.push_back(s);
-  train::FeatureExtractor fx(cnn, config.threads);
-  const ExecutorConfig ec;
+  agent::FeatureExtractor fx(cnn, config.threads);
+  const agent::ExecutorConfig ec;
   for (const DemoAgent& a : agents) {
-    train::PolicyBundle policies;
-    if (a.kind == AgentKind::kNmc) {
-      train::LoadPolicy(a.master, train::BcModel::kMaster, &policies);
-      train::LoadPolicy(a.subpolicies, train::BcModel::kSubPolicies, &policies);
-    } else if (a.kind == AgentKind::kPacman) {
-      train::LoadPolicy(a.pacman, train::BcModel::kPacman, &policies);
-    }
-    const Agents with{&policies, &vqa};
-    run->traces.push_back(RunEpisodes(a.kind, run->specs, with, &fx, ec, false));
-    const auto columns = ScoreEqaEpisodes(d, run->specs, run->traces.back());
+    const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints);
+    run->traces.push_back(agent::RunEpisodes(loaded, run->specs, &vqa, &fx, ec, false));
+    const auto columns = agent::ScoreEqaEpisodes(d, run->specs, run->traces.back());
     run->metrics.push_back(columns.empty() ? std::vector<EpisodeMetrics>{}
                                            : columns.begin()->second.metrics);
   }
@@ -176,21 +165,6 @@ Json DemoRecord(const DemoRun& run, const DemoConfig& config) {
     j["agents"][run.agents[a].label] = {{"answers", answers}, {"actions", actions}};
   }
   return j;
-}
-
-std::string HtmlEscape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
 }
 
 namespace {

@@ -17,8 +17,10 @@
 #include <vector>
 
 #include "nmc/eqa/dataset.h"
+#include "nmc/agent/episodes.h"
+#include "nmc/agent/models.h"
+#include "nmc/core/html.h"
 #include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
 
 namespace nmc::eval {
 
@@ -40,8 +42,8 @@ ShippedModels LoadShippedModels(const std::string& dir, bool verify = true);
 // One agent row of a demo run.
 struct DemoAgent {
   std::string label;  // "NMC (BC+A3C)", ...
-  AgentKind kind = AgentKind::kNmc;
-  std::string master, subpolicies, pacman;  // checkpoints its kind uses
+  std::string agent = "nmc";            // registered agent (agent/registry.h)
+  agent::AgentCheckpoints checkpoints;  // the ones it needs
 };
 // The shipped rows: NMC (BC+A3C) and PACMAN (BC+REINFORCE); with `all`,
 // also NMC (BC), PACMAN (BC) and the oracle (expert path + the same VQA).
@@ -60,7 +62,7 @@ struct DemoConfig {
 
 struct DemoRun {
   eqa::Dataset data;                 // one house (test split) and its questions
-  std::unique_ptr<Worlds> worlds;
+  std::unique_ptr<env::Worlds> worlds;
   std::vector<EpisodeSpec> specs;    // one per question at T-k
   std::vector<DemoAgent> agents;
   std::vector<std::vector<Trace>> traces;       // [agent][episode]
@@ -88,9 +90,7 @@ Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 // first-person frames with the subgoal on them.
 void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir);
 
-// Page helpers (the demo page, the study report): text made safe inside
-// HTML, and a number with `digits` decimals.
-std::string HtmlEscape(const std::string& s);
+// A number with `digits` decimals (the demo page, the study report).
 std::string Fixed(double v, int digits);
 
 }  // namespace nmc::eval

@@ -8,11 +8,14 @@
 #include <utility>
 #include <vector>
 
-#include "nmc/eval/trace.h"
+#include "nmc/task/trace.h"
 #include "nmc/sim/agent.h"
 #include "nmc/sim/house.h"
 
 namespace nmc::eval {
+
+using task::SubgoalSpan;
+using task::Trace;
 
 struct EpisodeRenderOptions {
   int frame_size = 128;  // first-person frame side (pixels)

@@ -24,10 +24,10 @@
 #include "nmc/core/image.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
-#include "nmc/eval/metrics.h"
-#include "nmc/eval/test_fixtures.h"
-#include "nmc/eval/trace.h"
+#include "nmc/agent/executor.h"
+#include "nmc/task/metrics.h"
+#include "nmc/agent/test_fixtures.h"
+#include "nmc/task/trace.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/policy.h"
 #include "nmc/nn/test_util.h"
@@ -43,9 +43,28 @@ using nn::testing::ExpectInputError;
 using nn::testing::SmallEvalCnn;
 using nn::testing::TorchThreads;
 using sim::testing::MakeObject;
-using testing::CalibratedCnn;
-using testing::CorridorDataset;
-using testing::SmallPolicy;
+using agent::testing::CalibratedCnn;
+using agent::testing::CorridorDataset;
+using agent::testing::SmallPolicy;
+using agent::DecisionBatch;
+using agent::ExecutorConfig;
+using agent::RunEpisodes;
+using agent::ScoreSubgoals;
+using agent::SubgoalEpisodes;
+using agent::TaskSuccess;
+using agent::WarmStart;
+using task::Average;
+using task::EpisodeColumn;
+using task::EpisodeColumnFromJson;
+using task::EpisodeColumnToJson;
+using task::LoadTraces;
+using task::MetricIntervals;
+using task::OrderedSequenceIou;
+using task::PairedComparison;
+using task::SaveTraces;
+using task::ScoreEpisode;
+using task::SequenceIou;
+using task::TargetDistance;
 
 std::string Scratch(const std::string& name) {
   return nmc::testing::FreshDir("nmc_eval_test", name);
@@ -57,7 +76,7 @@ std::string Scratch(const std::string& name) {
 TEST(PacmanSplitTest, KnownSequence) {
   // fwd x7 (5 + 2), left, right x2, stop.
   const std::vector<int> a = {0, 0, 0, 0, 0, 0, 0, 1, 2, 2, 3};
-  const train::PacmanDecisions d = train::SplitPacman(a, 5);
+  const agent::PacmanDecisions d = agent::SplitPacman(a, 5);
   EXPECT_EQ(d.plan_pose, (std::vector<int>{0, 5, 7, 8, 10}));
   EXPECT_EQ(d.plan_action, (std::vector<int>{0, 0, 1, 2, 3}));
   EXPECT_EQ(d.ctrl_pose, (std::vector<int>{1, 2, 3, 4, 6, 7, 8, 9, 10}));
@@ -69,7 +88,7 @@ TEST(PacmanSplitTest, KnownSequence) {
 }
 
 TEST(PacmanSplitTest, RepeatLimitOfOneNeedsNoController) {
-  const train::PacmanDecisions d = train::SplitPacman({0, 0, 1, 3}, 1);
+  const agent::PacmanDecisions d = agent::SplitPacman({0, 0, 1, 3}, 1);
   EXPECT_EQ(d.plan_pose, (std::vector<int>{0, 1, 2, 3}));
   EXPECT_TRUE(d.ctrl_pose.empty());
 }
@@ -187,8 +206,8 @@ class ExecutorTest : public ::testing::Test {
     torch::manual_seed(1);
     data_ = CorridorDataset(1);
     cnn_ = SmallEvalCnn();
-    worlds_ = std::make_unique<Worlds>(data_, cnn_->config().image_size);
-    fx_ = std::make_unique<train::FeatureExtractor>(cnn_, 1);
+    worlds_ = std::make_unique<env::Worlds>(data_.houses, data_.config.agent, cnn_->config().image_size);
+    fx_ = std::make_unique<agent::FeatureExtractor>(cnn_, 1);
     const nn::PolicyConfig pc = SmallPolicy(cnn_->feature_dim());
     bundle_.master = nn::MasterPolicy(pc);
     bundle_.subpolicies = nn::SubPolicies(pc);
@@ -196,12 +215,12 @@ class ExecutorTest : public ::testing::Test {
     bundle_.vocab = data_.vocab;
   }
   // The first decision the executor takes from `spec` under `warm`.
-  DecisionBatch FirstDecision(AgentKind agent, const EpisodeSpec& spec, WarmStart warm) {
+  DecisionBatch FirstDecision(const std::string& agent, const EpisodeSpec& spec, WarmStart warm) {
     ExecutorConfig cfg;
     cfg.warm_start = warm;
     cfg.max_actions = 3;
     std::vector<DecisionBatch> seen;
-    RunEpisodes(agent, {spec}, Agents{&bundle_, nullptr}, fx_.get(), cfg, false,
+    RunEpisodes({agent, bundle_}, {spec}, nullptr, fx_.get(), cfg, false,
                 [&](const DecisionBatch& b) { seen.push_back(b); });
     EXPECT_FALSE(seen.empty());
     return seen.empty() ? DecisionBatch() : seen.front();
@@ -227,14 +246,13 @@ class ExecutorTest : public ::testing::Test {
   }
   task::TargetCache targets_;
   Trace RunNmc(const ExecutorConfig& cfg, int subgoal = -1) {
-    Agents agents{&bundle_, nullptr};
-    return RunEpisodes(AgentKind::kNmc, {Spec(subgoal)}, agents, fx_.get(), cfg)[0];
+    return RunEpisodes({"nmc", bundle_}, {Spec(subgoal)}, nullptr, fx_.get(), cfg)[0];
   }
   eqa::Dataset data_;
   nn::MultitaskCnn cnn_{nullptr};
-  std::unique_ptr<Worlds> worlds_;
-  std::unique_ptr<train::FeatureExtractor> fx_;
-  train::PolicyBundle bundle_;
+  std::unique_ptr<env::Worlds> worlds_;
+  std::unique_ptr<agent::FeatureExtractor> fx_;
+  agent::PolicyBundle bundle_;
 };
 
 TEST_F(ExecutorTest, ControlReturnsToTheMasterAfterFiftyActions) {
@@ -292,9 +310,8 @@ TEST_F(ExecutorTest, AnswerEndsTheEpisodeAndSubPolicyEpisodesStopAlone) {
 }
 
 TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
-  Agents agents{&bundle_, nullptr};
   ExecutorConfig cfg;
-  const Trace t = RunEpisodes(AgentKind::kOracle, {Spec()}, agents, fx_.get(), cfg)[0];
+  const Trace t = RunEpisodes({"oracle", bundle_}, {Spec()}, nullptr, fx_.get(), cfg)[0];
   const expert::ExpertPath& p = data_.questions[0].path;
   EXPECT_TRUE(t.stopped);
   EXPECT_EQ(t.poses, p.poses);
@@ -306,15 +323,15 @@ TEST_F(ExecutorTest, SymmetricWarmStartLetsTheMasterChooseAtTheSpawn) {
   const expert::ExpertPath& path = spec.record->path;
   spec.spawn_index = path.size() / 2;  // inside the one find-object step
   ASSERT_EQ(spec.record->plan.steps.size(), 2u);
-  const DecisionBatch sym = FirstDecision(AgentKind::kNmc, spec, WarmStart::kSymmetric);
+  const DecisionBatch sym = FirstDecision("nmc", spec, WarmStart::kSymmetric);
   EXPECT_EQ(sym.model, DecisionBatch::Model::kMaster);
   EXPECT_EQ(sym.action_index, std::vector<int>{0});
   EXPECT_GT(sym.hidden.abs().sum().item<double>(), 0) << "teacher-forced along the path";
   // The old protocol hands NMC the expert's subgoal: a sub-policy acts first.
-  const DecisionBatch hint = FirstDecision(AgentKind::kNmc, spec, WarmStart::kSubgoalHint);
+  const DecisionBatch hint = FirstDecision("nmc", spec, WarmStart::kSubgoalHint);
   EXPECT_EQ(hint.model, DecisionBatch::Model::kSubPolicy);
   EXPECT_GT(hint.hidden.abs().sum().item<double>(), 0);
-  const DecisionBatch none = FirstDecision(AgentKind::kNmc, spec, WarmStart::kNone);
+  const DecisionBatch none = FirstDecision("nmc", spec, WarmStart::kNone);
   EXPECT_EQ(none.model, DecisionBatch::Model::kMaster);
   EXPECT_EQ(none.hidden.abs().sum().item<double>(), 0);
 }
@@ -323,31 +340,30 @@ TEST_F(ExecutorTest, SymmetricWarmStartGivesPacmanTheControllerHandOff) {
   EpisodeSpec spec = Spec();
   const expert::ExpertPath& path = spec.record->path;
   // A spawn two steps into a run of the same expert action.
-  const train::PacmanDecisions d = train::SplitPacman(path.actions, 5);
+  const agent::PacmanDecisions d = agent::SplitPacman(path.actions, 5);
   int spawn = -1;
   for (size_t k = 0; k + 1 < d.plan_pose.size() && spawn < 0; ++k)
     if (d.plan_action[k] != sim::kStop && d.plan_pose[k + 1] - d.plan_pose[k] >= 3 && d.plan_pose[k] > 0)
       spawn = d.plan_pose[k] + 2;
   ASSERT_GT(spawn, 0) << "the corridor path has a repeat of at least 3";
   spec.spawn_index = spawn;
-  const DecisionBatch sym = FirstDecision(AgentKind::kPacman, spec, WarmStart::kSymmetric);
+  const DecisionBatch sym = FirstDecision("pacman", spec, WarmStart::kSymmetric);
   EXPECT_EQ(sym.model, DecisionBatch::Model::kController);
   EXPECT_EQ(sym.action_index, std::vector<int>{0});
   EXPECT_EQ(sym.prev[0].item<int64_t>(), path.actions[spawn - 1]) << "repeats the expert's action";
   EXPECT_GT(sym.hidden.abs().sum().item<double>(), 0) << "the planner was teacher-forced";
-  const DecisionBatch hint = FirstDecision(AgentKind::kPacman, spec, WarmStart::kSubgoalHint);
+  const DecisionBatch hint = FirstDecision("pacman", spec, WarmStart::kSubgoalHint);
   EXPECT_EQ(hint.model, DecisionBatch::Model::kPlanner);
   EXPECT_GT(hint.hidden.abs().sum().item<double>(), 0);
 }
 
 TEST_F(ExecutorTest, RandomAgentIsDeterministicGivenTheSeed) {
-  Agents agents{&bundle_, nullptr};
   ExecutorConfig cfg;
   const std::vector<EpisodeSpec> specs(5, Spec());
-  const auto a = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
-  const auto b = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
+  const auto a = RunEpisodes({"random", bundle_}, specs, nullptr, fx_.get(), cfg);
+  const auto b = RunEpisodes({"random", bundle_}, specs, nullptr, fx_.get(), cfg);
   cfg.seed = 2;
-  const auto c = RunEpisodes(AgentKind::kRandom, specs, agents, fx_.get(), cfg);
+  const auto c = RunEpisodes({"random", bundle_}, specs, nullptr, fx_.get(), cfg);
   bool differs = false;
   for (size_t i = 0; i < specs.size(); ++i) {
     EXPECT_EQ(a[i].ToJson(), b[i].ToJson());
@@ -359,8 +375,7 @@ TEST_F(ExecutorTest, RandomAgentIsDeterministicGivenTheSeed) {
 }
 
 TEST_F(ExecutorTest, EpisodeRenderWritesMapFramesAndSheet) {
-  Agents agents{&bundle_, nullptr};
-  Trace t = RunEpisodes(AgentKind::kOracle, {Spec()}, agents, fx_.get(), ExecutorConfig())[0];
+  Trace t = RunEpisodes({"oracle", bundle_}, {Spec()}, nullptr, fx_.get(), ExecutorConfig())[0];
   t.subgoals = {{expert::FindObjectId(sim::ObjectTypeId("refrigerator")), 0,
                  static_cast<int>(t.actions.size())}};
   EXPECT_EQ(SubgoalAt(t, 0), "find-object[refrigerator]");
@@ -395,23 +410,23 @@ TEST(BcTest, SubPolicyClonedOnACorridorWalksItAndStops) {
   const train::BcReport rep =
       train::TrainBc(d, cnn, train::BcModel::kSubPolicies, cfg, ckpt, false, false);
   EXPECT_GT(rep.train.accuracy, 0.97);
-  train::PolicyBundle b;
-  train::LoadPolicy(ckpt, train::BcModel::kSubPolicies, &b);
-  const Worlds worlds(d, cnn->config().image_size);
-  train::FeatureExtractor fx(cnn, 1);
+  agent::PolicyBundle b;
+  agent::LoadPolicy(ckpt, train::BcModel::kSubPolicies, &b);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, 1);
   task::TargetCache targets;
   const std::vector<EpisodeSpec> specs = SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
   ASSERT_EQ(specs.size(), 6u);  // one find-object step per question
   ExecutorConfig ec;
   const std::vector<Trace> traces =
-      RunEpisodes(AgentKind::kNmc, specs, Agents{&b, nullptr}, &fx, ec);
+      RunEpisodes({"nmc", b}, specs, nullptr, &fx, ec);
   const std::vector<TaskSuccess> s = ScoreSubgoals(d, specs, traces);
   EXPECT_EQ(s[2].episodes, 6);
   EXPECT_GE(s[2].successes, 5) << "the cloned find-object policy should walk the corridor";
   for (const Trace& t : traces) EXPECT_GT(t.actions.size(), 8u) << "it must walk, not stop at once";
   // The random agent does far worse on the same spawns.
   const std::vector<Trace> rnd =
-      RunEpisodes(AgentKind::kRandom, specs, Agents{&b, nullptr}, &fx, ec);
+      RunEpisodes({"random", b}, specs, nullptr, &fx, ec);
   EXPECT_LE(ScoreSubgoals(d, specs, rnd)[2].successes, 1);
 }
 
@@ -431,10 +446,10 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
   train::TrainBc(d, cnn, train::BcModel::kMaster, cfg, dir + "/m.ckpt", false, false);
   // The kept checkpoint is the best val epoch; the last one has learned the
   // training plans by heart.
-  train::PolicyBundle b;
-  train::LoadPolicy(dir + "/m.ckpt.last", train::BcModel::kMaster, &b);
-  const Worlds worlds(d, cnn->config().image_size);
-  train::FeatureExtractor fx(cnn, 1);
+  agent::PolicyBundle b;
+  agent::LoadPolicy(dir + "/m.ckpt.last", train::BcModel::kMaster, &b);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, 1);
   const MasterScores m = EvaluateMaster(d, eqa::Split::kTrain, b, &fx, worlds);
   EXPECT_GT(m.questions, 3);
   EXPECT_DOUBLE_EQ(m.accuracy, 1.0);
@@ -455,9 +470,9 @@ int BcResumeDifferences(const eqa::Dataset& d, train::BcModel model, int stop, i
   train::TrainBc(d, cnn, model, cfg, dir + "/part.ckpt", false, false);
   cfg.epochs = epochs;
   train::TrainBc(d, cnn, model, cfg, dir + "/part.ckpt", true, false);
-  train::PolicyBundle a, b;
-  const auto ta = nn::testing::Tensors(*train::LoadPolicy(dir + "/full.ckpt.last", model, &a));
-  const auto tb = nn::testing::Tensors(*train::LoadPolicy(dir + "/part.ckpt.last", model, &b));
+  agent::PolicyBundle a, b;
+  const auto ta = nn::testing::Tensors(*agent::LoadPolicy(dir + "/full.ckpt.last", model, &a));
+  const auto tb = nn::testing::Tensors(*agent::LoadPolicy(dir + "/part.ckpt.last", model, &b));
   int differ = 0;
   for (const auto& [n, t] : ta) differ += !t.equal(tb.at(n));
   return differ;
@@ -469,9 +484,9 @@ TEST(BcTest, ResumeRepeatsAnUninterruptedRun) {
   const std::string dir = Scratch("resume");
   EXPECT_EQ(BcResumeDifferences(d, train::BcModel::kPacman, 2, 4, dir), 0);
   // A checkpoint of another kind is refused by name.
-  train::PolicyBundle a;
+  agent::PolicyBundle a;
   const std::string full = dir + "/full.ckpt";
-  ExpectInputError([&] { train::LoadPolicy(full, train::BcModel::kMaster, &a); },
+  ExpectInputError([&] { agent::LoadPolicy(full, train::BcModel::kMaster, &a); },
                    {"full.ckpt", "pacman", "master"});
 }
 

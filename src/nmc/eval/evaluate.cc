@@ -6,83 +6,32 @@
 
 #include "nmc/core/check.h"
 #include "nmc/core/rng.h"
+#include "nmc/agent/decompose.h"
 #include "nmc/expert/lifting.h"
 
 namespace nmc::eval {
 
-Worlds::Worlds(const eqa::Dataset& data, int image_size)
-    : worlds_(train::MakeWorlds(data, image_size)), by_name_(train::WorldsByName(worlds_)) {}
-
-const env::HouseWorld& Worlds::Of(const std::string& house) const {
-  auto it = by_name_.find(house);
-  NMC_CHECK_MSG(it != by_name_.end(), "no world for house " << house);
-  return *it->second;
-}
-
-const char* SubgoalSpawnsName(SubgoalSpawns s) {
-  return s == SubgoalSpawns::kExpertStep ? "expert-step" : "suitable-room";
-}
-
-std::vector<EpisodeSpec> SubgoalEpisodes(const eqa::Dataset& data, eqa::Split split,
-                                         const Worlds& worlds, task::TargetCache* cache,
-                                         SubgoalSpawns spawns, int only_task, uint64_t seed) {
-  std::vector<EpisodeSpec> out;
-  for (const eqa::QuestionRecord& r : data.questions) {
-    if (data.SplitOf(r.question) != split) continue;
-    const env::HouseWorld& world = worlds.Of(r.question.house);
-    for (size_t k = 0; k < r.plan.steps.size(); ++k) {
-      const expert::PlanStep& st = r.plan.steps[k];
-      if (st.subgoal == expert::kAnswerId) continue;
-      if (only_task >= 0 && static_cast<int>(expert::SubgoalTask(st.subgoal)) != only_task)
-        continue;
-      EpisodeSpec s;
-      s.record = &r;
-      s.world = &world;
-      s.spawn_index = st.start;
-      s.subgoal = st.subgoal;
-      s.plan_step = static_cast<int>(k);
-      const task::SubgoalGoal goal = task::GoalOfPlanStep(world.house(), r, st);
-      s.target = cache->Get(world.nav(), goal);
-      if (spawns == SubgoalSpawns::kSuitableRoom) {
-        Rng rng(DeriveSeed(seed, static_cast<uint64_t>(r.question.id) * 64 + k));
-        s.use_spawn_pose = true;
-        s.spawn_pose = task::RandomPoseInRoom(world.nav(), goal.start_room, &rng);
-      }
-      out.push_back(s);
-    }
-  }
-  return out;
-}
-
-std::vector<TaskSuccess> ScoreSubgoals(const eqa::Dataset& data,
-                                       const std::vector<EpisodeSpec>& specs,
-                                       const std::vector<Trace>& traces) {
-  NMC_CHECK(specs.size() == traces.size());
-  std::vector<TaskSuccess> out(nn::kNumSubTasks);
-  for (size_t i = 0; i < specs.size(); ++i) {
-    int task, arg;
-    train::SubgoalTaskArgument(specs[i].subgoal, &task, &arg);
-    ++out[task].episodes;
-    out[task].stopped += traces[i].stopped;
-    out[task].successes += traces[i].success;
-  }
-  return out;
-}
+using agent::EpisodeSpec;
+using task::EpisodeColumn;
+using task::MetricMeans;
+using task::TargetDistance;
+using task::Trace;
 
 MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
-                            train::PolicyBundle policies,
-                            train::FeatureExtractor* features, const Worlds& worlds) {
+                            agent::PolicyBundle policies,
+                            agent::FeatureExtractor* features,
+                                    const env::Worlds& worlds) {
   NMC_CHECK(policies.master);
   torch::NoGradGuard no_grad;
   MasterScores m;
   int64_t decisions = 0, correct = 0;
   for (const eqa::QuestionRecord& r : data.questions) {
     if (data.SplitOf(r.question) != split) continue;
-    const train::BcSequence seq = train::MasterSequence(r, 0);
-    std::vector<train::PoseQuery> q;
+    const agent::DecisionSequence seq = agent::MasterSequence(r, 0);
+    std::vector<agent::PoseQuery> q;
     for (int p : seq.poses) q.push_back({&worlds.Of(r.question.house), r.path.poses[p]});
     torch::Tensor tok, len;
-    train::EncodeQuestions(policies.vocab, {r.question.text}, &tok, &len);
+    agent::EncodeQuestions(policies.vocab, {r.question.text}, &tok, &len);
     const std::vector<int64_t> prev(seq.prev.begin(), seq.prev.end());
     const torch::Tensor logits =
         policies.master
@@ -96,7 +45,7 @@ MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
       correct += predicted.back() == seq.targets[t];
       ++decisions;
     }
-    m.iou += SequenceIou(predicted, seq.targets);
+    m.iou += task::SequenceIou(predicted, seq.targets);
     ++m.questions;
   }
   if (m.questions) m.iou /= m.questions;
@@ -104,43 +53,19 @@ MasterScores EvaluateMaster(const eqa::Dataset& data, eqa::Split split,
   return m;
 }
 
-std::vector<EpisodeSpec> EqaEpisodes(const eqa::Dataset& data, eqa::Split split,
-                                     const Worlds& worlds) {
-  std::vector<EpisodeSpec> out;
-  for (const eqa::QuestionRecord& r : data.questions) {
-    if (data.SplitOf(r.question) != split) continue;
-    for (const eqa::SpawnPoint& sp : r.spawns) {
-      EpisodeSpec s;
-      s.record = &r;
-      s.world = &worlds.Of(r.question.house);
-      s.spawn_index = sp.index;
-      s.k = sp.k;
-      out.push_back(s);
-    }
-  }
-  return out;
-}
-
 FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
-                                    train::PolicyBundle policies,
-                                    train::FeatureExtractor* features, const Worlds& worlds) {
-  std::vector<EpisodeSpec> specs;
-  for (const eqa::QuestionRecord& r : data.questions) {
-    if (data.SplitOf(r.question) != split) continue;
-    EpisodeSpec s;
-    s.record = &r;
-    s.world = &worlds.Of(r.question.house);
-    s.spawn_index = 0;
-    specs.push_back(s);
-  }
-  ExecutorConfig ec;
+                                    agent::PolicyBundle policies,
+                                    agent::FeatureExtractor* features,
+                                    const env::Worlds& worlds) {
+  const std::vector<agent::EpisodeSpec> specs = agent::PathStartEpisodes(data, split, worlds);
+  agent::ExecutorConfig ec;
   ec.ideal_subpolicies = true;
-  ec.warm_start = WarmStart::kNone;
+  ec.warm_start = agent::WarmStart::kNone;
   // From the path's start the whole plan must fit: twice the longest path.
-  for (const EpisodeSpec& s : specs)
+  for (const agent::EpisodeSpec& s : specs)
     ec.max_actions = std::max<int>(ec.max_actions, 2 * static_cast<int>(s.record->path.actions.size()));
-  const Agents agents{&policies, nullptr};
-  const std::vector<Trace> traces = RunEpisodes(AgentKind::kNmc, specs, agents, features, ec);
+  const std::vector<task::Trace> traces =
+      agent::RunEpisodes({"nmc", policies}, specs, nullptr, features, ec);
   FreeMasterScores out;
   auto without_answer = [](std::vector<int> v) {
     v.erase(std::remove(v.begin(), v.end(), expert::kAnswerId), v.end());
@@ -148,44 +73,17 @@ FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
   };
   for (size_t i = 0; i < specs.size(); ++i) {
     std::vector<int> got;
-    for (const SubgoalSpan& s : traces[i].subgoals) got.push_back(s.subgoal);
+    for (const task::SubgoalSpan& s : traces[i].subgoals) got.push_back(s.subgoal);
     got = without_answer(got);
     const std::vector<int> truth = without_answer(specs[i].record->plan.Subgoals());
-    out.ordered_iou += OrderedSequenceIou(got, truth);
-    out.multiset_iou += SequenceIou(got, truth);
+    out.ordered_iou += task::OrderedSequenceIou(got, truth);
+    out.multiset_iou += task::SequenceIou(got, truth);
   }
   out.questions = static_cast<int>(specs.size());
   if (out.questions) {
     out.ordered_iou /= out.questions;
     out.multiset_iou /= out.questions;
   }
-  return out;
-}
-
-std::map<int, EpisodeColumn> ScoreEqaEpisodes(const eqa::Dataset& data,
-                                              const std::vector<EpisodeSpec>& specs,
-                                              const std::vector<Trace>& traces) {
-  NMC_CHECK(specs.size() == traces.size());
-  std::map<int, EpisodeColumn> by_k;
-  // Per question id: the spec's own distance where it carries one.
-  std::map<int, std::shared_ptr<const TargetDistance>> dist;
-  for (size_t i = 0; i < specs.size(); ++i) {
-    const eqa::QuestionRecord& r = *specs[i].record;
-    auto& d = dist[r.question.id];
-    if (!d) d = specs[i].distance ? specs[i].distance
-                                  : std::make_shared<const TargetDistance>(specs[i].world->nav(), r);
-    EpisodeColumn& c = by_k[specs[i].k];
-    c.question.push_back(r.question.id);
-    c.metrics.push_back(ScoreEpisode(data.HouseOf(r.question), r, *d, traces[i]));
-  }
-  return by_k;
-}
-
-std::map<int, MetricMeans> ScoreEqa(const eqa::Dataset& data,
-                                    const std::vector<EpisodeSpec>& specs,
-                                    const std::vector<Trace>& traces) {
-  std::map<int, MetricMeans> out;
-  for (const auto& [k, c] : ScoreEqaEpisodes(data, specs, traces)) out[k] = Average(c.metrics);
   return out;
 }
 

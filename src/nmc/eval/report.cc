@@ -16,8 +16,8 @@
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
-#include "nmc/eval/metrics.h"
-#include "nmc/eval/trace.h"
+#include "nmc/task/metrics.h"
+#include "nmc/task/trace.h"
 
 namespace nmc::eval {
 
@@ -130,7 +130,7 @@ std::string Paired(const Json& table, const std::string& source) {
   if (!rows.contains(a) || !rows.contains(b)) return Missing(std::string("rows ") + a + " and " + b);
   Json cmp;
   try {
-    cmp = PairedComparison(JsonReader(rows.at(a), source, a), JsonReader(rows.at(b), source, b));
+    cmp = task::PairedComparison(JsonReader(rows.at(a), source, a), JsonReader(rows.at(b), source, b));
   } catch (const InputError& e) {
     return Missing(e.what());
   }
@@ -277,7 +277,7 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
     if (label.find(" seed ") != std::string::npos) continue;
     const std::string traces_path = study + "/eval/traces_" + RowSlug(label) + ".json";
     if (!fs::exists(traces_path)) continue;
-    const std::vector<Trace> traces = LoadTraces(traces_path);
+    const std::vector<Trace> traces = task::LoadTraces(traces_path);
     std::vector<const Trace*> right, wrong;
     for (const Trace& t : traces) {
       if (t.k != o.gallery_k || !by_id.count(t.question_id) ||

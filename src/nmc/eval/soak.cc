@@ -3,6 +3,7 @@
 #include <chrono>
 #include <memory>
 
+#include "nmc/agent/models.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
@@ -11,7 +12,6 @@
 #include "nmc/nn/cnn.h"
 #include "nmc/sim/generator.h"
 #include "nmc/sim/house_io.h"
-#include "nmc/train/cnn_train.h"
 
 namespace nmc::eval {
 
@@ -97,7 +97,7 @@ std::vector<SoakPhase> RunSoak(const SoakConfig& c) {
     nn::SaveCheckpoint(ckpt, *cnn, meta);
   }
   out.push_back(Phase("checkpoint_loads", c.checkpoint_loads, c.warmup_share,
-                      [&](int) { NMC_CHECK(train::LoadCnn(ckpt)->feature_dim() > 0); }));
+                      [&](int) { NMC_CHECK(agent::LoadCnn(ckpt)->feature_dim() > 0); }));
   return out;
 }
 

@@ -17,7 +17,7 @@ struct SoakConfig {
   int resets = 10000;          // environment resets (each renders its first view)
   int houses = 8;              // generated houses the resets cycle through
   int house_loads = 1000;      // LoadHouse of a saved house
-  int checkpoint_loads = 1000; // train::LoadCnn of a saved CNN (model rebuilt each time)
+  int checkpoint_loads = 1000; // agent::LoadCnn of a saved CNN (model rebuilt each time)
   double warmup_share = 0.1;   // the first share of each phase is warm-up
   std::string scratch_dir;     // where the house and checkpoint are saved
 };

@@ -4,15 +4,15 @@
 
 namespace nmc::expert {
 
-const char* TaskName(Task t) {
-  switch (t) {
-    case Task::kExitRoom: return "exit-room";
-    case Task::kFindRoom: return "find-room";
-    case Task::kFindObject: return "find-object";
-    case Task::kAnswer: return "answer";
-  }
-  return "?";
+const EnumNames<Task>& TaskNames() {
+  static const EnumNames<Task> names = {{Task::kExitRoom, "exit-room"},
+                                        {Task::kFindRoom, "find-room"},
+                                        {Task::kFindObject, "find-object"},
+                                        {Task::kAnswer, "answer"}};
+  return names;
 }
+
+const char* TaskName(Task t) { return TaskNames().Name(t); }
 
 int FindObjectId(int object_type) {
   NMC_CHECK(object_type >= 0 && object_type < sim::kNumObjectTypes);

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "nmc/core/settings.h"
 #include "nmc/expert/planner.h"
 #include "nmc/sim/catalog.h"
 #include "nmc/sim/house.h"
@@ -15,7 +16,9 @@ namespace nmc::expert {
 
 enum class Task : int { kExitRoom = 0, kFindRoom, kFindObject, kAnswer };
 inline constexpr int kNumTasks = 4;
-const char* TaskName(Task t);  // "exit-room", "find-room", ...
+// "exit-room", "find-room", "find-object", "answer".
+const EnumNames<Task>& TaskNames();
+const char* TaskName(Task t);
 
 // The 64 subgoals: 0 exit-room, 1 answer, 2..51 find-object[object type],
 // 52..63 find-room[room type].

@@ -12,6 +12,19 @@
 
 namespace nmc::expert {
 
+const FieldTable<PlannerConfig>& PlannerConfigFields() {
+  using C = PlannerConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("PlannerConfig", "planner setting")
+          .Real("merge_cell_m", &C::merge_cell_m, Range::Closed(0.01, 0.5),
+                "poses in one cell of this size (same heading) are one search state, m")
+          .Int("max_expansions", &C::max_expansions, 1000, 1000000000,
+               "give up after this many states")
+          .Bool("eqa_box_check", &C::eqa_box_check,
+                "EQA's expert graph: a forward move needs its whole bounding box free");
+  return t;
+}
+
 namespace {
 
 struct Node {

@@ -7,6 +7,7 @@
 #include <functional>
 #include <vector>
 
+#include "nmc/core/settings.h"
 #include "nmc/sim/agent.h"
 #include "nmc/sim/nav.h"
 
@@ -43,6 +44,8 @@ struct PlannerConfig {
   // the median path from 84 to 87 actions and lowered d0 by 3-4%.
   bool eqa_box_check = false;
 };
+
+const FieldTable<PlannerConfig>& PlannerConfigFields();
 
 // A* from `start` to `goal`. The heuristic is the grid geodesic distance to
 // the goal region divided by the step length (scaled by 0.97 to stay below

@@ -7,6 +7,22 @@
 
 namespace nmc::expert {
 
+const FieldTable<TargetConfig>& TargetConfigFields() {
+  using C = TargetConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("TargetConfig", "target setting")
+          .Real("near_m", &C::near_m, Range::Open(0, 3),
+                "target positions within this of the object's nearest free cells, m")
+          .Int("max_candidates", &C::max_candidates, 1, 100000, "positions tried")
+          .Int("heading_window", &C::heading_window, 0, 360, "headings tried: +-this around facing it")
+          .Int("coverage_size", &C::coverage_size, 8, 512, "frame side of the coverage renders")
+          .Real("spawn_quantile", &C::spawn_quantile, Range::ClosedOpen(0, 1),
+                "spawns among the farthest (1 - this)")
+          .Real("goal_radius_m", &C::goal_radius_m, Range::Closed(0.05, 1),
+                "the path ends this close to the target, m");
+  return t;
+}
+
 double ObjectCoverage(const env::HouseWorld& world, int object,
                       const sim::Pose& pose, int size) {
   thread_local render::Frame frame;

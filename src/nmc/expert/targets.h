@@ -23,6 +23,8 @@ struct TargetConfig {
   double goal_radius_m = 0.3;    // the path ends this close to the target
 };
 
+const FieldTable<TargetConfig>& TargetConfigFields();
+
 struct TargetPose {
   sim::Pose pose;
   double coverage = 0;  // share of the frame's pixels showing the object

@@ -8,34 +8,29 @@
 
 namespace nmc::nn {
 
-Json CnnConfigToJson(const CnnConfig& c) {
-  return {{"image_size", c.image_size},
-          {"num_classes", c.num_classes},
-          {"kernel", c.kernel},
-          {"padded", c.padded},
-          {"channels", c.channels},
-          {"decoder", c.decoder},
-          {"decoder_channels", c.decoder_channels}};
+const FieldTable<CnnConfig>& CnnConfigFields() {
+  using C = CnnConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("CnnConfig", "CNN setting")
+          .Int("image_size", &C::image_size, 8, 1024, "square input side, pixels (follows the dataset)")
+          .Required()
+          .Int("num_classes", &C::num_classes, 1, 1024, "semantic classes (4 + 50 objects)")
+          .Required()
+          .Int("kernel", &C::kernel, 1, 15, "convolution size (EQA: 5)")
+          .Required()
+          .Bool("padded", &C::padded, "padded convolutions: each block halves the side")
+          .Required()
+          .IntList("channels", &C::channels, 4, 1, 4096, "the four encoder blocks' widths")
+          .Required()
+          .String("decoder", &C::decoder, {"small", "eqa"},
+                  "small, or EQA's (classifier block with skips); older checkpoints: small")
+          .Int("decoder_channels", &C::decoder_channels, 1, 4096,
+               "eqa decoder: the classifier block's width (EQA: 512)")
+          .Check([](const C& c, const FieldTable<C>::FailFn&) { EncoderSide(c); });
+  return t;
 }
-
-CnnConfig CnnConfigFromJson(const JsonReader& r) {
-  CnnConfig c;
-  c.image_size = r.IntIn("image_size", 8, 1024);
-  c.num_classes = r.IntIn("num_classes", 1, 1024);
-  c.kernel = r.IntIn("kernel", 1, 15);
-  c.padded = r.Bool("padded");
-  const JsonReader ch = r.Field("channels");
-  c.channels.clear();
-  for (size_t i = 0; i < ch.ArraySize(); ++i) c.channels.push_back(ch.At(i).GetIntIn(1, 4096));
-  if (c.channels.size() != 4) ch.Fail("expected four encoder blocks");
-  // Checkpoints written before the "eqa" decoder have neither field.
-  c.decoder = r.Has("decoder") ? r.Field("decoder").GetString() : "small";
-  if (c.decoder != "small" && c.decoder != "eqa")
-    r.Field("decoder").Fail("'" + c.decoder + "' is not one of small, eqa");
-  c.decoder_channels = r.Has("decoder_channels") ? r.IntIn("decoder_channels", 1, 4096) : 512;
-  EncoderSide(c);
-  return c;
-}
+Json CnnConfigToJson(const CnnConfig& c) { return CnnConfigFields().ToJson(c); }
+CnnConfig CnnConfigFromJson(const JsonReader& r) { return CnnConfigFields().FromJson(r); }
 
 int EncoderSide(const CnnConfig& c) {
   int s = c.image_size;

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 
 namespace nmc::nn {
 
@@ -32,6 +33,7 @@ struct CnnConfig {
   std::string decoder = "small";
   int decoder_channels = 512;  // "eqa": the classifier block's width (EQA: 512)
 };
+const FieldTable<CnnConfig>& CnnConfigFields();
 Json CnnConfigToJson(const CnnConfig& c);
 CnnConfig CnnConfigFromJson(const JsonReader& r);
 

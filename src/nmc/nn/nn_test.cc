@@ -29,8 +29,8 @@
 #include "nmc/eqa/vocab.h"
 #include "nmc/nn/adamax.h"
 #include "nmc/nn/checkpoint.h"
+#include "nmc/nn/policy.h"
 #include "nmc/core/binary_io.h"
-#include "nmc/train/bc.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/vqa.h"
@@ -937,9 +937,13 @@ TEST_F(NnTest, ForgedCheckpointsAreRejectedNamingTheFile) {
   mm.config = {{"policy", cfg}, {"vocab", eqa::Vocabulary::Build({"what color is it"}).ToJson()}};
   const std::string huge = dir + "/huge.ckpt";
   SaveCheckpoint(huge, *master, mm);
-  train::PolicyBundle b;
-  ExpectInputError([&] { train::LoadPolicy(huge, train::BcModel::kMaster, &b); },
-                   {huge, "hidden", "16384"});
+  // What agent::LoadPolicy reads first (agent_test.cc loads policies).
+  ExpectInputError(
+      [&] {
+        const Checkpoint h = ReadCheckpointHeader(huge);
+        PolicyConfigFromJson(JsonReader(h.config, huge).Field("policy"));
+      },
+      {huge, "hidden", "16384"});
 }
 
 }  // namespace

@@ -6,22 +6,6 @@ namespace nmc::nn {
 
 namespace {
 
-Json QuestionToJson(const QuestionEncoderConfig& q) {
-  return {{"vocab_size", q.vocab_size}, {"embed_dim", q.embed_dim},
-          {"hidden", q.hidden}, {"layers", q.layers}};
-}
-
-void QuestionFromJson(const JsonReader& r, QuestionEncoderConfig* q) {
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const JsonReader f = r.Field(it.key());
-    if (it.key() == "vocab_size") q->vocab_size = f.GetIntIn(1, nn::kMaxVocab);
-    else if (it.key() == "embed_dim") q->embed_dim = f.GetIntIn(1, nn::kMaxWidth);
-    else if (it.key() == "hidden") q->hidden = f.GetIntIn(1, nn::kMaxWidth);
-    else if (it.key() == "layers") q->layers = f.GetIntIn(1, 8);
-    else f.Fail("unknown question encoder setting");
-  }
-}
-
 torch::nn::GRU MakeGru(int64_t input, int64_t hidden) {
   return torch::nn::GRU(torch::nn::GRUOptions(input, hidden).num_layers(1).batch_first(true));
 }
@@ -58,58 +42,48 @@ PolicyConfig PolicyPreset(const std::string& name) {
   ThrowInputError("policy preset", "name", "'" + name + "' is not one of cpu, paper");
 }
 
-Json PolicyConfigToJson(const PolicyConfig& c) {
-  return {{"image_dim", c.image_dim},
-          {"image_embed", c.image_embed},
-          {"action_embed", c.action_embed},
-          {"subgoal_embed", c.subgoal_embed},
-          {"argument_embed", c.argument_embed},
-          {"hidden", c.hidden},
-          {"controller_hidden", c.controller_hidden},
-          {"master_question", QuestionToJson(c.master_question)},
-          {"pacman_question", QuestionToJson(c.pacman_question)},
-          {"pacman_max_repeats", c.pacman_max_repeats},
-          {"image_dropout", c.image_dropout},
-          {"pacman_question_transform", c.pacman_question_transform}};
+const FieldTable<QuestionEncoderConfig>& QuestionEncoderConfigFields() {
+  using C = QuestionEncoderConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("QuestionEncoderConfig", "question encoder setting")
+          .Int("vocab_size", &C::vocab_size, 1, kMaxVocab, "words (follows the dataset)")
+          .Int("embed_dim", &C::embed_dim, 1, kMaxWidth, "word embedding size")
+          .Int("hidden", &C::hidden, 1, kMaxWidth, "LSTM hidden size")
+          .Int("layers", &C::layers, 1, 8, "LSTM layers");
+  return t;
 }
 
-PolicyConfig PolicyConfigFromJson(const JsonReader& r) {
-  PolicyConfig c;
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "master_question") {
-      QuestionFromJson(f, &c.master_question);
-      continue;
-    }
-    if (k == "pacman_question") {
-      QuestionFromJson(f, &c.pacman_question);
-      continue;
-    }
-    if (k == "image_dropout") {
-      c.image_dropout = f.GetDouble();
-      if (!(c.image_dropout >= 0 && c.image_dropout < 1)) f.Fail("must be in [0, 1)");
-      continue;
-    }
-    if (k == "pacman_question_transform") {
-      c.pacman_question_transform = f.GetBool();
-      continue;
-    }
-    const int64_t v = f.GetIntIn(1, k == "pacman_max_repeats" ? 1000 : nn::kMaxWidth);
-    if (k == "image_dim") c.image_dim = v;
-    else if (k == "image_embed") c.image_embed = static_cast<int>(v);
-    else if (k == "action_embed") c.action_embed = static_cast<int>(v);
-    else if (k == "subgoal_embed") c.subgoal_embed = static_cast<int>(v);
-    else if (k == "argument_embed") c.argument_embed = static_cast<int>(v);
-    else if (k == "hidden") c.hidden = static_cast<int>(v);
-    else if (k == "controller_hidden") c.controller_hidden = static_cast<int>(v);
-    else if (k == "pacman_max_repeats") c.pacman_max_repeats = static_cast<int>(v);
-    else f.Fail("unknown policy setting");
-  }
-  if (!r.Has("image_dropout")) c.image_dropout = 0;
-  if (!r.Has("pacman_question_transform")) c.pacman_question_transform = false;
-  return c;
+const FieldTable<PolicyConfig>& PolicyConfigFields() {
+  using C = PolicyConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("PolicyConfig", "policy setting")
+          .Int("image_dim", &C::image_dim, 1, kMaxWidth, "CNN feature size (follows the CNN)")
+          .Int("image_embed", &C::image_embed, 1, kMaxWidth, "image feature -> this (ReLU); paper: 128")
+          .Int("action_embed", &C::action_embed, 1, kMaxWidth, "previous-action embedding; paper: 32")
+          .Int("subgoal_embed", &C::subgoal_embed, 1, kMaxWidth,
+               "master's previous-subgoal embedding; paper: 32")
+          .Int("argument_embed", &C::argument_embed, 1, kMaxWidth, "sub-policy argument embedding")
+          .Int("hidden", &C::hidden, 1, kMaxWidth, "every GRU's hidden size; paper: 1024")
+          .Int("controller_hidden", &C::controller_hidden, 1, kMaxWidth,
+               "PACMAN controller MLP; paper: 256")
+          .Section("master_question", &C::master_question, QuestionEncoderConfigFields(),
+                   "the master's question encoder (paper: hidden 128)")
+          .Section("pacman_question", &C::pacman_question, QuestionEncoderConfigFields(),
+                   "PACMAN's question encoder (EQA: hidden 64)")
+          .Int("pacman_max_repeats", &C::pacman_max_repeats, 1, 1000,
+               "a planner action is repeated at most this often")
+          .Real("image_dropout", &C::image_dropout, Range::ClosedOpen(0, 1),
+                "dropout on every policy's image layer (EQA: 0.5); training mode only")
+          .Bool("pacman_question_transform", &C::pacman_question_transform,
+                "EQA's PACMAN question transform: Linear, ReLU, dropout 0.5");
+  return t;
 }
+
+Json PolicyConfigToJson(const PolicyConfig& c) { return PolicyConfigFields().ToJson(c); }
+// Missing fields take the struct's defaults: image_dropout and
+// pacman_question_transform are off there, as in checkpoints from before
+// they existed.
+PolicyConfig PolicyConfigFromJson(const JsonReader& r) { return PolicyConfigFields().FromJson(r); }
 
 MasterPolicyImpl::MasterPolicyImpl(const PolicyConfig& c) : config_(c) {
   question_ = register_module("question", QuestionEncoder(c.master_question));

@@ -14,6 +14,8 @@
 #include <string>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
+#include "nmc/expert/lifting.h"
 #include "nmc/nn/vqa.h"
 
 namespace nmc::nn {
@@ -51,6 +53,7 @@ struct PolicyConfig {
 // "cpu" (the default above: hidden 256) or "paper" (hidden 1024). Throws
 // InputError for another name.
 PolicyConfig PolicyPreset(const std::string& name);
+const FieldTable<PolicyConfig>& PolicyConfigFields();
 Json PolicyConfigToJson(const PolicyConfig& c);
 // Missing fields keep their defaults, except image_dropout and
 // pacman_question_transform, which are off when missing (checkpoints from
@@ -113,6 +116,7 @@ class SubPoliciesImpl : public torch::nn::Module {
   explicit SubPoliciesImpl(const PolicyConfig& c);
   // task: 0 exit-room, 1 find-room, 2 find-object (expert::Task order).
   TaskPolicy& task(int t) { return tasks_[t]; }
+  TaskPolicy& task(expert::Task t) { return tasks_[static_cast<int>(t)]; }
   const PolicyConfig& config() const { return config_; }
 
  private:

@@ -21,30 +21,45 @@ torch::Tensor QuestionEncoderImpl::Forward(const torch::Tensor& tokens,
   return out.gather(1, idx).squeeze(1);
 }
 
-Json VqaConfigToJson(const VqaConfig& c) {
-  return {{"vocab_size", c.question.vocab_size}, {"embed_dim", c.question.embed_dim},
-          {"question_hidden", c.question.hidden}, {"question_layers", c.question.layers},
-          {"image_dim", c.image_dim},             {"frames", c.frames},
-          {"hidden", c.hidden},                   {"num_answers", c.num_answers},
-          {"dropout", c.dropout},             {"question_transforms", c.question_transforms}};
+const FieldTable<VqaConfig>& VqaConfigFields() {
+  using C = VqaConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("VqaConfig", "VQA model setting")
+          .IntAt("vocab_size", [](C& c) -> int& { return c.question.vocab_size; }, 1, kMaxVocab,
+                 "words (follows the dataset)")
+          .Required()
+          .IntAt("embed_dim", [](C& c) -> int& { return c.question.embed_dim; }, 1, kMaxWidth,
+                 "word embedding size")
+          .Required()
+          .IntAt("question_hidden", [](C& c) -> int& { return c.question.hidden; }, 1, kMaxWidth,
+                 "question LSTM hidden size (= hidden)")
+          .Required()
+          .IntAt("question_layers", [](C& c) -> int& { return c.question.layers; }, 1, 8,
+                 "question LSTM layers")
+          .Required()
+          .Int("image_dim", &C::image_dim, 1, kMaxWidth, "CNN feature size")
+          .Required()
+          .Int("frames", &C::frames, 1, 64, "frames before answering (EQA: 5)")
+          .Required()
+          .Int("hidden", &C::hidden, 1, kMaxWidth, "attention and answer MLP size")
+          .Required()
+          .Int("num_answers", &C::num_answers, 1, kMaxVocab, "answers (follows the dataset)")
+          .Required()
+          .Real("dropout", &C::dropout, Range::ClosedOpen(0, 1), "dropout on the image and MLP")
+          .Required()
+          .Bool("question_transforms", &C::question_transforms,
+                "EQA's question and image transforms (off in older checkpoints)")
+          // A checkpoint's config holds the VQA's vocabulary and answers too.
+          .Ignore("vocab")
+          .Ignore("answers")
+          .Check([](const C& c, const FieldTable<C>::FailFn& fail) {
+            if (c.question.hidden != c.hidden)
+              fail("hidden", "must equal question_hidden (the answer MLP multiplies them)");
+          });
+  return t;
 }
-
-VqaConfig VqaConfigFromJson(const JsonReader& r) {
-  VqaConfig c;
-  c.question.vocab_size = r.IntIn("vocab_size", 1, kMaxVocab);
-  c.question.embed_dim = r.IntIn("embed_dim", 1, kMaxWidth);
-  c.question.hidden = r.IntIn("question_hidden", 1, kMaxWidth);
-  c.question.layers = r.IntIn("question_layers", 1, 8);
-  c.image_dim = r.IntIn("image_dim", 1, kMaxWidth);
-  c.frames = r.IntIn("frames", 1, 64);
-  c.hidden = r.IntIn("hidden", 1, kMaxWidth);
-  c.num_answers = r.IntIn("num_answers", 1, kMaxVocab);
-  c.dropout = r.Double("dropout");
-  c.question_transforms = r.Has("question_transforms") && r.Bool("question_transforms");
-  if (c.question.hidden != c.hidden)
-    r.Field("hidden").Fail("must equal question_hidden (the answer MLP multiplies them)");
-  return c;
-}
+Json VqaConfigToJson(const VqaConfig& c) { return VqaConfigFields().ToJson(c); }
+VqaConfig VqaConfigFromJson(const JsonReader& r) { return VqaConfigFields().FromJson(r); }
 
 VqaModelImpl::VqaModelImpl(const VqaConfig& c) : config_(c) {
   NMC_CHECK(c.question.hidden == c.hidden);

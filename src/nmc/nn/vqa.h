@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 
 namespace nmc::nn {
 
@@ -49,6 +50,8 @@ struct VqaConfig {
   // MLP's input. Off in checkpoints without the field.
   bool question_transforms = false;
 };
+const FieldTable<QuestionEncoderConfig>& QuestionEncoderConfigFields();
+const FieldTable<VqaConfig>& VqaConfigFields();
 Json VqaConfigToJson(const VqaConfig& c);
 VqaConfig VqaConfigFromJson(const JsonReader& r);
 

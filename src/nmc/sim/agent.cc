@@ -13,50 +13,30 @@ const char* ActionName(int action) {
   return kNames[action];
 }
 
-AgentConfig AgentConfigFromJson(const JsonReader& r) {
-  AgentConfig c;
-  if (!r.json().is_object()) r.Fail("expected an object of agent settings");
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "step_m") c.step_m = f.GetDouble();
-    else if (k == "num_headings") c.num_headings = f.GetInt32();
-    else if (k == "radius_m") c.radius_m = f.GetDouble();
-    else if (k == "collision_samples") c.collision_samples = f.GetInt32();
-    else if (k == "body_min_y_m") c.body_min_y_m = f.GetDouble();
-    else if (k == "body_max_y_m") c.body_max_y_m = f.GetDouble();
-    else if (k == "camera_height_m") c.camera_height_m = f.GetDouble();
-    else if (k == "fov_deg") c.fov_deg = f.GetDouble();
-    else if (k == "image_size") c.image_size = f.GetInt32();
-    else if (k == "grid_cell_m") c.grid_cell_m = f.GetDouble();
-    else f.Fail("unknown agent setting");
-  }
-  auto check = [&](bool ok, const char* field, const char* what) {
-    if (!ok) r.Field(field).Fail(what);
-  };
-  if (r.Has("step_m")) check(c.step_m > 0 && c.step_m <= 2, "step_m", "expected (0, 2] m");
-  if (r.Has("num_headings")) check(c.num_headings >= 4 && c.num_headings <= 360, "num_headings", "expected 4..360");
-  if (r.Has("radius_m")) check(c.radius_m > 0 && c.radius_m < 1, "radius_m", "expected (0, 1) m");
-  if (r.Has("collision_samples")) check(c.collision_samples >= 1 && c.collision_samples <= 100, "collision_samples", "expected 1..100");
-  if (r.Has("fov_deg")) check(c.fov_deg > 1 && c.fov_deg < 170, "fov_deg", "expected (1, 170) degrees");
-  if (r.Has("image_size")) check(c.image_size >= 8 && c.image_size <= 1024, "image_size", "expected 8..1024 pixels");
-  if (r.Has("grid_cell_m")) check(c.grid_cell_m >= 0.01 && c.grid_cell_m <= 0.5, "grid_cell_m", "expected [0.01, 0.5] m");
-  if (r.Has("camera_height_m")) check(c.camera_height_m > 0 && c.camera_height_m < 3, "camera_height_m", "expected (0, 3) m");
-  return c;
+const FieldTable<AgentConfig>& AgentConfigFields() {
+  using C = AgentConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("AgentConfig", "agent setting")
+          .Real("step_m", &C::step_m, Range::OpenClosed(0, 2), "forward move length, m")
+          .Int("num_headings", &C::num_headings, 4, 360, "headings are multiples of 360/this")
+          .Real("radius_m", &C::radius_m, Range::Open(0, 1), "body radius for collisions, m")
+          .Int("collision_samples", &C::collision_samples, 1, 100,
+               "points checked along a forward move")
+          .Real("body_min_y_m", &C::body_min_y_m, Range::Any(),
+                "objects entirely below this height don't block, m")
+          .Real("body_max_y_m", &C::body_max_y_m, Range::Any(),
+                "objects entirely above this height don't block, m")
+          .Real("camera_height_m", &C::camera_height_m, Range::Open(0, 3), "camera height, m")
+          .Real("fov_deg", &C::fov_deg, Range::Open(1, 170),
+                "vertical field of view (= horizontal: frames are square), degrees")
+          .Int("image_size", &C::image_size, 8, 1024, "frame side, pixels")
+          .Real("grid_cell_m", &C::grid_cell_m, Range::Closed(0.01, 0.5),
+                "occupancy-grid resolution, m");
+  return t;
 }
 
-Json AgentConfigToJson(const AgentConfig& c) {
-  return Json{{"step_m", c.step_m},
-              {"num_headings", c.num_headings},
-              {"radius_m", c.radius_m},
-              {"collision_samples", c.collision_samples},
-              {"body_min_y_m", c.body_min_y_m},
-              {"body_max_y_m", c.body_max_y_m},
-              {"camera_height_m", c.camera_height_m},
-              {"fov_deg", c.fov_deg},
-              {"image_size", c.image_size},
-              {"grid_cell_m", c.grid_cell_m}};
-}
+AgentConfig AgentConfigFromJson(const JsonReader& r) { return AgentConfigFields().FromJson(r); }
+Json AgentConfigToJson(const AgentConfig& c) { return AgentConfigFields().ToJson(c); }
 
 void HeadingDirection(int h, int num_headings, double* dx, double* dz) {
   const double yaw = 2 * M_PI * h / num_headings;

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 
 namespace nmc::sim {
 
@@ -37,6 +38,7 @@ struct AgentConfig {
 
 // Reads fields present in `r` over the defaults (unknown fields are errors)
 // and validates ranges; throws InputError naming the field.
+const FieldTable<AgentConfig>& AgentConfigFields();
 AgentConfig AgentConfigFromJson(const JsonReader& r);
 Json AgentConfigToJson(const AgentConfig& c);
 

@@ -588,69 +588,44 @@ class ObjectPlacer {
 
 }  // namespace
 
-GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
-  GeneratorConfig c;
-  if (!r.json().is_object()) r.Fail("expected an object of generator settings");
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "min_rooms") c.min_rooms = f.GetInt32();
-    else if (k == "max_rooms") c.max_rooms = f.GetInt32();
-    else if (k == "area_scale") c.area_scale = f.GetDouble();
-    else if (k == "max_aspect") c.max_aspect = f.GetDouble();
-    else if (k == "max_house_aspect") c.max_house_aspect = f.GetDouble();
-    else if (k == "min_side_m") c.min_side_m = f.GetDouble();
-    else if (k == "door_width_m") c.door_width_m = f.GetDouble();
-    else if (k == "extra_door_prob") c.extra_door_prob = f.GetDouble();
-    else if (k == "object_density") c.object_density = f.GetDouble();
-    else if (k == "wall_height_m") c.wall_height_m = f.GetDouble();
-    else if (k == "wall_thickness_m") c.wall_thickness_m = f.GetDouble();
-    else if (k == "clearance_m") c.clearance_m = f.GetDouble();
-    else if (k == "approach_m") c.approach_m = f.GetDouble();
-    else if (k == "max_layout_attempts") c.max_layout_attempts = f.GetInt32();
-    else f.Fail("unknown generator setting");
-  }
-  // 15: every room type up to its count (3 bedrooms, 2 bathrooms).
-  if (c.min_rooms < 1 || c.max_rooms > 15 || c.min_rooms > c.max_rooms)
-    r.Fail("expected 1 <= min_rooms <= max_rooms <= 15");
-  if (!(c.area_scale > 0.3 && c.area_scale < 5)) r.Field("area_scale").Fail("expected (0.3, 5)");
-  if (!(c.max_house_aspect >= 1 && c.max_house_aspect <= 4)) r.Field("max_house_aspect").Fail("expected [1, 4]");
-  if (!(c.door_width_m > 0.5 && c.door_width_m < 3)) r.Field("door_width_m").Fail("expected (0.5, 3) m");
-  if (!(c.extra_door_prob >= 0 && c.extra_door_prob <= 1)) r.Field("extra_door_prob").Fail("expected [0, 1]");
-  if (!(c.object_density >= 0 && c.object_density <= 5)) r.Field("object_density").Fail("expected [0, 5]");
-  // The ranges the house validator accepts (doors are 2.1 m high, so walls
-  // must be higher), so that a generated house always loads again.
-  auto in = [&](const char* key, double v, double lo, double hi) {
-    if (!(v >= lo && v <= hi))
-      ThrowInputError(r.source(), r.path().empty() ? key : r.path() + "." + key,
-                      "expected [" + Json(lo).dump() + ", " + Json(hi).dump() + "]");
-  };
-  in("wall_height_m", c.wall_height_m, 2.2, 9.9);
-  in("wall_thickness_m", c.wall_thickness_m, 0.01, 0.5);
-  in("max_aspect", c.max_aspect, 1, 10);
-  in("min_side_m", c.min_side_m, 1, 20);
-  in("clearance_m", c.clearance_m, 0, 2);
-  in("approach_m", c.approach_m, 0, 3);
-  in("max_layout_attempts", c.max_layout_attempts, 1, 100000);
-  return c;
+const FieldTable<GeneratorConfig>& GeneratorConfigFields() {
+  using C = GeneratorConfig;
+  // Wall ranges are the ones the house validator accepts (doors are 2.1 m
+  // high, so walls must be higher), so that a generated house always loads
+  // again. 15 rooms: every room type up to its count (3 bedrooms, 2 baths).
+  static const FieldTable<C> t =
+      FieldTable<C>("GeneratorConfig", "generator setting")
+          .Int("min_rooms", &C::min_rooms, 1, 15, "rooms per house, drawn uniformly from")
+          .Int("max_rooms", &C::max_rooms, 1, 15, "  [min_rooms, max_rooms]")
+          .Real("area_scale", &C::area_scale, Range::Open(0.3, 5), "multiplies every room's drawn area")
+          .Real("max_aspect", &C::max_aspect, Range::Closed(1, 10), "longest/shortest side of a room")
+          .Real("max_house_aspect", &C::max_house_aspect, Range::Closed(1, 4),
+                "footprint aspect drawn from [1, this]")
+          .Real("min_side_m", &C::min_side_m, Range::Closed(1, 20), "shortest side of any room cell, m")
+          .Real("door_width_m", &C::door_width_m, Range::Open(0.5, 3), "opening width, m")
+          .Real("extra_door_prob", &C::extra_door_prob, Range::Closed(0, 1),
+                "chance of each loop-closing door")
+          .Real("object_density", &C::object_density, Range::Closed(0, 5),
+                "multiplies every room prior")
+          .Real("wall_height_m", &C::wall_height_m, Range::Closed(2.2, 9.9), "wall height, m")
+          .Real("wall_thickness_m", &C::wall_thickness_m, Range::Closed(0.01, 0.5),
+                "wall thickness, m")
+          .Real("clearance_m", &C::clearance_m, Range::Closed(0, 2),
+                "body radius + margin used while placing, m")
+          .Real("approach_m", &C::approach_m, Range::Closed(0, 3),
+                "a free spot this close to each object, m")
+          .Int("max_layout_attempts", &C::max_layout_attempts, 1, 100000,
+               "floor plans tried before giving up (then a room fewer)")
+          .Check([](const C& c, const FieldTable<C>::FailFn& fail) {
+            if (c.min_rooms > c.max_rooms) fail("", "expected 1 <= min_rooms <= max_rooms <= 15");
+          });
+  return t;
 }
 
-Json GeneratorConfigToJson(const GeneratorConfig& c) {
-  return Json{{"min_rooms", c.min_rooms},
-              {"max_rooms", c.max_rooms},
-              {"area_scale", c.area_scale},
-              {"max_aspect", c.max_aspect},
-              {"max_house_aspect", c.max_house_aspect},
-              {"min_side_m", c.min_side_m},
-              {"door_width_m", c.door_width_m},
-              {"extra_door_prob", c.extra_door_prob},
-              {"object_density", c.object_density},
-              {"wall_height_m", c.wall_height_m},
-              {"wall_thickness_m", c.wall_thickness_m},
-              {"clearance_m", c.clearance_m},
-              {"approach_m", c.approach_m},
-              {"max_layout_attempts", c.max_layout_attempts}};
+GeneratorConfig GeneratorConfigFromJson(const JsonReader& r) {
+  return GeneratorConfigFields().FromJson(r);
 }
+Json GeneratorConfigToJson(const GeneratorConfig& c) { return GeneratorConfigFields().ToJson(c); }
 
 House GenerateHouse(uint64_t seed, const GeneratorConfig& config) {
   Rng rng(DeriveSeed(seed, 0x4005E));

@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/sim/house.h"
 
 namespace nmc::sim {
@@ -27,6 +28,7 @@ struct GeneratorConfig {
                                    //   (then a room fewer)
 };
 
+const FieldTable<GeneratorConfig>& GeneratorConfigFields();
 GeneratorConfig GeneratorConfigFromJson(const JsonReader& r);
 Json GeneratorConfigToJson(const GeneratorConfig& c);
 

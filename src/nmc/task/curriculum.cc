@@ -7,32 +7,23 @@
 
 namespace nmc::task {
 
-Json CurriculumConfigToJson(const CurriculumConfig& c) {
-  return {{"alpha", c.alpha},         {"decay", c.decay},
-          {"threshold", c.threshold}, {"window", c.window},
-          {"check_every", c.check_every}, {"min_alpha", c.min_alpha}};
+const FieldTable<CurriculumConfig>& CurriculumConfigFields() {
+  using C = CurriculumConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("CurriculumConfig", "curriculum setting")
+          .Real("alpha", &C::alpha, Range::Closed(0, 1), "initial alpha (paper: 1.0)")
+          .Real("decay", &C::decay, Range::Closed(0, 1), "alpha *= decay on each crossing (paper: 0.9)")
+          .Real("threshold", &C::threshold, Range::Closed(0, 1),
+                "success rate that counts as crossing (paper: 40%)")
+          .Int("window", &C::window, 1, 1000000, "episodes the success rate is measured over (ours)")
+          .Int("check_every", &C::check_every, 1, 1000000,
+               "episodes between checks once the window is full (ours)")
+          .Real("min_alpha", &C::min_alpha, Range::Closed(0, 1), "alpha never falls below this");
+  return t;
 }
-
+Json CurriculumConfigToJson(const CurriculumConfig& c) { return CurriculumConfigFields().ToJson(c); }
 CurriculumConfig CurriculumConfigFromJson(const JsonReader& r) {
-  CurriculumConfig c;
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "window" || k == "check_every") {
-      const int64_t v = f.GetInt();
-      if (v < 1 || v > 1000000) f.Fail("must be in [1, 1000000]");
-      (k == "window" ? c.window : c.check_every) = static_cast<int>(v);
-      continue;
-    }
-    const double v = f.GetDouble();
-    if (!(v >= 0 && v <= 1)) f.Fail("must be in [0, 1]");
-    if (k == "alpha") c.alpha = v;
-    else if (k == "decay") c.decay = v;
-    else if (k == "threshold") c.threshold = v;
-    else if (k == "min_alpha") c.min_alpha = v;
-    else f.Fail("unknown curriculum setting");
-  }
-  return c;
+  return CurriculumConfigFields().FromJson(r);
 }
 
 Curriculum::Curriculum(const CurriculumConfig& config) : config_(config), alpha_(config.alpha) {}

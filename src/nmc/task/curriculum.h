@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/core/rng.h"
 
 namespace nmc::task {
@@ -23,6 +24,7 @@ struct CurriculumConfig {
   int check_every = 50;    // episodes between checks once the window is full (ours)
   double min_alpha = 0.0;  // alpha never falls below this
 };
+const FieldTable<CurriculumConfig>& CurriculumConfigFields();
 Json CurriculumConfigToJson(const CurriculumConfig& c);
 CurriculumConfig CurriculumConfigFromJson(const JsonReader& r);
 

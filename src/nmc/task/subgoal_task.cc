@@ -14,27 +14,19 @@ namespace {
 constexpr double kFarM = 1000.0;
 }  // namespace
 
-Json RewardConfigToJson(const RewardConfig& c) {
-  return {{"success", c.success},
-          {"progress_per_step", c.progress_per_step},
-          {"collision", c.collision}};
+const FieldTable<RewardConfig>& RewardConfigFields() {
+  using C = RewardConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("RewardConfig", "reward setting")
+          .Real("success", &C::success, Range::AtLeast(0), "terminal reward on success (paper: 1)")
+          .Real("progress_per_step", &C::progress_per_step, Range::AtLeast(0),
+                "shaped reward for one step_m of progress (ours)")
+          .Real("collision", &C::collision, Range::AtLeast(0),
+                "subtracted per blocked forward move (paper: 0.02)");
+  return t;
 }
-
-RewardConfig RewardConfigFromJson(const JsonReader& r) {
-  RewardConfig c;
-  if (!r.json().is_object()) r.Fail("expected an object of reward settings");
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    const double v = f.GetDouble();
-    if (!(v >= 0) || !std::isfinite(v)) f.Fail("must be a finite number >= 0");
-    if (k == "success") c.success = v;
-    else if (k == "progress_per_step") c.progress_per_step = v;
-    else if (k == "collision") c.collision = v;
-    else f.Fail("unknown reward setting (success, progress_per_step, collision)");
-  }
-  return c;
-}
+Json RewardConfigToJson(const RewardConfig& c) { return RewardConfigFields().ToJson(c); }
+RewardConfig RewardConfigFromJson(const JsonReader& r) { return RewardConfigFields().FromJson(r); }
 
 SubgoalGoal GoalOfPlanStep(const sim::House& house, const eqa::QuestionRecord& record,
                            const expert::PlanStep& step) {

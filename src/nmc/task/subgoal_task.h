@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/sim/nav.h"
@@ -42,6 +43,7 @@ struct RewardConfig {
   double progress_per_step = 0.02;  // shaped reward for one step_m of progress (ours)
   double collision = 0.02;          // subtracted per blocked forward move (paper: 0.02)
 };
+const FieldTable<RewardConfig>& RewardConfigFields();
 Json RewardConfigToJson(const RewardConfig& c);
 // Missing fields keep their defaults; unknown or negative ones are errors.
 RewardConfig RewardConfigFromJson(const JsonReader& r);

@@ -1,5 +1,7 @@
 #include "nmc/task/task_env.h"
 
+#include "nmc/env/worlds.h"
+
 #include <algorithm>
 #include <cstring>
 #include <set>
@@ -11,34 +13,34 @@ namespace nmc::task {
 
 namespace {
 
-constexpr const char* kTaskNames[] = {"eqa", "exit-room", "find-room", "find-object"};
-constexpr const char* kSpawnNames[] = {"expert", "suitable-room"};
 
 // The lifting's task of a sub-policy TaskKind.
 expert::Task SubTask(TaskKind k) { return static_cast<expert::Task>(static_cast<int>(k) - 1); }
 
-std::shared_ptr<const env::HouseWorld> MakeWorld(sim::House house, sim::AgentConfig agent,
-                                                 int image_size) {
-  if (image_size > 0) agent.image_size = image_size;
-  return std::make_shared<const env::HouseWorld>(std::move(house), agent);
-}
-
 }  // namespace
 
-const char* TaskKindName(TaskKind k) { return kTaskNames[static_cast<int>(k)]; }
+const EnumNames<TaskKind>& TaskKindNames() {
+  static const EnumNames<TaskKind> names = {{TaskKind::kEqa, "eqa"},
+                                            {TaskKind::kExitRoom, "exit-room"},
+                                            {TaskKind::kFindRoom, "find-room"},
+                                            {TaskKind::kFindObject, "find-object"}};
+  return names;
+}
+const char* TaskKindName(TaskKind k) { return TaskKindNames().Name(k); }
 
 TaskKind ParseTaskKind(const std::string& name, const std::string& field) {
-  for (int i = 0; i < 4; ++i)
-    if (name == kTaskNames[i]) return static_cast<TaskKind>(i);
-  ThrowInputError(field, name, "expected eqa, exit-room, find-room or find-object");
+  return TaskKindNames().Parse(name, field, name);
 }
 
-const char* SpawnModeName(SpawnMode m) { return kSpawnNames[static_cast<int>(m)]; }
+const EnumNames<SpawnMode>& SpawnModeNames() {
+  static const EnumNames<SpawnMode> names = {{SpawnMode::kExpert, "expert"},
+                                             {SpawnMode::kSuitableRoom, "suitable-room"}};
+  return names;
+}
+const char* SpawnModeName(SpawnMode m) { return SpawnModeNames().Name(m); }
 
 SpawnMode ParseSpawnMode(const std::string& name, const std::string& field) {
-  for (int i = 0; i < 2; ++i)
-    if (name == kSpawnNames[i]) return static_cast<SpawnMode>(i);
-  ThrowInputError(field, name, "expected expert or suitable-room");
+  return SpawnModeNames().Parse(name, field, name);
 }
 
 int TaskSet::NumActions() const {
@@ -105,7 +107,7 @@ std::shared_ptr<const TaskSet> DatasetTaskSet(std::shared_ptr<const eqa::Dataset
     auto it = world_of.find(r.question.house);
     if (it == world_of.end()) {
       it = world_of.emplace(r.question.house, static_cast<int>(set->worlds.size())).first;
-      set->worlds.push_back(MakeWorld(data->HouseOf(r.question), data->config.agent, image_size));
+      set->worlds.push_back(env::MakeWorld(data->HouseOf(r.question), data->config.agent, image_size));
     }
     TaskEpisode e;
     e.world = it->second;
@@ -153,7 +155,7 @@ std::shared_ptr<const TaskSet> GoalTaskSet(sim::House house, const sim::AgentCon
   sim::ValidateHouse(house, "house");
   auto set = std::make_shared<TaskSet>();
   set->kind = kind;
-  set->worlds.push_back(MakeWorld(std::move(house), agent, 0));
+  set->worlds.push_back(env::MakeWorld(std::move(house), agent, 0));
   const env::HouseWorld& world = *set->worlds[0];
   const int rooms = static_cast<int>(world.house().rooms.size());
   for (size_t i = 0; i < goals.size(); ++i) {

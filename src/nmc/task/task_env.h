@@ -31,6 +31,7 @@ namespace nmc::task {
 
 enum class TaskKind : int { kEqa = 0, kExitRoom, kFindRoom, kFindObject };
 // "eqa", "exit-room", "find-room", "find-object".
+const EnumNames<TaskKind>& TaskKindNames();
 const char* TaskKindName(TaskKind k);
 // Parses a TaskKindName; throws InputError naming `field` otherwise.
 TaskKind ParseTaskKind(const std::string& name, const std::string& field);
@@ -44,7 +45,8 @@ enum class SpawnMode : int {
   // room at every reset (the paper's protocol for Fig. 3).
   kSuitableRoom,
 };
-const char* SpawnModeName(SpawnMode m);  // "expert", "suitable-room"
+const EnumNames<SpawnMode>& SpawnModeNames();  // "expert", "suitable-room"
+const char* SpawnModeName(SpawnMode m);
 SpawnMode ParseSpawnMode(const std::string& name, const std::string& field);
 
 // One episode a task environment can reset to.

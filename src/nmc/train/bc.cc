@@ -11,7 +11,6 @@
 #include "nmc/nn/adamax.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
-#include "nmc/train/vqa_train.h"
 
 namespace nmc::train {
 
@@ -22,63 +21,26 @@ constexpr int64_t kIgnore = -100;  // cross-entropy target of padding
 
 }  // namespace
 
-const char* BcModelName(BcModel m) {
-  switch (m) {
-    case BcModel::kMaster: return "master";
-    case BcModel::kSubPolicies: return "subpolicies";
-    case BcModel::kPacman: return "pacman";
-  }
-  return "?";
+const FieldTable<BcConfig>& BcConfigFields() {
+  using C = BcConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("BcConfig", "behaviour-cloning setting")
+          .Section("policy", &C::policy, nn::PolicyConfigFields(),
+                   "the policies' sizes (image_dim and vocabularies follow the data)")
+          .Int("epochs", &C::epochs, 0, 100000, "passes over the train split")
+          .Int("batch", &C::batch, 1, 4096, "sequences per batch (EQA's PACMAN: 20)")
+          .Real("lr", &C::lr, Range::Above(0), "learning rate")
+          .String("optimizer", &C::optimizer, {"adam", "adamax"},
+                  "adam, or adamax as EQA trains PACMAN (nn/adamax.h)")
+          .Real("grad_clip", &C::grad_clip, Range::AtLeast(0),
+                "global gradient-norm clip; 0: none")
+          .Int("threads", &C::threads, 1, 256, "LibTorch and rendering threads")
+          .Int("checkpoint_every", &C::checkpoint_every, 1, 1000000, "epochs between checkpoints")
+          .Seed("seed", &C::seed, "shuffling and initialisation");
+  return t;
 }
-
-BcModel ParseBcModel(const std::string& name, const std::string& field) {
-  for (BcModel m : {BcModel::kMaster, BcModel::kSubPolicies, BcModel::kPacman})
-    if (name == BcModelName(m)) return m;
-  ThrowInputError(field, "model", "'" + name + "' is not one of master, subpolicies, pacman");
-}
-
-void SubgoalTaskArgument(int subgoal, int* task, int* argument) {
-  const expert::Task t = expert::SubgoalTask(subgoal);
-  NMC_CHECK_MSG(t != expert::Task::kAnswer, "answer has no sub-policy");
-  *task = static_cast<int>(t);
-  *argument = std::max(0, expert::SubgoalArgument(subgoal));
-  NMC_CHECK(*argument < nn::kTaskArguments[*task]);
-}
-
-Json BcConfigToJson(const BcConfig& c) {
-  return {{"policy", nn::PolicyConfigToJson(c.policy)},
-          {"epochs", c.epochs},
-          {"batch", c.batch},
-          {"lr", c.lr},
-          {"optimizer", c.optimizer},
-          {"grad_clip", c.grad_clip},
-          {"threads", c.threads},
-          {"checkpoint_every", c.checkpoint_every},
-          {"seed", c.seed}};
-}
-
-BcConfig BcConfigFromJson(const JsonReader& r) {
-  BcConfig c;
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "policy") c.policy = nn::PolicyConfigFromJson(f);
-    else if (k == "epochs") c.epochs = f.GetIntIn(0, 100000);
-    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
-    else if (k == "lr") c.lr = f.GetDouble();
-    else if (k == "optimizer") {
-      c.optimizer = f.GetString();
-      if (c.optimizer != "adam" && c.optimizer != "adamax") f.Fail("must be \"adam\" or \"adamax\"");
-    } else if (k == "grad_clip") c.grad_clip = f.GetDouble();
-    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
-    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
-    else if (k == "seed") c.seed = f.GetUint64();
-    else f.Fail("unknown behaviour-cloning setting");
-  }
-  if (c.batch < 1 || c.epochs < 0 || !(c.lr > 0) || c.checkpoint_every < 1 || c.grad_clip < 0)
-    r.Fail("batch >= 1, epochs >= 0, lr > 0, checkpoint_every >= 1, grad_clip >= 0 required");
-  return c;
-}
+Json BcConfigToJson(const BcConfig& c) { return BcConfigFields().ToJson(c); }
+BcConfig BcConfigFromJson(const JsonReader& r) { return BcConfigFields().FromJson(r); }
 
 nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,
                               const nn::MultitaskCnn& cnn) {
@@ -88,115 +50,37 @@ nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,
   return policy;
 }
 
-PacmanDecisions SplitPacman(const std::vector<int>& actions, int max_repeats) {
-  NMC_CHECK(max_repeats >= 1);
-  NMC_CHECK_MSG(!actions.empty() && actions.back() == sim::kStop, "a path ends in stop");
-  PacmanDecisions d;
-  const int n = static_cast<int>(actions.size());
-  int i = 0;
-  while (i < n) {
-    const int a = actions[i];
-    const int parent = static_cast<int>(d.plan_pose.size());
-    d.plan_pose.push_back(i);
-    d.plan_action.push_back(a);
-    if (a == sim::kStop) break;
-    int r = 1;
-    auto ctrl = [&](int pose, int target) {
-      d.ctrl_pose.push_back(pose);
-      d.ctrl_action.push_back(a);
-      d.ctrl_parent.push_back(parent);
-      d.ctrl_target.push_back(target);
-    };
-    while (r < max_repeats && i + r < n && actions[i + r] == a) {
-      ctrl(i + r, nn::kControllerContinue);
-      ++r;
-    }
-    if (r < max_repeats) ctrl(i + r, nn::kControllerStop);
-    i += r;
-  }
-  return d;
-}
-
-BcSequence MasterSequence(const eqa::QuestionRecord& r, int record) {
-  BcSequence s;
-  s.record = record;
-  int prev = nn::kStartSubgoal;
-  for (const expert::PlanStep& st : r.plan.steps) {
-    s.poses.push_back(st.start);
-    s.prev.push_back(prev);
-    s.targets.push_back(st.subgoal);
-    prev = st.subgoal;
-  }
-  return s;
-}
-
-std::vector<BcSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record) {
-  std::vector<BcSequence> out;
-  for (const expert::PlanStep& st : r.plan.steps) {
-    if (st.subgoal == expert::kAnswerId) continue;
-    BcSequence s;
-    s.record = record;
-    SubgoalTaskArgument(st.subgoal, &s.task, &s.argument);
-    int prev = nn::kStartAction;
-    for (int i = st.start; i <= st.end; ++i) {
-      const int a = i < st.end ? r.path.actions[i] : sim::kStop;
-      s.poses.push_back(i);
-      s.prev.push_back(prev);
-      s.targets.push_back(a);
-      prev = a;
-    }
-    out.push_back(std::move(s));
-  }
-  return out;
-}
-
-BcSequence PacmanSequence(const eqa::QuestionRecord& r, int record, int max_repeats) {
-  BcSequence s;
-  s.record = record;
-  s.pacman = SplitPacman(r.path.actions, max_repeats);
-  int prev = nn::kStartAction;
-  for (size_t k = 0; k < s.pacman.plan_pose.size(); ++k) {
-    s.poses.push_back(s.pacman.plan_pose[k]);
-    s.prev.push_back(prev);
-    s.targets.push_back(s.pacman.plan_action[k]);
-    prev = s.pacman.plan_action[k];
-  }
-  return s;
-}
-
 PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
-                                 FeatureExtractor* features,
-                                 const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
-  const auto by_name = WorldsByName(worlds);
+                                 agent::FeatureExtractor* features, const env::Worlds& worlds) {
   PathFeatures pf;
-  std::vector<PoseQuery> queries;
+  std::vector<agent::PoseQuery> queries;
   std::vector<std::string> texts;
   for (const eqa::QuestionRecord& r : data.questions) {
     if (data.SplitOf(r.question) != split) continue;
     pf.records.push_back(&r);
     pf.offset.push_back(static_cast<int64_t>(queries.size()));
-    const env::HouseWorld* w = by_name.at(r.question.house);
+    const env::HouseWorld* w = &worlds.Of(r.question.house);
     for (const sim::Pose& p : r.path.poses) queries.push_back({w, p});
     texts.push_back(r.question.text);
   }
   pf.features = queries.empty() ? torch::zeros({0, features->feature_dim()})
                                 : features->Features(queries);
-  EncodeQuestions(data.vocab, texts, &pf.tokens, &pf.lengths);
+  agent::EncodeQuestions(data.vocab, texts, &pf.tokens, &pf.lengths);
   return pf;
 }
 
-std::vector<BcSequence> BcSequences(BcModel model, const PathFeatures& pf,
+std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatures& pf,
                                     const nn::PolicyConfig& policy) {
-  std::vector<BcSequence> out;
+  std::vector<agent::DecisionSequence> out;
   for (int i = 0; i < static_cast<int>(pf.records.size()); ++i) {
     const eqa::QuestionRecord& r = *pf.records[i];
     switch (model) {
-      case BcModel::kMaster: out.push_back(MasterSequence(r, i)); break;
+      case BcModel::kMaster: out.push_back(agent::MasterSequence(r, i)); break;
       case BcModel::kSubPolicies:
-        for (BcSequence& s : SubPolicySequences(r, i)) out.push_back(std::move(s));
+        for (agent::DecisionSequence& s : agent::SubPolicySequences(r, i)) out.push_back(std::move(s));
         break;
       case BcModel::kPacman:
-        out.push_back(PacmanSequence(r, i, policy.pacman_max_repeats));
+        out.push_back(agent::PacmanSequence(r, i, policy.pacman_max_repeats));
         break;
     }
   }
@@ -214,8 +98,8 @@ Json BcReport::ToJson() const {
             {"seconds", seconds},
             {"feature_seconds", feature_seconds},
             {"config", config}};
-  static const char* kTaskNames[nn::kNumSubTasks] = {"exit-room", "find-room", "find-object"};
-  for (size_t t = 0; t < val_per_task.size(); ++t) j["val_per_task"][kTaskNames[t]] = scores(val_per_task[t]);
+  for (size_t t = 0; t < val_per_task.size(); ++t)
+    j["val_per_task"][expert::TaskName(static_cast<expert::Task>(t))] = scores(val_per_task[t]);
   return j;
 }
 
@@ -232,7 +116,7 @@ struct Batch {
   torch::Tensor ctrl_image, ctrl_action, ctrl_b, ctrl_parent, ctrl_target;
 };
 
-Batch MakeBatch(const PathFeatures& pf, const std::vector<BcSequence>& seqs,
+Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequence>& seqs,
                 const std::vector<int>& pick) {
   const int64_t b = static_cast<int64_t>(pick.size());
   int64_t t = 1;
@@ -241,7 +125,7 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<BcSequence>& seqs,
       argument(b);
   std::vector<int64_t> c_rows, c_action, c_b, c_parent, c_target;
   for (int64_t k = 0; k < b; ++k) {
-    const BcSequence& s = seqs[pick[k]];
+    const agent::DecisionSequence& s = seqs[pick[k]];
     const int64_t base = pf.offset[s.record];
     rows[k] = s.record;
     argument[k] = s.argument;
@@ -250,7 +134,7 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<BcSequence>& seqs,
       prev[k * t + j] = s.prev[j];
       targets[k * t + j] = s.targets[j];
     }
-    const PacmanDecisions& d = s.pacman;
+    const agent::PacmanDecisions& d = s.pacman;
     for (size_t j = 0; j < d.ctrl_pose.size(); ++j) {
       c_rows.push_back(base + d.ctrl_pose[j]);
       c_action.push_back(d.ctrl_action[j]);
@@ -333,10 +217,12 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
 }
 
 // Batches of sequence indices; sub-policy batches hold one task each.
-std::vector<std::pair<int, std::vector<int>>> MakeBatches(const std::vector<BcSequence>& seqs,
+std::vector<std::pair<int, std::vector<int>>> MakeBatches(const std::vector<agent::DecisionSequence>& seqs,
                                                           int batch, Rng* rng) {
   std::vector<std::vector<int>> by_task(nn::kNumSubTasks);
-  for (int i = 0; i < static_cast<int>(seqs.size()); ++i) by_task[seqs[i].task].push_back(i);
+  // Master and PACMAN sequences (task kAnswer) form one group.
+  for (int i = 0; i < static_cast<int>(seqs.size()); ++i)
+    by_task[seqs[i].task == expert::Task::kAnswer ? 0 : static_cast<int>(seqs[i].task)].push_back(i);
   std::vector<std::pair<int, std::vector<int>>> out;
   for (int t = 0; t < nn::kNumSubTasks; ++t) {
     if (rng) rng->Shuffle(&by_task[t]);
@@ -382,7 +268,7 @@ std::shared_ptr<torch::nn::Module> MakeModule(BcModel model, const nn::PolicyCon
 }  // namespace
 
 BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures& pf,
-                    const std::vector<BcSequence>& seqs) {
+                    const std::vector<agent::DecisionSequence>& seqs) {
   torch::NoGradGuard no_grad;
   module.eval();
   BcReport rep;
@@ -403,15 +289,15 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   cfg.policy = SizedForData(cfg.policy, data, cnn);
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
-  const auto worlds = MakeWorlds(data, cnn->config().image_size);
-  FeatureExtractor fx(cnn, cfg.threads);
+  const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, cfg.threads);
   const auto tf = Clock::now();
   const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds);
   const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds);
   fx.ClearCache();
   const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
-  const std::vector<BcSequence> train_seqs = BcSequences(model, train, cfg.policy);
-  const std::vector<BcSequence> val_seqs = BcSequences(model, val, cfg.policy);
+  const std::vector<agent::DecisionSequence> train_seqs = BcSequences(model, train, cfg.policy);
+  const std::vector<agent::DecisionSequence> val_seqs = BcSequences(model, val, cfg.policy);
   if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
 
   std::shared_ptr<torch::nn::Module> module = MakeModule(model, cfg.policy);
@@ -422,7 +308,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   else
     opt = std::make_unique<torch::optim::Adam>(module->parameters(),
                                                torch::optim::AdamOptions(cfg.lr));
-  const std::string kind = BcModelName(model);
+  const std::string kind = agent::PolicyKindName(model);
   const std::string last = ckpt + ".last";
   int epoch = 0;
   double best_loss = std::numeric_limits<double>::infinity();
@@ -487,42 +373,14 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   rep.decisions_per_s = rep.seconds > 0 ? decisions / rep.seconds : 0;
   // Report the kept (best) epoch on val.
-  PolicyBundle best;
-  const BcReport v = EvaluateBc(model, *LoadPolicy(ckpt, model, &best), val, val_seqs);
+  agent::PolicyBundle best;
+  const BcReport v = EvaluateBc(model, *agent::LoadPolicy(ckpt, model, &best), val, val_seqs);
   rep.val = v.val;
   rep.val_per_task = v.val_per_task;
   rep.epochs = epoch;
   rep.config = BcConfigToJson(cfg);
   rep.feature_seconds = feature_seconds;
   return rep;
-}
-
-torch::nn::Module* LoadPolicy(const std::string& path, BcModel model, PolicyBundle* bundle) {
-  const std::string kind = BcModelName(model);
-  const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
-  if (header.kind != kind)
-    ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected '" + kind + "'");
-  const JsonReader r(header.config, path + " config");
-  const nn::PolicyConfig pc = nn::PolicyConfigFromJson(r.Field("policy"));
-  bundle->vocab = eqa::Vocabulary::FromJson(r.Field("vocab"));
-  torch::nn::Module* m = nullptr;
-  switch (model) {
-    case BcModel::kMaster:
-      bundle->master = nn::MasterPolicy(pc);
-      m = bundle->master.get();
-      break;
-    case BcModel::kSubPolicies:
-      bundle->subpolicies = nn::SubPolicies(pc);
-      m = bundle->subpolicies.get();
-      break;
-    case BcModel::kPacman:
-      bundle->pacman = nn::Pacman(pc);
-      m = bundle->pacman.get();
-      break;
-  }
-  nn::LoadCheckpoint(path, kind, m);
-  m->eval();
-  return m;
 }
 
 }  // namespace nmc::train

@@ -13,44 +13,30 @@ namespace nmc::train {
 
 namespace F = torch::nn::functional;
 
-Json CnnTrainConfigToJson(const CnnTrainConfig& c) {
-  return {{"cnn", nn::CnnConfigToJson(c.cnn)},
-          {"batch", c.batch},
-          {"steps", c.steps},
-          {"lr", c.lr},
-          {"rgb_weight", c.rgb_weight},
-          {"depth_weight", c.depth_weight},
-          {"max_depth_m", c.max_depth_m},
-          {"path_share", c.path_share},
-          {"checkpoint_every", c.checkpoint_every},
-          {"eval_every", c.eval_every},
-          {"eval_batches", c.eval_batches},
-          {"threads", c.threads},
-          {"seed", c.seed}};
+const FieldTable<CnnTrainConfig>& CnnTrainConfigFields() {
+  using C = CnnTrainConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("CnnTrainConfig", "CNN training setting")
+          .Section("cnn", &C::cnn, nn::CnnConfigFields(), "the CNN (image_size follows the dataset)")
+          .Int("batch", &C::batch, 1, 4096, "frames per step")
+          .Int("steps", &C::steps, 0, 100000000, "training steps")
+          .Real("lr", &C::lr, Range::Above(0), "Adam's learning rate (EQA: 1e-3)")
+          .Real("rgb_weight", &C::rgb_weight, Range::Any(), "loss = CE + this x RGB (EQA: 10)")
+          .Real("depth_weight", &C::depth_weight, Range::Any(), "  + this x depth (EQA: 10)")
+          .Real("max_depth_m", &C::max_depth_m, Range::Any(),
+                "depth targets are depth / this, clipped, m")
+          .Real("path_share", &C::path_share, Range::Any(),
+                "share of frames from expert paths (the rest from random poses)")
+          .Int("checkpoint_every", &C::checkpoint_every, 1, 100000000, "steps between checkpoints")
+          .Int("eval_every", &C::eval_every, 1, 100000000, "steps between validations")
+          .Int("eval_batches", &C::eval_batches, 1, 10000, "validation batches of `batch` frames")
+          .Int("threads", &C::threads, 1, 256, "LibTorch and rendering threads")
+          .Seed("seed", &C::seed, "initialisation and frame sampling");
+  return t;
 }
-
+Json CnnTrainConfigToJson(const CnnTrainConfig& c) { return CnnTrainConfigFields().ToJson(c); }
 CnnTrainConfig CnnTrainConfigFromJson(const JsonReader& r) {
-  CnnTrainConfig c;
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "cnn") c.cnn = nn::CnnConfigFromJson(f);
-    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
-    else if (k == "steps") c.steps = f.GetIntIn(0, 100000000);
-    else if (k == "lr") c.lr = f.GetDouble();
-    else if (k == "rgb_weight") c.rgb_weight = f.GetDouble();
-    else if (k == "depth_weight") c.depth_weight = f.GetDouble();
-    else if (k == "max_depth_m") c.max_depth_m = static_cast<float>(f.GetDouble());
-    else if (k == "path_share") c.path_share = f.GetDouble();
-    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 100000000);
-    else if (k == "eval_every") c.eval_every = f.GetIntIn(1, 100000000);
-    else if (k == "eval_batches") c.eval_batches = f.GetIntIn(1, 10000);
-    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
-    else if (k == "seed") c.seed = f.GetUint64();
-    else f.Fail("unknown CNN training setting");
-  }
-  if (c.batch < 1 || c.steps < 0 || !(c.lr > 0)) r.Fail("batch >= 1, steps >= 0 and lr > 0 are required");
-  return c;
+  return CnnTrainConfigFields().FromJson(r);
 }
 
 Json CnnMetrics::ToJson() const {
@@ -107,16 +93,6 @@ CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
   m.rgb_error = rgb_err / n;
   if (was_training) cnn->train();
   return m;
-}
-
-nn::MultitaskCnn LoadCnn(const std::string& path) {
-  const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
-  if (header.kind != "cnn")
-    ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected 'cnn'");
-  nn::MultitaskCnn cnn(nn::CnnConfigFromJson(JsonReader(header.config, path + " config")));
-  nn::LoadCheckpoint(path, "cnn", cnn.ptr().get());
-  cnn->eval();
-  return cnn;
 }
 
 CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,

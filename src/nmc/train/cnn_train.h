@@ -6,6 +6,7 @@
 #include <string>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/train/frames.h"
@@ -27,6 +28,7 @@ struct CnnTrainConfig {
   int threads = 2;              // LibTorch and rendering threads
   uint64_t seed = 1;
 };
+const FieldTable<CnnTrainConfig>& CnnTrainConfigFields();
 Json CnnTrainConfigToJson(const CnnTrainConfig& c);
 CnnTrainConfig CnnTrainConfigFromJson(const JsonReader& r);
 
@@ -49,9 +51,6 @@ CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
 CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& config,
                     const std::string& checkpoint_path, bool resume,
                     bool progress);
-
-// Loads a "cnn" checkpoint (architecture from its header).
-nn::MultitaskCnn LoadCnn(const std::string& checkpoint_path);
 
 // Side-by-side PNG rows (input | predicted segmentation | predicted depth |
 // reconstruction | true segmentation) for `count` validation frames.

@@ -11,14 +11,15 @@
 #include "nmc/core/check.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
-#include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
+#include "nmc/agent/episodes.h"
+#include "nmc/agent/executor.h"
+#include "nmc/agent/models.h"
+#include "nmc/env/worlds.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/expert/targets.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/task/advantage.h"
 #include "nmc/train/bc.h"
-#include "nmc/train/vqa_train.h"
 
 namespace nmc::train {
 
@@ -39,102 +40,68 @@ constexpr int kLearnBucket = 16;
 
 }  // namespace
 
-const char* RlModelName(RlModel m) {
-  switch (m) {
-    case RlModel::kSubPolicies: return "subpolicies";
-    case RlModel::kMaster: return "master";
-    case RlModel::kPacman: return "pacman";
-  }
-  return "?";
+const EnumNames<RlModel>& RlModelNames() {
+  static const EnumNames<RlModel> names = {{RlModel::kSubPolicies, "subpolicies"},
+                                           {RlModel::kMaster, "master"},
+                                           {RlModel::kPacman, "pacman"}};
+  return names;
 }
+const char* RlModelName(RlModel m) { return RlModelNames().Name(m); }
 
-RlModel ParseRlModel(const std::string& name, const std::string& field) {
-  for (RlModel m : {RlModel::kSubPolicies, RlModel::kMaster, RlModel::kPacman})
-    if (name == RlModelName(m)) return m;
-  ThrowInputError(field, "model", "'" + name + "' is not one of subpolicies, master, pacman");
+const FieldTable<RlConfig>& RlConfigFields() {
+  using C = RlConfig;
+  constexpr int64_t kMaxSteps = int64_t{1} << 40;
+  static const FieldTable<C> t =
+      FieldTable<C>("RlConfig", "RL setting")
+          .EnumIndex("task", &C::task, 0, nn::kNumSubTasks - 1, expert::TaskNames(),
+                     "sub-policies: the task trained (--task)")
+          .Int("env_steps", &C::env_steps, 1, kMaxSteps,
+               "training budget in environment steps (actions, stops included)")
+          .Int("episodes_per_update", &C::episodes_per_update, 1, 4096,
+               "complete episodes per update (one batched rollout)")
+          .Real("gamma", &C::gamma, Range::Closed(0, 1), "discount")
+          .Real("lambda", &C::lambda, Range::Closed(0, 1), "GAE lambda")
+          .Real("lr", &C::lr, Range::Closed(1e-12, 1),
+                "Adam (sub-policies, master); under BC's 1e-3 (1e-4 learnt slower on small)")
+          .Real("entropy", &C::entropy, Range::Closed(0, 10), "entropy bonus weight")
+          .Real("value_coef", &C::value_coef, Range::Closed(0, 100), "value-loss weight")
+          .Real("grad_clip", &C::grad_clip, Range::Closed(0, 1e6), "global gradient-norm clip; 0: none")
+          .Bool("normalize_advantages", &C::normalize_advantages, "per update batch")
+          .Int("value_warmup_updates", &C::value_warmup_updates, 0, 1000000,
+               "critic-only updates first when starting from BC")
+          .Section("rewards", &C::rewards, task::RewardConfigFields(),
+                   "sub-policy rewards; the master and PACMAN take theirs below")
+          .Real("master_progress_per_step", &C::master_progress_per_step, Range::Closed(0, 100),
+                "master's shaped reward per step of progress")
+          .Bool("master_ideal_subpolicies", &C::master_ideal_subpolicies,
+                "the master on ideal sub-policies (no --subpolicies)")
+          .Section("curriculum", &C::curriculum, task::CurriculumConfigFields(),
+                   "the paper's spawn curriculum (sub-policies, master)")
+          .Real("pacman_progress_per_step", &C::pacman_progress_per_step, Range::Closed(0, 100),
+                "EQA: 0.005 per step of connMap progress")
+          .Real("pacman_lr", &C::pacman_lr, Range::Closed(1e-12, 1),
+                "EQA: SGD 1e-5 per episode; ours: Adam (batched)")
+          .Real("pacman_baseline_decay", &C::pacman_baseline_decay, Range::Closed(0, 1),
+                "moving average of episode reward (EQA 0.95 / 0.05)")
+          .Real("pacman_m0", &C::pacman_m0, Range::Closed(0, 1),
+                "EQA's curriculum: spawn max(3, floor(m L)) back, m from this")
+          .Real("pacman_m_step", &C::pacman_m_step, Range::Closed(0, 1),
+                "  + this when the average reward exceeds pacman_m_threshold")
+          .Real("pacman_m_threshold", &C::pacman_m_threshold, Range::Closed(-100, 100),
+                "  (EQA: 0.35)")
+          .Int("pacman_m_check_episodes", &C::pacman_m_check_episodes, 1, 1000000,
+               "  checked every this many episodes")
+          .Int("eval_every", &C::eval_every, 0, kMaxSteps,
+               "env steps between evaluations on val (0: only at the end)")
+          .Int("eval_max_episodes", &C::eval_max_episodes, 1, 1000000,
+               "per evaluation (the first ones of the val split)")
+          .Int("threads", &C::threads, 1, 256, "LibTorch and rendering threads")
+          .Int("checkpoint_every", &C::checkpoint_every, 1, 1000000, "updates between checkpoints")
+          .Int("seed", &C::seed, 0, INT64_MAX, "spawns, sampling and initialisation");
+  return t;
 }
-
-Json RlConfigToJson(const RlConfig& c) {
-  return {{"task", c.task},
-          {"env_steps", c.env_steps},
-          {"episodes_per_update", c.episodes_per_update},
-          {"gamma", c.gamma},
-          {"lambda", c.lambda},
-          {"lr", c.lr},
-          {"entropy", c.entropy},
-          {"value_coef", c.value_coef},
-          {"grad_clip", c.grad_clip},
-          {"normalize_advantages", c.normalize_advantages},
-          {"value_warmup_updates", c.value_warmup_updates},
-          {"rewards", task::RewardConfigToJson(c.rewards)},
-          {"master_progress_per_step", c.master_progress_per_step},
-          {"master_ideal_subpolicies", c.master_ideal_subpolicies},
-          {"curriculum", task::CurriculumConfigToJson(c.curriculum)},
-          {"pacman_progress_per_step", c.pacman_progress_per_step},
-          {"pacman_lr", c.pacman_lr},
-          {"pacman_baseline_decay", c.pacman_baseline_decay},
-          {"pacman_m0", c.pacman_m0},
-          {"pacman_m_step", c.pacman_m_step},
-          {"pacman_m_threshold", c.pacman_m_threshold},
-          {"pacman_m_check_episodes", c.pacman_m_check_episodes},
-          {"eval_every", c.eval_every},
-          {"eval_max_episodes", c.eval_max_episodes},
-          {"threads", c.threads},
-          {"checkpoint_every", c.checkpoint_every},
-          {"seed", c.seed}};
-}
-
-RlConfig RlConfigFromJson(const JsonReader& r) {
-  RlConfig c;
-  auto int_in = [](const JsonReader& f, int64_t lo, int64_t hi) {
-    const int64_t v = f.GetInt();
-    if (v < lo || v > hi)
-      f.Fail("must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return v;
-  };
-  auto real_in = [](const JsonReader& f, double lo, double hi) {
-    const double v = f.GetDouble();
-    if (!(v >= lo && v <= hi)) {
-      char range[96];
-      std::snprintf(range, sizeof range, "must be in [%g, %g]", lo, hi);
-      f.Fail(range);
-    }
-    return v;
-  };
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "task") c.task = static_cast<int>(int_in(f, 0, nn::kNumSubTasks - 1));
-    else if (k == "env_steps") c.env_steps = int_in(f, 1, int64_t{1} << 40);
-    else if (k == "episodes_per_update") c.episodes_per_update = static_cast<int>(int_in(f, 1, 4096));
-    else if (k == "gamma") c.gamma = real_in(f, 0, 1);
-    else if (k == "lambda") c.lambda = real_in(f, 0, 1);
-    else if (k == "lr") c.lr = real_in(f, 1e-12, 1);
-    else if (k == "entropy") c.entropy = real_in(f, 0, 10);
-    else if (k == "value_coef") c.value_coef = real_in(f, 0, 100);
-    else if (k == "grad_clip") c.grad_clip = real_in(f, 0, 1e6);
-    else if (k == "normalize_advantages") c.normalize_advantages = f.GetBool();
-    else if (k == "value_warmup_updates") c.value_warmup_updates = static_cast<int>(int_in(f, 0, 1000000));
-    else if (k == "rewards") c.rewards = task::RewardConfigFromJson(f);
-    else if (k == "master_progress_per_step") c.master_progress_per_step = real_in(f, 0, 100);
-    else if (k == "master_ideal_subpolicies") c.master_ideal_subpolicies = f.GetBool();
-    else if (k == "curriculum") c.curriculum = task::CurriculumConfigFromJson(f);
-    else if (k == "pacman_progress_per_step") c.pacman_progress_per_step = real_in(f, 0, 100);
-    else if (k == "pacman_lr") c.pacman_lr = real_in(f, 1e-12, 1);
-    else if (k == "pacman_baseline_decay") c.pacman_baseline_decay = real_in(f, 0, 1);
-    else if (k == "pacman_m0") c.pacman_m0 = real_in(f, 0, 1);
-    else if (k == "pacman_m_step") c.pacman_m_step = real_in(f, 0, 1);
-    else if (k == "pacman_m_threshold") c.pacman_m_threshold = real_in(f, -100, 100);
-    else if (k == "pacman_m_check_episodes") c.pacman_m_check_episodes = static_cast<int>(int_in(f, 1, 1000000));
-    else if (k == "eval_every") c.eval_every = int_in(f, 0, int64_t{1} << 40);
-    else if (k == "eval_max_episodes") c.eval_max_episodes = static_cast<int>(int_in(f, 1, 1000000));
-    else if (k == "threads") c.threads = static_cast<int>(int_in(f, 1, 256));
-    else if (k == "checkpoint_every") c.checkpoint_every = static_cast<int>(int_in(f, 1, 1000000));
-    else if (k == "seed") c.seed = static_cast<uint64_t>(int_in(f, 0, INT64_MAX));
-    else f.Fail("unknown RL setting");
-  }
-  return c;
-}
+Json RlConfigToJson(const RlConfig& c) { return RlConfigFields().ToJson(c); }
+RlConfig RlConfigFromJson(const JsonReader& r) { return RlConfigFields().FromJson(r); }
 
 Json RlReport::ToJson() const {
   return {{"env_steps", env_steps}, {"updates", updates}, {"seconds", seconds},
@@ -158,12 +125,12 @@ struct EpisodeSteps {
 };
 
 // Records the decisions of `model` (and, for PACMAN, the controller's).
-eval::DecisionHook Recorder(eval::DecisionBatch::Model model, int task,
+agent::DecisionHook Recorder(agent::DecisionBatch::Model model, expert::Task task,
                             std::vector<EpisodeSteps>* out) {
-  return [=](const eval::DecisionBatch& b) {
-    const bool ctrl = b.model == eval::DecisionBatch::Model::kController;
-    if (b.model != model && !(ctrl && model == eval::DecisionBatch::Model::kPlanner)) return;
-    if (b.model == eval::DecisionBatch::Model::kSubPolicy && b.task != task) return;
+  return [=](const agent::DecisionBatch& b) {
+    const bool ctrl = b.model == agent::DecisionBatch::Model::kController;
+    if (b.model != model && !(ctrl && model == agent::DecisionBatch::Model::kPlanner)) return;
+    if (b.model == agent::DecisionBatch::Model::kSubPolicy && b.task != task) return;
     // Views into the batch's tensors (they keep the batch alive) and
     // accessors: per-row copies and item() calls cost more than the step.
     const auto prev = b.prev.accessor<int64_t, 1>();
@@ -364,17 +331,21 @@ class Trainer {
  public:
   Trainer(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model, const RlConfig& cfg,
           const RlInputs& in)
-      : data_(data), model_(model), cfg_(cfg), worlds_(data, cnn->config().image_size),
+      : data_(data), model_(model), cfg_(cfg), worlds_(data.houses, data.config.agent, cnn->config().image_size),
         fx_(cnn, cfg.threads) {
     torch::set_num_threads(cfg.threads);
     torch::manual_seed(cfg.seed);
     state_.curriculum = task::Curriculum(cfg.curriculum);
     state_.pacman_m = cfg.pacman_m0;
     const nn::PolicyConfig scratch = SizedForData(nn::PolicyConfig(), data, cnn);
+    agent::AgentCheckpoints ckpt;
+    agent::LoadOptions load;
     switch (model) {
       case RlModel::kSubPolicies:
         if (!in.init.empty()) {
-          LoadPolicy(in.init, BcModel::kSubPolicies, &bundle_);
+          ckpt.subpolicies = in.init;
+          load.without_master = true;
+          bundle_ = agent::LoadAgent("nmc", ckpt, load).policies;
         } else {
           bundle_.subpolicies = nn::SubPolicies(scratch);
           bundle_.vocab = data.vocab;
@@ -385,10 +356,12 @@ class Trainer {
       case RlModel::kMaster:
         if (in.subpolicies.empty() && !cfg.master_ideal_subpolicies)
           ThrowInputError("--subpolicies", "subpolicies", "the master needs sub-policies to run");
-        if (!in.subpolicies.empty()) LoadPolicy(in.subpolicies, BcModel::kSubPolicies, &bundle_);
-        if (!in.init.empty()) {
-          LoadPolicy(in.init, BcModel::kMaster, &bundle_);
-        } else {
+        ckpt.master = in.init;
+        ckpt.subpolicies = in.subpolicies;
+        load.without_master = in.init.empty();
+        load.without_subpolicies = in.subpolicies.empty();
+        bundle_ = agent::LoadAgent("nmc", ckpt, load).policies;
+        if (in.init.empty()) {
           bundle_.master = nn::MasterPolicy(scratch);
           bundle_.vocab = data.vocab;
         }
@@ -397,13 +370,14 @@ class Trainer {
       case RlModel::kPacman:
         if (in.init.empty())
           ThrowInputError("--init", "init", "PACMAN's REINFORCE starts from a BC checkpoint");
-        LoadPolicy(in.init, BcModel::kPacman, &bundle_);
+        ckpt.pacman = in.init;
+        bundle_ = agent::LoadAgent("pacman", ckpt, load).policies;
         module_ = trained_ = bundle_.pacman.ptr();
         break;
     }
     if (model != RlModel::kSubPolicies) {
       if (in.vqa.empty()) ThrowInputError("--vqa", "vqa", "the answer reward needs the VQA model");
-      vqa_ = LoadVqa(in.vqa);
+      vqa_ = agent::LoadVqa(in.vqa);
     }
     const double lr = model == RlModel::kPacman ? cfg.pacman_lr : cfg.lr;
     opt_ = std::make_unique<torch::optim::Adam>(trained_->parameters(), torch::optim::AdamOptions(lr));
@@ -427,24 +401,24 @@ class Trainer {
     Rng rng(DeriveSeed(cfg_.seed, kSpawnStream + u));
     torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
     const auto ts = Clock::now();
-    const std::vector<eval::EpisodeSpec> specs = TrainSpecs(&rng);
+    const std::vector<agent::EpisodeSpec> specs = TrainSpecs(&rng);
     const double spawn_s = Since(ts);  // target fields built for new goals
-    eval::ExecutorConfig ec = Executor(true);
+    agent::ExecutorConfig ec = Executor(true);
     ec.seed = DeriveSeed(cfg_.seed, kActionStream + u);
     std::vector<EpisodeSteps> steps(specs.size());
-    const auto kind = model_ == RlModel::kSubPolicies ? eval::DecisionBatch::Model::kSubPolicy
-                      : model_ == RlModel::kMaster    ? eval::DecisionBatch::Model::kMaster
-                                                      : eval::DecisionBatch::Model::kPlanner;
+    const auto kind = model_ == RlModel::kSubPolicies ? agent::DecisionBatch::Model::kSubPolicy
+                      : model_ == RlModel::kMaster    ? agent::DecisionBatch::Model::kMaster
+                                                      : agent::DecisionBatch::Model::kPlanner;
     module_->eval();
     const auto t0 = Clock::now();
-    const FeatureStats f0 = fx_.stats();
-    const std::vector<eval::Trace> traces =
-        eval::RunEpisodes(Agent(), specs, Agents(), &fx_, ec, false, Recorder(kind, cfg_.task, &steps));
+    const agent::FeatureStats f0 = fx_.stats();
+    const std::vector<task::Trace> traces =
+        agent::RunEpisodes(Agent(), specs, Vqa(), &fx_, ec, false, Recorder(kind, cfg_.task, &steps));
     const double rollout_s = Since(t0);
     const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
     const auto t1 = Clock::now();
     int64_t taken = 0;
-    for (const eval::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
+    for (const task::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
     // Eval mode for the update too: the policies' only mode-dependent
     // layers are BC's dropout, and the update must score the actions with
     // the policy that sampled them.
@@ -465,18 +439,19 @@ class Trainer {
   Json Evaluate() {
     module_->eval();
     Json e = {{"env_steps", state_.env_steps}, {"updates", state_.updates}};
-    const eval::ExecutorConfig ec = Executor(false);
+    const agent::ExecutorConfig ec = Executor(false);
     if (model_ == RlModel::kSubPolicies) {
       for (const auto& [name, specs] : {std::make_pair("suitable_room", &val_suitable_),
                                         std::make_pair("expert_step", &val_expert_)}) {
-        const auto traces = eval::RunEpisodes(eval::AgentKind::kNmc, *specs, Agents(), &fx_, ec);
-        const auto s = eval::ScoreSubgoals(data_, *specs, traces);
-        e[std::string("success_") + name] = s[cfg_.task].Rate();
-        e[std::string("episodes_") + name] = s[cfg_.task].episodes;
+        const auto traces = agent::RunEpisodes(Agent(), *specs, nullptr, &fx_, ec);
+        const auto s = agent::ScoreSubgoals(data_, *specs, traces);
+        const int t = static_cast<int>(cfg_.task);
+        e[std::string("success_") + name] = s[t].Rate();
+        e[std::string("episodes_") + name] = s[t].episodes;
       }
     } else {
-      const auto traces = eval::RunEpisodes(Agent(), val_eqa_, Agents(), &fx_, ec);
-      const auto by_k = eval::ScoreEqa(data_, val_eqa_, traces);
+      const auto traces = agent::RunEpisodes(Agent(), val_eqa_, Vqa(), &fx_, ec);
+      const auto by_k = agent::ScoreEqa(data_, val_eqa_, traces);
       for (const auto& [k, m] : by_k) e["T-" + std::to_string(k)] = m.ToJson();
     }
     state_.evaluations.push_back(e);
@@ -491,20 +466,21 @@ class Trainer {
   }
 
  private:
-  eval::AgentKind Agent() const {
-    return model_ == RlModel::kPacman ? eval::AgentKind::kPacman : eval::AgentKind::kNmc;
+  // The agent being trained, sharing the trained modules.
+  agent::LoadedAgent Agent() const {
+    return {model_ == RlModel::kPacman ? "pacman" : "nmc", bundle_};
   }
-  eval::Agents Agents() {
-    return {&bundle_, model_ == RlModel::kSubPolicies ? nullptr : &vqa_};
+  agent::VqaBundle* Vqa() {
+    return model_ == RlModel::kSubPolicies ? nullptr : &vqa_;
   }
 
-  eval::ExecutorConfig Executor(bool sample) const {
-    eval::ExecutorConfig ec;
+  agent::ExecutorConfig Executor(bool sample) const {
+    agent::ExecutorConfig ec;
     ec.sample = sample;
     ec.sample_subpolicies = false;
     ec.ideal_subpolicies = model_ == RlModel::kMaster && cfg_.master_ideal_subpolicies;
     ec.batch = cfg_.episodes_per_update;
-    ec.warm_start = eval::WarmStart::kSymmetric;
+    ec.warm_start = agent::WarmStart::kSymmetric;
     ec.rewards = cfg_.rewards;
     if (model_ == RlModel::kMaster) {
       ec.rewards.progress_per_step = cfg_.master_progress_per_step;
@@ -523,7 +499,7 @@ class Trainer {
       train_questions_.push_back(&r);
       for (size_t k = 0; k < r.plan.steps.size(); ++k) {
         const int sg = r.plan.steps[k].subgoal;
-        if (sg != expert::kAnswerId && static_cast<int>(expert::SubgoalTask(sg)) == cfg_.task)
+        if (sg != expert::kAnswerId && expert::SubgoalTask(sg) == cfg_.task)
           train_steps_.push_back({&r, static_cast<int>(k)});
       }
     }
@@ -531,22 +507,22 @@ class Trainer {
     if (model_ == RlModel::kSubPolicies) {
       if (train_steps_.empty())
         ThrowInputError("dataset", "plans", std::string("no train plan step of task ") +
-                                                expert::TaskName(static_cast<expert::Task>(cfg_.task)));
-      auto first = [&](std::vector<eval::EpisodeSpec> v) {
+                                                expert::TaskName(cfg_.task));
+      auto first = [&](std::vector<agent::EpisodeSpec> v) {
         if (static_cast<int>(v.size()) > cfg_.eval_max_episodes) v.resize(cfg_.eval_max_episodes);
         return v;
       };
-      val_suitable_ = first(eval::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
-                                                  eval::SubgoalSpawns::kSuitableRoom, cfg_.task,
-                                                  cfg_.seed));
-      val_expert_ = first(eval::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
-                                                eval::SubgoalSpawns::kExpertStep, cfg_.task));
+      val_suitable_ = first(agent::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
+                                                   task::SpawnMode::kSuitableRoom, cfg_.task,
+                                                   cfg_.seed));
+      val_expert_ = first(agent::SubgoalEpisodes(data_, eqa::Split::kVal, worlds_, &targets_,
+                                                 task::SpawnMode::kExpert, cfg_.task));
     } else {
-      val_eqa_ = eval::EqaEpisodes(data_, eqa::Split::kVal, worlds_);
+      val_eqa_ = agent::EqaEpisodes(data_, eqa::Split::kVal, worlds_);
       if (static_cast<int>(val_eqa_.size()) > cfg_.eval_max_episodes)
         val_eqa_.resize(cfg_.eval_max_episodes);
       // One connMap per question for every evaluation, rollout and score.
-      for (eval::EpisodeSpec& s : val_eqa_) s.distance = DistanceOf(s.record);
+      for (agent::EpisodeSpec& s : val_eqa_) s.distance = DistanceOf(s.record);
     }
   }
 
@@ -557,9 +533,9 @@ class Trainer {
   }
 
   // The batch's spawns under the curriculum.
-  std::vector<eval::EpisodeSpec> TrainSpecs(Rng* rng) {
-    std::vector<eval::EpisodeSpec> specs(cfg_.episodes_per_update);
-    for (eval::EpisodeSpec& s : specs) {
+  std::vector<agent::EpisodeSpec> TrainSpecs(Rng* rng) {
+    std::vector<agent::EpisodeSpec> specs(cfg_.episodes_per_update);
+    for (agent::EpisodeSpec& s : specs) {
       if (model_ == RlModel::kSubPolicies) {
         const auto& [r, k] = train_steps_[rng->UniformInt(0, static_cast<int>(train_steps_.size()) - 1)];
         const expert::PlanStep& st = r->plan.steps[k];
@@ -591,15 +567,15 @@ class Trainer {
 
   // Sub-policy or master: GAE over each episode's decisions and one
   // actor-critic step (critic only during the warm-up).
-  Json ActorCriticUpdate(const std::vector<eval::EpisodeSpec>& specs,
-                         const std::vector<eval::Trace>& traces,
+  Json ActorCriticUpdate(const std::vector<agent::EpisodeSpec>& specs,
+                         const std::vector<task::Trace>& traces,
                          std::vector<EpisodeSteps>& steps) {
     const int n = static_cast<int>(specs.size());
     std::vector<std::vector<double>> adv(n), ret(n);
     double reward_sum = 0;
     int successes = 0;
     for (int i = 0; i < n; ++i) {
-      const eval::Trace& t = traces[i];
+      const task::Trace& t = traces[i];
       EpisodeSteps& e = steps[i];
       std::vector<double> r;
       bool success;
@@ -645,7 +621,7 @@ class Trainer {
           std::vector<std::string> texts;
           for (int row : p.rows) texts.push_back(specs[row].record->question.text);
           torch::Tensor tok, len;
-          EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+          agent::EncodeQuestions(bundle_.vocab, texts, &tok, &len);
           out = bundle_.master->Forward(bundle_.master->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
         }
         const torch::Tensor loss = A2cLossSum(out.logits, out.value, p, PadValues(p, adv),
@@ -671,8 +647,8 @@ class Trainer {
   // PACMAN by REINFORCE as EQA's code: returns with gamma over the actions,
   // advantage against a moving average of episode reward, planner and
   // controller losses each averaged over their own decisions.
-  Json PacmanUpdate(const std::vector<eval::EpisodeSpec>& specs,
-                    const std::vector<eval::Trace>& traces, std::vector<EpisodeSteps>& steps) {
+  Json PacmanUpdate(const std::vector<agent::EpisodeSpec>& specs,
+                    const std::vector<task::Trace>& traces, std::vector<EpisodeSteps>& steps) {
     const int n = static_cast<int>(specs.size());
     std::vector<std::vector<double>> plan_adv(n);
     std::vector<double> ctrl_adv;
@@ -685,7 +661,7 @@ class Trainer {
     for (size_t b = 0; b < p.rows.size(); ++b) row_of[p.rows[b]] = static_cast<int>(b);
     std::vector<double> episode_rewards(n);
     for (int i = 0; i < n; ++i) {
-      const eval::Trace& t = traces[i];
+      const task::Trace& t = traces[i];
       const EpisodeSteps& e = steps[i];
       const bool right = t.truth_rank == 1;
       correct += right;
@@ -712,7 +688,7 @@ class Trainer {
       std::vector<std::string> texts;
       for (int row : p.rows) texts.push_back(specs[row].record->question.text);
       torch::Tensor tok, len;
-      EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+      agent::EncodeQuestions(bundle_.vocab, texts, &tok, &len);
       out = bundle_.pacman->Plan(bundle_.pacman->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
       const torch::Tensor logp = torch::log_softmax(out.logits, 2).gather(2, p.choice.unsqueeze(2)).squeeze(2);
       const torch::Tensor pl = -(logp * PadValues(p, plan_adv) * p.mask).sum() / p.mask.sum().clamp_min(1);
@@ -758,10 +734,10 @@ class Trainer {
   const eqa::Dataset& data_;
   RlModel model_;
   RlConfig cfg_;
-  eval::Worlds worlds_;
-  FeatureExtractor fx_;
-  PolicyBundle bundle_;
-  VqaBundle vqa_;
+  env::Worlds worlds_;
+  agent::FeatureExtractor fx_;
+  agent::PolicyBundle bundle_;
+  agent::VqaBundle vqa_;
   std::shared_ptr<torch::nn::Module> module_, trained_;
   std::unique_ptr<torch::optim::Adam> opt_, value_opt_;
   std::vector<torch::Tensor> value_params_;
@@ -770,14 +746,14 @@ class Trainer {
   std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> distances_;
   std::vector<const eqa::QuestionRecord*> train_questions_;
   std::vector<std::pair<const eqa::QuestionRecord*, int>> train_steps_;
-  std::vector<eval::EpisodeSpec> val_suitable_, val_expert_, val_eqa_;
+  std::vector<agent::EpisodeSpec> val_suitable_, val_expert_, val_eqa_;
   RunState state_;
 };
 
 std::string KindOf(RlModel m) {
-  return BcModelName(m == RlModel::kSubPolicies ? BcModel::kSubPolicies
-                     : m == RlModel::kMaster    ? BcModel::kMaster
-                                                : BcModel::kPacman);
+  return agent::PolicyKindName(m == RlModel::kSubPolicies ? agent::PolicyKind::kSubPolicies
+                               : m == RlModel::kMaster    ? agent::PolicyKind::kMaster
+                                                          : agent::PolicyKind::kPacman);
 }
 
 }  // namespace
@@ -820,7 +796,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   };
   auto write_history = [&] {
     SaveJsonFile(out + ".history.json",
-                 {{"model", RlModelName(model)}, {"task", cfg.task}, {"config", RlConfigToJson(cfg)},
+                 {{"model", RlModelName(model)}, {"task", static_cast<int>(cfg.task)}, {"config", RlConfigToJson(cfg)},
                   {"inputs", inputs}, {"updates", st.history}, {"evaluations", st.evaluations},
                   {"curriculum", st.curriculum.ToJson()}});
   };

@@ -1,4 +1,4 @@
-// Reinforcement fine-tuning (paper sec. 3.3; SPEC.md sec. 3 and 5):
+// Reinforcement fine-tuning (paper sec. 3.3; docs/training.md):
 //
 // * sub-policies and the NMC master by advantage actor-critic with GAE.
 //   What is built is the synchronous, batched form of A3C's estimator: a
@@ -10,7 +10,7 @@
 // * PACMAN by REINFORCE as EQA's reference code trains it, with episodes
 //   batched per update (EQA: one episode per update).
 //
-// Rollouts go through the same executor (eval/executor.h) and task layer
+// Rollouts go through the same executor (agent/executor.h) and task layer
 // (task/) that evaluation uses, so success and reward mean one thing
 // everywhere. Every run resumes from `<out>.last` after a kill: weights,
 // optimizer, curriculum, baseline, counters; random streams are derived
@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/policy.h"
@@ -32,14 +33,14 @@
 namespace nmc::train {
 
 enum class RlModel : int { kSubPolicies = 0, kMaster, kPacman };
-const char* RlModelName(RlModel m);  // "subpolicies", "master", "pacman"
-RlModel ParseRlModel(const std::string& name, const std::string& field);
+const EnumNames<RlModel>& RlModelNames();  // "subpolicies", "master", "pacman"
+const char* RlModelName(RlModel m);
 
 struct RlConfig {
-  int task = 2;                 // sub-policies: 0 exit-room, 1 find-room, 2 find-object
+  expert::Task task = expert::Task::kFindObject;  // sub-policies: the task trained
   int64_t env_steps = 60000;    // training budget in environment steps (actions, stops included)
   int episodes_per_update = 64; // complete episodes per update (one batched rollout)
-  double gamma = 0.99;          // discount (SPEC sec. 5's usual value)
+  double gamma = 0.99;          // discount (the usual value)
   double lambda = 0.95;         // GAE lambda
   double lr = 3e-4;             // Adam; under BC's 1e-3 (1e-4 learnt slower on small)
   double entropy = 0.01;        // entropy bonus weight
@@ -66,6 +67,7 @@ struct RlConfig {
   int checkpoint_every = 5;     // updates
   uint64_t seed = 1;
 };
+const FieldTable<RlConfig>& RlConfigFields();
 Json RlConfigToJson(const RlConfig& c);
 // Missing fields keep their defaults; unknown or out-of-range ones throw
 // InputError naming the field.

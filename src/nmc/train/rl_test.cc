@@ -16,9 +16,11 @@
 #include "nmc/core/test_files.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/test_datasets.h"
-#include "nmc/eval/evaluate.h"
-#include "nmc/eval/executor.h"
-#include "nmc/eval/test_fixtures.h"
+#include "nmc/agent/episodes.h"
+#include "nmc/agent/models.h"
+#include "nmc/env/worlds.h"
+#include "nmc/agent/executor.h"
+#include "nmc/agent/test_fixtures.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/task/eqa_task.h"
 #include "nmc/nn/checkpoint.h"
@@ -29,8 +31,13 @@
 namespace nmc::train {
 namespace {
 
-using eval::testing::CalibratedCnn;
-using eval::testing::CorridorDataset;
+using agent::LoadPolicy;
+using agent::LoadVqa;
+using agent::PolicyBundle;
+using agent::VqaBundle;
+using agent::FeatureExtractor;
+using agent::testing::CalibratedCnn;
+using agent::testing::CorridorDataset;
 
 std::string Scratch(const std::string& name) { return nmc::testing::FreshDir("nmc_rl_test", name); }
 
@@ -40,30 +47,30 @@ std::string Scratch(const std::string& name) { return nmc::testing::FreshDir("nm
 std::pair<int, int> Successes(const eqa::Dataset& d, nn::MultitaskCnn cnn, const std::string& ckpt,
                               int* episodes) {
   PolicyBundle b;
-  LoadPolicy(ckpt, BcModel::kSubPolicies, &b);
-  const eval::Worlds worlds(d, cnn->config().image_size);
+  LoadPolicy(ckpt, agent::PolicyKind::kSubPolicies, &b);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
   FeatureExtractor fx(cnn, 1);
   task::TargetCache targets;
-  const auto once = eval::SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
-  std::vector<eval::EpisodeSpec> specs;
+  const auto once = agent::SubgoalEpisodes(d, eqa::Split::kTrain, worlds, &targets);
+  std::vector<agent::EpisodeSpec> specs;
   for (int pct = 0; pct <= 100; pct += 20)
-    for (eval::EpisodeSpec s : once) {
+    for (agent::EpisodeSpec s : once) {
       const expert::PlanStep& st = s.record->plan.steps[s.plan_step];
       s.spawn_index = st.start + (st.end - st.start) * pct / 100;
       specs.push_back(s);
     }
-  eval::ExecutorConfig ec;
-  const auto rl = eval::ScoreSubgoals(
-      d, specs, eval::RunEpisodes(eval::AgentKind::kNmc, specs, {&b, nullptr}, &fx, ec));
-  const auto rnd = eval::ScoreSubgoals(
-      d, specs, eval::RunEpisodes(eval::AgentKind::kRandom, specs, {&b, nullptr}, &fx, ec));
+  agent::ExecutorConfig ec;
+  const auto rl = agent::ScoreSubgoals(
+      d, specs, agent::RunEpisodes({"nmc", b}, specs, nullptr, &fx, ec));
+  const auto rnd = agent::ScoreSubgoals(
+      d, specs, agent::RunEpisodes({"random", b}, specs, nullptr, &fx, ec));
   *episodes = rl[2].episodes;
   return {rl[2].successes, rnd[2].successes};
 }
 
 RlConfig CorridorConfig() {
   RlConfig c;
-  c.task = 2;  // find-object[refrigerator]
+  c.task = expert::Task::kFindObject;  // find-object[refrigerator]
   c.episodes_per_update = 32;
   c.lr = 1e-3;  // from scratch
   c.threads = nn::testing::TorchThreads();
@@ -106,8 +113,8 @@ TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
   c.env_steps = 1200;  // ... and resumed
   TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, dir + "/part.ckpt", true, false);
   PolicyBundle a, b;
-  LoadPolicy(dir + "/whole.ckpt", BcModel::kSubPolicies, &a);
-  LoadPolicy(dir + "/part.ckpt", BcModel::kSubPolicies, &b);
+  LoadPolicy(dir + "/whole.ckpt", agent::PolicyKind::kSubPolicies, &a);
+  LoadPolicy(dir + "/part.ckpt", agent::PolicyKind::kSubPolicies, &b);
   const auto ta = nn::testing::Tensors(*a.subpolicies), tb = nn::testing::Tensors(*b.subpolicies);
   ASSERT_EQ(ta.size(), tb.size());
   for (const auto& [name, t] : ta) EXPECT_TRUE(torch::allclose(t, tb.at(name), 1e-5, 1e-6)) << name;
@@ -127,21 +134,21 @@ MasterScore MasterOnIdealSubpolicies(const eqa::Dataset& d, nn::MultitaskCnn cnn
                                                    const std::string& master,
                                                    const std::string& vqa) {
   PolicyBundle b;
-  LoadPolicy(master, BcModel::kMaster, &b);
+  LoadPolicy(master, agent::PolicyKind::kMaster, &b);
   VqaBundle v = LoadVqa(vqa);
-  const eval::Worlds worlds(d, cnn->config().image_size);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
   FeatureExtractor fx(cnn, 1);
-  const auto specs = eval::EqaEpisodes(d, eqa::Split::kTrain, worlds);
-  eval::ExecutorConfig ec;
+  const auto specs = agent::EqaEpisodes(d, eqa::Split::kTrain, worlds);
+  agent::ExecutorConfig ec;
   ec.ideal_subpolicies = true;
-  const auto traces = eval::RunEpisodes(eval::AgentKind::kNmc, specs, {&b, &v}, &fx, ec);
+  const auto traces = agent::RunEpisodes({"nmc", b}, specs, &v, &fx, ec);
   MasterScore s;
-  for (const eval::Trace& t : traces) {
+  for (const task::Trace& t : traces) {
     s.accuracy += t.truth_rank == 1;
     s.answered += t.stopped;
   }
   int n = 0;
-  for (const auto& [k, m] : eval::ScoreEqa(d, specs, traces)) {
+  for (const auto& [k, m] : agent::ScoreEqa(d, specs, traces)) {
     s.d_delta += m.d_delta * m.count;
     n += m.count;
   }
@@ -158,12 +165,12 @@ TEST(RlTest, MasterFineTunedOnIdealSubpoliciesKeepsItsAnswers) {
   nn::MultitaskCnn cnn = CalibratedCnn(d);
   const std::string dir = Scratch("master");
   BcConfig bc;
-  bc.policy = eval::testing::SmallPolicy(cnn->feature_dim());
+  bc.policy = agent::testing::SmallPolicy(cnn->feature_dim());
   bc.epochs = 300;  // one batch an epoch: the train plans by heart
   bc.lr = 5e-3;
   bc.threads = nn::testing::TorchThreads();
   bc.checkpoint_every = 1000;
-  TrainBc(d, cnn, BcModel::kMaster, bc, dir + "/m.ckpt", false, false);
+  TrainBc(d, cnn, agent::PolicyKind::kMaster, bc, dir + "/m.ckpt", false, false);
   VqaTrainConfig vc;
   vc.threads = bc.threads;
   vc.epochs = 400;  // the train answers by heart (the .last checkpoint)
@@ -215,7 +222,7 @@ TEST(RlTest, PacmanRewardOnAKnownTrace) {
   // The task layer pays 0.005 for one step of connMap progress on a forward
   // move, nothing for a turn.
   const eqa::Dataset d = CorridorDataset(1);
-  const eval::Worlds worlds(d, 64);
+  const env::Worlds worlds(d.houses, d.config.agent, 64);
   const sim::NavMap& nav = worlds.Of(d.houses[0].name).nav();
   auto dist = std::make_shared<const task::TargetDistance>(nav, d.questions[0]);
   task::RewardConfig rc;

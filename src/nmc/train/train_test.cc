@@ -36,12 +36,20 @@
 #include "nmc/sim/test_houses.h"
 #include "nmc/sim/types.h"
 #include "nmc/train/cnn_train.h"
-#include "nmc/train/features.h"
+#include "nmc/agent/features.h"
+#include "nmc/agent/models.h"
+#include "nmc/env/worlds.h"
 #include "nmc/train/frames.h"
 #include "nmc/train/vqa_train.h"
 
 namespace nmc::train {
 namespace {
+
+using agent::EncodeQuestion;
+using agent::FeatureExtractor;
+using agent::LoadCnn;
+using agent::LoadVqa;
+using agent::VqaBundle;
 
 using nn::testing::ExpectInputError;
 using nn::testing::Tensors;
@@ -71,162 +79,6 @@ double MaxTensorDiff(const torch::nn::Module& a, const torch::nn::Module& b) {
     worst = std::max(worst, (t.to(torch::kDouble) - it->second.to(torch::kDouble)).abs().max().item<double>());
   }
   return worst;
-}
-
-// Hand-made worlds: a room with a red fridge and a sofa, and the two-room
-// house with a table.
-std::unique_ptr<env::HouseWorld> FridgeRoom() {
-  sim::House h = sim::testing::OneRoom();
-  h.objects.push_back(MakeObject("refrigerator", 0, 2.0, 0.45, 0, 0.8, 1.8, 0.7, sim::ParseColor("red")));
-  h.objects.push_back(MakeObject("sofa", 0, 0.9, 2.4, 2, 1.4, 0.85, 0.8, sim::ParseColor("blue")));
-  return std::make_unique<env::HouseWorld>(h, sim::AgentConfig{});
-}
-std::unique_ptr<env::HouseWorld> TwoRoomWorld() {
-  sim::House h = sim::testing::TwoRooms();
-  h.objects.push_back(MakeObject("table", 1, 6.0, 1.5, 0, 1.2, 0.75, 0.8, sim::ParseColor("brown")));
-  return std::make_unique<env::HouseWorld>(h, sim::AgentConfig{});
-}
-
-class FeatureTest : public ::testing::Test {
- protected:
-  void SetUp() override {
-    torch::set_num_threads(TorchThreads());
-    torch::manual_seed(3);
-    room_ = FridgeRoom();
-    two_ = TwoRoomWorld();
-  }
-  std::vector<PoseQuery> Queries() const {
-    return {{room_.get(), {2.0, 2.5, 30}}, {room_.get(), {1.0, 1.5, 0}},
-            {two_.get(), {6.0, 2.6, 30}},  {room_.get(), {3.0, 2.0, 25}},
-            {two_.get(), {2.0, 1.5, 0}},   {two_.get(), {5.0, 1.0, 10}}};
-  }
-  std::unique_ptr<env::HouseWorld> room_, two_;
-};
-
-TEST_F(FeatureTest, RenderBatchShapeAndRange) {
-  const std::vector<PoseQuery> q = Queries();
-  ThreadPool pool(2);
-  for (int size : {64, 32}) {
-    const torch::Tensor t = RenderBatch(q, size, &pool);
-    ASSERT_EQ(t.sizes(), (std::vector<int64_t>{6, 3, size, size}));
-    EXPECT_EQ(t.scalar_type(), torch::kFloat);
-    EXPECT_GE(t.min().item<float>(), 0.f);
-    EXPECT_LE(t.max().item<float>(), 1.f);
-    // Not blank, and different views differ.
-    EXPECT_GT(t.std().item<float>(), 0.01f);
-    EXPECT_FALSE(torch::equal(t[0], t[1]));
-  }
-  // Pixel for pixel the renderer's bytes / 255 in planar RGB.
-  const torch::Tensor t = RenderBatch(q, 64, &pool);
-  render::Camera cam = room_->CameraAt(q[0].pose);
-  cam.width = cam.height = 64;
-  render::Frame f;
-  render::Render(room_->scene(), cam, render::kRgb, &f);
-  const torch::Tensor bytes =
-      torch::from_blob(f.rgb.data(), {64, 64, 3}, torch::kUInt8).permute({2, 0, 1}).to(torch::kFloat);
-  EXPECT_LT((t[0] - bytes / 255).abs().max().item<float>(), 1e-6f);
-  // The thread count does not change anything.
-  ThreadPool one(1);
-  EXPECT_TRUE(torch::equal(RenderBatch(q, 64, &one), t));
-}
-
-TEST_F(FeatureTest, CachedFeaturesEqualUncachedOnes) {
-  nn::MultitaskCnn cnn = SmallEvalCnn();
-  const std::vector<PoseQuery> q = Queries();
-  FeatureExtractor fx(cnn, 2);
-  EXPECT_EQ(fx.feature_dim(), 8 * 4 * 4);
-  const torch::Tensor first = fx.Features(q);
-  ASSERT_EQ(first.sizes(), (std::vector<int64_t>{6, 128}));
-  EXPECT_EQ(fx.stats().queries, 6);
-  EXPECT_EQ(fx.stats().hits, 0);
-  // The CNN on the rendered batch directly.
-  {
-    ThreadPool pool(2);
-    torch::NoGradGuard no_grad;
-    EXPECT_TRUE(torch::equal(first, cnn->Encode(RenderBatch(q, 64, &pool))));
-  }
-  // Again: every query is a hit, nothing is rendered or encoded.
-  const FeatureStats before = fx.stats();
-  const torch::Tensor second = fx.Features(q);
-  EXPECT_TRUE(torch::equal(first, second));
-  EXPECT_EQ(fx.stats().queries, 12);
-  EXPECT_EQ(fx.stats().hits, 6);
-  EXPECT_DOUBLE_EQ(fx.stats().HitRate(), 0.5);
-  EXPECT_EQ(fx.stats().render_s, before.render_s);
-  EXPECT_EQ(fx.stats().cnn_s, before.cnn_s);
-  // After ClearCache the features are computed again, and equal.
-  fx.ClearCache();
-  const torch::Tensor third = fx.Features(q);
-  EXPECT_EQ(fx.stats().hits, 6);
-  EXPECT_TRUE(torch::equal(first, third));
-  // A second extractor (own cache) agrees.
-  FeatureExtractor other(cnn, 1);
-  EXPECT_TRUE(torch::equal(first, other.Features(q)));
-  fx.ResetStats();
-  EXPECT_EQ(fx.stats().queries, 0);
-}
-
-// Poses that differ only in heading, or in a coordinate's last bit, or in
-// the world, are different keys.
-TEST_F(FeatureTest, CacheKeysTellPosesApart) {
-  FeatureExtractor fx(SmallEvalCnn(), 2);
-  const sim::Pose p{2.0, 2.5, 30};
-  sim::Pose nudged = p;
-  nudged.x = std::nextafter(p.x, 10.0);
-  const std::vector<PoseQuery> q = {{room_.get(), p},
-                                    {room_.get(), {p.x, p.z, 31}},
-                                    {room_.get(), nudged},
-                                    {two_.get(), p}};
-  const torch::Tensor f = fx.Features(q);
-  EXPECT_EQ(fx.stats().hits, 0);
-  fx.Features(q);
-  EXPECT_EQ(fx.stats().hits, 4);
-  EXPECT_FALSE(torch::equal(f[0], f[1]));  // another heading
-  EXPECT_FALSE(torch::equal(f[0], f[3]));  // another house
-}
-
-// A batch mixing cached and new poses keeps the query order.
-TEST_F(FeatureTest, MixedBatchKeepsTheOrder) {
-  nn::MultitaskCnn cnn = SmallEvalCnn();
-  const std::vector<PoseQuery> all = Queries();
-  FeatureExtractor fx(cnn, 2);
-  fx.Features({all[1], all[4]});  // cache two of them
-  EXPECT_EQ(fx.stats().hits, 0);
-  // Reversed order, duplicates included.
-  const std::vector<PoseQuery> mixed = {all[5], all[4], all[3], all[1], all[0], all[4], all[2]};
-  const torch::Tensor got = fx.Features(mixed);
-  EXPECT_EQ(fx.stats().hits, 3);  // all[4] twice and all[1]
-  // Each row equals that pose's features on its own (a fresh extractor
-  // per pose: batch size 1, no cache).
-  for (size_t i = 0; i < mixed.size(); ++i) {
-    FeatureExtractor single(cnn, 1);
-    const torch::Tensor want = single.Features({mixed[i]});
-    EXPECT_LT((got[i] - want[0]).abs().max().item<float>(), 1e-5f) << "row " << i;
-  }
-  // And the whole batch equals an uncached extractor's answer.
-  FeatureExtractor cold(cnn, 2);
-  EXPECT_LT((got - cold.Features(mixed)).abs().max().item<float>(), 1e-5f);
-  EXPECT_TRUE(torch::equal(got[1], got[5]));
-}
-
-// Regression: cache_limit once did not bound the cache (a batch of misses
-// was stored whole after clearing, so 0 still cached everything). Now 0
-// disables caching and a limit holds at most `limit` features.
-TEST_F(FeatureTest, CacheLimitBoundsTheCache) {
-  const std::vector<PoseQuery> q = Queries();
-  {
-    FeatureExtractor off(SmallEvalCnn(), 1, /*cache_limit=*/0);
-    const torch::Tensor a = off.Features(q);
-    const torch::Tensor b = off.Features(q);
-    EXPECT_TRUE(torch::equal(a, b));  // the values are right either way
-    EXPECT_EQ(off.stats().hits, 0) << "cache_limit 0 still caches every miss";
-  }
-  {
-    FeatureExtractor small(SmallEvalCnn(), 1, /*cache_limit=*/2);
-    small.Features(q);
-    small.Features(q);
-    EXPECT_LE(small.stats().hits, 2) << "more than cache_limit features were cached";
-  }
 }
 
 // --- The tiny dataset -------------------------------------------------------
@@ -307,9 +159,9 @@ TEST_F(TrainTest, FrameSamplerBatchesAreDeterministic) {
 
 TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
   nn::MultitaskCnn cnn = SmallEvalCnn();
-  const auto worlds = MakeWorlds(d(), 64);
-  ASSERT_EQ(worlds.size(), d().houses.size());
-  FeatureExtractor fx(cnn, 2);
+  const env::Worlds worlds(d().houses, d().config.agent, 64);
+  ASSERT_EQ(worlds.size(), static_cast<int>(d().houses.size()));
+  agent::FeatureExtractor fx(cnn, 2);
   const VqaExamples ex = MakeVqaExamples(d(), eqa::Split::kTrain, 5, &fx, worlds);
   std::vector<const eqa::QuestionRecord*> recs;
   for (const auto& r : d().questions)
@@ -318,7 +170,6 @@ TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
   ASSERT_GT(ex.size(), 0);
   EXPECT_EQ(ex.features.sizes(), (std::vector<int64_t>{ex.size(), 5, fx.feature_dim()}));
   EXPECT_EQ(ex.tokens.size(0), ex.size());
-  const auto by_name = WorldsByName(worlds);
   for (int i = 0; i < ex.size(); ++i) {
     const eqa::QuestionRecord& r = *recs[i];
     const std::vector<int> ids = d().vocab.Encode(r.question.text);
@@ -332,7 +183,7 @@ TEST_F(TrainTest, VqaExamplesUseTheLastFramesOfEachPath) {
     const int len = static_cast<int>(r.path.poses.size());
     for (int k = 0; k < 5; ++k) {
       const sim::Pose pose = r.path.poses[std::max(0, len - 5 + k)];
-      const torch::Tensor want = fx.Features({{by_name.at(r.question.house), pose}});
+      const torch::Tensor want = fx.Features({{&worlds.Of(r.question.house), pose}});
       EXPECT_TRUE(torch::equal(ex.features[i][k], want[0])) << "question " << i << " frame " << k;
     }
   }

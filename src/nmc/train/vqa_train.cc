@@ -10,89 +10,37 @@
 
 namespace nmc::train {
 
-Json VqaTrainConfigToJson(const VqaTrainConfig& c) {
-  return {{"epochs", c.epochs}, {"batch", c.batch},   {"lr", c.lr},
-          {"frames", c.frames}, {"threads", c.threads}, {"checkpoint_every", c.checkpoint_every},
-          {"seed", c.seed}, {"question_transforms", c.question_transforms}};
+const FieldTable<VqaTrainConfig>& VqaTrainConfigFields() {
+  using C = VqaTrainConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("VqaTrainConfig", "VQA training setting")
+          .Int("epochs", &C::epochs, 0, 100000, "passes over the train split")
+          .Int("batch", &C::batch, 1, 4096, "questions per batch")
+          .Real("lr", &C::lr, Range::Above(0), "Adam's learning rate (EQA: 3e-4)")
+          .Int("frames", &C::frames, 1, 64, "the last frames before answering (EQA: 5)")
+          .Int("threads", &C::threads, 1, 256, "LibTorch and rendering threads")
+          .Int("checkpoint_every", &C::checkpoint_every, 1, 1000000, "epochs between checkpoints")
+          .Seed("seed", &C::seed, "initialisation and shuffling")
+          .Bool("question_transforms", &C::question_transforms,
+                "EQA's question and image transforms (nn::VqaConfig)");
+  return t;
 }
-
+Json VqaTrainConfigToJson(const VqaTrainConfig& c) { return VqaTrainConfigFields().ToJson(c); }
 VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
-  VqaTrainConfig c;
-  for (auto it = r.json().begin(); it != r.json().end(); ++it) {
-    const std::string& k = it.key();
-    const JsonReader f = r.Field(k);
-    if (k == "epochs") c.epochs = f.GetIntIn(0, 100000);
-    else if (k == "batch") c.batch = f.GetIntIn(1, 4096);
-    else if (k == "lr") c.lr = f.GetDouble();
-    else if (k == "frames") c.frames = f.GetIntIn(1, 64);
-    else if (k == "threads") c.threads = f.GetIntIn(1, 256);
-    else if (k == "checkpoint_every") c.checkpoint_every = f.GetIntIn(1, 1000000);
-    else if (k == "seed") c.seed = f.GetUint64();
-    else if (k == "question_transforms") c.question_transforms = f.GetBool();
-    else f.Fail("unknown VQA training setting");
-  }
-  if (c.batch < 1 || c.epochs < 0 || c.frames < 1 || !(c.lr > 0))
-    r.Fail("batch >= 1, epochs >= 0, frames >= 1 and lr > 0 are required");
-  return c;
-}
-
-std::vector<std::unique_ptr<env::HouseWorld>> MakeWorlds(const eqa::Dataset& data,
-                                                         int image_size) {
-  std::vector<std::unique_ptr<env::HouseWorld>> worlds;
-  sim::AgentConfig agent = data.config.agent;
-  agent.image_size = image_size;
-  for (const sim::House& h : data.houses) worlds.push_back(std::make_unique<env::HouseWorld>(h, agent));
-  return worlds;
-}
-
-void EncodeQuestion(const eqa::Vocabulary& vocab, const std::string& text,
-                    torch::Tensor* tokens, torch::Tensor* lengths,
-                    std::vector<std::string>* unknown) {
-  const std::vector<int> ids = vocab.Encode(text, unknown);
-  *tokens = torch::zeros({1, static_cast<int64_t>(ids.size())}, torch::kLong);
-  for (size_t i = 0; i < ids.size(); ++i) (*tokens)[0][i] = ids[i];
-  *lengths = torch::full({1}, static_cast<int64_t>(ids.size()), torch::kLong);
-}
-
-std::map<std::string, const env::HouseWorld*> WorldsByName(
-    const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
-  std::map<std::string, const env::HouseWorld*> out;
-  for (const auto& w : worlds) out[w->house().name] = w.get();
-  return out;
-}
-
-void EncodeQuestions(const eqa::Vocabulary& vocab, const std::vector<std::string>& texts,
-                     torch::Tensor* tokens, torch::Tensor* lengths) {
-  std::vector<std::vector<int>> encoded;
-  size_t max_len = 1;
-  for (const std::string& t : texts) {
-    encoded.push_back(vocab.Encode(t));
-    max_len = std::max(max_len, encoded.back().size());
-  }
-  const int64_t n = static_cast<int64_t>(texts.size());
-  *tokens = torch::zeros({n, static_cast<int64_t>(max_len)}, torch::kLong);
-  *lengths = torch::zeros({n}, torch::kLong);
-  auto tok = tokens->accessor<int64_t, 2>();
-  auto len = lengths->accessor<int64_t, 1>();
-  for (int64_t i = 0; i < n; ++i) {
-    for (size_t t = 0; t < encoded[i].size(); ++t) tok[i][t] = encoded[i][t];
-    len[i] = static_cast<int64_t>(encoded[i].size());
-  }
+  return VqaTrainConfigFields().FromJson(r);
 }
 
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int frames,
-                            FeatureExtractor* features,
-                            const std::vector<std::unique_ptr<env::HouseWorld>>& worlds) {
-  const auto by_name = WorldsByName(worlds);
+                            agent::FeatureExtractor* features, const env::Worlds& worlds) {
   std::vector<const eqa::QuestionRecord*> recs;
   for (const eqa::QuestionRecord& r : data.questions)
     if (data.SplitOf(r.question) == split) recs.push_back(&r);
   VqaExamples ex;
   const int n = static_cast<int>(recs.size());
-  std::vector<PoseQuery> queries;
+  std::vector<agent::PoseQuery> queries;
   std::vector<std::string> texts;
   for (const eqa::QuestionRecord* r : recs) {
-    const env::HouseWorld* w = by_name.at(r->question.house);
+    const env::HouseWorld* w = &worlds.Of(r->question.house);
     const int len = r->path.size();
     for (int k = 0; k < frames; ++k) {
       const int idx = std::max(0, len - frames + k);
@@ -103,7 +51,7 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
   }
   ex.features = n ? features->Features(queries).view({n, frames, -1})
                   : torch::zeros({0, frames, features->feature_dim()});
-  EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
+  agent::EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
   ex.answers = torch::zeros({n}, torch::kLong);
   for (int i = 0; i < n; ++i) ex.answers[i] = data.answers.Id(recs[i]->question.answer);
   return ex;
@@ -154,27 +102,13 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
 
 }  // namespace
 
-VqaBundle LoadVqa(const std::string& path) {
-  const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
-  if (header.kind != "vqa")
-    ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected 'vqa'");
-  const JsonReader r(header.config, path + " config");
-  VqaBundle b;
-  b.model = nn::VqaModel(nn::VqaConfigFromJson(r));
-  b.vocab = eqa::Vocabulary::FromJson(r.Field("vocab"));
-  b.answers = eqa::AnswerSet::FromJson(r.Field("answers"));
-  nn::LoadCheckpoint(path, "vqa", b.model.ptr().get());
-  b.model->eval();
-  return b;
-}
-
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
                    bool progress) {
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
-  const auto worlds = MakeWorlds(data, cnn->config().image_size);
-  FeatureExtractor fx(cnn, cfg.threads);
+  const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, cfg.threads);
   const VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds);
   const VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds);
   nn::VqaConfig mc;
@@ -249,7 +183,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   }
   bar.Finish();
   if (!std::filesystem::exists(ckpt)) save(ckpt);
-  VqaBundle best = LoadVqa(ckpt);
+  agent::VqaBundle best = agent::LoadVqa(ckpt);
   return EvaluateVqa(best.model, val);
 }
 

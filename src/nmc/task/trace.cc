@@ -1,9 +1,9 @@
-#include "nmc/eval/trace.h"
+#include "nmc/task/trace.h"
 
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 
-namespace nmc::eval {
+namespace nmc::task {
 
 namespace {
 
@@ -126,4 +126,4 @@ std::vector<Trace> ParseTraces(const std::string& text, const std::string& path)
   return out;
 }
 
-}  // namespace nmc::eval
+}  // namespace nmc::task

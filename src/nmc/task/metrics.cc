@@ -1,4 +1,4 @@
-#include "nmc/eval/metrics.h"
+#include "nmc/task/metrics.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,7 +7,7 @@
 #include "nmc/core/check.h"
 #include "nmc/expert/lifting.h"
 
-namespace nmc::eval {
+namespace nmc::task {
 
 EpisodeMetrics ScoreEpisode(const sim::House& house, const eqa::QuestionRecord& record,
                             const TargetDistance& dist, const Trace& trace) {
@@ -226,4 +226,4 @@ double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
 }
 
-}  // namespace nmc::eval
+}  // namespace nmc::task

@@ -1,4 +1,4 @@
-#include "nmc/train/features.h"
+#include "nmc/agent/features.h"
 
 #include <chrono>
 #include <algorithm>
@@ -6,7 +6,7 @@
 
 #include "nmc/core/check.h"
 
-namespace nmc::train {
+namespace nmc::agent {
 
 namespace {
 using Clock = std::chrono::steady_clock;
@@ -122,4 +122,4 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
   return out;
 }
 
-}  // namespace nmc::train
+}  // namespace nmc::agent

@@ -1,8 +1,8 @@
 // The paper's metrics: navigation (d0, dT, d_delta, d_min, %r_T, %r_e,
 // %stop), answering (accuracy, MRR), sub-policy success (paper Table 2's
 // criteria) and the IoU of subgoal sequences.
-#ifndef NMC_EVAL_METRICS_H_
-#define NMC_EVAL_METRICS_H_
+#ifndef NMC_TASK_METRICS_H_
+#define NMC_TASK_METRICS_H_
 
 #include <map>
 #include <string>
@@ -10,14 +10,11 @@
 
 #include "nmc/core/json_util.h"
 #include "nmc/eqa/dataset.h"
-#include "nmc/eval/trace.h"
+#include "nmc/task/trace.h"
 #include "nmc/sim/nav.h"
 #include "nmc/task/eqa_task.h"
 
-namespace nmc::eval {
-
-// The distance the metrics use is the task layer's (task/eqa_task.h).
-using task::TargetDistance;
+namespace nmc::task {
 
 struct EpisodeMetrics {
   double d0 = 0, dT = 0, d_delta = 0, d_min = 0;  // metres
@@ -77,6 +74,6 @@ double SequenceIou(const std::vector<int>& a, const std::vector<int>& b);
 double OrderedSequenceIou(const std::vector<int>& a, const std::vector<int>& b);
 
 
-}  // namespace nmc::eval
+}  // namespace nmc::task
 
-#endif  // NMC_EVAL_METRICS_H_
+#endif  // NMC_TASK_METRICS_H_

@@ -2,8 +2,8 @@
 // encode them with the frozen CNN in one call, with a cache keyed by pose
 // so that a pose seen again costs nothing. The behaviour-cloning and A3C
 // loops call this on every step.
-#ifndef NMC_TRAIN_FEATURES_H_
-#define NMC_TRAIN_FEATURES_H_
+#ifndef NMC_AGENT_FEATURES_H_
+#define NMC_AGENT_FEATURES_H_
 
 #include <torch/torch.h>
 
@@ -16,7 +16,7 @@
 #include "nmc/env/env.h"
 #include "nmc/nn/cnn.h"
 
-namespace nmc::train {
+namespace nmc::agent {
 
 // One pose in one house.
 struct PoseQuery {
@@ -74,6 +74,6 @@ class FeatureExtractor {
   FeatureStats stats_;
 };
 
-}  // namespace nmc::train
+}  // namespace nmc::agent
 
-#endif  // NMC_TRAIN_FEATURES_H_
+#endif  // NMC_AGENT_FEATURES_H_

@@ -1,8 +1,8 @@
 // An episode's trace: where the agent went, what it did under which
 // subgoal, and what it answered. Saved as JSON so an episode can be drawn
 // (nmc episode render) or re-scored later.
-#ifndef NMC_EVAL_TRACE_H_
-#define NMC_EVAL_TRACE_H_
+#ifndef NMC_TASK_TRACE_H_
+#define NMC_TASK_TRACE_H_
 
 #include <string>
 #include <utility>
@@ -11,7 +11,7 @@
 #include "nmc/core/json_util.h"
 #include "nmc/sim/agent.h"
 
-namespace nmc::eval {
+namespace nmc::task {
 
 inline constexpr int kTraceFormatVersion = 1;
 
@@ -60,6 +60,6 @@ std::vector<Trace> LoadTraces(const std::string& path);
 // The same from a file's text; errors name `source`.
 std::vector<Trace> ParseTraces(const std::string& text, const std::string& source);
 
-}  // namespace nmc::eval
+}  // namespace nmc::task
 
-#endif  // NMC_EVAL_TRACE_H_
+#endif  // NMC_TASK_TRACE_H_

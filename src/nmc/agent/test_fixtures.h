@@ -1,8 +1,8 @@
-// Shared fixtures of the policy tests (eval_test.cc, train/rl_test.cc): a
+// Shared fixtures of the policy tests (agent, eval and train tests): a
 // corridor dataset built in memory, a random CNN with calibrated BatchNorm
 // statistics, and small policy sizes.
-#ifndef NMC_EVAL_TEST_FIXTURES_H_
-#define NMC_EVAL_TEST_FIXTURES_H_
+#ifndef NMC_AGENT_TEST_FIXTURES_H_
+#define NMC_AGENT_TEST_FIXTURES_H_
 
 #include <gtest/gtest.h>
 #include <torch/torch.h>
@@ -14,14 +14,14 @@
 #include "nmc/core/thread_pool.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
-#include "nmc/eval/evaluate.h"
+#include "nmc/env/worlds.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/policy.h"
 #include "nmc/sim/test_houses.h"
 #include "nmc/sim/types.h"
-#include "nmc/train/features.h"
+#include "nmc/agent/features.h"
 
-namespace nmc::eval::testing {
+namespace nmc::agent::testing {
 
 using sim::testing::MakeObject;
 
@@ -31,8 +31,8 @@ using sim::testing::MakeObject;
 // tell apart.
 inline nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
   nn::MultitaskCnn cnn{nn::CnnConfig()};  // EQA's channels: 512 features
-  const Worlds worlds(d, cnn->config().image_size);
-  std::vector<train::PoseQuery> all, q;
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  std::vector<PoseQuery> all, q;
   for (const eqa::QuestionRecord& r : d.questions)
     for (const sim::Pose& p : r.path.poses) all.push_back({&worlds.Of(r.question.house), p});
   // BatchNorm statistics from at most 256 path poses spread over all of
@@ -40,7 +40,7 @@ inline nn::MultitaskCnn CalibratedCnn(const eqa::Dataset& d) {
   const size_t stride = (all.size() + 255) / 256;
   for (size_t i = 0; i < all.size(); i += stride) q.push_back(all[i]);
   ThreadPool pool(1);
-  const torch::Tensor frames = train::RenderBatch(q, cnn->config().image_size, &pool).contiguous();
+  const torch::Tensor frames = RenderBatch(q, cnn->config().image_size, &pool).contiguous();
   torch::NoGradGuard no_grad;
   cnn->train();
   for (int i = 0; i < 20; ++i) cnn->Encode(frames);  // BatchNorm momentum 0.1
@@ -89,6 +89,6 @@ inline eqa::Dataset CorridorDataset(int n) {
   return d;
 }
 
-}  // namespace nmc::eval::testing
+}  // namespace nmc::agent::testing
 
-#endif  // NMC_EVAL_TEST_FIXTURES_H_
+#endif  // NMC_AGENT_TEST_FIXTURES_H_

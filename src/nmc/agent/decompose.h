@@ -1,0 +1,62 @@
+// How an expert path decomposes into each model's decisions (paper sec.
+// 3.2 and EQA's PACMAN): the sub-policy and argument a subgoal runs as,
+// the master's decisions at subgoal boundaries, each sub-policy's actions
+// ending in stop, and PACMAN's planner and controller decisions. Behaviour
+// cloning trains on these; the executors replay them to warm-start the
+// agents before a spawn.
+#ifndef NMC_AGENT_DECOMPOSE_H_
+#define NMC_AGENT_DECOMPOSE_H_
+
+#include <vector>
+
+#include "nmc/eqa/dataset.h"
+#include "nmc/expert/lifting.h"
+
+namespace nmc::agent {
+
+// The sub-policy a subgoal runs as: its task and its argument index
+// (exit-room 0, find-room the room type, find-object the object type).
+struct SubgoalRun {
+  expert::Task task = expert::Task::kExitRoom;
+  int argument = 0;
+};
+// Requires a subgoal other than answer.
+SubgoalRun SubPolicyOf(int subgoal);
+
+// PACMAN's view of a flat action sequence (ending in stop): the planner
+// decides at plan_pose[i] (pose index) to take plan_action[i]; after each
+// step of a repeat the controller decides at ctrl_pose[j] whether to
+// continue ctrl_action[j] (the planner decision ctrl_parent[j] chose it):
+// ctrl_target[j] is kControllerContinue or kControllerStop. A planner
+// action is taken at most max_repeats times in a row; after the last
+// allowed repeat control returns to the planner without a controller call.
+struct PacmanDecisions {
+  std::vector<int> plan_pose, plan_action;
+  std::vector<int> ctrl_pose, ctrl_action, ctrl_parent, ctrl_target;
+};
+PacmanDecisions SplitPacman(const std::vector<int>& actions, int max_repeats);
+
+// One model's decisions along one expert path: the image (a pose index on
+// the question's expert path) and the previous choice at each decision,
+// and the expert's choice. Sub-policy sequences carry their task and
+// argument; PACMAN sequences carry the controller decisions too.
+struct DecisionSequence {
+  int record = 0;  // index into the split's records
+  expert::Task task = expert::Task::kAnswer;  // sub-policies: the task
+  int argument = 0;
+  std::vector<int> poses, prev, targets;
+  PacmanDecisions pacman;
+};
+// Master: one decision per plan step at the step's start pose (answer at
+// the last pose); prev is the previous subgoal (kStartSubgoal first).
+DecisionSequence MasterSequence(const eqa::QuestionRecord& r, int record);
+// Sub-policies: one sequence per plan step other than answer, its actions
+// ending in stop; prev is the previous action (kStartAction first).
+std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record);
+// PACMAN: the planner decisions as poses/prev/targets and the controller's
+// in `pacman`.
+DecisionSequence PacmanSequence(const eqa::QuestionRecord& r, int record, int max_repeats);
+
+}  // namespace nmc::agent
+
+#endif  // NMC_AGENT_DECOMPOSE_H_
