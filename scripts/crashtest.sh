@@ -41,7 +41,7 @@ job_cmd() {
 # RL is compared to rounding, not byte for byte: its resumed weights differ
 # from an uninterrupted run's in the last float bits (batched CNN and GEMM
 # results are not bit-stable across processes), and a sampled action that
-# flips on such a bit makes the runs part (README, Reliability).
+# flips on such a bit makes the runs part (docs/reliability.md, "RL does not resume bit for bit").
 max_weight_diff() {
   /usr/bin/python3 "$root/scripts/crashcheck.py" --max-diff "$1" "$2"
 }

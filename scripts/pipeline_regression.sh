@@ -14,10 +14,12 @@ cd "$(dirname "$0")/.."
 record=results/regression/pipeline_tiny.json
 work="${NMC_REGRESSION_DIR:-$(mktemp -d /tmp/nmc-regression.XXXXXX)}"
 mkdir -p "$work"
+rm -rf "$work/tiny"  # from nothing: a finished run would resume and compute nothing
 trap '[ -n "${NMC_REGRESSION_DIR:-}" ] || rm -rf "$work"' EXIT
 export CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
   PACMAN_RL_STEPS=2000 RL_SEEDS=1
 export OMP_WAIT_POLICY=PASSIVE
+echo "pipeline_regression: tiny pipeline in $work/tiny (${NMC:-build/release/apps/nmc/nmc})"
 scripts/pipeline.sh tiny "$work/tiny" > "$work/pipeline.log" 2>&1 ||
   { tail -30 "$work/pipeline.log"; echo "pipeline_regression: the pipeline failed" >&2; exit 1; }
 if [ "${1:-}" = "--record" ]; then

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The test suite under sanitizers (CI runs both; see README "Reliability"):
+# The test suite under sanitizers (CI runs both; see docs/reliability.md, "The checks"):
 #   scripts/sanitize.sh asan   the unit-labelled suite under AddressSanitizer
 #                              + UndefinedBehaviorSanitizer (preset debug)
 #   scripts/sanitize.sh tsan   the multi-threaded parts under ThreadSanitizer

@@ -1,4 +1,4 @@
-add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc mission_cmd.cc)
+add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc mission_cmd.cc settings_cmd.cc)
 target_link_libraries(nmc PRIVATE nmc::lib nmc::nn CLI11::CLI11)
 target_include_directories(nmc PRIVATE ${PROJECT_SOURCE_DIR})
 
@@ -23,4 +23,19 @@ if(NMC_BUILD_TESTS)
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/report_check.sh $<TARGET_FILE:nmc>
                    ${CMAKE_BINARY_DIR}/report_check)
   set_tests_properties(report.chromium PROPERTIES LABELS integration TIMEOUT 900)
+endif()
+
+if(NMC_BUILD_TESTS)
+  # The layers (docs/architecture.md): no file includes a module above its
+  # own; train/ and eval/ never include each other.
+  add_test(NAME layers COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(layers PROPERTIES LABELS unit)
+  # The docs' settings tables are the field tables' (nmc settings docs).
+  add_test(NAME docs.settings COMMAND $<TARGET_FILE:nmc> settings docs --dir ${PROJECT_SOURCE_DIR}/docs --check)
+  set_tests_properties(docs.settings PROPERTIES LABELS unit)
+  # The refactoring guard: the tiny pipeline from a fixed seed gives the
+  # committed record's checkpoints and results (about 2 minutes).
+  add_test(NAME pipeline.regression COMMAND ${PROJECT_SOURCE_DIR}/scripts/pipeline_regression.sh)
+  set_tests_properties(pipeline.regression PROPERTIES LABELS integration TIMEOUT 900
+                       ENVIRONMENT "NMC=$<TARGET_FILE:nmc>;NMC_REGRESSION_DIR=${CMAKE_BINARY_DIR}/pipeline_regression")
 endif()

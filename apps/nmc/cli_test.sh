@@ -52,6 +52,21 @@ expect_error "--out" train vqa --data "$tmp/none" --out "$tmp/a_dir"
 expect_error "--out" train bc --model master --data "$tmp/none" --out /proc/nmc_no_such/m.ckpt
 expect_error "--model" train bc --model wizard --data "$tmp/none"
 expect_error "--out" train rl --model subpolicies --task exit-room --data "$tmp/none" --out /dev/null
+# one bad value per settings section, named with its section
+expect_error "target.near_m" data build --preset tiny --out "$tmp/d" --set target.near_m=5
+expect_error "agent.fov_deg" data build --preset tiny --out "$tmp/d" --set agent.fov_deg=0
+expect_error "cnn.kernel" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --set cnn.kernel=99
+expect_error "lr" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --set lr=0
+expect_error "frames" train vqa --data "$tmp/none" --out "$tmp/v.ckpt" --set frames=0
+expect_error "policy.hidden" train bc --model master --data "$tmp/none" --out "$tmp/m.ckpt" --set policy.hidden=0
+expect_error "policy.master_question.layers" train bc --model master --data "$tmp/none" --out "$tmp/m.ckpt" --set policy.master_question.layers=9
+expect_error "optimizer" train bc --model pacman --data "$tmp/none" --out "$tmp/p.ckpt" --set optimizer=sgd
+expect_error "gamma" train rl --model master --data "$tmp/none" --out "$tmp/r.ckpt" --set gamma=2
+expect_error "rewards.success" train rl --model master --data "$tmp/none" --out "$tmp/r.ckpt" --set rewards.success=-1
+expect_error "curriculum.window" train rl --model master --data "$tmp/none" --out "$tmp/r.ckpt" --set curriculum.window=0
+expect_error "warm_start" eval eqa --data "$tmp/none" --model nmc --set warm_start=sideways
+expect_error "rewards.collision" eval subpolicies --data "$tmp/none" --set rewards.collision=-2
+expect_error "RlConfig" settings show RlConfg
 # eval
 expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 0
 expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 100000

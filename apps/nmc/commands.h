@@ -16,6 +16,8 @@ void RegisterTrainCommands(CLI::App* app);
 void RegisterPolicyCommands(CLI::App* app);
 // Adds the plot group: plot fig3.
 void RegisterPlotCommands(CLI::App* app);
+// Adds the settings group: settings list|show|docs.
+void RegisterSettingsCommands(CLI::App* app);
 // Adds "features" under the bench group.
 void RegisterFeatureBench(CLI::App* bench);
 

@@ -19,7 +19,7 @@ void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags) {
   cmd->add_option("--config", flags->config_path,
                   "JSON settings file {\"agent\": {...}, \"generator\": {...}}");
   cmd->add_option("--set", flags->sets,
-                  "override one setting, e.g. --set agent.step_m=0.25")
+                  "override one setting, e.g. --set agent.step_m=0.25 (nmc settings show AgentConfig, GeneratorConfig)")
       ->take_all();
 }
 

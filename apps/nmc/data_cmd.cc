@@ -59,7 +59,7 @@ void RegisterDataCommands(CLI::App* app) {
     cmd->add_option("--preset", *preset, "tiny, small or paper")->capture_default_str();
     cmd->add_option("--out", *out, "output directory")->required();
     cmd->add_option("--config", *config, "JSON dataset config (overrides the preset)");
-    cmd->add_option("--set", *sets, "override a setting: --set train_houses=10 --set generator.area_scale=1.4")->take_all();
+    cmd->add_option("--set", *sets, "override a setting: --set train_houses=10 --set generator.area_scale=1.4 (nmc settings show DatasetConfig)")->take_all();
     cmd->callback([=] {
       const eqa::DatasetConfig cfg = ResolveDatasetConfig(*preset, *config, *sets);
       CheckWritableDir(*out, "--out");  // before the build, not after it

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterTrainCommands(&app);
   nmc::app::RegisterPolicyCommands(&app);
   nmc::app::RegisterPlotCommands(&app);
+  nmc::app::RegisterSettingsCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

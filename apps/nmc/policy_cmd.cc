@@ -51,7 +51,7 @@ void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, 
     cmd->add_option("--subpolicies", f->subpolicies, "sub-policies checkpoint")->capture_default_str();
   if (pacman) cmd->add_option("--pacman", f->pacman, "PACMAN checkpoint")->capture_default_str();
   cmd->add_option("--threads", f->threads, "LibTorch and rendering threads")->capture_default_str()->check(CLI::Range(1, 256));
-  cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100")->take_all();
+  cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100 (nmc settings show ExecutorConfig)")->take_all();
 }
 
 agent::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
@@ -110,7 +110,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "checkpoint path (default out/<model>.ckpt)");
     cmd->add_option("--preset", *preset, "model sizes: cpu (hidden 256) | paper (hidden 1024)")
         ->capture_default_str();
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512")
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512 (nmc settings show BcConfig)")
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
@@ -162,7 +162,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--subpolicies", in->subpolicies, "master: the sub-policies it runs (RL checkpoint)");
     cmd->add_option("--vqa", in->vqa, "master / PACMAN: the frozen VQA model (answer reward)");
     cmd->add_option("--out", *out, "checkpoint path (default out/rl_<model>[_<task>].ckpt)");
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5")
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5 (nmc settings show RlConfig)")
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
@@ -212,8 +212,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
-      const eqa::Dataset d = eqa::LoadDataset(f->data);
       agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
       agent::LoadOptions sub_only;
       sub_only.without_master = true;
@@ -307,11 +307,11 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
-      const eqa::Dataset d = eqa::LoadDataset(f->data);
       for (const std::string& m : *models) agent::FindAgent(m, "--model");
       if (!label->empty() && models->size() != 1)
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
       const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
       agent::VqaBundle vqa = agent::LoadVqa(f->vqa);
       agent::LoadOptions load;

@@ -87,13 +87,14 @@ void RegisterTrainCommands(CLI::App* app) {
     auto fresh = std::make_shared<bool>(false);
     cmd->add_option("--data", *data, "dataset directory")->required();
     cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500")->take_all();
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
     cmd->callback([=] {
       CheckOutPath(*out, "--out");
-      const eqa::Dataset d = eqa::LoadDataset(*data);
+      // Settings are checked before the (slow) dataset load.
       Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
+      const eqa::Dataset d = eqa::LoadDataset(*data);
       cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
       if (KeepFinishedReport(*out, !*fresh && nn::CheckpointReached(*out, "step", cfg.steps))) return;
       const auto t0 = Clock::now();
@@ -141,13 +142,13 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--data", *data, "dataset directory")->required();
     cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
     cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20")->take_all();
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
     cmd->callback([=] {
       CheckOutPath(*out, "--out");
-      const eqa::Dataset d = eqa::LoadDataset(*data);
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
+      const eqa::Dataset d = eqa::LoadDataset(*data);
       if (KeepFinishedReport(*out, !*fresh && std::filesystem::exists(*out) &&
                                        nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs)))
         return;

@@ -101,6 +101,8 @@ class Rollout {
   const ExecutorConfig& config() const { return cfg_; }
   FeatureExtractor& features() { return *fx_; }
 
+  // Every episode's question text, in episode order.
+  std::vector<std::string> QuestionTexts() const;
   // The episodes not yet done for which `pred(i)` holds (all if null).
   std::vector<int> Active(const std::function<bool(int)>& pred = nullptr) const;
 

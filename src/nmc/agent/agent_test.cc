@@ -8,7 +8,12 @@
 #include <vector>
 
 #include "nmc/agent/features.h"
+#include "nmc/agent/episodes.h"
+#include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
+#include "nmc/agent/registry.h"
+#include "nmc/agent/test_fixtures.h"
+#include "nmc/env/worlds.h"
 #include "nmc/core/test_files.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/env/env.h"
@@ -179,6 +184,41 @@ TEST_F(FeatureTest, CacheLimitBoundsTheCache) {
     small.Features(q);
     EXPECT_LE(small.stats().hits, 2) << "more than cache_limit features were cached";
   }
+}
+
+// The registry's smallest agent (docs/architecture.md): forward until
+// blocked or 20 actions, then stop; run through the executor like any other.
+TEST(AgentRegistryTest, ForwardAgentRunsThroughTheExecutor) {
+  torch::set_num_threads(TorchThreads());
+  const eqa::Dataset d = testing::CorridorDataset(1);
+  nn::MultitaskCnn cnn = SmallEvalCnn();
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  FeatureExtractor fx(cnn, 1);
+  const std::vector<EpisodeSpec> specs = EqaEpisodes(d, eqa::Split::kTrain, worlds);
+  ASSERT_FALSE(specs.empty());
+  const LoadedAgent forward = LoadAgent("forward", AgentCheckpoints());
+  const std::vector<task::Trace> traces =
+      RunEpisodes(forward, specs, nullptr, &fx, ExecutorConfig());
+  ASSERT_EQ(traces.size(), specs.size());
+  for (const task::Trace& t : traces) {
+    EXPECT_EQ(t.agent, "forward");
+    EXPECT_TRUE(t.stopped);
+    EXPECT_GE(t.actions.size(), 1u);
+    EXPECT_LE(t.actions.size(), 20u);
+    for (int a : t.actions) EXPECT_EQ(a, sim::kForward);
+    // It stops at its first collision, or after 20 moves.
+    EXPECT_TRUE(t.actions.size() == 20u || (!t.collisions.empty() &&
+                                            t.collisions.back() + 1 == static_cast<int>(t.actions.size())));
+  }
+  EXPECT_NE(AgentNames().find("forward"), std::string::npos);
+}
+
+TEST(AgentRegistryTest, UnknownAgentsAndMissingCheckpointsNameTheFlag) {
+  ExpectInputError([] { FindAgent("wizard", "--model"); }, {"--model", "wizard", "nmc, pacman"});
+  ExpectInputError([] { LoadAgent("pacman", AgentCheckpoints()); }, {"--pacman", "checkpoint"});
+  LoadOptions sub_only;
+  sub_only.without_master = true;
+  ExpectInputError([&] { LoadAgent("nmc", AgentCheckpoints(), sub_only); }, {"--subpolicies"});
 }
 
 }  // namespace

@@ -81,6 +81,12 @@ Rollout::Rollout(const std::vector<const EpisodeSpec*>& specs, int offset,
   }
 }
 
+std::vector<std::string> Rollout::QuestionTexts() const {
+  std::vector<std::string> out;
+  for (const Episode& e : eps_) out.push_back(e.spec->record->question.text);
+  return out;
+}
+
 std::vector<int> Rollout::Active(const std::function<bool(int)>& pred) const {
   std::vector<int> out;
   for (int i = 0; i < size(); ++i)

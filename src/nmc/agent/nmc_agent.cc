@@ -26,10 +26,8 @@ class NmcAgent : public Agent {
     if (need_master) {
       NMC_CHECK_MSG(p_.master, "NMC needs a master policy");
       hm_ = torch::zeros({n, p_.master->config().hidden});
-      std::vector<std::string> texts;
-      for (int i = 0; i < n; ++i) texts.push_back(r.spec(i).record->question.text);
       torch::Tensor tok, len;
-      EncodeQuestions(p_.vocab, texts, &tok, &len);
+      EncodeQuestions(p_.vocab, r.QuestionTexts(), &tok, &len);
       q_ = p_.master->EncodeQuestion(tok, len);
     }
     for (int i = 0; i < n; ++i) {

@@ -17,10 +17,8 @@ class PacmanAgent : public Agent {
     const int n = r.size();
     eps_.assign(n, State());
     hp_ = torch::zeros({n, p_.pacman->config().hidden});
-    std::vector<std::string> texts;
-    for (int i = 0; i < n; ++i) texts.push_back(r.spec(i).record->question.text);
     torch::Tensor tok, len;
-    EncodeQuestions(p_.vocab, texts, &tok, &len);
+    EncodeQuestions(p_.vocab, r.QuestionTexts(), &tok, &len);
     q_ = p_.pacman->EncodeQuestion(tok, len);
     for (int i = 0; i < n; ++i) {
       if (r.subgoal_episode(i)) continue;

@@ -9,6 +9,7 @@ std::unique_ptr<Agent> MakeNmcAgent(const LoadedAgent&, const ExecutorConfig&);
 std::unique_ptr<Agent> MakePacmanAgent(const LoadedAgent&, const ExecutorConfig&);
 std::unique_ptr<Agent> MakeRandomAgent(const LoadedAgent&, const ExecutorConfig&);
 std::unique_ptr<Agent> MakeOracleAgent(const LoadedAgent&, const ExecutorConfig&);
+std::unique_ptr<Agent> MakeForwardAgent(const LoadedAgent&, const ExecutorConfig&);
 
 const std::vector<AgentEntry>& Agents() {
   using K = PolicyKind;
@@ -18,6 +19,7 @@ const std::vector<AgentEntry>& Agents() {
       {"pacman", "EQA's PACMAN: planner + controller", {K::kPacman}, true, MakePacmanAgent},
       {"random", "uniform over the four actions, stop included", {}, true, MakeRandomAgent},
       {"oracle", "the expert's path from the spawn", {}, false, MakeOracleAgent},
+      {"forward", "forward until blocked or 20 actions, then stop", {}, true, MakeForwardAgent},
   };
   return agents;
 }

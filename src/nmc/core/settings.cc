@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 namespace nmc {
@@ -16,7 +17,11 @@ bool Range::Contains(double v) const {
 std::string Range::Text() const {
   const bool lo_inf = std::isinf(lo), hi_inf = std::isinf(hi);
   if (lo_inf && hi_inf) return "any";
-  auto num = [](double v) { return Json(v).dump(); };
+  auto num = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
   if (hi_inf) return std::string(lo_open ? "> " : ">= ") + num(lo);
   if (lo_inf) return std::string(hi_open ? "< " : "<= ") + num(hi);
   return std::string(lo_open ? "(" : "[") + num(lo) + ", " + num(hi) + (hi_open ? ")" : "]");

@@ -29,6 +29,7 @@ constexpr double kMaxPct = 100;
 // gap to the neighbouring points they are on different schedules.
 constexpr double kMaxScheduleSpread = 0.5;
 static_assert(kNumTasks == nn::kNumSubTasks);
+// expert::TaskName order (exit-room, find-room, find-object).
 const char* const kTaskNames[kNumTasks] = {"exit-room", "find-room",
                                            "find-object"};
 const char kPanel[kNumTasks] = {'a', 'b', 'c'};
@@ -222,7 +223,7 @@ RunHistory LoadRunHistory(const std::string& path) {
   if (task < 0 || task >= kNumTasks)
     r.Field("task").Fail(
         "expected 0 (exit-room), 1 (find-room) or 2 (find-object)");
-  h.task = static_cast<int>(task);
+  h.task = static_cast<expert::Task>(task);
   h.from_bc = !r.Field("inputs").String("init").empty();
   const JsonReader ev = r.Field("evaluations");
   const size_t n = ev.ArraySize();
@@ -303,7 +304,7 @@ Json WriteFig3(const Fig3Inputs& inputs, const std::string& out_dir) {
       ThrowInputError(path, "",
                       "given twice: its run would count twice in the mean");
     RunHistory h = LoadRunHistory(path);
-    runs[h.task][h.from_bc].push_back(std::move(h));
+    runs[static_cast<int>(h.task)][h.from_bc].push_back(std::move(h));
   }
   Json random_report;
   if (!inputs.random_eval.empty())

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/expert/lifting.h"
 
 namespace nmc::eval {
 
@@ -39,7 +40,7 @@ struct HistoryPoint {
 // A sub-policy RL run as Fig. 3 reads it.
 struct RunHistory {
   std::string path;      // the file it came from
-  int task = 0;          // 0 exit-room, 1 find-room, 2 find-object
+  expert::Task task = expert::Task::kExitRoom;  // the sub-policy task trained
   bool from_bc = false;  // inputs.init non-empty: BC+A3C, else A3C
   // At least one; env_steps non-decreasing.
   std::vector<HistoryPoint> evaluations;

@@ -114,7 +114,7 @@ TORCH_MODULE(TaskPolicy);
 class SubPoliciesImpl : public torch::nn::Module {
  public:
   explicit SubPoliciesImpl(const PolicyConfig& c);
-  // task: 0 exit-room, 1 find-room, 2 find-object (expert::Task order).
+  // The policy of a sub-policy task (expert::Task other than answer).
   TaskPolicy& task(int t) { return tasks_[t]; }
   TaskPolicy& task(expert::Task t) { return tasks_[static_cast<int>(t)]; }
   const PolicyConfig& config() const { return config_; }

@@ -84,7 +84,7 @@ TEST(RlTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
   const eqa::Dataset d = CorridorDataset(6);
   nn::MultitaskCnn cnn = CalibratedCnn(d);
   RlConfig c = CorridorConfig();
-  c.env_steps = 20000;  // about 15 s
+  c.env_steps = 30000;  // about 20 s (20,000 left it one success short of the margin on some CPUs)
   const std::string out = Scratch("scratch") + "/sub.ckpt";
   const RlReport r = TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
   EXPECT_GE(r.env_steps, c.env_steps);

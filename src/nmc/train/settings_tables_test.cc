@@ -1,0 +1,60 @@
+// Settings files written before the field tables (by daa4d49's binary, in
+// testdata/settings_daa4d49: the tiny pipeline's dataset, checkpoint and
+// report configs) still load, and are written back to the same JSON; every
+// table is listed, and the docs' markers are filled from the tables.
+#include "nmc/train/settings_tables.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+#include <string>
+
+#include "nmc/core/check.h"
+#include "nmc/core/json_util.h"
+
+namespace nmc::train {
+namespace {
+
+const char* kOld = "src/nmc/train/testdata/settings_daa4d49";
+
+TEST(SettingsTablesTest, OldSettingsFilesLoadAndWriteBackTheSameJson) {
+  int checked = 0;
+  for (const SettingsTable& t : AllSettingsTables()) {
+    const std::string path = std::string(kOld) + "/" + t.name + ".json";
+    ASSERT_TRUE(std::filesystem::exists(path)) << "no old settings file for " << t.name;
+    Json old = LoadJsonFile(path);
+    const Json back = t.round_trip(JsonReader(old, path));
+    // A VQA checkpoint's config keeps its vocabulary beside the fields.
+    old.erase("vocab");
+    old.erase("answers");
+    EXPECT_EQ(back, old) << t.name;
+    ++checked;
+  }
+  EXPECT_EQ(checked, 13);
+}
+
+TEST(SettingsTablesTest, EveryTableIsListedOnceWithHelpForEveryField) {
+  std::set<std::string> names;
+  for (const SettingsTable& t : AllSettingsTables()) {
+    EXPECT_TRUE(names.insert(t.name).second) << t.name;
+    EXPECT_FALSE(t.where.empty()) << t.name;
+    for (const FieldInfo& f : t.fields) EXPECT_FALSE(f.help.empty()) << t.name << "." << f.name;
+  }
+  EXPECT_THROW(FindSettingsTable("NoSuchConfig", "--name"), InputError);
+}
+
+TEST(SettingsTablesTest, MarkersAreFilledFromTheTables) {
+  const std::string doc =
+      "# RL\n\n<!-- settings:CurriculumConfig -->\nold table\n<!-- /settings -->\n\nafter\n";
+  const std::string filled = FillSettingsMarkers(doc, "doc.md");
+  EXPECT_EQ(filled.find("old table"), std::string::npos);
+  EXPECT_NE(filled.find("| `threshold` | `0.4` | [0, 1] |"), std::string::npos) << filled;
+  EXPECT_NE(filled.find("<!-- /settings -->\n\nafter\n"), std::string::npos);
+  EXPECT_EQ(FillSettingsMarkers(filled, "doc.md"), filled) << "filling is idempotent";
+  EXPECT_THROW(FillSettingsMarkers("<!-- settings:Nope -->\n<!-- /settings -->", "d.md"), InputError);
+  EXPECT_THROW(FillSettingsMarkers("<!-- settings:RlConfig -->\n", "d.md"), InputError);
+}
+
+}  // namespace
+}  // namespace nmc::train
