@@ -35,8 +35,16 @@ enum class WarmStart : int {
   // when the spawn falls inside a plan step; PACMAN's planner decides at the
   // spawn. This flatters NMC; kept for comparison with earlier tables.
   kSubgoalHint,
+  // As kSymmetric, but at a spawn inside a plan step NMC's master is
+  // replayed only through the steps before it and decides at the spawn with
+  // the previous step's subgoal as its input (kStartSubgoal inside the
+  // first step), as master BC's mid-step decision points look
+  // (BcConfig::master_mid_step_points). kSymmetric replays the spawn's own
+  // step too, which tells the master that step is done. PACMAN as kSymmetric.
+  kPreviousStep,
 };
-const EnumNames<WarmStart>& WarmStartNames();  // "none", "symmetric", "subgoal-hint"
+// "none", "symmetric", "subgoal-hint", "previous-step".
+const EnumNames<WarmStart>& WarmStartNames();
 const char* WarmStartName(WarmStart w);
 
 struct ExecutorConfig {

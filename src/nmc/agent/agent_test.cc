@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nmc/agent/features.h"
+#include "nmc/agent/decompose.h"
 #include "nmc/agent/episodes.h"
 #include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
@@ -184,6 +185,46 @@ TEST_F(FeatureTest, CacheLimitBoundsTheCache) {
     small.Features(q);
     EXPECT_LE(small.stats().hits, 2) << "more than cache_limit features were cached";
   }
+}
+
+// Master BC's mid-step decision points on a hand-made plan: exit-room over
+// poses 0..3, find-object over 4..9, answer at 10.
+TEST(DecomposeTest, MasterMidStepSequencesReplayTheStepsBeforeAndLabelTheStep) {
+  eqa::QuestionRecord r;
+  for (int i = 0; i <= 10; ++i) r.path.poses.push_back({0.5 * i, 1.0, 0});
+  r.path.actions.assign(10, sim::kForward);
+  r.path.actions.push_back(sim::kStop);
+  const int sofa = expert::FindObjectId(sim::ObjectTypeId("sofa"));
+  r.plan.steps = {{expert::kExitRoomId, 0, 4}, {sofa, 4, 10}, {expert::kAnswerId, 10, 10}};
+  Rng rng(3);
+  const std::vector<DecisionSequence> seqs = MasterMidStepSequences(r, 7, 2, &rng);
+  // Two points inside each of the two steps; answer has none.
+  ASSERT_EQ(seqs.size(), 4u);
+  for (int k = 0; k < 2; ++k) {
+    const DecisionSequence& s = seqs[k];  // inside exit-room: no history
+    EXPECT_EQ(s.record, 7);
+    EXPECT_EQ(s.first_trained, 0);
+    ASSERT_EQ(s.poses.size(), 1u);
+    EXPECT_GT(s.poses[0], 0);
+    EXPECT_LT(s.poses[0], 4);
+    EXPECT_EQ(s.prev, std::vector<int>{nn::kStartSubgoal});
+    EXPECT_EQ(s.targets, std::vector<int>{expert::kExitRoomId});
+  }
+  EXPECT_LT(seqs[0].poses[0], seqs[1].poses[0]) << "distinct points, in path order";
+  for (int k = 2; k < 4; ++k) {
+    const DecisionSequence& s = seqs[k];  // inside find-object: exit-room replayed
+    EXPECT_EQ(s.first_trained, 1);
+    ASSERT_EQ(s.poses.size(), 2u);
+    EXPECT_EQ(s.poses[0], 0);
+    EXPECT_GT(s.poses[1], 4);
+    EXPECT_LT(s.poses[1], 10);
+    EXPECT_EQ(s.prev, (std::vector<int>{nn::kStartSubgoal, expert::kExitRoomId}));
+    EXPECT_EQ(s.targets, (std::vector<int>{expert::kExitRoomId, sofa}));
+  }
+  // More points than inside poses: each inside pose once.
+  Rng rng2(3);
+  EXPECT_EQ(MasterMidStepSequences(r, 0, 100, &rng2).size(), 3u + 5u);
+  EXPECT_TRUE(MasterMidStepSequences(r, 0, 0, &rng2).empty());
 }
 
 // The registry's smallest agent (docs/architecture.md): forward until

@@ -58,6 +58,36 @@ DecisionSequence MasterSequence(const eqa::QuestionRecord& r, int record) {
   return s;
 }
 
+std::vector<DecisionSequence> MasterMidStepSequences(const eqa::QuestionRecord& r, int record,
+                                                     int points, Rng* rng) {
+  std::vector<DecisionSequence> out;
+  const DecisionSequence boundaries = MasterSequence(r, record);
+  const std::vector<expert::PlanStep>& steps = r.plan.steps;
+  for (size_t j = 0; j < steps.size(); ++j) {
+    const expert::PlanStep& st = steps[j];
+    const int inside = st.end - st.start - 1;  // poses start+1 .. end-1
+    if (st.subgoal == expert::kAnswerId || inside < 1 || points < 1) continue;
+    std::vector<int> candidates;
+    for (int p = st.start + 1; p < st.end; ++p) candidates.push_back(p);
+    rng->Shuffle(&candidates);
+    candidates.resize(std::min<size_t>(candidates.size(), points));
+    std::sort(candidates.begin(), candidates.end());
+    for (int p : candidates) {
+      DecisionSequence s;
+      s.record = record;
+      s.poses.assign(boundaries.poses.begin(), boundaries.poses.begin() + j);
+      s.prev.assign(boundaries.prev.begin(), boundaries.prev.begin() + j);
+      s.targets.assign(boundaries.targets.begin(), boundaries.targets.begin() + j);
+      s.poses.push_back(p);
+      s.prev.push_back(j == 0 ? nn::kStartSubgoal : steps[j - 1].subgoal);
+      s.targets.push_back(st.subgoal);
+      s.first_trained = static_cast<int>(j);
+      out.push_back(std::move(s));
+    }
+  }
+  return out;
+}
+
 std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record) {
   std::vector<DecisionSequence> out;
   for (const expert::PlanStep& st : r.plan.steps) {

@@ -9,6 +9,7 @@
 
 #include <vector>
 
+#include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/expert/lifting.h"
 
@@ -45,11 +46,23 @@ struct DecisionSequence {
   expert::Task task = expert::Task::kAnswer;  // sub-policies: the task
   int argument = 0;
   std::vector<int> poses, prev, targets;
+  // Decisions before this one are context only (replayed, not trained on):
+  // a mid-step master sequence trains on its last decision alone.
+  int first_trained = 0;
   PacmanDecisions pacman;
 };
 // Master: one decision per plan step at the step's start pose (answer at
 // the last pose); prev is the previous subgoal (kStartSubgoal first).
 DecisionSequence MasterSequence(const eqa::QuestionRecord& r, int record);
+// Master decisions inside plan steps (issue 21's protocol; what the
+// previous-step warm start asks): for each plan step other than answer with
+// poses strictly inside it, up to `points` distinct inside poses drawn with
+// `rng`; each is a sequence of the decisions at the boundaries before the
+// step (context) and one decision at the inside pose whose previous subgoal
+// is the previous step's (kStartSubgoal in the first step) and whose label
+// is the step's own subgoal.
+std::vector<DecisionSequence> MasterMidStepSequences(const eqa::QuestionRecord& r, int record,
+                                                     int points, Rng* rng);
 // Sub-policies: one sequence per plan step other than answer, its actions
 // ending in stop; prev is the previous action (kStartAction first).
 std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record);

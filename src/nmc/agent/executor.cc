@@ -12,7 +12,8 @@ namespace nmc::agent {
 const EnumNames<WarmStart>& WarmStartNames() {
   static const EnumNames<WarmStart> names = {{WarmStart::kNone, "none"},
                                              {WarmStart::kSymmetric, "symmetric"},
-                                             {WarmStart::kSubgoalHint, "subgoal-hint"}};
+                                             {WarmStart::kSubgoalHint, "subgoal-hint"},
+                                             {WarmStart::kPreviousStep, "previous-step"}};
   return names;
 }
 const char* WarmStartName(WarmStart w) { return WarmStartNames().Name(w); }

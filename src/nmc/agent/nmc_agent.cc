@@ -78,7 +78,9 @@ class NmcAgent : public Agent {
         break;
       }
     const bool inside = s > steps[j].start;
-    const int replayed = inside ? j + 1 : j;
+    // kPreviousStep: the spawn's own step is not replayed, so the master
+    // decides at the spawn as after the step before it.
+    const int replayed = inside && cfg_.warm_start != WarmStart::kPreviousStep ? j + 1 : j;
     if (replayed > 0) {
       std::vector<int> poses;
       std::vector<int64_t> prev;

@@ -109,7 +109,9 @@ class PacmanAgent : public Agent {
     e.prev_action = path.actions[s - 1];
     // EQA's controller hand-off: inside a repeat of the expert's last planner
     // action, the controller decides first whether to go on repeating it.
-    if (cfg_.warm_start == WarmStart::kSymmetric && !poses.empty()) {
+    const bool symmetric =
+        cfg_.warm_start == WarmStart::kSymmetric || cfg_.warm_start == WarmStart::kPreviousStep;
+    if (symmetric && !poses.empty()) {
       const int last = static_cast<int>(poses.size()) - 1;
       const int a = d.plan_action[last];
       const int reps = s - d.plan_pose[last];

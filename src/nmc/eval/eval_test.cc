@@ -9,6 +9,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <set>
 #include <string>
@@ -336,6 +337,66 @@ TEST_F(ExecutorTest, SymmetricWarmStartLetsTheMasterChooseAtTheSpawn) {
   EXPECT_EQ(none.hidden.abs().sum().item<double>(), 0);
 }
 
+// The previous-step protocol: at a spawn inside a plan step the master is
+// replayed through the steps before it only and decides at the spawn with
+// the previous step's subgoal as input (as master BC's mid-step points);
+// at a boundary it is the symmetric protocol.
+TEST_F(ExecutorTest, PreviousStepWarmStartReplaysOnlyTheStepsBefore) {
+  // A three-step plan on the corridor path: exit-room, find-object, answer.
+  eqa::QuestionRecord r = data_.questions[0];
+  const int n = r.path.size();
+  const int a = n / 2;
+  const int fridge = r.plan.steps[0].subgoal;
+  r.plan.steps = {{expert::kExitRoomId, 0, a}, {fridge, a, n - 1}, {expert::kAnswerId, n - 1, n - 1}};
+  EpisodeSpec spec = Spec();
+  spec.record = &r;
+  // The master's state after replaying `k` plan steps (zeros for none).
+  auto replayed = [&](int k) {
+    if (k == 0) return torch::zeros({bundle_.master->config().hidden});
+    torch::Tensor tok, len;
+    agent::EncodeQuestions(bundle_.vocab, {r.question.text}, &tok, &len);
+    std::vector<agent::PoseQuery> q;
+    std::vector<int64_t> prev;
+    for (int s = 0; s < k; ++s) {
+      q.push_back({spec.world, r.path.poses[r.plan.steps[s].start]});
+      prev.push_back(s == 0 ? nn::kStartSubgoal : r.plan.steps[s - 1].subgoal);
+    }
+    torch::NoGradGuard ng;
+    return bundle_.master
+        ->Forward(bundle_.master->EncodeQuestion(tok, len), fx_->Features(q).unsqueeze(0),
+                  torch::tensor(prev, torch::kLong).unsqueeze(0))
+        .hidden[0][0];
+  };
+  auto first = [&](int spawn, WarmStart w) {
+    spec.spawn_index = spawn;
+    return FirstDecision("nmc", spec, w);
+  };
+  // Inside the second step: previous-step replays step 0 only; symmetric
+  // replays both and feeds the spawn's own subgoal.
+  const DecisionBatch prev_in = first(a + 2, WarmStart::kPreviousStep);
+  EXPECT_EQ(prev_in.model, DecisionBatch::Model::kMaster);
+  EXPECT_EQ(prev_in.prev[0].item<int64_t>(), expert::kExitRoomId);
+  EXPECT_TRUE(torch::allclose(prev_in.hidden[0], replayed(1), 1e-5, 1e-6));
+  const DecisionBatch sym_in = first(a + 2, WarmStart::kSymmetric);
+  EXPECT_EQ(sym_in.prev[0].item<int64_t>(), fridge);
+  EXPECT_TRUE(torch::allclose(sym_in.hidden[0], replayed(2), 1e-5, 1e-6));
+  // At the boundary both replay the steps before and see the same input.
+  const DecisionBatch prev_at = first(a, WarmStart::kPreviousStep);
+  const DecisionBatch sym_at = first(a, WarmStart::kSymmetric);
+  EXPECT_EQ(prev_at.prev[0].item<int64_t>(), expert::kExitRoomId);
+  EXPECT_EQ(sym_at.prev[0].item<int64_t>(), expert::kExitRoomId);
+  EXPECT_TRUE(torch::equal(prev_at.hidden, sym_at.hidden));
+  EXPECT_TRUE(torch::allclose(prev_at.hidden[0], replayed(1), 1e-5, 1e-6));
+  // Inside the first step nothing is replayed: the master starts afresh.
+  const DecisionBatch prev_first = first(2, WarmStart::kPreviousStep);
+  EXPECT_EQ(prev_first.prev[0].item<int64_t>(), nn::kStartSubgoal);
+  EXPECT_EQ(prev_first.hidden.abs().sum().item<double>(), 0);
+  EXPECT_EQ(first(2, WarmStart::kSymmetric).prev[0].item<int64_t>(), expert::kExitRoomId);
+  // PACMAN gets the symmetric hand-off under both.
+  EXPECT_EQ(FirstDecision("pacman", spec, WarmStart::kPreviousStep).model,
+            FirstDecision("pacman", spec, WarmStart::kSymmetric).model);
+}
+
 TEST_F(ExecutorTest, SymmetricWarmStartGivesPacmanTheControllerHandOff) {
   EpisodeSpec spec = Spec();
   const expert::ExpertPath& path = spec.record->path;
@@ -454,6 +515,60 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
   EXPECT_GT(m.questions, 3);
   EXPECT_DOUBLE_EQ(m.accuracy, 1.0);
   EXPECT_DOUBLE_EQ(m.iou, 1.0);
+}
+
+// With mid-step decision points the cloned master, warm-started by the
+// previous-step protocol at a spawn inside a plan step, goes on with that
+// step's subgoal instead of answering (the T-10 failure of issue 21).
+// Without mid-step points the same master chose it at 41 of 54 spawns; with
+// one point per step at least 90% is required.
+TEST(BcTest, MasterWithMidStepPointsGoesOnWithTheStepsSubgoal) {
+  torch::set_num_threads(TorchThreads());
+  torch::manual_seed(4);
+  const eqa::Dataset d = eqa::BuildDataset(eqa::testing::SmallestConfig(), false);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  train::BcConfig cfg;
+  cfg.policy = SmallPolicy(cnn->feature_dim());
+  cfg.epochs = 300;
+  cfg.lr = 5e-3;
+  cfg.threads = TorchThreads();
+  cfg.checkpoint_every = 1000;
+  cfg.master_mid_step_points = 1;
+  const std::string dir = Scratch("master_mid");
+  train::TrainBc(d, cnn, train::BcModel::kMaster, cfg, dir + "/m.ckpt", false, false);
+  agent::PolicyBundle b;
+  agent::LoadPolicy(dir + "/m.ckpt.last", train::BcModel::kMaster, &b);
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, 1);
+  // One spawn in the middle of every train plan step with poses inside it.
+  std::vector<EpisodeSpec> specs;
+  std::vector<int> want;
+  for (const eqa::QuestionRecord& r : d.questions) {
+    if (d.SplitOf(r.question) != eqa::Split::kTrain) continue;
+    for (const expert::PlanStep& st : r.plan.steps) {
+      if (st.subgoal == expert::kAnswerId || st.end - st.start < 2) continue;
+      EpisodeSpec s;
+      s.record = &r;
+      s.world = &worlds.Of(r.question.house);
+      s.spawn_index = (st.start + st.end) / 2;
+      specs.push_back(s);
+      want.push_back(st.subgoal);
+    }
+  }
+  ASSERT_GT(specs.size(), 5u);
+  ExecutorConfig ec;
+  ec.warm_start = WarmStart::kPreviousStep;
+  ec.ideal_subpolicies = true;  // no sub-policies needed: only the first decision counts
+  std::map<int, int> first;     // episode -> the master's first choice
+  RunEpisodes({"nmc", b}, specs, nullptr, &fx, ec, false, [&](const DecisionBatch& batch) {
+    if (batch.model != DecisionBatch::Model::kMaster) return;
+    for (size_t k = 0; k < batch.episodes.size(); ++k)
+      first.emplace(batch.episodes[k], batch.choices[k]);
+  });
+  int right = 0;
+  for (size_t i = 0; i < specs.size(); ++i) right += first.at(static_cast<int>(i)) == want[i];
+  EXPECT_GE(right, static_cast<int>(0.9 * specs.size()))
+      << right << " of " << specs.size() << " mid-step spawns chose the step's subgoal";
 }
 
 // Trains `model` for `epochs` in one go, and for `stop` epochs then

@@ -36,7 +36,10 @@ const FieldTable<BcConfig>& BcConfigFields() {
                 "global gradient-norm clip; 0: none")
           .Int("threads", &C::threads, 1, 256, "LibTorch and rendering threads")
           .Int("checkpoint_every", &C::checkpoint_every, 1, 1000000, "epochs between checkpoints")
-          .Seed("seed", &C::seed, "shuffling and initialisation");
+          .Seed("seed", &C::seed, "shuffling and initialisation")
+          .Int("master_mid_step_points", &C::master_mid_step_points, 0, 1000,
+               "master: decision points inside each plan step, labelled with its subgoal "
+               "(docs/training.md); 0: boundaries only, as the paper");
   return t;
 }
 Json BcConfigToJson(const BcConfig& c) { return BcConfigFields().ToJson(c); }
@@ -70,12 +73,20 @@ PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
 }
 
 std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatures& pf,
-                                    const nn::PolicyConfig& policy) {
+                                                 const nn::PolicyConfig& policy,
+                                                 int mid_step_points, uint64_t seed) {
   std::vector<agent::DecisionSequence> out;
   for (int i = 0; i < static_cast<int>(pf.records.size()); ++i) {
     const eqa::QuestionRecord& r = *pf.records[i];
     switch (model) {
-      case BcModel::kMaster: out.push_back(agent::MasterSequence(r, i)); break;
+      case BcModel::kMaster: {
+        out.push_back(agent::MasterSequence(r, i));
+        if (mid_step_points == 0) break;
+        Rng rng(DeriveSeed(seed, 0x3D5000ull + static_cast<uint64_t>(i)));
+        for (agent::DecisionSequence& s : agent::MasterMidStepSequences(r, i, mid_step_points, &rng))
+          out.push_back(std::move(s));
+        break;
+      }
       case BcModel::kSubPolicies:
         for (agent::DecisionSequence& s : agent::SubPolicySequences(r, i)) out.push_back(std::move(s));
         break;
@@ -132,7 +143,7 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequenc
     for (size_t j = 0; j < s.poses.size(); ++j) {
       image_rows[k * t + j] = base + s.poses[j];
       prev[k * t + j] = s.prev[j];
-      targets[k * t + j] = s.targets[j];
+      targets[k * t + j] = static_cast<int>(j) < s.first_trained ? kIgnore : s.targets[j];
     }
     const agent::PacmanDecisions& d = s.pacman;
     for (size_t j = 0; j < d.ctrl_pose.size(); ++j) {
@@ -296,8 +307,10 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds);
   fx.ClearCache();
   const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
-  const std::vector<agent::DecisionSequence> train_seqs = BcSequences(model, train, cfg.policy);
-  const std::vector<agent::DecisionSequence> val_seqs = BcSequences(model, val, cfg.policy);
+  const std::vector<agent::DecisionSequence> train_seqs =
+      BcSequences(model, train, cfg.policy, cfg.master_mid_step_points, cfg.seed);
+  const std::vector<agent::DecisionSequence> val_seqs =
+      BcSequences(model, val, cfg.policy, cfg.master_mid_step_points, cfg.seed + 1);
   if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
 
   std::shared_ptr<torch::nn::Module> module = MakeModule(model, cfg.policy);

@@ -31,6 +31,10 @@ struct BcConfig {
   int threads = 2;            // LibTorch and rendering threads
   int checkpoint_every = 1;   // epochs
   uint64_t seed = 1;
+  // Master: extra decision points inside each plan step (labelled with the
+  // step's own subgoal; agent::MasterMidStepSequences) for the previous-step
+  // warm start; 0: boundaries only, as the paper.
+  int master_mid_step_points = 0;
 };
 const FieldTable<BcConfig>& BcConfigFields();
 Json BcConfigToJson(const BcConfig& c);
@@ -73,9 +77,11 @@ struct BcReport {
 BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures& pf,
                     const std::vector<agent::DecisionSequence>& sequences);
 
-// All sequences of `model` over the records of `pf`.
+// All sequences of `model` over the records of `pf`; the master's include
+// `mid_step_points` mid-step decisions per plan step, drawn from `seed`.
 std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatures& pf,
-                                    const nn::PolicyConfig& policy);
+                                                 const nn::PolicyConfig& policy,
+                                                 int mid_step_points = 0, uint64_t seed = 1);
 
 // Trains `model` on the train split, keeps the epoch with the lowest val
 // loss in `checkpoint_path` (kind = BcModelName) and resumable state in

@@ -21,8 +21,9 @@ namespace {
 
 template <typename T>
 SettingsTable Table(const FieldTable<T>& t, const std::string& where, const T& defaults = T()) {
+  const FieldTable<T>* table = &t;  // the tables are static
   return {t.name(), where, t.Info(defaults),
-          [&t](const JsonReader& r) { return t.ToJson(t.FromJson(r)); }};
+          [table](const JsonReader& r) { return table->ToJson(table->FromJson(r)); }};
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Settings files written before the field tables (by daa4d49's binary, in
 // testdata/settings_daa4d49: the tiny pipeline's dataset, checkpoint and
-// report configs) still load, and are written back to the same JSON; every
+// report configs) still load, and every field they hold is written back with
+// the same value (BcConfig has gained master_mid_step_points since); every
 // table is listed, and the docs' markers are filled from the tables.
 #include "nmc/train/settings_tables.h"
 
@@ -28,7 +29,10 @@ TEST(SettingsTablesTest, OldSettingsFilesLoadAndWriteBackTheSameJson) {
     // A VQA checkpoint's config keeps its vocabulary beside the fields.
     old.erase("vocab");
     old.erase("answers");
-    EXPECT_EQ(back, old) << t.name;
+    // Every old field keeps its value; fields added since may follow.
+    const Json was = old.flatten(), now = back.flatten();
+    for (auto it = was.begin(); it != was.end(); ++it)
+      EXPECT_EQ(now.value(it.key(), Json()), it.value()) << t.name << " " << it.key();
     ++checked;
   }
   EXPECT_EQ(checked, 13);
