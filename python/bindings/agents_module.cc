@@ -1,6 +1,7 @@
 // The nmc._agents extension (LibTorch, imported only by nmc.agents so that
-// `import nmc` stays fast): trained NMC / PACMAN agents run on a dataset's
-// questions through the same executor as `nmc eval eqa`.
+// `import nmc` stays fast): any registered agent (NMC, PACMAN, the
+// baselines) run on a dataset's questions through the same executor as
+// `nmc eval eqa`, and the registry itself.
 #include <torch/torch.h>
 
 #include <set>
@@ -96,4 +97,15 @@ PYBIND11_MODULE(_agents, m) {
   }, py::arg("data"), py::arg("model"), py::arg("cnn"), py::arg("vqa"), py::arg("master"),
      py::arg("subpolicies"), py::arg("pacman"), py::arg("split"), py::arg("question_ids"),
      py::arg("ks"), py::arg("executor"), py::arg("threads"));
+  // The registered agents (agent/registry.h): what nmc.agents.run accepts.
+  m.def("agents", [] {
+    nmc::Json out = nmc::Json::array();
+    for (const nmc::agent::AgentEntry& a : nmc::agent::Agents()) {
+      nmc::Json needs = nmc::Json::array();
+      for (nmc::agent::PolicyKind k : a.needs) needs.push_back(nmc::agent::PolicyKindName(k));
+      out.push_back({{"name", a.name}, {"help", a.help}, {"needs", needs},
+                     {"free_spawns", a.free_spawns}});
+    }
+    return FromJson(out);
+  });
 }

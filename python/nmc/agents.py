@@ -19,13 +19,17 @@ from nmc import _agents
 
 _FILES = {"cnn": "cnn.ckpt", "vqa": "vqa.ckpt", "master": "master.ckpt",
           "subpolicies": "subpolicies.ckpt", "pacman": "pacman.ckpt"}
-MODELS = ("nmc", "pacman", "random", "oracle")
+# The agents the C++ registry knows (agent/registry.cc), with the checkpoints
+# each needs.
+_REGISTRY = {a["name"]: a for a in _agents.agents()}
+MODELS = tuple(_REGISTRY)
 
 
 def run(data, model="nmc", *, models_dir=None, cnn=None, vqa=None, master=None,
         subpolicies=None, pacman=None, split="test", question_ids=None, ks=None,
         executor=None, threads=2):
-    """Runs ``model`` ('nmc', 'pacman', 'random' or 'oracle') on the EQA
+    """Runs ``model`` (a name in ``MODELS``: 'nmc', 'pacman', 'random',
+    'oracle', 'forward', ...) on the EQA
     episodes of ``split`` in the dataset directory ``data``: the questions
     in ``question_ids`` (all if None), from the T-k spawns in ``ks`` (10,
     30, 50; all if None). Checkpoints are named as ``nmc eval eqa``'s
@@ -39,7 +43,7 @@ def run(data, model="nmc", *, models_dir=None, cnn=None, vqa=None, master=None,
     for name, p in paths.items():
         if p is None and models_dir is not None:
             paths[name] = os.path.join(models_dir, _FILES[name])
-    needed = ["cnn", "vqa"] + {"nmc": ["master", "subpolicies"], "pacman": ["pacman"]}.get(model, [])
+    needed = ["cnn", "vqa"] + list(_REGISTRY[model]["needs"])
     if model == "nmc" and (executor or {}).get("ideal_subpolicies"):
         needed.remove("subpolicies")
     for name in needed:

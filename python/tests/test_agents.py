@@ -42,6 +42,17 @@ def test_oracle_needs_only_cnn_and_vqa(tiny_dir, models_dir):
     assert traces and all(t["agent"] == "oracle" for t in traces)
 
 
+def test_every_registered_agent_is_offered_with_its_checkpoints(tiny_dir, models_dir):
+    import nmc.agents
+
+    assert set(nmc.agents.MODELS) >= {"nmc", "pacman", "random", "oracle", "forward"}
+    # The one-file example agent of docs/architecture.md needs no policy.
+    traces = nmc.agents.run(tiny_dir, "forward", cnn=f"{models_dir}/cnn.ckpt",
+                            vqa=f"{models_dir}/vqa.ckpt", split="val", ks=[30])
+    assert traces and all(t["agent"] == "forward" and t["stopped"] for t in traces)
+    assert all(set(t["actions"]) <= {nmc.FORWARD} for t in traces)
+
+
 def test_agent_bad_input(tiny_dir, models_dir, tmp_path):
     import nmc.agents
 
