@@ -196,6 +196,26 @@ class Agent {
 // A tensor of int64 values.
 torch::Tensor Longs(const std::vector<int64_t>& v);
 
+// One batched step of a recurrent policy for episodes `rows`: their
+// current features [n, F] and their rows of `hidden` (the state before,
+// [n, H]) go to `step(features, before)`, which returns the policy's
+// output; `hidden`'s rows are updated to its new state.
+struct RecurrentStep {
+  nn::RecurrentOutput out;
+  torch::Tensor features, before;
+};
+template <typename Step>
+RecurrentStep StepRecurrent(Rollout& r, const std::vector<int>& rows, torch::Tensor* hidden,
+                            Step step) {
+  const torch::Tensor idx = Longs(std::vector<int64_t>(rows.begin(), rows.end()));
+  RecurrentStep s;
+  s.features = r.Features(rows);
+  s.before = hidden->index_select(0, idx);
+  s.out = step(s.features, s.before);
+  hidden->index_copy_(0, idx, s.out.hidden[0]);
+  return s;
+}
+
 }  // namespace nmc::agent
 
 #endif  // NMC_AGENT_AGENT_H_

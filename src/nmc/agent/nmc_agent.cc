@@ -152,16 +152,14 @@ class NmcAgent : public Agent {
   void MasterStep(Rollout& r, const std::vector<int>& m) {
     std::vector<int64_t> prev;
     for (int i : m) prev.push_back(eps_[i].prev_subgoal);
-    const torch::Tensor idx = Longs(std::vector<int64_t>(m.begin(), m.end()));
-    const torch::Tensor feats = r.Features(m);
-    const torch::Tensor before = hm_.index_select(0, idx);
-    const nn::RecurrentOutput out = p_.master->Forward(
-        q_.index_select(0, idx), feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
-    hm_.index_copy_(0, idx, out.hidden[0]);
+    const torch::Tensor q = q_.index_select(0, Longs(std::vector<int64_t>(m.begin(), m.end())));
+    const RecurrentStep st = StepRecurrent(r, m, &hm_, [&](const auto& feats, const auto& before) {
+      return p_.master->Forward(q, feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
+    });
     const std::vector<int> choices =
-        r.Choose(m, out.logits.select(1, 0), [&](int) { return cfg_.sample; });
-    r.Emit(DecisionBatch::Model::kMaster, expert::Task::kAnswer, m, feats, prev, {}, before,
-           out.logits.select(1, 0), out.value.select(1, 0), choices);
+        r.Choose(m, st.out.logits.select(1, 0), [&](int) { return cfg_.sample; });
+    r.Emit(DecisionBatch::Model::kMaster, expert::Task::kAnswer, m, st.features, prev, {},
+           st.before, st.out.logits.select(1, 0), st.out.value.select(1, 0), choices);
     for (size_t k = 0; k < m.size(); ++k) {
       State& e = eps_[m[k]];
       const int choice = choices[k];
@@ -173,23 +171,22 @@ class NmcAgent : public Agent {
   }
 
   void SubpolicyStep(Rollout& r, expert::Task task, const std::vector<int>& s) {
-    std::vector<int64_t> rows(s.begin(), s.end()), prev, args;
+    std::vector<int64_t> prev, args;
     for (int i : s) {
       prev.push_back(eps_[i].prev_action);
       args.push_back(SubPolicyOf(r.subgoal(i)).argument);
     }
-    const torch::Tensor idx = Longs(rows);
-    const torch::Tensor feats = r.Features(s);
-    const torch::Tensor before = hs_.index_select(0, idx);
     const torch::Tensor arg_t = Longs(args);
-    const nn::RecurrentOutput out = p_.subpolicies->task(task)->Forward(
-        feats.unsqueeze(1), Longs(prev).unsqueeze(1), arg_t, before.unsqueeze(0));
-    hs_.index_copy_(0, idx, out.hidden[0]);
+    const RecurrentStep st = StepRecurrent(r, s, &hs_, [&](const auto& feats, const auto& before) {
+      return p_.subpolicies->task(task)->Forward(feats.unsqueeze(1), Longs(prev).unsqueeze(1),
+                                                 arg_t, before.unsqueeze(0));
+    });
+    const nn::RecurrentOutput& out = st.out;
     const std::vector<int> choices = r.Choose(
         s, out.logits.select(1, 0),
         [&](int k) { return r.subgoal_episode(s[k]) ? cfg_.sample : cfg_.sample_subpolicies; },
         [&](int k) { return eps_[s[k]].sub_steps >= cfg_.subgoal_max_actions; });
-    r.Emit(DecisionBatch::Model::kSubPolicy, task, s, feats, prev, arg_t, before,
+    r.Emit(DecisionBatch::Model::kSubPolicy, task, s, st.features, prev, arg_t, st.before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
     for (size_t k = 0; k < s.size(); ++k) SubpolicyAct(r, s[k], choices[k]);
   }

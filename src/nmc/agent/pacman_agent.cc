@@ -58,16 +58,14 @@ class PacmanAgent : public Agent {
     if (pl.empty()) return;
     std::vector<int64_t> prev;
     for (int i : pl) prev.push_back(eps_[i].prev_action);
-    const torch::Tensor idx = Longs(std::vector<int64_t>(pl.begin(), pl.end()));
-    const torch::Tensor feats = r.Features(pl);
-    const torch::Tensor before = hp_.index_select(0, idx);
-    const nn::RecurrentOutput out = p_.pacman->Plan(
-        q_.index_select(0, idx), feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
-    hp_.index_copy_(0, idx, out.hidden[0]);
+    const torch::Tensor q = q_.index_select(0, Longs(std::vector<int64_t>(pl.begin(), pl.end())));
+    const RecurrentStep st = StepRecurrent(r, pl, &hp_, [&](const auto& feats, const auto& before) {
+      return p_.pacman->Plan(q, feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
+    });
     const std::vector<int> choices =
-        r.Choose(pl, out.logits.select(1, 0), [&](int) { return cfg_.sample; });
-    r.Emit(DecisionBatch::Model::kPlanner, expert::Task::kAnswer, pl, feats, prev, {}, before,
-           out.logits.select(1, 0), out.value.select(1, 0), choices);
+        r.Choose(pl, st.out.logits.select(1, 0), [&](int) { return cfg_.sample; });
+    r.Emit(DecisionBatch::Model::kPlanner, expert::Task::kAnswer, pl, st.features, prev, {},
+           st.before, st.out.logits.select(1, 0), st.out.value.select(1, 0), choices);
     for (size_t k = 0; k < pl.size(); ++k) {
       State& e = eps_[pl[k]];
       const int a = choices[k];
