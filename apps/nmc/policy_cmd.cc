@@ -13,6 +13,7 @@
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
+#include "nmc/agent/calls.h"
 #include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
 #include "nmc/agent/registry.h"
@@ -332,6 +333,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         const std::vector<task::Trace> traces = agent::RunEpisodes(a, specs, &vqa, &fx, ec, true);
         const double secs = Since(t0);
         const auto columns = agent::ScoreEqaEpisodes(d, specs, traces);
+        const auto calls = agent::EpisodeCallColumns(specs, traces, ec);  // same order
         const std::string name = label->empty() ? a.name : *label;
         Json row;
         for (const auto& [kk, c] : columns) {
@@ -340,6 +342,7 @@ void RegisterPolicyCommands(CLI::App* app) {
           Json col = m.ToJson();
           col["ci95"] = task::MetricIntervals(c);  // bootstrap over questions
           col["episodes"] = task::EpisodeColumnToJson(c);
+          col["episodes"]["calls"] = calls.at(kk);  // subgoal calls, ends, answers
           row["T-" + std::to_string(kk)] = col;
         }
         row["agent"] = a.name;

@@ -111,8 +111,26 @@ class Rollout {
 
   // Every episode's question text, in episode order.
   std::vector<std::string> QuestionTexts() const;
-  // The episodes not yet done for which `pred(i)` holds (all if null).
+  // The episodes not yet done nor paused for which `pred(i)` holds (all if
+  // null).
   std::vector<int> Active(const std::function<bool(int)>& pred = nullptr) const;
+
+  // Persistent rollouts (PersistentRollout, agent/executor.h). A paused
+  // episode is left out of Active(): it waits, as it is, for the next
+  // segment.
+  void SetPaused(int i, bool paused) { eps_[i].paused = paused; }
+  bool paused(int i) const { return eps_[i].paused; }
+  // Replaces episode i by a new one of `spec` (kept alive by the caller)
+  // with the random stream `seed`; the agent must start it (Agent::Start).
+  void Reset(int i, const EpisodeSpec* spec, uint64_t seed);
+  // Environment steps taken so far in this rollout: actions, and the
+  // agent's own stops and answers.
+  int64_t env_steps() const { return env_steps_; }
+  // Episode i in flight as JSON (its actions, subgoal spans, random
+  // stream), and back: LoadEpisode rebuilds the trace and the task's state
+  // by replaying the actions from `spec`'s spawn.
+  Json SaveEpisode(int i) const;
+  void LoadEpisode(int i, const EpisodeSpec* spec, const Json& saved);
 
   // Takes movement action `a` in episode i and steps its task (the reward
   // goes into the trace); false once the episode's cap is reached or its
@@ -129,6 +147,8 @@ class Rollout {
   // The subgoal running in episode i (-1: none). A sub-policy episode opens
   // its spec's subgoal at the start.
   int subgoal(int i) const { return eps_[i].subgoal; }
+  // The action index at which the open span started.
+  int span_start(int i) const { return eps_[i].span_start; }
   // Opens a span of `subgoal` at the current action.
   void OpenSubgoal(int i, int subgoal);
   // Closes the open span; a sub-policy episode then ends (stopped).
@@ -157,12 +177,15 @@ class Rollout {
 
   // The traces, moved out (the batch is finished).
   std::vector<task::Trace> TakeTraces();
+  // Episode i's trace, moved out (the episode is done).
+  task::Trace TakeTrace(int i);
 
  private:
   struct Episode {
     const EpisodeSpec* spec = nullptr;
     task::Trace tr;
     bool done = false;
+    bool paused = false;
     int cap = 0;  // action cap of this episode
     Rng rng{1};
     int subgoal = -1;  // the open span's subgoal
@@ -170,11 +193,16 @@ class Rollout {
     task::SubgoalEpisode sub_task;  // sub-policy episodes
     task::EqaEpisode eqa_task;      // EQA episodes
   };
+  // Sets up eps_[i] for `spec` at its spawn.
+  void Begin(int i, const EpisodeSpec* spec, uint64_t seed);
+
   std::vector<Episode> eps_;
   int offset_;  // index of eps_[0] in RunEpisodes' specs
+  int64_t env_steps_ = 0;
   FeatureExtractor* fx_;
   const ExecutorConfig& cfg_;
   const DecisionHook& hook_;
+  std::string agent_;
 };
 
 // An agent: decides for every episode of a batch. One instance runs one
@@ -186,6 +214,15 @@ class Agent {
   // their spawns, their tasks reset): recurrent states, warm starts along
   // the expert path before the spawn (config().warm_start).
   virtual void Init(Rollout& r) = 0;
+  // Persistent rollouts (agent/executor.h, PersistentRollout), for agents
+  // that are trained by n-step RL; the others need not implement them.
+  // Start: episodes `rows` of an initialised rollout were Reset to new
+  // spawns; set them up as Init does.
+  virtual void Start(Rollout& r, const std::vector<int>& rows);
+  // The agent's state of episode i in flight as JSON, and back (after
+  // Rollout::LoadEpisode; the rollout was initialised with Init).
+  virtual Json SaveEpisode(const Rollout& r, int i) const;
+  virtual void LoadEpisode(Rollout& r, int i, const Json& saved);
   // One tick: every episode of `active` (not done, in index order) takes at
   // most one action or ends; a tick that neither acts nor ends an episode
   // must change the agent's state so that the episode does one or the

@@ -53,33 +53,65 @@ Rollout::Rollout(const std::vector<const EpisodeSpec*>& specs, int offset,
                  const std::string& agent, FeatureExtractor* features,
                  const ExecutorConfig& config, const DecisionHook& hook)
     : eps_(specs.size()), offset_(offset), fx_(features), cfg_(config), hook_(hook) {
-  for (size_t i = 0; i < specs.size(); ++i) {
-    Episode& e = eps_[i];
-    const EpisodeSpec& s = *specs[i];
-    e.spec = &s;
-    e.rng = Rng(DeriveSeed(config.seed, static_cast<uint64_t>(offset + i)));
-    e.cap = s.subgoal >= 0 ? config.subgoal_max_actions : config.max_actions;
-    e.tr.agent = agent;
-    e.tr.question_id = s.record->question.id;
-    e.tr.house = s.record->question.house;
-    e.tr.question = s.record->question.text;
-    e.tr.truth = s.record->question.answer;
-    e.tr.k = s.k;
-    e.tr.spawn_index = s.spawn_index;
-    e.tr.subgoal = s.subgoal;
-    e.tr.poses.push_back(s.use_spawn_pose ? s.spawn_pose : s.record->path.poses[s.spawn_index]);
-    if (s.subgoal >= 0) {
-      NMC_CHECK_MSG(s.target, "a sub-policy episode needs its target");
-      e.subgoal = s.subgoal;
-      e.sub_task = task::SubgoalEpisode(s.target, config.rewards, config.subgoal_max_actions);
-      e.sub_task.Reset(e.tr.poses.back());
-    } else {
-      NMC_CHECK_MSG(s.distance, "an EQA episode needs its target distance");
-      e.eqa_task =
-          task::EqaEpisode(s.world->nav(), s.distance, config.rewards, config.max_actions);
-      e.eqa_task.Reset(e.tr.poses.back());
-    }
+  agent_ = agent;
+  for (size_t i = 0; i < specs.size(); ++i)
+    Begin(static_cast<int>(i), specs[i], DeriveSeed(config.seed, static_cast<uint64_t>(offset + i)));
+}
+
+void Rollout::Begin(int i, const EpisodeSpec* spec, uint64_t seed) {
+  Episode& e = eps_[i];
+  e = Episode();
+  const EpisodeSpec& s = *spec;
+  e.spec = &s;
+  e.rng = Rng(seed);
+  e.cap = s.subgoal >= 0 ? cfg_.subgoal_max_actions : cfg_.max_actions;
+  e.tr.agent = agent_;
+  e.tr.question_id = s.record->question.id;
+  e.tr.house = s.record->question.house;
+  e.tr.question = s.record->question.text;
+  e.tr.truth = s.record->question.answer;
+  e.tr.k = s.k;
+  e.tr.spawn_index = s.spawn_index;
+  e.tr.subgoal = s.subgoal;
+  e.tr.poses.push_back(s.use_spawn_pose ? s.spawn_pose : s.record->path.poses[s.spawn_index]);
+  if (s.subgoal >= 0) {
+    NMC_CHECK_MSG(s.target, "a sub-policy episode needs its target");
+    e.subgoal = s.subgoal;
+    e.sub_task = task::SubgoalEpisode(s.target, cfg_.rewards, cfg_.subgoal_max_actions);
+    e.sub_task.Reset(e.tr.poses.back());
+  } else {
+    NMC_CHECK_MSG(s.distance, "an EQA episode needs its target distance");
+    e.eqa_task = task::EqaEpisode(s.world->nav(), s.distance, cfg_.rewards, cfg_.max_actions);
+    e.eqa_task.Reset(e.tr.poses.back());
   }
+}
+
+void Rollout::Reset(int i, const EpisodeSpec* spec, uint64_t seed) { Begin(i, spec, seed); }
+
+Json Rollout::SaveEpisode(int i) const {
+  const Episode& e = eps_[i];
+  NMC_CHECK_MSG(!e.done, "episode " << i << " is done: only episodes in flight are saved");
+  Json spans = Json::array();
+  for (const task::SubgoalSpan& sp : e.tr.subgoals) spans.push_back({sp.subgoal, sp.start, sp.end});
+  return {{"actions", e.tr.actions}, {"subgoals", spans}, {"rng", e.rng.State()},
+          {"subgoal", e.subgoal}, {"span_start", e.span_start}};
+}
+
+void Rollout::LoadEpisode(int i, const EpisodeSpec* spec, const Json& saved) {
+  const JsonReader r(saved, "persistent rollout episode " + std::to_string(i));
+  Begin(i, spec, 0);
+  Episode& e = eps_[i];
+  for (int a : r.Field("actions").json().get<std::vector<int>>()) {
+    NMC_CHECK_MSG(!(e.spec->subgoal >= 0 ? e.sub_task.done() : e.eqa_task.done()),
+                  "a saved episode's actions go past its task's end");
+    Act(i, a);
+  }
+  env_steps_ -= static_cast<int64_t>(e.tr.actions.size());  // replayed, not new
+  for (const Json& sp : saved.at("subgoals"))
+    e.tr.subgoals.push_back({sp.at(0).get<int>(), sp.at(1).get<int>(), sp.at(2).get<int>()});
+  e.rng.SetState(saved.at("rng").get<std::vector<uint64_t>>());
+  e.subgoal = r.Int32("subgoal");
+  e.span_start = r.Int32("span_start");
 }
 
 std::vector<std::string> Rollout::QuestionTexts() const {
@@ -91,7 +123,7 @@ std::vector<std::string> Rollout::QuestionTexts() const {
 std::vector<int> Rollout::Active(const std::function<bool(int)>& pred) const {
   std::vector<int> out;
   for (int i = 0; i < size(); ++i)
-    if (!eps_[i].done && (!pred || pred(i))) out.push_back(i);
+    if (!eps_[i].done && !eps_[i].paused && (!pred || pred(i))) out.push_back(i);
   return out;
 }
 
@@ -103,6 +135,7 @@ bool Rollout::Act(int i, int a) {
   e.tr.actions.push_back(a);
   e.tr.poses.push_back(sub ? e.sub_task.pose() : e.eqa_task.pose());
   e.tr.rewards.push_back(st.reward);
+  ++env_steps_;
   return !st.done && static_cast<int>(e.tr.actions.size()) < e.cap;
 }
 
@@ -115,6 +148,7 @@ void Rollout::Finish(int i, bool stopped) {
   }
   e.done = true;
   e.tr.stopped = stopped;
+  env_steps_ += stopped;
   if (e.spec->subgoal >= 0) {
     if (stopped && !e.sub_task.done()) e.tr.rewards.push_back(e.sub_task.Step(sim::kStop).reward);
     e.tr.success = e.sub_task.success();
@@ -209,6 +243,40 @@ std::vector<task::Trace> Rollout::TakeTraces() {
   return out;
 }
 
+task::Trace Rollout::TakeTrace(int i) {
+  NMC_CHECK(eps_[i].done);
+  return std::move(eps_[i].tr);
+}
+
+void Agent::Start(Rollout&, const std::vector<int>&) {
+  internal::CheckFailed("Agent::Start", __FILE__, __LINE__, "this agent has no persistent rollouts");
+}
+Json Agent::SaveEpisode(const Rollout&, int) const {
+  internal::CheckFailed("Agent::SaveEpisode", __FILE__, __LINE__, "this agent has no persistent rollouts");
+}
+void Agent::LoadEpisode(Rollout&, int, const Json&) {
+  internal::CheckFailed("Agent::LoadEpisode", __FILE__, __LINE__, "this agent has no persistent rollouts");
+}
+
+namespace {
+
+// Checks that `s` can run with the agent and gives an EQA spec its
+// question's target distance (one per question in `dist`).
+void CheckAndFill(EpisodeSpec* s, const AgentEntry& entry, const std::string& agent,
+                  std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>>* dist) {
+  NMC_CHECK(s->record && s->world);
+  NMC_CHECK(s->spawn_index >= 0 && s->spawn_index < s->record->path.size());
+  NMC_CHECK_MSG(!(s->use_spawn_pose && !entry.free_spawns),
+                "agent '" << agent << "' follows the expert path; it has no path from a free spawn");
+  if (s->subgoal < 0 && !s->distance) {
+    auto& d = (*dist)[s->record];
+    if (!d) d = std::make_shared<const task::TargetDistance>(s->world->nav(), *s->record);
+    s->distance = d;
+  }
+}
+
+}  // namespace
+
 std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
                                      const std::vector<EpisodeSpec>& specs, VqaBundle* vqa,
                                      FeatureExtractor* features, const ExecutorConfig& cfg,
@@ -225,16 +293,7 @@ std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
     std::vector<EpisodeSpec> chunk(specs.begin() + c0, specs.begin() + c1);
     std::vector<const EpisodeSpec*> ptrs;
     for (EpisodeSpec& s : chunk) {
-      NMC_CHECK(s.record && s.world);
-      NMC_CHECK(s.spawn_index >= 0 && s.spawn_index < s.record->path.size());
-      NMC_CHECK_MSG(!(s.use_spawn_pose && !entry.free_spawns),
-                    "agent '" << agent.name << "' follows the expert path; it has no path from "
-                              << "a free spawn");
-      if (s.subgoal < 0 && !s.distance) {
-        auto& d = dist[s.record];
-        if (!d) d = std::make_shared<const task::TargetDistance>(s.world->nav(), *s.record);
-        s.distance = d;
-      }
+      CheckAndFill(&s, entry, agent.name, &dist);
       ptrs.push_back(&s);
     }
     Rollout r(ptrs, static_cast<int>(c0), agent.name, features, cfg, hook);
@@ -248,6 +307,154 @@ std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
   bar.Finish();
   if (vqa) AnswerEpisodes(specs, *vqa, features, cfg.top_answers, &traces);
   return traces;
+}
+
+PersistentRollout::PersistentRollout(const LoadedAgent& agent, int slots,
+                                     FeatureExtractor* features, const ExecutorConfig& config,
+                                     DecisionBatch::Model counted, expert::Task task,
+                                     NextSpec next, DecisionHook hook)
+    : agent_(agent), fx_(features), cfg_(config), counted_(counted), task_(task),
+      next_(std::move(next)), user_hook_(std::move(hook)), specs_(slots), serial_(slots, -1),
+      counts_(slots, 0), empty_(slots, false) {
+  NMC_CHECK(slots >= 1);
+  hook_ = [this](const DecisionBatch& b) {
+    if (b.model == counted_ && (b.model != DecisionBatch::Model::kSubPolicy || b.task == task_))
+      for (size_t k = 0; k < b.episodes.size(); ++k)
+        if (b.choices[k] >= 0) ++counts_[b.episodes[k]];
+    if (user_hook_) user_hook_(b);
+  };
+}
+
+PersistentRollout::~PersistentRollout() = default;
+
+bool PersistentRollout::in_flight(int slot) const {
+  return rollout_ && !empty_[slot] && !rollout_->done(slot);
+}
+const task::Trace& PersistentRollout::trace(int slot) const { return rollout_->trace(slot); }
+torch::Tensor PersistentRollout::Features(const std::vector<int>& slots) {
+  return rollout_->Features(slots);
+}
+int64_t PersistentRollout::env_steps() const { return rollout_ ? rollout_->env_steps() : 0; }
+
+void PersistentRollout::Fill(EpisodeSpec* s) {
+  CheckAndFill(s, FindAgent(agent_.name, "agent"), agent_.name, &distances_);
+}
+
+void PersistentRollout::Begin(std::vector<EpisodeSpec> specs) {
+  const AgentEntry& entry = FindAgent(agent_.name, "agent");
+  specs_ = std::move(specs);
+  for (EpisodeSpec& s : specs_) Fill(&s);
+  std::vector<const EpisodeSpec*> ptrs;
+  for (const EpisodeSpec& s : specs_) ptrs.push_back(&s);
+  rollout_ = std::make_unique<Rollout>(ptrs, 0, agent_.name, fx_, cfg_, hook_);
+  impl_ = entry.make(agent_, cfg_);
+  impl_->Init(*rollout_);
+}
+
+bool PersistentRollout::AtDecision(int slot) const {
+  return counted_ != DecisionBatch::Model::kMaster || rollout_->subgoal(slot) < 0;
+}
+
+std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, VqaBundle* vqa) {
+  torch::NoGradGuard no_grad;
+  NMC_CHECK(decisions >= 1);
+  if (!rollout_) {
+    std::vector<EpisodeSpec> first;
+    for (int i = 0; i < slots(); ++i) {
+      first.push_back(next_(i, next_serial_));
+      serial_[i] = next_serial_++;
+      // An empty first spec still needs a placeholder episode: the first
+      // real one stands in, done at once.
+      NMC_CHECK_MSG(first.back().record, "a persistent rollout's first episodes must exist");
+    }
+    Begin(std::move(first));
+  }
+  Rollout& r = *rollout_;
+  std::fill(counts_.begin(), counts_.end(), 0);
+  std::vector<Ended> ended;
+  for (;;) {
+    for (int i = 0; i < slots(); ++i)
+      if (in_flight(i)) r.SetPaused(i, counts_[i] >= decisions && AtDecision(i));
+    const std::vector<int> active = r.Active();
+    if (active.empty()) break;
+    impl_->Tick(r, active);
+    std::vector<int> restarted;
+    for (int i : active) {
+      if (!r.done(i)) continue;
+      ended.push_back({i, serial_[i], specs_[i], r.TakeTrace(i)});
+      EpisodeSpec s = next_(i, next_serial_);
+      if (!s.record) {
+        empty_[i] = true;
+        continue;
+      }
+      Fill(&s);
+      specs_[i] = std::move(s);
+      serial_[i] = next_serial_++;
+      r.Reset(i, &specs_[i], DeriveSeed(cfg_.seed, static_cast<uint64_t>(serial_[i])));
+      restarted.push_back(i);
+    }
+    if (!restarted.empty()) impl_->Start(r, restarted);
+  }
+  for (int i = 0; i < slots(); ++i) r.SetPaused(i, false);
+  if (vqa && !ended.empty()) {
+    std::vector<EpisodeSpec> specs;
+    std::vector<task::Trace> traces;
+    for (Ended& e : ended) {
+      specs.push_back(e.spec);
+      traces.push_back(std::move(e.trace));
+    }
+    AnswerEpisodes(specs, *vqa, fx_, cfg_.top_answers, &traces);
+    for (size_t k = 0; k < ended.size(); ++k) ended[k].trace = std::move(traces[k]);
+  }
+  return ended;
+}
+
+Json PersistentRollout::Save(const std::function<Json(const EpisodeSpec&)>& save_spec) const {
+  Json slots_j = Json::array();
+  for (int i = 0; i < slots(); ++i) {
+    if (!in_flight(i)) {
+      slots_j.push_back({{"empty", true}});
+      continue;
+    }
+    slots_j.push_back({{"serial", serial_[i]},
+                       {"spec", save_spec(specs_[i])},
+                       {"episode", rollout_->SaveEpisode(i)},
+                       {"agent", impl_->SaveEpisode(*rollout_, i)}});
+  }
+  return {{"next_serial", next_serial_}, {"slots", slots_j}};
+}
+
+void PersistentRollout::Load(const Json& saved,
+                             const std::function<EpisodeSpec(const Json&)>& load_spec) {
+  const JsonReader r(saved, "persistent rollout");
+  const Json& sl = saved.at("slots");
+  if (static_cast<int>(sl.size()) != slots())
+    ThrowInputError("persistent rollout", "slots",
+                    "holds " + std::to_string(sl.size()) + " environments, this run has " +
+                        std::to_string(slots()));
+  next_serial_ = r.Int("next_serial");
+  std::vector<EpisodeSpec> specs(slots());
+  int filler = -1;
+  for (int i = 0; i < slots(); ++i)
+    if (!sl[i].value("empty", false)) {
+      specs[i] = load_spec(sl[i].at("spec"));
+      serial_[i] = sl[i].at("serial").get<int64_t>();
+      if (filler < 0) filler = i;
+    }
+  NMC_CHECK_MSG(filler >= 0, "a saved persistent rollout with every slot empty");
+  for (int i = 0; i < slots(); ++i) {
+    empty_[i] = sl[i].value("empty", false);
+    if (empty_[i]) specs[i] = specs[filler];  // a placeholder, ended below
+  }
+  Begin(std::move(specs));
+  for (int i = 0; i < slots(); ++i) {
+    if (empty_[i]) {
+      rollout_->Finish(i, false);
+      continue;
+    }
+    rollout_->LoadEpisode(i, &specs_[i], sl[i].at("episode"));
+    impl_->LoadEpisode(*rollout_, i, sl[i].at("agent"));
+  }
 }
 
 void AnswerEpisodes(const std::vector<EpisodeSpec>& specs, VqaBundle& vqa,

@@ -8,6 +8,9 @@
 #ifndef NMC_AGENT_EXECUTOR_H_
 #define NMC_AGENT_EXECUTOR_H_
 
+#include <functional>
+#include <map>
+#include <memory>
 #include <vector>
 
 #include "nmc/agent/agent.h"
@@ -25,6 +28,76 @@ std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
                                      const std::vector<EpisodeSpec>& specs, VqaBundle* vqa,
                                      FeatureExtractor* features, const ExecutorConfig& config,
                                      bool progress = false, const DecisionHook& hook = nullptr);
+
+// n-step rollouts over persistent environments (docs/training.md, "Rollouts"):
+// `slots` episodes run at once. Segment(n) steps them until every slot has
+// made n counted decisions (the counted model's rows with a choice; for
+// sub-policies of `task` only) and waits at its next one (NMC's master: when
+// no subgoal runs); a slot whose episode ends is refilled at once from
+// `next`. The RL trainer runs one segment per update, so episodes straddle
+// updates. Episode `serial` (0, 1, ... in the order they start) draws its
+// actions from DeriveSeed(config.seed, serial), as RunEpisodes' episode
+// `serial` does. The agent must implement Agent::Start (and SaveEpisode /
+// LoadEpisode for Save / Load).
+class PersistentRollout {
+ public:
+  // The episode to start as number `serial` in `slot`; a spec without a
+  // record leaves the slot empty from then on.
+  using NextSpec = std::function<EpisodeSpec(int slot, int64_t serial)>;
+  PersistentRollout(const LoadedAgent& agent, int slots, FeatureExtractor* features,
+                    const ExecutorConfig& config, DecisionBatch::Model counted,
+                    expert::Task task, NextSpec next, DecisionHook hook = nullptr);
+  ~PersistentRollout();
+
+  struct Ended {
+    int slot = 0;
+    int64_t serial = 0;
+    EpisodeSpec spec;
+    task::Trace trace;
+  };
+  // Runs one segment of `decisions` counted decisions per slot; returns
+  // the episodes that ended in it, answered with `vqa` when it is set.
+  std::vector<Ended> Segment(int decisions, VqaBundle* vqa);
+
+  int slots() const { return static_cast<int>(specs_.size()); }
+  // False for an empty slot (NextSpec gave no record).
+  bool in_flight(int slot) const;
+  int64_t serial(int slot) const { return serial_[slot]; }
+  const EpisodeSpec& spec(int slot) const { return specs_[slot]; }
+  const task::Trace& trace(int slot) const;
+  // Features [n, F] of the current poses of `slots`.
+  torch::Tensor Features(const std::vector<int>& slots);
+  // Environment steps taken so far (Rollout::env_steps).
+  int64_t env_steps() const;
+
+  // The episodes in flight (and the serial counter) as JSON, and back; a
+  // loaded rollout goes on exactly as the saved one would have. The caller
+  // writes and reads each spec (what identifies it in its dataset).
+  Json Save(const std::function<Json(const EpisodeSpec&)>& save_spec) const;
+  void Load(const Json& saved, const std::function<EpisodeSpec(const Json&)>& load_spec);
+
+ private:
+  void Begin(std::vector<EpisodeSpec> specs);
+  // Checks a spec and gives an EQA one its question's target distance.
+  void Fill(EpisodeSpec* s);
+  bool AtDecision(int slot) const;
+
+  LoadedAgent agent_;
+  FeatureExtractor* fx_;
+  ExecutorConfig cfg_;
+  DecisionBatch::Model counted_;
+  expert::Task task_;
+  NextSpec next_;
+  DecisionHook user_hook_, hook_;
+  std::vector<EpisodeSpec> specs_;
+  std::vector<int64_t> serial_;
+  std::vector<int> counts_;
+  std::vector<bool> empty_;
+  std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> distances_;
+  int64_t next_serial_ = 0;
+  std::unique_ptr<Rollout> rollout_;
+  std::unique_ptr<Agent> impl_;
+};
 
 // Fills trace->answer, top_answers and truth_rank from the VQA model over
 // the last `vqa.model->config().frames` poses of (expert path before the

@@ -21,20 +21,55 @@ class NmcAgent : public Agent {
     NMC_CHECK_MSG(p_.subpolicies || cfg_.ideal_subpolicies, "NMC needs sub-policies");
     eps_.assign(n, State());
     hs_ = torch::zeros({n, p_.subpolicies ? p_.subpolicies->config().hidden : 1});
-    bool need_master = false;
-    for (int i = 0; i < n; ++i) need_master |= !r.subgoal_episode(i);
-    if (need_master) {
-      NMC_CHECK_MSG(p_.master, "NMC needs a master policy");
-      hm_ = torch::zeros({n, p_.master->config().hidden});
-      torch::Tensor tok, len;
-      EncodeQuestions(p_.vocab, r.QuestionTexts(), &tok, &len);
-      q_ = p_.master->EncodeQuestion(tok, len);
+    std::vector<int> all(n);
+    for (int i = 0; i < n; ++i) all[i] = i;
+    Start(r, all);
+  }
+
+  void Start(Rollout& r, const std::vector<int>& rows) override {
+    std::vector<int64_t> eqa;
+    for (int i : rows) {
+      eps_[i] = State();
+      hs_[i].zero_();
+      if (!r.subgoal_episode(i)) eqa.push_back(i);
     }
-    for (int i = 0; i < n; ++i) {
-      if (r.subgoal_episode(i)) continue;
+    if (eqa.empty()) return;
+    EncodeMasterQuestions(r, eqa);
+    for (int64_t i : eqa) {
+      hm_[i].zero_();
       if (cfg_.warm_start == WarmStart::kNone || r.spec(i).spawn_index == 0) continue;
-      Warm(r, i);
+      Warm(r, static_cast<int>(i));
     }
+  }
+
+  Json SaveEpisode(const Rollout& r, int i) const override {
+    const State& e = eps_[i];
+    Json j = {{"prev_subgoal", e.prev_subgoal}, {"sub_steps", e.sub_steps},
+              {"prev_action", e.prev_action}, {"master_steps", e.master_steps},
+              {"hs", Row(hs_, i)}};
+    if (!r.subgoal_episode(i)) {
+      j["hm"] = Row(hm_, i);
+      j["q"] = Row(q_, i);  // as encoded in its batch (a batch of one may differ in the last bit)
+    }
+    return j;
+  }
+
+  void LoadEpisode(Rollout& r, int i, const Json& saved) override {
+    const JsonReader j(saved, "NMC agent state of episode " + std::to_string(i));
+    State& e = eps_[i];
+    e = State();
+    e.prev_subgoal = j.Int32("prev_subgoal");
+    e.sub_steps = j.Int32("sub_steps");
+    e.prev_action = j.Int32("prev_action");
+    e.master_steps = j.Int32("master_steps");
+    SetRow(&hs_, i, saved.at("hs"));
+    if (!r.subgoal_episode(i)) {
+      EncodeMasterQuestions(r, {i});
+      SetRow(&hm_, i, saved.at("hm"));
+      SetRow(&q_, i, saved.at("q"));
+    }
+    if (cfg_.ideal_subpolicies && !r.subgoal_episode(i) && r.subgoal(i) >= 0)
+      e.ideal = IdealTarget(r, i, r.subgoal(i), r.trace(i).poses[r.span_start(i)]);
   }
 
   void Tick(Rollout& r, const std::vector<int>& active) override {
@@ -63,6 +98,34 @@ class NmcAgent : public Agent {
     int master_steps = 0;
     std::shared_ptr<const task::SubgoalTarget> ideal;  // ideal sub-policy's target (or null)
   };
+
+  // The master's question encodings (and a zero state) for EQA episodes
+  // `rows` of `r`, allocated on first use.
+  void EncodeMasterQuestions(Rollout& r, const std::vector<int64_t>& rows) {
+    NMC_CHECK_MSG(p_.master, "NMC needs a master policy");
+    if (!hm_.defined()) {
+      hm_ = torch::zeros({r.size(), p_.master->config().hidden});
+      q_ = torch::Tensor();
+    }
+    std::vector<std::string> texts;
+    for (int64_t i : rows) texts.push_back(r.spec(static_cast<int>(i)).record->question.text);
+    torch::Tensor tok, len;
+    EncodeQuestions(p_.vocab, texts, &tok, &len);
+    const torch::Tensor q = p_.master->EncodeQuestion(tok, len);
+    if (!q_.defined()) q_ = torch::zeros({r.size(), q.size(1)});
+    q_.index_copy_(0, Longs(rows), q);
+  }
+
+  static Json Row(const torch::Tensor& t, int i) {
+    const torch::Tensor row = t[i].contiguous();
+    return std::vector<float>(row.data_ptr<float>(), row.data_ptr<float>() + row.numel());
+  }
+  static void SetRow(torch::Tensor* t, int i, const Json& v) {
+    const std::vector<float> x = v.get<std::vector<float>>();
+    NMC_CHECK_MSG(static_cast<int64_t>(x.size()) == t->size(1),
+                  "a saved state row of " << x.size() << " values, not " << t->size(1));
+    (*t)[i].copy_(torch::tensor(x));
+  }
 
   // Replays the master over the plan steps before the spawn and, if the
   // spawn lies inside a step, that step's sub-policy up to it.
@@ -118,18 +181,22 @@ class NmcAgent : public Agent {
     e.sub_steps = 0;
     e.prev_action = nn::kStartAction;
     hs_[i].zero_();
-    if (cfg_.ideal_subpolicies && !r.subgoal_episode(i)) {
-      const env::HouseWorld& w = *r.spec(i).world;
-      task::SubgoalGoal g;
-      g.subgoal = subgoal;
-      g.start_room = w.house().RoomAt(r.pose(i).x, r.pose(i).z);
-      e.ideal = nullptr;  // no target from here (e.g. the object is elsewhere): it stops
-      if (g.start_room >= 0) {
-        try {
-          e.ideal = ideal_targets_.Get(w.nav(), g);
-        } catch (const InputError&) {
-        }
-      }
+    if (cfg_.ideal_subpolicies && !r.subgoal_episode(i)) e.ideal = IdealTarget(r, i, subgoal, r.pose(i));
+  }
+
+  // The ideal sub-policy's target of `subgoal` called at `from` (null: no
+  // target from there, e.g. the object is elsewhere: it stops).
+  std::shared_ptr<const task::SubgoalTarget> IdealTarget(Rollout& r, int i, int subgoal,
+                                                         const sim::Pose& from) {
+    const env::HouseWorld& w = *r.spec(i).world;
+    task::SubgoalGoal g;
+    g.subgoal = subgoal;
+    g.start_room = w.house().RoomAt(from.x, from.z);
+    if (g.start_room < 0) return nullptr;
+    try {
+      return ideal_targets_.Get(w.nav(), g);
+    } catch (const InputError&) {
+      return nullptr;
     }
   }
 

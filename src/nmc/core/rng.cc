@@ -24,6 +24,11 @@ Rng::Rng(uint64_t seed) {
   for (auto& w : s_) w = SplitMix64(&s);
 }
 
+void Rng::SetState(const std::vector<uint64_t>& state) {
+  NMC_CHECK_MSG(state.size() == 4, "an Rng state has 4 words, not " << state.size());
+  for (int k = 0; k < 4; ++k) s_[k] = state[k];
+}
+
 static inline uint64_t Rotl(uint64_t x, int k) {
   return (x << k) | (x >> (64 - k));
 }

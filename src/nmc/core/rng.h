@@ -34,6 +34,12 @@ class Rng {
   double Normal();
   // Index drawn with probability proportional to weights (all >= 0, sum > 0).
   int Categorical(const std::vector<double>& weights);
+  // The generator's state, to save a stream and go on with it later
+  // (resumable n-step rollouts): Rng(1).SetState(r.State()) then draws what
+  // r would.
+  std::vector<uint64_t> State() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  // Requires state.size() == 4 (as State() returns).
+  void SetState(const std::vector<uint64_t>& state);
   // Fisher-Yates shuffle of v.
   template <typename T>
   void Shuffle(std::vector<T>* v) {

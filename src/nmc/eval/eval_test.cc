@@ -25,6 +25,7 @@
 #include "nmc/core/image.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
+#include "nmc/agent/calls.h"
 #include "nmc/agent/executor.h"
 #include "nmc/task/metrics.h"
 #include "nmc/agent/test_fixtures.h"
@@ -310,6 +311,55 @@ TEST_F(ExecutorTest, AnswerEndsTheEpisodeAndSubPolicyEpisodesStopAlone) {
   EXPECT_FALSE(s.stopped);
 }
 
+// Table 1's per-episode subgoal calls: how each call and the episode ended.
+TEST_F(ExecutorTest, SubgoalCallsRecordEachCallAndHowItEnded) {
+  ExecutorConfig cfg;
+  cfg.warm_start = WarmStart::kNone;
+  task::TargetCache targets;
+  const auto calls = [&](const Trace& t) {
+    std::vector<std::pair<int, std::string>> out;
+    for (const agent::SubgoalCall& c : agent::SubgoalCalls(Spec(), t, cfg, &targets))
+      out.push_back({c.actions, agent::CallEndNames().Name(c.end)});
+    return out;
+  };
+  using Calls = std::vector<std::pair<int, std::string>>;
+  // find-room[kitchen] turning left for ever: two sub-policy caps, then the
+  // episode's cap inside the third call.
+  Rig(*bundle_.master, "policy", expert::FindRoomId(sim::RoomType::kKitchen));
+  Rig(*bundle_.subpolicies, "find_room.policy", sim::kTurnLeft);
+  cfg.max_actions = 120;
+  const Trace capped = RunNmc(cfg);
+  EXPECT_EQ(calls(capped), (Calls{{50, "cap"}, {50, "cap"}, {20, "cap"}}));
+  EXPECT_STREQ(agent::EpisodeEnd(capped, cfg), "cap");
+  // exit-room stopping at once in the start room: stops elsewhere, until
+  // the master's decision cap.
+  Rig(*bundle_.master, "policy", expert::kExitRoomId);
+  Rig(*bundle_.subpolicies, "exit_room.policy", sim::kStop);
+  cfg.max_master_steps = 2;
+  const Trace stopped = RunNmc(cfg);
+  EXPECT_EQ(calls(stopped), (Calls{{0, "elsewhere"}, {0, "elsewhere"}}));
+  EXPECT_STREQ(agent::EpisodeEnd(stopped, cfg), "master");
+  // find-object[refrigerator] on the ideal sub-policy: it walks to the
+  // fridge and stops there; called again, it stops at once, successfully.
+  const int fridge = expert::FindObjectId(sim::ObjectTypeId("refrigerator"));
+  Rig(*bundle_.master, "policy", fridge);
+  cfg.ideal_subpolicies = true;
+  const Trace found = RunNmc(cfg);
+  const auto c = agent::SubgoalCalls(Spec(), found, cfg, &targets);
+  ASSERT_EQ(c.size(), 2u);
+  EXPECT_GT(c[0].actions, 0);
+  EXPECT_EQ(c[0].end, agent::CallEnd::kSuccess);
+  EXPECT_EQ(c[0].task, expert::Task::kFindObject);
+  EXPECT_EQ(c[0].argument, sim::ObjectTypeId("refrigerator"));
+  EXPECT_EQ(c[1].actions, 0);
+  EXPECT_EQ(c[1].end, agent::CallEnd::kSuccess);
+  // The answer ends it when the master answers.
+  Rig(*bundle_.master, "policy", expert::kAnswerId);
+  const Trace answered = RunNmc(cfg);
+  EXPECT_TRUE(calls(answered).empty());
+  EXPECT_STREQ(agent::EpisodeEnd(answered, cfg), "answer");
+}
+
 TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
   ExecutorConfig cfg;
   const Trace t = RunEpisodes({"oracle", bundle_}, {Spec()}, nullptr, fx_.get(), cfg)[0];
@@ -395,6 +445,138 @@ TEST_F(ExecutorTest, PreviousStepWarmStartReplaysOnlyTheStepsBefore) {
   // PACMAN gets the symmetric hand-off under both.
   EXPECT_EQ(FirstDecision("pacman", spec, WarmStart::kPreviousStep).model,
             FirstDecision("pacman", spec, WarmStart::kSymmetric).model);
+}
+
+// n-step rollouts over persistent environments (agent::PersistentRollout).
+// A decision as the tests compare them: model, episode, choice, value.
+struct SeenDecision {
+  int model, episode, choice;
+  double value;
+  bool operator==(const SeenDecision& o) const {
+    return model == o.model && episode == o.episode && choice == o.choice && value == o.value;
+  }
+};
+agent::DecisionHook Collect(std::vector<SeenDecision>* out) {
+  return [out](const DecisionBatch& b) {
+    for (size_t k = 0; k < b.episodes.size(); ++k)
+      out->push_back({static_cast<int>(b.model), b.episodes[k], b.choices[k],
+                      b.value.defined() ? static_cast<double>(b.value[k].item<float>()) : 0.0});
+  };
+}
+void ExpectSameTrace(const Trace& a, const Trace& b, const std::string& what) {
+  EXPECT_EQ(a.actions, b.actions) << what;
+  EXPECT_EQ(a.rewards, b.rewards) << what;
+  EXPECT_EQ(a.stopped, b.stopped) << what;
+  EXPECT_EQ(a.success, b.success) << what;
+  ASSERT_EQ(a.subgoals.size(), b.subgoals.size()) << what;
+  for (size_t k = 0; k < a.subgoals.size(); ++k) {
+    EXPECT_EQ(a.subgoals[k].subgoal, b.subgoals[k].subgoal) << what;
+    EXPECT_EQ(a.subgoals[k].end, b.subgoals[k].end) << what;
+  }
+}
+
+// With n larger than any episode and one episode per slot (the spec list
+// runs out), a persistent rollout is the complete-episode rollout: the
+// same traces and the same decisions, for EQA and sub-policy episodes.
+TEST_F(ExecutorTest, PersistentRolloutCoveringWholeEpisodesEqualsCompleteEpisodes) {
+  ExecutorConfig cfg;
+  cfg.sample = true;  // varied episodes from the untrained policies
+  cfg.max_actions = 40;
+  cfg.subgoal_max_actions = 15;
+  const int find_object = expert::FindObjectId(data_.houses[0].objects[0].type);
+  for (const int subgoal : {-1, find_object}) {
+    std::vector<EpisodeSpec> specs;
+    for (int k = 0; k < 6; ++k) {
+      EpisodeSpec s = Spec(subgoal);
+      s.spawn_index = k * (s.record->path.size() - 1) / 6;
+      specs.push_back(s);
+    }
+    std::vector<SeenDecision> whole, persistent;
+    const std::vector<Trace> want =
+        RunEpisodes({"nmc", bundle_}, specs, nullptr, fx_.get(), cfg, false, Collect(&whole));
+    const auto model = subgoal < 0 ? DecisionBatch::Model::kMaster : DecisionBatch::Model::kSubPolicy;
+    agent::PersistentRollout pr(
+        {"nmc", bundle_}, static_cast<int>(specs.size()), fx_.get(), cfg, model,
+        expert::Task::kFindObject,
+        [&](int, int64_t serial) {
+          return serial < static_cast<int64_t>(specs.size()) ? specs[serial] : EpisodeSpec();
+        },
+        Collect(&persistent));
+    const auto ended = pr.Segment(100000, nullptr);
+    ASSERT_EQ(ended.size(), specs.size()) << "subgoal " << subgoal;
+    for (const auto& e : ended) {
+      EXPECT_EQ(e.slot, e.serial);
+      ExpectSameTrace(e.trace, want[e.serial], "episode " + std::to_string(e.serial));
+    }
+    EXPECT_EQ(persistent, whole) << "subgoal " << subgoal;
+    EXPECT_GT(whole.size(), specs.size());
+    for (int i = 0; i < pr.slots(); ++i) EXPECT_FALSE(pr.in_flight(i));
+    int64_t steps = 0;
+    for (const Trace& t : want) steps += static_cast<int64_t>(t.actions.size()) + t.stopped;
+    EXPECT_EQ(pr.env_steps(), steps);
+  }
+}
+
+// Segments of n decisions: every slot makes n counted decisions per
+// segment (a slot whose episode ends is refilled at once and goes on), and
+// a rollout saved between segments and loaded into a new one goes on
+// exactly as the original.
+TEST_F(ExecutorTest, PersistentRolloutSegmentsRefillAndResumeExactly) {
+  ExecutorConfig cfg;
+  cfg.sample = true;
+  cfg.sample_subpolicies = true;
+  cfg.max_actions = 25;
+  cfg.subgoal_max_actions = 6;
+  const int find_object = expert::FindObjectId(data_.houses[0].objects[0].type);
+  for (const int subgoal : {-1, find_object}) {
+    const auto model = subgoal < 0 ? DecisionBatch::Model::kMaster : DecisionBatch::Model::kSubPolicy;
+    const auto next = [&](int, int64_t serial) {
+      EpisodeSpec s = Spec(subgoal);
+      s.spawn_index = static_cast<int>(serial * 7 % (s.record->path.size() - 1));
+      return s;
+    };
+    std::vector<SeenDecision> seen_a, seen_b;
+    const int n = subgoal < 0 ? 2 : 5;
+    agent::PersistentRollout a({"nmc", bundle_}, 4, fx_.get(), cfg, model, expert::Task::kFindObject,
+                               next, Collect(&seen_a));
+    int ended = 0;
+    for (int seg = 0; seg < 3; ++seg) {
+      seen_a.clear();
+      ended += static_cast<int>(a.Segment(n, nullptr).size());
+      std::map<int, int> per_slot;
+      for (const SeenDecision& d : seen_a)
+        if (d.model == static_cast<int>(model) && d.choice >= 0) ++per_slot[d.episode];
+      for (int i = 0; i < 4; ++i) EXPECT_EQ(per_slot[i], n) << "segment " << seg << " slot " << i;
+    }
+    EXPECT_GT(ended, 0) << "episodes end and slots refill within segments";
+    const auto save_spec = [](const EpisodeSpec& s) { return Json{{"spawn", s.spawn_index}}; };
+    const Json saved = a.Save(save_spec);
+    agent::PersistentRollout b({"nmc", bundle_}, 4, fx_.get(), cfg, model, expert::Task::kFindObject,
+                               next, Collect(&seen_b));
+    b.Load(saved, [&](const Json& j) {
+      EpisodeSpec s = Spec(subgoal);
+      s.spawn_index = j.at("spawn").get<int>();
+      return s;
+    });
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(b.serial(i), a.serial(i));
+      ExpectSameTrace(b.trace(i), a.trace(i), "loaded slot " + std::to_string(i));
+    }
+    for (int seg = 0; seg < 2; ++seg) {
+      seen_a.clear();
+      seen_b.clear();
+      const auto ea = a.Segment(n, nullptr), eb = b.Segment(n, nullptr);
+      ASSERT_EQ(ea.size(), eb.size());
+      for (size_t k = 0; k < ea.size(); ++k) {
+        EXPECT_EQ(ea[k].serial, eb[k].serial);
+        ExpectSameTrace(ea[k].trace, eb[k].trace, "ended after loading");
+      }
+      EXPECT_EQ(seen_a, seen_b) << "segment " << seg << " after loading, subgoal " << subgoal;
+    }
+    // A rollout of another size is refused, naming the field.
+    agent::PersistentRollout c({"nmc", bundle_}, 3, fx_.get(), cfg, model, expert::Task::kFindObject, next);
+    ExpectInputError([&] { c.Load(saved, [&](const Json&) { return Spec(subgoal); }); }, {"slots"});
+  }
 }
 
 TEST_F(ExecutorTest, SymmetricWarmStartGivesPacmanTheControllerHandOff) {

@@ -19,12 +19,22 @@ std::vector<double> Gae(const std::vector<double>& rewards, const std::vector<do
                         double bootstrap_value, double gamma, double lambda,
                         std::vector<double>* returns) {
   NMC_CHECK(values.size() == rewards.size());
+  return SegmentGae(rewards, values, std::vector<bool>(rewards.size(), false), bootstrap_value,
+                    gamma, lambda, returns);
+}
+
+std::vector<double> SegmentGae(const std::vector<double>& rewards,
+                               const std::vector<double>& values, const std::vector<bool>& ends,
+                               double bootstrap_value, double gamma, double lambda,
+                               std::vector<double>* returns) {
+  NMC_CHECK(values.size() == rewards.size() && ends.size() == rewards.size());
   const size_t n = rewards.size();
   std::vector<double> adv(n);
   double a = 0, next_v = bootstrap_value;
   for (size_t t = n; t-- > 0;) {
-    const double delta = rewards[t] + gamma * next_v - values[t];
-    a = delta + gamma * lambda * a;
+    const double go_on = ends[t] ? 0.0 : 1.0;
+    const double delta = rewards[t] + gamma * go_on * next_v - values[t];
+    a = delta + gamma * lambda * go_on * a;
     adv[t] = a;
     next_v = values[t];
   }

@@ -21,6 +21,19 @@ std::vector<double> Gae(const std::vector<double>& rewards, const std::vector<do
                         double bootstrap_value, double gamma, double lambda,
                         std::vector<double>* returns = nullptr);
 
+// GAE over one environment's n-step segment, which may hold the end of one
+// episode and the start of the next: ends[t] is true where the episode
+// ended with step t (a terminal: no bootstrap and no advantage flow across
+// it); after the last step the segment was cut mid-episode unless
+// ends.back(), and v_n = bootstrap_value is the critic at the cut.
+// delta_t = r_t + gamma * (1 - end_t) v_{t+1} - v_t,
+// A_t = delta_t + gamma * lambda * (1 - end_t) A_{t+1}. With ends only at
+// episode ends this equals Gae per episode (bootstrap 0 after a terminal).
+std::vector<double> SegmentGae(const std::vector<double>& rewards,
+                               const std::vector<double>& values, const std::vector<bool>& ends,
+                               double bootstrap_value, double gamma, double lambda,
+                               std::vector<double>* returns = nullptr);
+
 }  // namespace nmc::task
 
 #endif  // NMC_TASK_ADVANTAGE_H_

@@ -267,6 +267,35 @@ TEST(TaskAdvantageTest, GaeLambdaZeroIsOneStepTdErrors) {
   EXPECT_THROW(Gae({1, 2}, {1}, 0, 0.9, 0.9), InternalError);
 }
 
+TEST(TaskAdvantageTest, SegmentGaeAcrossAnEpisodeBoundaryByHand) {
+  // One environment's n-step segment of 5 decisions: the last 3 of episode
+  // A (kR, kV; it ends with step 2), then the first 2 of episode B, cut
+  // there with the critic's value 3 at the cut (gamma 0.9, lambda 0.8).
+  // A: as GaeByHandTerminal (no bootstrap from B across the terminal):
+  //   A = [1.9112, 0.71, 0.5].
+  // B: d4 = -1  + 0.9 * 3   - 0.4 = 1.3
+  //    d3 = 0.5 + 0.9 * 0.4 - 0.2 = 0.66
+  //    A4 = 1.3; A3 = 0.66 + 0.72 * 1.3 = 1.596; returns A + v = [1.796, 1.7]
+  const std::vector<double> r = {1, 0, 2, 0.5, -1};
+  const std::vector<double> v = {0.5, 1.0, 1.5, 0.2, 0.4};
+  const std::vector<bool> ends = {false, false, true, false, false};
+  std::vector<double> ret;
+  const std::vector<double> a = SegmentGae(r, v, ends, 3.0, 0.9, 0.8, &ret);
+  const std::vector<double> want = {1.9112, 0.71, 0.5, 1.596, 1.3};
+  const std::vector<double> want_ret = {2.4112, 1.71, 2.0, 1.796, 1.7};
+  ASSERT_EQ(a.size(), 5u);
+  ASSERT_EQ(ret.size(), 5u);
+  for (size_t t = 0; t < 5; ++t) {
+    EXPECT_NEAR(a[t], want[t], 1e-12) << "t=" << t;
+    EXPECT_NEAR(ret[t], want_ret[t], 1e-12) << "t=" << t;
+  }
+  // A segment that ends with its episode takes nothing from the bootstrap.
+  EXPECT_EQ(SegmentGae(kR, kV, {false, false, true}, 123.0, 0.9, 0.8), Gae(kR, kV, 0.0, 0.9, 0.8));
+  // Without ends it is Gae with the bootstrap.
+  EXPECT_EQ(SegmentGae(kR, kV, {false, false, false}, 2.0, 0.9, 0.8), Gae(kR, kV, 2.0, 0.9, 0.8));
+  EXPECT_THROW(SegmentGae({1, 2}, {1, 2}, {false}, 0, 0.9, 0.9), InternalError);
+}
+
 // ---------------------------------------------------------------------------
 // 2. Shaped rewards of the three sub-policy tasks
 

@@ -35,6 +35,8 @@ double Since(Clock::time_point t0) {
 constexpr uint64_t kSpawnStream = 0x5A000000ull;
 constexpr uint64_t kActionStream = 0xAC000000ull;
 constexpr uint64_t kTorchStream = 0x70000000ull;
+// n-step rollouts: episode s's spawn (its actions: ExecutorConfig::seed).
+constexpr uint64_t kNStepSpawnStream = 0x5B00000000ull;
 // Episodes per padded learning pass (LengthBuckets).
 constexpr int kLearnBucket = 16;
 
@@ -48,6 +50,12 @@ const EnumNames<RlModel>& RlModelNames() {
 }
 const char* RlModelName(RlModel m) { return RlModelNames().Name(m); }
 
+const EnumNames<RlRollout>& RlRolloutNames() {
+  static const EnumNames<RlRollout> names = {{RlRollout::kEpisodes, "episodes"},
+                                             {RlRollout::kNStep, "n-step"}};
+  return names;
+}
+
 const FieldTable<RlConfig>& RlConfigFields() {
   using C = RlConfig;
   constexpr int64_t kMaxSteps = int64_t{1} << 40;
@@ -58,7 +66,17 @@ const FieldTable<RlConfig>& RlConfigFields() {
           .Int("env_steps", &C::env_steps, 1, kMaxSteps,
                "training budget in environment steps (actions, stops included)")
           .Int("episodes_per_update", &C::episodes_per_update, 1, 4096,
-               "complete episodes per update (one batched rollout)")
+               "episodes per update (one batched rollout); n-step: environments stepped together")
+          .Enum("rollout", &C::rollout, RlRolloutNames(),
+                "episodes: complete episodes per update; n-step: segments over persistent "
+                "environments, bootstrapped by the critic (sub-policies, master; PACMAN: episodes)")
+          .Int("rollout_decisions", &C::rollout_decisions, 1, 100000,
+               "n-step: sub-policy decisions per environment and update")
+          .Int("master_rollout_decisions", &C::master_rollout_decisions, 1, 100000,
+               "n-step: master decisions per environment and update (sub-policies run in between)")
+          .Enum("warm_start", &C::warm_start, agent::WarmStartNames(),
+                "how the master's and PACMAN's states are warmed before the spawn "
+                "(docs/evaluation.md)")
           .Real("gamma", &C::gamma, Range::Closed(0, 1), "discount")
           .Real("lambda", &C::lambda, Range::Closed(0, 1), "GAE lambda")
           .Real("lr", &C::lr, Range::Closed(1e-12, 1),
@@ -116,8 +134,13 @@ struct EpisodeSteps {
   std::vector<torch::Tensor> feats;  // [F] each
   std::vector<int64_t> prev, choice, action_index;
   std::vector<double> value;
-  torch::Tensor h0;  // [H]: the recurrent state before the first decision
+  torch::Tensor h0;      // [H]: the recurrent state before the first decision
+  torch::Tensor h_last;  // [H]: the state before the last decision (n-step bootstrap)
   int64_t argument = 0;
+  const eqa::QuestionRecord* record = nullptr;
+  // n-step: the environment and episode this piece of an episode belongs to.
+  int slot = -1;
+  int64_t serial = -1;
   // PACMAN's controller decisions.
   std::vector<torch::Tensor> c_feats, c_state;
   std::vector<int64_t> c_action, c_choice, c_index, c_parent;
@@ -126,7 +149,7 @@ struct EpisodeSteps {
 
 // Records the decisions of `model` (and, for PACMAN, the controller's).
 agent::DecisionHook Recorder(agent::DecisionBatch::Model model, expert::Task task,
-                            std::vector<EpisodeSteps>* out) {
+                            std::function<EpisodeSteps&(int episode)> steps_of) {
   return [=](const agent::DecisionBatch& b) {
     const bool ctrl = b.model == agent::DecisionBatch::Model::kController;
     if (b.model != model && !(ctrl && model == agent::DecisionBatch::Model::kPlanner)) return;
@@ -136,7 +159,7 @@ agent::DecisionHook Recorder(agent::DecisionBatch::Model model, expert::Task tas
     const auto prev = b.prev.accessor<int64_t, 1>();
     for (size_t k = 0; k < b.episodes.size(); ++k) {
       if (b.choices[k] < 0) continue;
-      EpisodeSteps& e = (*out)[b.episodes[k]];
+      EpisodeSteps& e = steps_of(b.episodes[k]);
       if (ctrl) {
         e.c_feats.push_back(b.features[k]);
         e.c_state.push_back(b.hidden[k]);
@@ -150,6 +173,7 @@ agent::DecisionHook Recorder(agent::DecisionBatch::Model model, expert::Task tas
         e.h0 = b.hidden[k];
         if (b.argument.defined()) e.argument = b.argument.accessor<int64_t, 1>()[k];
       }
+      e.h_last = b.hidden[k];
       e.feats.push_back(b.features[k]);
       e.prev.push_back(prev[k]);
       e.choice.push_back(b.choices[k]);
@@ -304,12 +328,15 @@ struct RunState {
   double pacman_m = 0.1;
   double m_window_reward = 0;
   int m_window_episodes = 0;
+  Json rollout;  // n-step: the environments in flight (PersistentRollout::Save)
   Json ToJson() const {
-    return {{"updates", updates},         {"env_steps", env_steps},
-            {"next_eval", next_eval},     {"history", history},
-            {"evaluations", evaluations}, {"curriculum", curriculum.ToJson()},
-            {"baseline", baseline},       {"pacman_m", pacman_m},
-            {"m_window_reward", m_window_reward}, {"m_window_episodes", m_window_episodes}};
+    Json j = {{"updates", updates},         {"env_steps", env_steps},
+              {"next_eval", next_eval},     {"history", history},
+              {"evaluations", evaluations}, {"curriculum", curriculum.ToJson()},
+              {"baseline", baseline},       {"pacman_m", pacman_m},
+              {"m_window_reward", m_window_reward}, {"m_window_episodes", m_window_episodes}};
+    if (!rollout.is_null()) j["rollout"] = rollout;
+    return j;
   }
   void Load(const Json& j, const std::string& source) {
     const JsonReader r(j, source);
@@ -323,6 +350,7 @@ struct RunState {
     pacman_m = r.Double("pacman_m");
     m_window_reward = r.Double("m_window_reward");
     m_window_episodes = r.Int32("m_window_episodes");
+    rollout = j.value("rollout", Json());
   }
 };
 
@@ -397,6 +425,7 @@ class Trainer {
   // One rollout of a batch of episodes and one update from it; returns the
   // env steps it took.
   int64_t Update() {
+    if (NStep()) return UpdateNStep();
     const uint64_t u = static_cast<uint64_t>(state_.updates);
     Rng rng(DeriveSeed(cfg_.seed, kSpawnStream + u));
     torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
@@ -406,14 +435,13 @@ class Trainer {
     agent::ExecutorConfig ec = Executor(true);
     ec.seed = DeriveSeed(cfg_.seed, kActionStream + u);
     std::vector<EpisodeSteps> steps(specs.size());
-    const auto kind = model_ == RlModel::kSubPolicies ? agent::DecisionBatch::Model::kSubPolicy
-                      : model_ == RlModel::kMaster    ? agent::DecisionBatch::Model::kMaster
-                                                      : agent::DecisionBatch::Model::kPlanner;
+    for (size_t i = 0; i < specs.size(); ++i) steps[i].record = specs[i].record;
     module_->eval();
     const auto t0 = Clock::now();
     const agent::FeatureStats f0 = fx_.stats();
-    const std::vector<task::Trace> traces =
-        agent::RunEpisodes(Agent(), specs, Vqa(), &fx_, ec, false, Recorder(kind, cfg_.task, &steps));
+    const std::vector<task::Trace> traces = agent::RunEpisodes(
+        Agent(), specs, Vqa(), &fx_, ec, false,
+        Recorder(Kind(), cfg_.task, [&](int ep) -> EpisodeSteps& { return steps[ep]; }));
     const double rollout_s = Since(t0);
     const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
     const auto t1 = Clock::now();
@@ -480,7 +508,7 @@ class Trainer {
     ec.sample_subpolicies = false;
     ec.ideal_subpolicies = model_ == RlModel::kMaster && cfg_.master_ideal_subpolicies;
     ec.batch = cfg_.episodes_per_update;
-    ec.warm_start = agent::WarmStart::kSymmetric;
+    ec.warm_start = cfg_.warm_start;
     ec.rewards = cfg_.rewards;
     if (model_ == RlModel::kMaster) {
       ec.rewards.progress_per_step = cfg_.master_progress_per_step;
@@ -535,38 +563,102 @@ class Trainer {
   // The batch's spawns under the curriculum.
   std::vector<agent::EpisodeSpec> TrainSpecs(Rng* rng) {
     std::vector<agent::EpisodeSpec> specs(cfg_.episodes_per_update);
-    for (agent::EpisodeSpec& s : specs) {
-      if (model_ == RlModel::kSubPolicies) {
-        const auto& [r, k] = train_steps_[rng->UniformInt(0, static_cast<int>(train_steps_.size()) - 1)];
-        const expert::PlanStep& st = r->plan.steps[k];
-        const env::HouseWorld& w = worlds_.Of(r->question.house);
-        s.record = r;
-        s.world = &w;
-        s.subgoal = st.subgoal;
-        s.plan_step = k;
-        s.spawn_index = state_.curriculum.SampleIndex(st.start, st.end, rng);
-        s.target = targets_.Get(w.nav(), task::GoalOfPlanStep(w.house(), *r, st));
-        continue;
-      }
-      const eqa::QuestionRecord* r =
-          train_questions_[rng->UniformInt(0, static_cast<int>(train_questions_.size()) - 1)];
-      s.record = r;
-      s.world = &worlds_.Of(r->question.house);
-      s.distance = DistanceOf(r);
-      const int last = r->path.size() - 1;
-      if (model_ == RlModel::kMaster) {
-        s.spawn_index = state_.curriculum.SampleIndex(0, last, rng);
-      } else {
-        // EQA's curriculum: max(3, floor(m L)) actions before the end.
-        const int back = std::max(3, static_cast<int>(std::floor(state_.pacman_m * r->path.size())));
-        s.spawn_index = expert::SpawnIndexBeforeEnd(r->path, back);
-      }
-    }
+    for (agent::EpisodeSpec& s : specs) s = DrawSpec(rng);
     return specs;
   }
 
-  // Sub-policy or master: GAE over each episode's decisions and one
-  // actor-critic step (critic only during the warm-up).
+  // One training spawn under the curriculum: a plan step of the task
+  // (sub-policies) or a question (master, PACMAN).
+  agent::EpisodeSpec DrawSpec(Rng* rng) {
+    agent::EpisodeSpec s;
+    if (model_ == RlModel::kSubPolicies) {
+      const auto& [r, k] = train_steps_[rng->UniformInt(0, static_cast<int>(train_steps_.size()) - 1)];
+      const int index = state_.curriculum.SampleIndex(r->plan.steps[k].start, r->plan.steps[k].end, rng);
+      return SubgoalSpec(r, k, index);
+    }
+    const eqa::QuestionRecord* r =
+        train_questions_[rng->UniformInt(0, static_cast<int>(train_questions_.size()) - 1)];
+    const int last = r->path.size() - 1;
+    if (model_ == RlModel::kMaster) return EqaSpec(r, state_.curriculum.SampleIndex(0, last, rng));
+    // EQA's curriculum: max(3, floor(m L)) actions before the end.
+    const int back = std::max(3, static_cast<int>(std::floor(state_.pacman_m * r->path.size())));
+    return EqaSpec(r, expert::SpawnIndexBeforeEnd(r->path, back));
+  }
+
+  agent::EpisodeSpec SubgoalSpec(const eqa::QuestionRecord* r, int k, int spawn_index) {
+    const expert::PlanStep& st = r->plan.steps[k];
+    const env::HouseWorld& w = worlds_.Of(r->question.house);
+    agent::EpisodeSpec s;
+    s.record = r;
+    s.world = &w;
+    s.subgoal = st.subgoal;
+    s.plan_step = k;
+    s.spawn_index = spawn_index;
+    s.target = targets_.Get(w.nav(), task::GoalOfPlanStep(w.house(), *r, st));
+    return s;
+  }
+  agent::EpisodeSpec EqaSpec(const eqa::QuestionRecord* r, int spawn_index) {
+    agent::EpisodeSpec s;
+    s.record = r;
+    s.world = &worlds_.Of(r->question.house);
+    s.distance = DistanceOf(r);
+    s.spawn_index = spawn_index;
+    return s;
+  }
+
+  // A training spec in a checkpoint: its question's index in the dataset,
+  // plan step (sub-policies) and spawn.
+  Json SpecToJson(const agent::EpisodeSpec& s) const {
+    return {{"question", s.record - data_.questions.data()}, {"plan_step", s.plan_step},
+            {"spawn_index", s.spawn_index}};
+  }
+  agent::EpisodeSpec SpecFromJson(const Json& j) {
+    const JsonReader r(j, "RL checkpoint's persistent rollout");
+    const int q = r.IntIn("question", 0, static_cast<int>(data_.questions.size()) - 1);
+    const eqa::QuestionRecord* rec = &data_.questions[q];
+    const int spawn = r.IntIn("spawn_index", 0, rec->path.size() - 1);
+    if (model_ != RlModel::kSubPolicies) return EqaSpec(rec, spawn);
+    return SubgoalSpec(rec, r.IntIn("plan_step", 0, static_cast<int>(rec->plan.steps.size()) - 1), spawn);
+  }
+
+  agent::DecisionBatch::Model Kind() const {
+    return model_ == RlModel::kSubPolicies ? agent::DecisionBatch::Model::kSubPolicy
+           : model_ == RlModel::kMaster    ? agent::DecisionBatch::Model::kMaster
+                                           : agent::DecisionBatch::Model::kPlanner;
+  }
+  bool NStep() const { return cfg_.rollout == RlRollout::kNStep && model_ != RlModel::kPacman; }
+  bool Success(const task::Trace& t) const {
+    return model_ == RlModel::kSubPolicies ? t.success : t.truth_rank == 1;
+  }
+
+  // The rewards of decisions `e` (one episode's, or in n-step rollouts a
+  // piece of one) from the episode's trace: a sub-policy's, one per action
+  // and for its stop; the master's, the shaped rewards of the actions its
+  // subgoal took (the connMap progress over the master step), plus the
+  // answer's on the episode's last decision when it `ended`.
+  std::vector<double> DecisionRewards(const EpisodeSteps& e, const task::Trace& t, bool ended) const {
+    std::vector<double> r;
+    for (int d = 0; d < e.size(); ++d) {
+      const int a0 = static_cast<int>(e.action_index[d]);
+      if (model_ == RlModel::kSubPolicies) {
+        NMC_CHECK_MSG(a0 < static_cast<int>(t.rewards.size()),
+                      "decision " << d << " at action " << a0 << " of " << t.rewards.size() << " rewards");
+        r.push_back(t.rewards[a0]);
+        continue;
+      }
+      const int a1 = d + 1 < e.size() ? static_cast<int>(e.action_index[d + 1])
+                                      : static_cast<int>(t.rewards.size());
+      double sum = 0;
+      for (int a = a0; a < a1; ++a) sum += t.rewards[a];
+      r.push_back(sum);
+    }
+    if (model_ != RlModel::kSubPolicies && ended && !r.empty() && Success(t))
+      r.back() += cfg_.rewards.success;
+    return r;
+  }
+
+  // Sub-policy or master, complete episodes: GAE over each episode's
+  // decisions and one actor-critic step.
   Json ActorCriticUpdate(const std::vector<agent::EpisodeSpec>& specs,
                          const std::vector<task::Trace>& traces,
                          std::vector<EpisodeSteps>& steps) {
@@ -577,34 +669,29 @@ class Trainer {
     for (int i = 0; i < n; ++i) {
       const task::Trace& t = traces[i];
       EpisodeSteps& e = steps[i];
-      std::vector<double> r;
-      bool success;
-      if (model_ == RlModel::kSubPolicies) {
-        r = t.rewards;  // one per decision: each action, then the stop
-        NMC_CHECK_MSG(static_cast<int>(r.size()) == e.size(),
-                      "rewards " << r.size() << " vs decisions " << e.size());
-        success = t.success;
-      } else {
-        // The master's reward per decision: the shaped rewards of the
-        // actions its subgoal took (the connMap progress over the master
-        // step), plus the answer's on the last decision.
-        success = t.truth_rank == 1;
-        for (int d = 0; d < e.size(); ++d) {
-          const int a0 = static_cast<int>(e.action_index[d]);
-          const int a1 = d + 1 < e.size() ? static_cast<int>(e.action_index[d + 1])
-                                          : static_cast<int>(t.rewards.size());
-          double s = 0;
-          for (int a = a0; a < a1; ++a) s += t.rewards[a];
-          r.push_back(s);
-        }
-        if (!r.empty()) r.back() += success ? cfg_.rewards.success : 0.0;
-      }
+      if (model_ == RlModel::kSubPolicies)
+        NMC_CHECK_MSG(static_cast<int>(t.rewards.size()) == e.size(),
+                      "rewards " << t.rewards.size() << " vs decisions " << e.size());
+      const std::vector<double> r = DecisionRewards(e, t, true);
+      const bool success = Success(t);
       successes += success;
       for (double x : r) reward_sum += x;
       state_.curriculum.Record(success, state_.env_steps);
       adv[i] = task::Gae(r, e.value, 0.0, cfg_.gamma, cfg_.lambda, &ret[i]);
     }
-    if (cfg_.normalize_advantages) NormalizeAdvantages(&adv);
+    Json h = Learn(steps, &adv, ret);
+    h["success"] = 100.0 * successes / std::max(1, n);
+    h["mean_episode_reward"] = reward_sum / std::max(1, n);
+    h["alpha"] = state_.curriculum.alpha();
+    return h;
+  }
+
+  // One actor-critic step from decisions `steps` (episodes or pieces of
+  // them, each from its own h0) with their advantages (normalised here if
+  // asked) and returns; critic only during the warm-up.
+  Json Learn(const std::vector<EpisodeSteps>& steps, std::vector<std::vector<double>>* adv,
+             const std::vector<std::vector<double>>& ret) {
+    if (cfg_.normalize_advantages) NormalizeAdvantages(adv);
     LossStats ls;
     const bool warm = state_.updates < warmup_;
     int64_t decisions = 0;
@@ -619,12 +706,10 @@ class Trainer {
           out = bundle_.subpolicies->task(cfg_.task)->Forward(p.feats, p.prev, p.argument, p.h0);
         } else {
           std::vector<std::string> texts;
-          for (int row : p.rows) texts.push_back(specs[row].record->question.text);
-          torch::Tensor tok, len;
-          agent::EncodeQuestions(bundle_.vocab, texts, &tok, &len);
-          out = bundle_.master->Forward(bundle_.master->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
+          for (int row : p.rows) texts.push_back(steps[row].record->question.text);
+          out = bundle_.master->Forward(MasterQuestions(texts), p.feats, p.prev, p.h0);
         }
-        const torch::Tensor loss = A2cLossSum(out.logits, out.value, p, PadValues(p, adv),
+        const torch::Tensor loss = A2cLossSum(out.logits, out.value, p, PadValues(p, *adv),
                                               PadValues(p, ret), cfg_, warm, &ls);
         (loss / static_cast<double>(decisions)).backward();
       }
@@ -635,15 +720,167 @@ class Trainer {
       ls.value /= decisions;
       ls.entropy /= decisions;
     }
-    return {{"success", 100.0 * successes / std::max(1, n)},
-            {"mean_episode_reward", reward_sum / std::max(1, n)},
-            {"alpha", state_.curriculum.alpha()},
-            {"policy_loss", ls.policy},
+    return {{"policy_loss", ls.policy},
             {"value_loss", ls.value},
             {"entropy", ls.entropy},
-            {"critic_warmup", warm}};
+            {"critic_warmup", warm},
+            {"decisions", decisions}};
   }
 
+  torch::Tensor MasterQuestions(const std::vector<std::string>& texts) {
+    torch::Tensor tok, len;
+    agent::EncodeQuestions(bundle_.vocab, texts, &tok, &len);
+    return bundle_.master->EncodeQuestion(tok, len);
+  }
+
+  // ---- n-step rollouts over persistent environments ----
+
+  agent::PersistentRollout& Persistent() {
+    if (persistent_) return *persistent_;
+    agent::ExecutorConfig ec = Executor(true);
+    ec.seed = DeriveSeed(cfg_.seed, kActionStream);  // episode s: DeriveSeed(this, s)
+    persistent_ = std::make_unique<agent::PersistentRollout>(
+        Agent(), cfg_.episodes_per_update, &fx_, ec, Kind(), cfg_.task,
+        [this](int, int64_t serial) {
+          Rng rng(DeriveSeed(cfg_.seed, kNStepSpawnStream + static_cast<uint64_t>(serial)));
+          return DrawSpec(&rng);
+        },
+        Recorder(Kind(), cfg_.task, [this](int slot) -> EpisodeSteps& { return PieceOf(slot); }));
+    if (!state_.rollout.is_null())
+      persistent_->Load(state_.rollout, [this](const Json& j) { return SpecFromJson(j); });
+    return *persistent_;
+  }
+
+  // The piece of slot's current episode that this segment records.
+  EpisodeSteps& PieceOf(int slot) {
+    const int64_t serial = persistent_->serial(slot);
+    auto it = current_.find(slot);
+    if (it == current_.end() || pieces_[it->second].serial != serial) {
+      EpisodeSteps e;
+      e.slot = slot;
+      e.serial = serial;
+      e.record = persistent_->spec(slot).record;
+      pieces_.push_back(std::move(e));
+      current_[slot] = static_cast<int>(pieces_.size()) - 1;
+    }
+    return pieces_[current_[slot]];
+  }
+
+  // The critic at the cut of pieces `cut` (episodes that go on): one
+  // no-grad pass over each piece's last decision and the state it waits at.
+  std::vector<double> CutValues(const std::vector<int>& cut) {
+    if (cut.empty()) return {};
+    torch::NoGradGuard no_grad;
+    std::vector<int> slots;
+    std::vector<torch::Tensor> last, h;
+    std::vector<int64_t> prev, args;
+    std::vector<std::string> texts;
+    for (int p : cut) {
+      const EpisodeSteps& e = pieces_[p];
+      slots.push_back(e.slot);
+      last.push_back(e.feats.back());
+      h.push_back(e.h_last);
+      prev.push_back(e.prev.back());
+      prev.push_back(e.choice.back());  // the next decision's previous action / subgoal
+      args.push_back(e.argument);
+      texts.push_back(e.record->question.text);
+    }
+    const int64_t B = static_cast<int64_t>(cut.size());
+    const torch::Tensor feats =
+        torch::stack({torch::stack(last), persistent_->Features(slots)}, 1);  // [B, 2, F]
+    const torch::Tensor prev_t = torch::tensor(prev, torch::kLong).view({B, 2});
+    const torch::Tensor h0 = torch::stack(h).unsqueeze(0);
+    const nn::RecurrentOutput out =
+        model_ == RlModel::kSubPolicies
+            ? bundle_.subpolicies->task(cfg_.task)->Forward(feats, prev_t, torch::tensor(args, torch::kLong), h0)
+            : bundle_.master->Forward(MasterQuestions(texts), feats, prev_t, h0);
+    const torch::Tensor v = out.value.select(1, 1).contiguous();
+    return std::vector<double>(v.data_ptr<float>(), v.data_ptr<float>() + B);
+  }
+
+  // One segment of n decisions per environment and one update from it.
+  int64_t UpdateNStep() {
+    const uint64_t u = static_cast<uint64_t>(state_.updates);
+    torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
+    const auto ts = Clock::now();
+    agent::PersistentRollout& pr = Persistent();
+    pieces_.clear();
+    current_.clear();
+    module_->eval();
+    const int64_t steps0 = pr.env_steps();
+    const agent::FeatureStats f0 = fx_.stats();
+    const int n = model_ == RlModel::kSubPolicies ? cfg_.rollout_decisions : cfg_.master_rollout_decisions;
+    const std::vector<agent::PersistentRollout::Ended> ended = pr.Segment(n, Vqa());
+    const double rollout_s = Since(ts);
+    const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
+    const auto t1 = Clock::now();
+    const int64_t taken = pr.env_steps() - steps0;
+    std::map<int64_t, const task::Trace*> ended_trace;
+    for (const auto& e : ended) ended_trace[e.serial] = &e.trace;
+    std::map<int, std::vector<int>> by_slot;  // each slot's pieces, in order
+    for (int p = 0; p < static_cast<int>(pieces_.size()); ++p) by_slot[pieces_[p].slot].push_back(p);
+    std::vector<int> cut;
+    for (const auto& [slot, ps] : by_slot)
+      if (!ended_trace.count(pieces_[ps.back()].serial)) cut.push_back(ps.back());
+    const std::vector<double> cut_v = CutValues(cut);
+    std::map<int, double> bootstrap;
+    for (size_t k = 0; k < cut.size(); ++k) bootstrap[cut[k]] = cut_v[k];
+    std::vector<std::vector<double>> adv(pieces_.size()), ret(pieces_.size());
+    double reward_sum = 0;
+    for (const auto& [slot, ps] : by_slot) {
+      std::vector<double> r, v;
+      std::vector<bool> ends;
+      for (int p : ps) {
+        const EpisodeSteps& e = pieces_[p];
+        const auto it = ended_trace.find(e.serial);
+        const bool done = it != ended_trace.end();
+        const std::vector<double> pr_r = DecisionRewards(e, done ? *it->second : pr.trace(slot), done);
+        r.insert(r.end(), pr_r.begin(), pr_r.end());
+        v.insert(v.end(), e.value.begin(), e.value.end());
+        for (int d = 0; d < e.size(); ++d) ends.push_back(done && d + 1 == e.size());
+      }
+      const auto b = bootstrap.find(ps.back());
+      std::vector<double> ret_all;
+      const std::vector<double> a = task::SegmentGae(
+          r, v, ends, b == bootstrap.end() ? 0.0 : b->second, cfg_.gamma, cfg_.lambda, &ret_all);
+      size_t at = 0;
+      for (int p : ps) {
+        const size_t m = pieces_[p].size();
+        adv[p].assign(a.begin() + at, a.begin() + at + m);
+        ret[p].assign(ret_all.begin() + at, ret_all.begin() + at + m);
+        at += m;
+      }
+      for (double x : r) reward_sum += x;
+    }
+    int successes = 0;
+    for (const auto& e : ended) {
+      const bool ok = Success(e.trace);
+      successes += ok;
+      state_.curriculum.Record(ok, state_.env_steps);
+    }
+    Json h = Learn(pieces_, &adv, ret);
+    h["success"] = 100.0 * successes / std::max<size_t>(1, ended.size());
+    h["episodes_ended"] = ended.size();
+    h["mean_decision_reward"] = reward_sum / std::max<int64_t>(1, h["decisions"].get<int64_t>());
+    h["alpha"] = state_.curriculum.alpha();
+    state_.env_steps += taken;
+    ++state_.updates;
+    h["seconds"] = {{"total", Since(ts)}, {"rollout", rollout_s}, {"features", feature_s},
+                    {"learn", Since(t1)}};
+    h["update"] = state_.updates;
+    h["env_steps"] = state_.env_steps;
+    state_.history.push_back(h);
+    return taken;
+  }
+
+ public:
+  // Before a checkpoint: the environments in flight go into the run state.
+  void SaveRollout() {
+    if (persistent_)
+      state_.rollout = persistent_->Save([this](const agent::EpisodeSpec& sp) { return SpecToJson(sp); });
+  }
+
+ private:
   // PACMAN by REINFORCE as EQA's code: returns with gamma over the actions,
   // advantage against a moving average of episode reward, planner and
   // controller losses each averaged over their own decisions.
@@ -748,6 +985,10 @@ class Trainer {
   std::vector<std::pair<const eqa::QuestionRecord*, int>> train_steps_;
   std::vector<agent::EpisodeSpec> val_suitable_, val_expert_, val_eqa_;
   RunState state_;
+  // n-step rollouts: the environments, and this segment's decisions.
+  std::unique_ptr<agent::PersistentRollout> persistent_;
+  std::vector<EpisodeSteps> pieces_;
+  std::map<int, int> current_;  // slot -> its piece in pieces_
 };
 
 std::string KindOf(RlModel m) {
@@ -771,8 +1012,9 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
     // A run resumed under other settings would mix two experiments.
     const Json was = c.state.value("rl_config", Json::object());
-    for (const char* key : {"task", "episodes_per_update", "seed"})
-      if (was.value(key, Json()) != RlConfigToJson(cfg)[key])
+    for (const char* key : {"task", "episodes_per_update", "seed", "rollout", "rollout_decisions",
+                            "master_rollout_decisions", "warm_start"})
+      if (was.contains(key) && was.value(key, Json()) != RlConfigToJson(cfg)[key])
         ThrowInputError(last, std::string("state.rl_config.") + key,
                         "was " + was.value(key, Json()).dump() + " when this run started, now " +
                             RlConfigToJson(cfg)[key].dump() + " (pass --fresh to start over)");
@@ -786,6 +1028,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   }
   const Json inputs = {{"init", in.init}, {"subpolicies", in.subpolicies}, {"vqa", in.vqa}};
   auto save = [&](const std::string& path) {
+    tr.SaveRollout();
     nn::Checkpoint c;
     c.kind = kind;
     c.config = tr.CheckpointConfig();

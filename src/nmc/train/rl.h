@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "nmc/agent/agent.h"
 #include "nmc/core/json_util.h"
 #include "nmc/core/settings.h"
 #include "nmc/eqa/dataset.h"
@@ -33,13 +34,25 @@
 namespace nmc::train {
 
 enum class RlModel : int { kSubPolicies = 0, kMaster, kPacman };
+// How an update's experience is gathered (docs/training.md, "Rollouts").
+enum class RlRollout : int {
+  kEpisodes = 0,  // a batch of complete episodes per update
+  kNStep,         // n-step segments over persistent environments (PACMAN: episodes)
+};
+const EnumNames<RlRollout>& RlRolloutNames();  // "episodes", "n-step"
 const EnumNames<RlModel>& RlModelNames();  // "subpolicies", "master", "pacman"
 const char* RlModelName(RlModel m);
 
 struct RlConfig {
   expert::Task task = expert::Task::kFindObject;  // sub-policies: the task trained
   int64_t env_steps = 60000;    // training budget in environment steps (actions, stops included)
-  int episodes_per_update = 64; // complete episodes per update (one batched rollout)
+  int episodes_per_update = 64; // episodes per update; n-step: environments stepped together
+  RlRollout rollout = RlRollout::kEpisodes;
+  int rollout_decisions = 16;        // n-step: sub-policy decisions per environment and update
+  int master_rollout_decisions = 2;  // n-step: master decisions per environment and update
+  // How the master's and PACMAN's states are warmed before the spawn
+  // (agent::WarmStart); evaluation uses the same.
+  agent::WarmStart warm_start = agent::WarmStart::kSymmetric;
   double gamma = 0.99;          // discount (the usual value)
   double lambda = 0.95;         // GAE lambda
   double lr = 3e-4;             // Adam; under BC's 1e-3 (1e-4 learnt slower on small)

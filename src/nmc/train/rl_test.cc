@@ -79,13 +79,25 @@ RlConfig CorridorConfig() {
   return c;
 }
 
-TEST(RlTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
+class RlRolloutTest : public ::testing::TestWithParam<RlRollout> {};
+std::string RolloutTestName(const ::testing::TestParamInfo<RlRollout>& info) {
+  return info.param == RlRollout::kNStep ? "NStep" : "Episodes";
+}
+
+// Both rollouts: complete episodes, and n-step segments (4 decisions of
+// 32 environments per update) over persistent environments. (With 16
+// decisions a segment, 58 updates in the budget, n-step fell short of the
+// margin: 4 gives about as many decisions per update as complete episodes
+// of this corridor, 8 missed it by one success.)
+TEST_P(RlRolloutTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
   torch::manual_seed(3);
   const eqa::Dataset d = CorridorDataset(6);
   nn::MultitaskCnn cnn = CalibratedCnn(d);
   RlConfig c = CorridorConfig();
+  c.rollout = GetParam();
+  c.rollout_decisions = 4;
   c.env_steps = 30000;  // about 20 s (20,000 left it one success short of the margin on some CPUs)
-  const std::string out = Scratch("scratch") + "/sub.ckpt";
+  const std::string out = Scratch(std::string("scratch_") + RlRolloutNames().Name(GetParam())) + "/sub.ckpt";
   const RlReport r = TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
   EXPECT_GE(r.env_steps, c.env_steps);
   int episodes = 0;
@@ -96,8 +108,14 @@ TEST(RlTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
   EXPECT_GE(rl, 2 * rnd + 4);
   EXPECT_TRUE(std::filesystem::exists(out + ".history.json"));
 }
+INSTANTIATE_TEST_SUITE_P(Rollouts, RlRolloutTest,
+                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep), RolloutTestName);
 
-TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
+using RlResumeTest = RlRolloutTest;
+
+// Complete episodes and n-step rollouts (whose environments in flight
+// are saved with the checkpoint and go on after the resume).
+TEST_P(RlResumeTest, ResumeEqualsAnUninterruptedRun) {
   torch::manual_seed(4);
   const eqa::Dataset d = CorridorDataset(3);
   nn::MultitaskCnn cnn = CalibratedCnn(d);
@@ -105,7 +123,9 @@ TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
   c.threads = 1;
   c.episodes_per_update = 8;
   c.checkpoint_every = 1;
-  const std::string dir = Scratch("resume");
+  c.rollout = GetParam();
+  c.rollout_decisions = 7;
+  const std::string dir = Scratch(std::string("resume_") + RlRolloutNames().Name(GetParam()));
   c.env_steps = 1200;
   TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, dir + "/whole.ckpt", false, false);
   c.env_steps = 500;  // "killed" here ...
@@ -121,8 +141,17 @@ TEST(RlTest, ResumeEqualsAnUninterruptedRun) {
   const Json ha = nn::ReadCheckpointHeader(dir + "/whole.ckpt").state["rl"];
   const Json hb = nn::ReadCheckpointHeader(dir + "/part.ckpt").state["rl"];
   EXPECT_EQ(ha["env_steps"], hb["env_steps"]);
+  EXPECT_EQ(ha["updates"], hb["updates"]);
   EXPECT_EQ(ha["curriculum"]["alpha"], hb["curriculum"]["alpha"]);
+  EXPECT_EQ(ha.contains("rollout"), GetParam() == RlRollout::kNStep);
+  if (GetParam() == RlRollout::kNStep) {
+    EXPECT_EQ(ha["rollout"], hb["rollout"]) << "the environments in flight";
+    // Updates of 8 environments x 7 decisions.
+    for (const Json& u : ha["history"]) EXPECT_EQ(u["decisions"], 56) << u.dump();
+  }
 }
+INSTANTIATE_TEST_SUITE_P(Rollouts, RlResumeTest,
+                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep), RolloutTestName);
 
 // Accuracy and the share of episodes it ended by answering (fractions),
 // and the mean d_delta of `master` on ideal sub-policies from every T-k
