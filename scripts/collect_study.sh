@@ -51,6 +51,10 @@ for seed in 2 3 4 5 6 7 8 9; do
     --b "PACMAN (BC+REINFORCE) seed $seed" --json "$tmp/eval/compare_seed$seed.json" \
     > "$tmp/eval/compare_seed$seed.txt"
 done
+# Every RL run's budget (env steps, updates), rate and rollout, and Table 1's
+# T-50 breakdown of where episodes end and how their subgoal calls end.
+python3 scripts/rl_runs_table.py "$study/rl" > "$tmp/rl_runs.md"
+python3 scripts/call_breakdown.py "$study/eval/table1.json" --k 50 > "$tmp/eval/call_breakdown.md"
 "$nmc" report "$study" --out "$tmp/report" --title "${TITLE:-NMC study (paper preset)}" > /dev/null
 
 rm -rf "$dest.old"

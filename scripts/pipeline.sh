@@ -31,7 +31,9 @@ bc_sets=()
 [ -z "${BC_EPOCHS:-}" ] || bc_sets=(--set "epochs=$BC_EPOCHS")
 rl_steps="${RL_STEPS:-200000}"              # per sub-policy run
 master_rl_steps="${MASTER_RL_STEPS:-150000}"
-pacman_rl_steps="${PACMAN_RL_STEPS:-150000}"
+# PACMAN's REINFORCE gets NMC's whole RL budget: the three chained
+# sub-policy runs plus the master's (docs/training.md, "Equal RL budgets").
+pacman_rl_steps="${PACMAN_RL_STEPS:-$(( 3 * rl_steps + master_rl_steps ))}"
 rl_seeds="${RL_SEEDS:-3}"                   # runs of the master's and PACMAN's RL
 sub_rl_seeds="${SUB_RL_SEEDS:-$rl_seeds}"   # runs per Fig. 3 curve (sub-policies)
 

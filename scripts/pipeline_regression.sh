@@ -22,6 +22,9 @@ export OMP_WAIT_POLICY=PASSIVE
 echo "pipeline_regression: tiny pipeline in $work/tiny (${NMC:-build/release/apps/nmc/nmc})"
 scripts/pipeline.sh tiny "$work/tiny" > "$work/pipeline.log" 2>&1 ||
   { tail -30 "$work/pipeline.log"; echo "pipeline_regression: the pipeline failed" >&2; exit 1; }
+# The study's analysis scripts run on what the pipeline wrote.
+python3 scripts/call_breakdown.py "$work/tiny/eval/table1.json" "NMC (BC+A3C)" > "$work/breakdown.md"
+python3 scripts/rl_runs_table.py "$work/tiny/rl" > "$work/rl_runs.md"
 if [ "${1:-}" = "--record" ]; then
   mkdir -p "$(dirname "$record")"
   scripts/pipeline_digest.py record "$work/tiny" > "$record.tmp"

@@ -59,3 +59,44 @@ def test_answer_gap_refuses_a_file_that_is_not_table1(tmp_path):
     out = _run(str(path))
     assert out.returncode != 0
     assert str(path) in out.stderr
+
+
+CALL_BREAKDOWN = os.path.join(ROOT, "scripts", "call_breakdown.py")
+
+
+def test_call_breakdown_counts_episode_ends_and_call_outcomes(tmp_path):
+    # 5 T-50 episodes: cap never in the room; cap after entering it; an
+    # answer outside; two answers inside (one right); 4 find-object calls
+    # (2 success, 1 elsewhere, 1 cap) and one exit-room call (success).
+    calls = {
+        "calls": [[["find-object", 3, 50, "cap"]],
+                  [["exit-room", 0, 10, "success"], ["find-object", 3, 40, "elsewhere"]],
+                  [],
+                  [["find-object", 3, 20, "success"]],
+                  [["find-object", 3, 10, "success"]]],
+        "end": ["cap", "cap", "answer", "answer", "answer"],
+        "answer": ["red", "red", "blue", "red", "green"],
+    }
+    episodes = {"correct": [0, 0, 0, 1, 0], "r_T": [0, 0, 0, 1, 1], "r_e": [0, 1, 0, 1, 1],
+                "calls": calls}
+    path = _table(tmp_path, {"NMC": {"T-50": {"episodes": episodes}}})
+    out = subprocess.run([sys.executable, CALL_BREAKDOWN, path, "NMC"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    rows = [l for l in out.stdout.splitlines() if l.startswith("| NMC |")]
+    ends = [c.strip() for c in rows[0].strip("|").split("|")]
+    assert ends[1] == "5"
+    assert ends[2].endswith("(1)") and ends[2].startswith("20.0 ")  # cap, never in the room
+    assert ends[3].endswith("(1)")  # cap after entering
+    assert ends[4].endswith("(1)")  # answer outside
+    assert ends[5].startswith("40.0 ") and ends[5].endswith("(2)")  # answer inside
+    assert ends[6].startswith("50.0 ") and ends[6].endswith("(1)")  # 1 of 2 right
+    fo = [c.strip() for c in rows[2].strip("|").split("|")]  # exit-room first, then find-object
+    assert fo[1] == "find-object" and fo[2] == "4"
+    assert fo[3].startswith("50.0 ") and fo[4].startswith("25.0 ") and fo[5].startswith("25.0 ")
+    assert fo[6] == "30.0"
+
+
+def test_call_breakdown_says_when_a_table_has_no_calls(tmp_path):
+    path = _table(tmp_path, {"NMC": {"T-50": {"episodes": {"correct": [1], "r_T": [1], "r_e": [1]}}}})
+    out = subprocess.run([sys.executable, CALL_BREAKDOWN, path], capture_output=True, text=True)
+    assert out.returncode != 0 and "no subgoal calls" in out.stderr

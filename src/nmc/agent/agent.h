@@ -51,7 +51,7 @@ struct ExecutorConfig {
   int max_actions = 100;         // per episode (EQA: 100)
   int subgoal_max_actions = 50;  // a sub-policy's cap before the master decides again
   int max_master_steps = 30;     // master decisions per episode
-  WarmStart warm_start = WarmStart::kSymmetric;  // see WarmStart
+  WarmStart warm_start = WarmStart::kPreviousStep;  // see WarmStart
   // Sample the top-level policy (NMC's master, a sub-policy in sub-policy
   // episodes, PACMAN's planner and controller) instead of argmax.
   bool sample = false;

@@ -141,7 +141,12 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   for (const EpisodeSpec& s : agent::EqaEpisodes(d, eqa::Split::kTest, *run->worlds))
     if (s.k == config.k) run->specs.push_back(s);
   agent::FeatureExtractor fx(cnn, config.threads);
-  const agent::ExecutorConfig ec;
+  // The protocol the shipped models were evaluated under (their Table 1's
+  // executor settings), so that the demo shows what that table measured.
+  agent::ExecutorConfig ec;
+  if (models.manifest.contains("table1") && models.manifest["table1"].contains("executor"))
+    ec = agent::ExecutorConfigFromJson(
+        JsonReader(models.manifest["table1"]["executor"], models.dir + "/manifest.json", "table1.executor"));
   for (const DemoAgent& a : agents) {
     const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints);
     run->traces.push_back(agent::RunEpisodes(loaded, run->specs, &vqa, &fx, ec, false));

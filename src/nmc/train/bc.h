@@ -33,8 +33,9 @@ struct BcConfig {
   uint64_t seed = 1;
   // Master: extra decision points inside each plan step (labelled with the
   // step's own subgoal; agent::MasterMidStepSequences) for the previous-step
-  // warm start; 0: boundaries only, as the paper.
-  int master_mid_step_points = 0;
+  // warm start (the default protocol; docs/evaluation.md); 0: boundaries
+  // only, as the paper.
+  int master_mid_step_points = 2;
 };
 const FieldTable<BcConfig>& BcConfigFields();
 Json BcConfigToJson(const BcConfig& c);

@@ -52,7 +52,7 @@ struct RlConfig {
   int master_rollout_decisions = 2;  // n-step: master decisions per environment and update
   // How the master's and PACMAN's states are warmed before the spawn
   // (agent::WarmStart); evaluation uses the same.
-  agent::WarmStart warm_start = agent::WarmStart::kSymmetric;
+  agent::WarmStart warm_start = agent::WarmStart::kPreviousStep;
   double gamma = 0.99;          // discount (the usual value)
   double lambda = 0.95;         // GAE lambda
   double lr = 3e-4;             // Adam; under BC's 1e-3 (1e-4 learnt slower on small)
