@@ -29,7 +29,10 @@ if(NMC_BUILD_TESTS)
   # The layers (docs/architecture.md): no file includes a module above its
   # own; train/ and eval/ never include each other.
   add_test(NAME layers COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
-  set_tests_properties(layers PROPERTIES LABELS unit)
+  # Committed results come from an ancestor of HEAD, or their README says why
+  # they are older than the code.
+  add_test(NAME results.provenance COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_results.py ${PROJECT_SOURCE_DIR})
+  set_tests_properties(layers results.provenance PROPERTIES LABELS unit)
   # The docs' settings tables are the field tables' (nmc settings docs).
   add_test(NAME docs.settings COMMAND $<TARGET_FILE:nmc> settings docs --dir ${PROJECT_SOURCE_DIR}/docs --check)
   set_tests_properties(docs.settings PROPERTIES LABELS unit)

@@ -100,3 +100,54 @@ def test_call_breakdown_says_when_a_table_has_no_calls(tmp_path):
     path = _table(tmp_path, {"NMC": {"T-50": {"episodes": {"correct": [1], "r_T": [1], "r_e": [1]}}}})
     out = subprocess.run([sys.executable, CALL_BREAKDOWN, path], capture_output=True, text=True)
     assert out.returncode != 0 and "no subgoal calls" in out.stderr
+
+
+CHECK_RESULTS = os.path.join(ROOT, "scripts", "check_results.py")
+
+
+def _git_repo(tmp_path):
+    def git(*args):
+        subprocess.run(["git", "-C", str(tmp_path), *args], check=True, capture_output=True)
+    git("init", "-q")
+    git("config", "user.email", "t@t")
+    git("config", "user.name", "t")
+    (tmp_path / "f").write_text("1")
+    git("add", "f")
+    git("commit", "-qm", "first")
+    head = subprocess.run(["git", "-C", str(tmp_path), "rev-parse", "HEAD"], capture_output=True,
+                          text=True).stdout.strip()
+    return head
+
+
+def _result(tmp_path, name, commit, current, readme=""):
+    d = tmp_path / "results" / name
+    d.mkdir(parents=True)
+    (d / "PROVENANCE.json").write_text(json.dumps({"commit": commit, "current": current}))
+    if readme:
+        (d / "README.md").write_text(readme)
+
+
+def _check(tmp_path):
+    return subprocess.run([sys.executable, CHECK_RESULTS, str(tmp_path)], capture_output=True, text=True)
+
+
+def test_check_results_accepts_ancestors_and_results_that_say_they_are_older(tmp_path):
+    head = _git_repo(tmp_path)
+    _result(tmp_path, "a", head, True)
+    _result(tmp_path, "b", head, False, "# b\n\n> Older than the code: made before the fix.\n")
+    out = _check(tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert "2 committed results" in out.stdout
+
+
+def test_check_results_refuses_unknown_commits_and_silent_old_results(tmp_path):
+    head = _git_repo(tmp_path)
+    _result(tmp_path, "a", "0123456789abcdef0123456789abcdef01234567", True)
+    _result(tmp_path, "b", head, False, "# b\n\nNo word about its age.\n")
+    (tmp_path / "results" / "c").mkdir()
+    (tmp_path / "results" / "c" / "README.md").write_text("# c\n")
+    out = _check(tmp_path)
+    assert out.returncode != 0
+    assert "results/a/PROVENANCE.json: commit 0123456789" in out.stderr
+    assert "results/b: PROVENANCE.json says it is not current" in out.stderr
+    assert "results/c: no PROVENANCE.json" in out.stderr

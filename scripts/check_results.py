@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""Committed results match the code, or say why not (ctest results.provenance).
+
+    scripts/check_results.py [REPO]
+
+Every results/<dir>/ (one level down too: results/small/rollouts/) that
+holds a PROVENANCE.json is checked:
+
+- "commit": the commit whose code made the result must be an ancestor of
+  HEAD (or HEAD itself): a result from a commit not in this history cannot
+  be remade from it;
+- "current": true claims that the code and the pipeline settings that made
+  it still give it. When false, the README.md beside it must say so in a
+  line starting "> Older than the code:" with the reason, so that a reader
+  knows which figures predate which change (summary.md serves where there
+  is no README.md).
+
+Also fails when a results directory with a README.md has no PROVENANCE.json
+(results/regression/ is the refactoring guard's record and is exempt).
+Without git (an exported tree) or in a shallow clone the ancestry check is
+skipped with a note.
+"""
+import json
+import os
+import subprocess
+import sys
+
+
+def git(repo, *args):
+    return subprocess.run(["git", "-C", repo, *args], capture_output=True, text=True)
+
+
+def main(argv):
+    repo = os.path.abspath(argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
+    results = os.path.join(repo, "results")
+    have_git = git(repo, "rev-parse", "HEAD").returncode == 0
+    if not have_git:
+        print("check_results: not a git checkout; commit ancestry not checked")
+    elif git(repo, "rev-parse", "--is-shallow-repository").stdout.strip() == "true":
+        have_git = False  # a shallow clone lacks the older commits
+        print("check_results: a shallow clone; commit ancestry not checked")
+    dirs = []
+    for name in sorted(os.listdir(results)):
+        d = os.path.join(results, name)
+        if not os.path.isdir(d) or name == "regression":
+            continue
+        dirs.append(d)
+        dirs += [os.path.join(d, s) for s in sorted(os.listdir(d))
+                 if os.path.isdir(os.path.join(d, s)) and
+                 os.path.exists(os.path.join(d, s, "README.md"))]
+    problems, checked = [], 0
+    for d in dirs:
+        rel = os.path.relpath(d, repo)
+        prov = os.path.join(d, "PROVENANCE.json")
+        if not os.path.exists(prov):
+            if os.path.exists(os.path.join(d, "README.md")) or os.path.basename(os.path.dirname(d)) == "results":
+                problems.append(f"{rel}: no PROVENANCE.json (commit, current)")
+            continue
+        try:
+            with open(prov) as f:
+                p = json.load(f)
+            commit, current = p["commit"], p["current"]
+        except (OSError, ValueError, KeyError) as e:
+            problems.append(f"{rel}/PROVENANCE.json: needs \"commit\" and \"current\" ({e})")
+            continue
+        if not isinstance(current, bool):
+            problems.append(f"{rel}/PROVENANCE.json: field 'current' must be true or false")
+            continue
+        checked += 1
+        if have_git:
+            if git(repo, "cat-file", "-e", f"{commit}^{{commit}}").returncode != 0:
+                problems.append(f"{rel}/PROVENANCE.json: commit {commit} is not in this repository")
+            elif git(repo, "merge-base", "--is-ancestor", commit, "HEAD").returncode != 0:
+                problems.append(f"{rel}/PROVENANCE.json: commit {commit} is not an ancestor of HEAD")
+        if not current:
+            text = ""
+            for doc in ("README.md", "summary.md"):
+                if os.path.exists(os.path.join(d, doc)):
+                    text += open(os.path.join(d, doc)).read()
+            if not any(l.startswith("> Older than the code:") for l in text.splitlines()):
+                problems.append(f"{rel}: PROVENANCE.json says it is not current, and README.md has no "
+                                "'> Older than the code:' line (README.md or summary.md) saying why")
+    for p in problems:
+        print(f"check_results: {p}", file=sys.stderr)
+    if problems:
+        sys.exit(1)
+    print(f"check_results: {checked} committed results, each from an ancestor of HEAD or saying why not")
+
+
+if __name__ == "__main__":
+    main(sys.argv)
