@@ -35,6 +35,9 @@ master_rl_steps="${MASTER_RL_STEPS:-150000}"
 # sub-policy runs plus the master's (docs/training.md, "Equal RL budgets").
 pacman_rl_steps="${PACMAN_RL_STEPS:-$(( 3 * rl_steps + master_rl_steps ))}"
 rl_seeds="${RL_SEEDS:-3}"                   # runs of the master's and PACMAN's RL
+# The master's runs: 8 episodes an update (a master episode is ~70 env steps
+# on small, so 64 an update gave 43 updates in 150k steps; docs/training.md).
+master_sets="${MASTER_SETS:-episodes_per_update=8}"
 sub_rl_seeds="${SUB_RL_SEEDS:-$rl_seeds}"   # runs per Fig. 3 curve (sub-policies)
 
 data="$out/data"
@@ -88,7 +91,7 @@ for seed in $(seq 1 "$rl_seeds"); do
   [ "$seed" -eq 1 ] || suffix="_s$seed"
   $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
     --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
-    --set "env_steps=$master_rl_steps" "seed=$seed"
+    --set "env_steps=$master_rl_steps" "seed=$seed" $master_sets
   $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
     --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed"
 done
