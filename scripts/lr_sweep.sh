@@ -10,6 +10,7 @@
 # and the rate each agent keeps. Resumable: a finished run returns at once.
 #   MASTER_LRS="1e-4 3e-4 1e-3" PACMAN_LRS="1e-5 1e-4 1e-3"
 #   MASTER_RL_STEPS=150000 PACMAN_RL_STEPS=(3 x RL_STEPS + MASTER_RL_STEPS)
+#   MASTER_SETS="episodes_per_update=8" (as scripts/pipeline.sh runs the master)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 [ $# -eq 2 ] || { echo "usage: scripts/lr_sweep.sh PIPELINE_OUT SWEEP_OUT" >&2; exit 2; }
@@ -28,7 +29,8 @@ common=(--data "$in/data" --cnn "$in/cnn.ckpt" --vqa "$in/vqa.ckpt")
 for lr in ${MASTER_LRS:-1e-4 3e-4 1e-3}; do
   echo "=== lr_sweep: master lr=$lr ($master_steps env steps) ==="
   $nmc train rl "${common[@]}" --model master --init "$in/master.ckpt" --subpolicies "$subs" \
-    --out "$out/master_lr$lr.ckpt" --set "env_steps=$master_steps" "lr=$lr" seed=1 ${MASTER_SETS:-}
+    --out "$out/master_lr$lr.ckpt" --set "env_steps=$master_steps" "lr=$lr" seed=1 \
+    ${MASTER_SETS:-episodes_per_update=8}
 done
 for lr in ${PACMAN_LRS:-1e-5 1e-4 1e-3}; do
   echo "=== lr_sweep: PACMAN lr=$lr ($pacman_steps env steps) ==="

@@ -36,8 +36,12 @@ master_rl_steps="${MASTER_RL_STEPS:-150000}"
 pacman_rl_steps="${PACMAN_RL_STEPS:-$(( 3 * rl_steps + master_rl_steps ))}"
 rl_seeds="${RL_SEEDS:-3}"                   # runs of the master's and PACMAN's RL
 # The master's runs: 8 episodes an update (a master episode is ~70 env steps
-# on small, so 64 an update gave 43 updates in 150k steps; docs/training.md).
-master_sets="${MASTER_SETS:-episodes_per_update=8}"
+# on small, so 64 an update gave 43 updates in 150k steps; docs/training.md)
+# and the learning rates the validation sweep kept (results/small/sweep/):
+# the master 1e-4 (sub-policies keep 3e-4), PACMAN 1e-4 (EQA's 1e-5 barely
+# moved it).
+master_sets="${MASTER_SETS:-episodes_per_update=8 lr=1e-4}"
+pacman_sets="${PACMAN_SETS:-pacman_lr=1e-4}"
 sub_rl_seeds="${SUB_RL_SEEDS:-$rl_seeds}"   # runs per Fig. 3 curve (sub-policies)
 
 data="$out/data"
@@ -93,7 +97,8 @@ for seed in $(seq 1 "$rl_seeds"); do
     --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
     --set "env_steps=$master_rl_steps" "seed=$seed" $master_sets
   $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
-    --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed"
+    --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed" \
+    $pacman_sets
 done
 
 step "evaluation"
