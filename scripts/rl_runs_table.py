@@ -31,7 +31,6 @@ def main(argv):
     tasks = ("exit-room", "find-room", "find-object")
     print("| run | model | seed | lr | rollout | env steps | updates | val start | val end |")
     print("|---|---|---|---|---|---|---|---|---|")
-    total = {}
     for path in paths:
         try:
             with open(path) as f:

@@ -193,9 +193,6 @@ class Rollout {
     task::SubgoalEpisode sub_task;  // sub-policy episodes
     task::EqaEpisode eqa_task;      // EQA episodes
   };
-  // Sets up eps_[i] for `spec` at its spawn.
-  void Begin(int i, const EpisodeSpec* spec, uint64_t seed);
-
   std::vector<Episode> eps_;
   int offset_;  // index of eps_[0] in RunEpisodes' specs
   int64_t env_steps_ = 0;

@@ -55,10 +55,10 @@ Rollout::Rollout(const std::vector<const EpisodeSpec*>& specs, int offset,
     : eps_(specs.size()), offset_(offset), fx_(features), cfg_(config), hook_(hook) {
   agent_ = agent;
   for (size_t i = 0; i < specs.size(); ++i)
-    Begin(static_cast<int>(i), specs[i], DeriveSeed(config.seed, static_cast<uint64_t>(offset + i)));
+    Reset(static_cast<int>(i), specs[i], DeriveSeed(config.seed, static_cast<uint64_t>(offset + i)));
 }
 
-void Rollout::Begin(int i, const EpisodeSpec* spec, uint64_t seed) {
+void Rollout::Reset(int i, const EpisodeSpec* spec, uint64_t seed) {
   Episode& e = eps_[i];
   e = Episode();
   const EpisodeSpec& s = *spec;
@@ -86,8 +86,6 @@ void Rollout::Begin(int i, const EpisodeSpec* spec, uint64_t seed) {
   }
 }
 
-void Rollout::Reset(int i, const EpisodeSpec* spec, uint64_t seed) { Begin(i, spec, seed); }
-
 Json Rollout::SaveEpisode(int i) const {
   const Episode& e = eps_[i];
   NMC_CHECK_MSG(!e.done, "episode " << i << " is done: only episodes in flight are saved");
@@ -99,7 +97,7 @@ Json Rollout::SaveEpisode(int i) const {
 
 void Rollout::LoadEpisode(int i, const EpisodeSpec* spec, const Json& saved) {
   const JsonReader r(saved, "persistent rollout episode " + std::to_string(i));
-  Begin(i, spec, 0);
+  Reset(i, spec, 0);  // the random stream is restored below
   Episode& e = eps_[i];
   for (int a : r.Field("actions").json().get<std::vector<int>>()) {
     NMC_CHECK_MSG(!(e.spec->subgoal >= 0 ? e.sub_task.done() : e.eqa_task.done()),
@@ -363,8 +361,6 @@ std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, 
     for (int i = 0; i < slots(); ++i) {
       first.push_back(next_(i, next_serial_));
       serial_[i] = next_serial_++;
-      // An empty first spec still needs a placeholder episode: the first
-      // real one stands in, done at once.
       NMC_CHECK_MSG(first.back().record, "a persistent rollout's first episodes must exist");
     }
     Begin(std::move(first));

@@ -64,7 +64,7 @@ class NmcAgent : public Agent {
     e.master_steps = j.Int32("master_steps");
     SetRow(&hs_, i, saved.at("hs"));
     if (!r.subgoal_episode(i)) {
-      EncodeMasterQuestions(r, {i});
+      NMC_CHECK_MSG(q_.defined(), "LoadEpisode before Init");
       SetRow(&hm_, i, saved.at("hm"));
       SetRow(&q_, i, saved.at("q"));
     }
@@ -103,10 +103,7 @@ class NmcAgent : public Agent {
   // `rows` of `r`, allocated on first use.
   void EncodeMasterQuestions(Rollout& r, const std::vector<int64_t>& rows) {
     NMC_CHECK_MSG(p_.master, "NMC needs a master policy");
-    if (!hm_.defined()) {
-      hm_ = torch::zeros({r.size(), p_.master->config().hidden});
-      q_ = torch::Tensor();
-    }
+    if (!hm_.defined()) hm_ = torch::zeros({r.size(), p_.master->config().hidden});
     std::vector<std::string> texts;
     for (int64_t i : rows) texts.push_back(r.spec(static_cast<int>(i)).record->question.text);
     torch::Tensor tok, len;

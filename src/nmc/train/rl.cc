@@ -443,7 +443,7 @@ class Trainer {
         Agent(), specs, Vqa(), &fx_, ec, false,
         Recorder(Kind(), cfg_.task, [&](int ep) -> EpisodeSteps& { return steps[ep]; }));
     const double rollout_s = Since(t0);
-    const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
+    const double feature_s = FeatureSeconds(f0);
     const auto t1 = Clock::now();
     int64_t taken = 0;
     for (const task::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
@@ -452,14 +452,26 @@ class Trainer {
     // the policy that sampled them.
     Json h = model_ == RlModel::kPacman ? PacmanUpdate(specs, traces, steps)
                                         : ActorCriticUpdate(specs, traces, steps);
+    return EndUpdate(std::move(h), taken,
+                     {{"total", Since(ts)}, {"spawns", spawn_s}, {"rollout", rollout_s},
+                      {"features", feature_s}, {"learn", Since(t1)}});
+  }
+
+  // Counts an update's env steps and appends its history entry.
+  int64_t EndUpdate(Json h, int64_t taken, Json seconds) {
     state_.env_steps += taken;
     ++state_.updates;
-    h["seconds"] = {{"total", Since(ts)}, {"spawns", spawn_s}, {"rollout", rollout_s}, {"features", feature_s},
-                    {"learn", Since(t1)}};
+    h["seconds"] = std::move(seconds);
     h["update"] = state_.updates;
     h["env_steps"] = state_.env_steps;
-    state_.history.push_back(h);
+    state_.history.push_back(std::move(h));
     return taken;
+  }
+
+  // Render and CNN seconds of the feature pipeline since `f0`.
+  double FeatureSeconds(const agent::FeatureStats& f0) const {
+    const agent::FeatureStats f = fx_.stats();
+    return f.render_s + f.cnn_s - f0.render_s - f0.cnn_s;
   }
 
   // Success (sub-policies) or accuracy (master, PACMAN) on validation with
@@ -812,7 +824,7 @@ class Trainer {
     const int n = model_ == RlModel::kSubPolicies ? cfg_.rollout_decisions : cfg_.master_rollout_decisions;
     const std::vector<agent::PersistentRollout::Ended> ended = pr.Segment(n, Vqa());
     const double rollout_s = Since(ts);
-    const double feature_s = fx_.stats().render_s + fx_.stats().cnn_s - f0.render_s - f0.cnn_s;
+    const double feature_s = FeatureSeconds(f0);
     const auto t1 = Clock::now();
     const int64_t taken = pr.env_steps() - steps0;
     std::map<int64_t, const task::Trace*> ended_trace;
@@ -863,14 +875,9 @@ class Trainer {
     h["episodes_ended"] = ended.size();
     h["mean_decision_reward"] = reward_sum / std::max<int64_t>(1, h["decisions"].get<int64_t>());
     h["alpha"] = state_.curriculum.alpha();
-    state_.env_steps += taken;
-    ++state_.updates;
-    h["seconds"] = {{"total", Since(ts)}, {"rollout", rollout_s}, {"features", feature_s},
-                    {"learn", Since(t1)}};
-    h["update"] = state_.updates;
-    h["env_steps"] = state_.env_steps;
-    state_.history.push_back(h);
-    return taken;
+    return EndUpdate(std::move(h), taken,
+                     {{"total", Since(ts)}, {"rollout", rollout_s}, {"features", feature_s},
+                      {"learn", Since(t1)}});
   }
 
  public:
