@@ -16,9 +16,11 @@ foreach(file dataset questions plans vocab)
   target_compile_definitions(fuzz_${file}_json PRIVATE NMC_FUZZ_FILE="${file}.json")
 endforeach()
 nmc_fuzz_target(fuzz_paths_bin paths_fuzz.cc)
-# The trace reader is in the LibTorch-free library (task/); the CLI's --set
-# parser is compiled in directly.
-nmc_fuzz_target(fuzz_trace trace_fuzz.cc)
+# The trace reader and Table 1's rows are in the LibTorch-free library
+# (task/); the episode drawer (eval/, whose other files use LibTorch) and
+# the CLI's --set parser are compiled in directly.
+nmc_fuzz_target(fuzz_trace trace_fuzz.cc ${PROJECT_SOURCE_DIR}/src/nmc/eval/episode_render.cc)
+nmc_fuzz_target(fuzz_table table_fuzz.cc)
 nmc_fuzz_target(fuzz_config config_fuzz.cc ${PROJECT_SOURCE_DIR}/apps/nmc/common.cc)
 target_link_libraries(fuzz_config PRIVATE CLI11::CLI11)
 nmc_fuzz_target(fuzz_checkpoint checkpoint_fuzz.cc

@@ -1,6 +1,11 @@
-// Fuzzes the trace reader (task::ParseTraces, what LoadTraces reads).
+// Fuzzes the trace reader (task::ParseTraces, what LoadTraces reads) and
+// what uses a trace after it: drawing it (eval::RenderEpisode: its map and
+// first-person frames from its poses) in a small house, so that the pose
+// checks are reached, not only the parser.
 #include "fuzz/fuzz_common.h"
 #include "nmc/core/json_util.h"
+#include "nmc/eval/episode_render.h"
+#include "nmc/sim/test_houses.h"
 #include "nmc/task/trace.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
@@ -34,6 +39,14 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
-  nmc::fuzz::ExpectOnlyInputErrors([&] { nmc::task::ParseTraces(text, "fuzz"); });
+  static const nmc::sim::House house = nmc::sim::testing::TwoRooms();
+  static const std::string out = nmc::fuzz::Scratch() + "/episode";
+  nmc::fuzz::ExpectOnlyInputErrors([&] {
+    const std::vector<nmc::task::Trace> traces = nmc::task::ParseTraces(text, "fuzz");
+    nmc::eval::EpisodeRenderOptions o = nmc::eval::EpisodeRenderOptions::MapAndStrip(8, 2, 10);
+    for (size_t i = 0; i < traces.size() && i < 2; ++i)
+      if (traces[i].poses.size() <= 64)
+        nmc::eval::RenderEpisode(traces[i], house, nmc::sim::AgentConfig{}, out, o);
+  });
   return 0;
 }

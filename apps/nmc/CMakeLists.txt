@@ -6,6 +6,8 @@ if(NMC_BUILD_TESTS)
   # Flag validation of every command group: bad values fail early, naming the flag.
   add_test(NAME cli.flags COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:nmc>)
   set_tests_properties(cli.flags PROPERTIES LABELS unit)
+  add_test(NAME cli.files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_files_test.sh $<TARGET_FILE:nmc> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.files PROPERTIES LABELS unit)
 endif()
 
 if(NMC_BUILD_TESTS)

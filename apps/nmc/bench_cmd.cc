@@ -87,7 +87,7 @@ void RegisterBenchCommands(CLI::App* app) {
     auto houses = std::make_shared<int>(30);
     auto first = std::make_shared<uint64_t>(1);
     cmd->add_option("--houses", *houses, "houses to sample")->capture_default_str()->check(CLI::Range(1, 100000));
-    cmd->add_option("--seed", *first, "first house seed")->capture_default_str()->check(CLI::NonNegativeNumber);
+    AddSeedOption(cmd, "--seed", first.get(), "first house seed");
     AddSettingsFlags(cmd, flags.get());
     cmd->callback([=] {
       const Settings s = ResolveSettings(*flags);
@@ -144,7 +144,7 @@ void RegisterBenchCommands(CLI::App* app) {
   auto seconds = std::make_shared<double>(2.0);
   auto batch = std::make_shared<int>(64);
   cmd->add_option("--house", *house_path, "house JSON (default: generated from --seed)");
-  cmd->add_option("--seed", *seed, "house seed")->capture_default_str()->check(CLI::NonNegativeNumber);
+  AddSeedOption(cmd, "--seed", seed.get(), "house seed");
   cmd->add_option("--seconds", *seconds, "time per measurement")->capture_default_str()->check(CLI::Range(0.01, 3600.0));
   cmd->add_option("--batch", *batch, "environments in the batch measurement")->capture_default_str()->check(CLI::Range(1, 4096));
   AddSettingsFlags(cmd, flags.get());

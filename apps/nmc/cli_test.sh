@@ -8,18 +8,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 fails=0
 
-# expect_error "what must appear in the message" nmc-arguments...
-expect_error() {
-  local want="$1"
-  shift
-  local out rc
-  out=$(OMP_WAIT_POLICY=PASSIVE "$nmc" "$@" 2>&1)
-  rc=$?
-  if [ "$rc" -eq 0 ] || ! grep -qF -- "$want" <<<"$out"; then
-    echo "FAIL: nmc $* (exit $rc) should fail naming '$want'; said: $(head -c 300 <<<"$out")"
-    fails=$((fails + 1))
-  fi
-}
+. "$(dirname "$0")/cli_test_lib.sh"
 
 # house
 expect_error "--size" house render --size 0

@@ -1,6 +1,8 @@
 #include "apps/nmc/common.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 
 #include "nmc/core/file_io.h"
@@ -84,6 +86,68 @@ void CheckOutPath(const std::string& path, const std::string& flag) {
   CheckOutputFile(path, flag);
   const std::filesystem::path p(path);
   CheckWritableDir(p.has_parent_path() ? p.parent_path().string() : ".", flag);
+}
+
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name, uint64_t* seed,
+                           const std::string& description) {
+  const CLI::Validator seed_range(
+      [](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.find_first_not_of("0123456789") == std::string::npos;
+        if (digits) {
+          errno = 0;
+          (void)std::strtoull(text.c_str(), nullptr, 10);
+          if (errno != ERANGE) return "";
+        }
+        return "'" + text + "' is not a seed: give an integer from 0 to 18446744073709551615";
+      },
+      "SEED", "seed");
+  return cmd->add_option(name, *seed, description)->capture_default_str()->check(seed_range);
+}
+
+namespace {
+
+// The files `out` stands for when it is a checkpoint.
+constexpr const char* kCheckpointSiblings[] = {"", ".json", ".last", ".history.json", ".eval.json"};
+
+void CheckNotAnInput(const std::vector<FileFlag>& inputs, const FileFlag& out) {
+  for (const FileFlag& in : inputs) {
+    if (in.path.empty()) continue;
+    for (const char* suffix : kCheckpointSiblings)
+      if (SameFile(out.path + suffix, in.path))
+        ThrowInputError(out.flag, out.path + suffix,
+                        "is the same file as " + in.flag + " " + in.path +
+                            "; writing it would replace an input: give another " + out.flag);
+  }
+}
+
+}  // namespace
+
+std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
+                                     const std::vector<FileFlag>& outputs) {
+  std::vector<OutputLock> locks;
+  for (const FileFlag& out : outputs) {
+    if (out.path.empty()) continue;
+    CheckOutPath(out.path, out.flag);
+    CheckNotAnInput(inputs, out);
+    for (const FileFlag& other : outputs)
+      if (&other != &out && !other.path.empty() && other.flag != out.flag && SameFile(other.path, out.path))
+        ThrowInputError(out.flag, out.path, "is also given as " + other.flag);
+  }
+  for (const FileFlag& out : outputs)
+    if (!out.path.empty()) locks.emplace_back(out.path, out.flag);
+  return locks;
+}
+
+std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, const FileFlag& dir) {
+  CheckWritableDir(dir.path, dir.flag);
+  for (const FileFlag& in : inputs)
+    if (!in.path.empty() && SameFile(dir.path, in.path))
+      ThrowInputError(dir.flag, dir.path, "is the same as " + in.flag + "; give another " + dir.flag);
+  std::vector<OutputLock> locks;
+  std::string p = dir.path;
+  while (p.size() > 1 && p.back() == '/') p.pop_back();
+  locks.emplace_back(p, dir.flag);
+  return locks;
 }
 
 bool KeepFinishedReport(const std::string& checkpoint, bool finished) {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nmc/core/file_io.h"
 #include "nmc/core/json_util.h"
 #include "nmc/sim/agent.h"
 #include "nmc/sim/generator.h"
@@ -26,6 +27,12 @@ struct SettingsFlags {
   std::vector<std::string> sets;   // --set section.key=value
 };
 
+// Adds a seed option: a decimal integer in [0, 2^64 - 1], refused (not
+// wrapped) when negative, too large or not a number, the same for every
+// command's seed.
+CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name, uint64_t* seed,
+                           const std::string& description);
+
 // Adds --config and --set to `cmd`.
 void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);
 // Defaults, then the config file, then each --set in order. Throws
@@ -42,6 +49,24 @@ void ApplySetOverrides(Json* j, const std::vector<std::string>& sets);
 // device or directory, and its directory can be written. Throws InputError
 // naming `flag`.
 void CheckOutPath(const std::string& path, const std::string& flag);
+
+// A file flag of a command: its name and the path it was given.
+struct FileFlag {
+  std::string flag;  // "--cnn"
+  std::string path;  // empty: not given, skipped
+};
+
+// Checks a command's outputs against its inputs before any work
+// (docs/reliability.md): every output passes CheckOutPath, none is the
+// same file (SameFile) as an input, counting the files a checkpoint comes
+// with (<out>.json, .last, .history.json, .eval.json), and each is locked
+// (OutputLock) so that a second run on it is refused. The locks hold until
+// the returned vector is destroyed. Throws InputError naming both flags.
+std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
+                                     const std::vector<FileFlag>& outputs);
+// As ClaimOutputs, for an output directory: checked with CheckWritableDir
+// and locked as "<dir>.lock" beside it.
+std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, const FileFlag& dir);
 
 // Training commands resume, so re-running a finished one trains nothing.
 // True (after saying so) when `finished` and `<checkpoint>.json` exists:

@@ -1,5 +1,6 @@
 // nmc house generate|render|map|tour.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 
@@ -27,8 +28,7 @@ struct HouseFlags {
 
 void AddHouseFlags(CLI::App* cmd, HouseFlags* f) {
   cmd->add_option("--house", f->house_path, "house JSON file (default: generate from --seed)");
-  cmd->add_option("--seed", f->seed, "generator seed when no --house is given")
-      ->capture_default_str()->check(CLI::NonNegativeNumber);
+  AddSeedOption(cmd, "--seed", &f->seed, "generator seed when no --house is given");
   AddSettingsFlags(cmd, &f->settings);
 }
 
@@ -132,11 +132,14 @@ void RegisterHouseCommands(CLI::App* app) {
     auto f = std::make_shared<HouseFlags>();
     auto out = std::make_shared<std::string>();
     auto count = std::make_shared<int>(1);
-    cmd->add_option("--seed", f->seed, "generator seed (first seed with --count)")->capture_default_str()->check(CLI::NonNegativeNumber);
+    AddSeedOption(cmd, "--seed", &f->seed, "generator seed (first seed with --count)");
     cmd->add_option("--out", *out, "output JSON file (with --count: a directory)")->required();
     cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str()->check(CLI::Range(1, 1000000));
     AddSettingsFlags(cmd, &f->settings);
     cmd->callback([f, out, count] {
+      if (f->seed > UINT64_MAX - static_cast<uint64_t>(*count - 1))
+        ThrowInputError("--seed", std::to_string(f->seed),
+                        "seed + count - 1 exceeds 18446744073709551615");
       const Settings s = ResolveSettings(f->settings);
       if (*count <= 1) {
         const sim::House h = sim::GenerateHouse(f->seed, s.generator);

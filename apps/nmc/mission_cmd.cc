@@ -33,8 +33,7 @@ struct MissionFlags {
 void AddMissionFlags(CLI::App* cmd, MissionFlags* f) {
   cmd->add_option("--models", f->models, "shipped models directory (manifest.json)")
       ->capture_default_str();
-  cmd->add_option("--house-seed", f->house_seed, "generator seed of the house")
-      ->capture_default_str();
+  AddSeedOption(cmd, "--house-seed", &f->house_seed, "generator seed of the house");
   cmd->add_option("--k", f->k, "spawn: k expert actions before the target (10, 30, 50)")
       ->capture_default_str()
       ->check(CLI::IsMember({10, 30, 50}));
@@ -100,7 +99,7 @@ void RunVqaAsk(const VqaAskFlags& f, std::string text) {
   const eqa::Dataset d = eqa::LoadDataset(f.data);
   torch::set_num_threads(2);
   nn::MultitaskCnn c = agent::LoadCnn(f.cnn);
-  agent::VqaBundle b = agent::LoadVqa(f.vqa);
+  agent::VqaBundle b = agent::LoadVqa(f.vqa, {&d.vocab, &d.answers, f.data + "/dataset.json"});
   const int frames = b.model->config().frames;
   std::vector<sim::Pose> seq;
   std::string house_name = f.house;
@@ -183,12 +182,14 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
     cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
     cmd->callback([=] {
-      CheckWritableDir(*out, "--out");
+      const auto locks = ClaimOutputDir({{"--models", f->models}}, {"--out", *out});
+      StagingDir page(*out, eval::DemoPageEntries(), "--out");  // checked before the agents run
       const eval::ShippedModels m = eval::LoadShippedModels(f->models);
       const eval::DemoConfig c = ConfigOf(*f);
       const auto run = eval::RunDemo(m, eval::ShippedAgents(m, *all), c);
       PrintRun(*run);
-      eval::WriteDemoPage(*run, c, *out);
+      eval::WriteDemoPage(*run, c, page.path());
+      page.Commit();
       std::printf("agents ran in %.1f s; wrote %s/index.html\n", run->seconds, out->c_str());
     });
   }
@@ -219,7 +220,12 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->callback([=] {
       if (!v->data.empty()) return RunVqaAsk(*v, *question);
       if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
-      if (!out->empty()) CheckWritableDir(*out, "--out");
+      std::vector<OutputLock> locks;
+      std::unique_ptr<StagingDir> page;  // checked before the agents run
+      if (!out->empty()) {
+        locks = ClaimOutputDir({{"--models", f->models}}, {"--out", *out});
+        page = std::make_unique<StagingDir>(*out, eval::DemoPageEntries(), "--out");
+      }
       const eval::ShippedModels m = eval::LoadShippedModels(f->models);
       eval::DemoConfig c = ConfigOf(*f);
       c.question = *question;
@@ -237,8 +243,9 @@ void RegisterMissionCommands(CLI::App* app) {
                      "note: not one of this house's questions, so no ground truth; the agents "
                      "start from the spawn of the house's first question\n");
       PrintRun(*run);
-      if (!out->empty()) {
-        eval::WriteDemoPage(*run, c, *out);
+      if (page) {
+        eval::WriteDemoPage(*run, c, page->path());
+        page->Commit();
         std::printf("wrote %s/index.html\n", out->c_str());
       }
     });
@@ -275,53 +282,78 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->add_option("--study", *study, "a scripts/pipeline.sh output directory")->required();
     cmd->add_option("--out", *out, "models directory")->capture_default_str();
     cmd->add_option("--code", *code, "code version that trained them (git commit)")->capture_default_str();
-    cmd->add_option("--house-seed", f->house_seed, "regression house")->capture_default_str();
+    AddSeedOption(cmd, "--house-seed", &f->house_seed, "regression house");
     cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
     cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
     cmd->callback([=] {
-      MakeDirs(*out);
-      CheckWritableDir(*out, "--out");
+      const auto locks = ClaimOutputDir({{"--study", *study}}, {"--out", *out});
+      // Every input is read and checked before anything is written; the
+      // new directory is built beside the old one and swapped in at the end.
+      std::vector<std::string> owned = {"manifest.json"};
+      for (const auto& [role, file] : kStudyFiles) owned.push_back(std::string(role) + ".ckpt");
+      StagingDir staged(*out, owned, "--out");
       const std::string dataset_json = *study + "/data/dataset.json";
       const Json ds = LoadJsonFile(dataset_json);
       Json manifest = {{"format", "nmc-models"}, {"version", 1}, {"code", *code},
                        {"study", *study},
                        {"dataset", JsonReader(ds, dataset_json).Field("config").json()},
                        {"dataset_checksum", HexChecksum(ReadFile(dataset_json))}};
+      manifest["dataset_fnv1a64"] = HexChecksum(manifest["dataset"].dump());
+      std::vector<std::pair<std::string, std::string>> shipped;  // name, bytes
       int64_t total = 0;
+      Json words;  // the question vocabulary every question reader must share
+      std::string words_from;
       for (const auto& [role, file] : kStudyFiles) {
         const std::string src = *study + "/" + file;
         const std::string original = ReadFile(src);
         const std::string bytes = nn::StripOptimizer(original, src);
         const std::string name = std::string(role) + ".ckpt";
-        WriteFileAtomic(*out + "/" + name, bytes);
+        const nn::Checkpoint header = nn::ParseCheckpointHeader(bytes, src);
+        if (header.kind != "cnn" && header.kind != "subpolicies" && header.config.contains("vocab")) {
+          if (words.is_null()) {
+            words = header.config["vocab"];
+            words_from = src;
+          } else if (header.config["vocab"] != words) {
+            ThrowInputError(src, "vocab",
+                            "reads another question vocabulary than " + words_from +
+                                ": the study's checkpoints come from different datasets");
+          }
+        }
         manifest["models"][role] = {{"file", name},
-                                    {"kind", nn::ParseCheckpointHeader(bytes, src).kind},
+                                    {"kind", header.kind},
                                     {"from", file},
                                     {"from_fnv1a64", HexChecksum(original)},
                                     {"fnv1a64", HexChecksum(bytes)},
                                     {"bytes", bytes.size()}};
+        shipped.emplace_back(name, bytes);
         total += static_cast<int64_t>(bytes.size());
       }
       // Table 1 means and intervals (not the per-episode values).
       const std::string table_path = *study + "/eval/table1.json";
       if (fs::exists(table_path)) {
         Json t = LoadJsonFile(table_path);
-        for (auto& [label, row] : t["rows"].items())
+        const JsonReader rows = JsonReader(t, table_path).Field("rows");
+        if (!rows.json().is_object()) rows.Fail("expected an object of rows");
+        for (auto& [label, row] : t["rows"].items()) {
+          if (!row.is_object()) rows.Field(label).Fail("expected an object");
           for (auto& [key, col] : row.items())
             if (col.is_object()) col.erase("episodes");
+        }
         manifest["table1"] = t;
       }
+      for (const auto& [name, bytes] : shipped) WriteFileAtomic(staged.path() + "/" + name, bytes);
       // Write the manifest without the regression record first so that the
       // models load, then record what they answer.
       manifest["regression"] = nullptr;
-      SaveJsonFile(*out + "/manifest.json", manifest);
-      const eval::ShippedModels m = eval::LoadShippedModels(*out);
+      SaveJsonFile(staged.path() + "/manifest.json", manifest);
+      const eval::ShippedModels m = eval::LoadShippedModels(staged.path());
       const eval::DemoConfig c = ConfigOf(*f);
       const auto run = eval::RunDemo(m, eval::ShippedAgents(m, true), c);
       PrintRun(*run);
       manifest["regression"] = eval::DemoRecord(*run, c);
       manifest["regression"]["threads"] = c.threads;
-      SaveJsonFile(*out + "/manifest.json", manifest);
+      SaveJsonFile(staged.path() + "/manifest.json", manifest);
+      staged.Commit();
       std::printf("wrote %s: %d models, %.1f MB\n", out->c_str(), 8, total / 1e6);
     });
   }

@@ -117,7 +117,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
-      CheckOutPath(path, "--out");
+      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
       // Per model, from the small-preset ablation (docs/training.md, "Model
@@ -183,10 +183,17 @@ void RegisterPolicyCommands(CLI::App* app) {
       std::string path = *out;
       if (path.empty())
         path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";
-      CheckOutPath(path, "--out");
+      const auto locks = ClaimOutputs({{"--data", *data},
+                                       {"--cnn", *cnn},
+                                       {"--init", in->init},
+                                       {"--subpolicies", in->subpolicies},
+                                       {"--vqa", in->vqa}},
+                                      {{"--out", path}});
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
-      const train::RlReport r = train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, *in, path, !*fresh, true);
+      train::RlInputs inputs = *in;
+      inputs.cnn = *cnn;  // recorded with its checksum
+      const train::RlReport r = train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, inputs, path, !*fresh, true);
       if (KeepFinishedReport(path, !r.trained)) return;
       Json report = r.ToJson();
       report["config"] = train::RlConfigToJson(cfg);
@@ -248,7 +255,8 @@ void RegisterPolicyCommands(CLI::App* app) {
           slot["seconds"] = Since(t0);
           if (!traces_dir->empty()) {
             MakeDirs(*traces_dir);
-            task::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces);
+            task::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces,
+                             d.checksum);
           }
         }
       }
@@ -312,19 +320,22 @@ void RegisterPolicyCommands(CLI::App* app) {
       if (!label->empty() && models->size() != 1)
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
       const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      const auto locks = ClaimOutputDir({{"--data", f->data}}, {"--out", *out});
       const eqa::Dataset d = eqa::LoadDataset(f->data);
+      // The table this run adds to is read and checked before any episode.
+      const std::string table_path = *out + "/table1.json";
+      Json table = task::LoadTableToMerge(table_path, d.checksum, *split);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
-      agent::VqaBundle vqa = agent::LoadVqa(f->vqa);
+      const agent::DatasetWords words{&d.vocab, &d.answers, f->data + "/dataset.json"};
+      agent::VqaBundle vqa = agent::LoadVqa(f->vqa, words);
       agent::LoadOptions load;
       load.without_subpolicies = ec.ideal_subpolicies;
+      load.words = words;
       const std::vector<agent::LoadedAgent> agents =
           agent::LoadAgents(*models, CheckpointsFromFlags(*f), load);
       const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
       agent::FeatureExtractor fx(cnn, f->threads);
       const std::vector<agent::EpisodeSpec> specs = agent::EqaEpisodes(d, sp, worlds);
-      MakeDirs(*out);
-      const std::string table_path = *out + "/table1.json";
-      Json table = std::filesystem::exists(table_path) ? LoadJsonFile(table_path) : Json::object();
       table["split"] = *split;
       table["executor"] = agent::ExecutorConfigToJson(ec);
       std::map<std::string, std::map<int, task::MetricMeans>> rows;
@@ -348,6 +359,8 @@ void RegisterPolicyCommands(CLI::App* app) {
         row["agent"] = a.name;
         row["episodes"] = specs.size();
         row["data"] = f->data;  // rows of other runs merged into the table keep theirs
+        row["dataset"] = d.checksum;
+        row["split"] = *split;
         row["seconds"] = secs;
         // The checkpoints the row came from, with checksums.
         Json ckpts = {{"cnn", nn::CheckpointRecord(f->cnn)}};
@@ -361,7 +374,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         row["checkpoints"] = ckpts;
         row["warm_start"] = agent::WarmStartName(ec.warm_start);
         table["rows"][name] = row;
-        task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces);
+        task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces, d.checksum);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
       }
       SaveJsonFile(table_path, table);
@@ -426,7 +439,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str()->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
     cmd->callback([=] {
-      const std::vector<task::Trace> all = task::LoadTraces(*traces);
+      std::string recorded;
+      const std::vector<task::Trace> all = task::LoadTraces(*traces, &recorded);
       const task::Trace* t = nullptr;
       if (*question >= 0) {
         for (const task::Trace& c : all)
@@ -438,15 +452,11 @@ void RegisterPolicyCommands(CLI::App* app) {
         t = &all[*index];
       }
       const eqa::Dataset d = eqa::LoadDataset(*data);
-      const sim::House* house = nullptr;
-      for (const sim::House& h : d.houses)
-        if (h.name == t->house) house = &h;
-      if (!house) ThrowInputError(*data, "houses", "has no house '" + t->house + "'");
+      const eqa::QuestionRecord& r = eval::QuestionOfTrace(d, recorded, *t, *traces);
       eval::EpisodeRenderOptions o;
       o.frame_size = *size;
-      for (const eqa::QuestionRecord& r : d.questions)
-        if (r.question.id == t->question_id) o.markers.push_back({r.target.pose.x, r.target.pose.z});
-      eval::RenderEpisode(*t, *house, d.config.agent, *out, o);
+      o.markers.push_back({r.target.pose.x, r.target.pose.z});
+      eval::RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, *out, o);
       std::printf("%s\nQ: %s\nA: %s (truth %s)\nwrote %s/map.png, %s/sheet.png, %s/frames/\n",
                   t->agent.c_str(), t->question.c_str(), t->answer.c_str(), t->truth.c_str(),
                   out->c_str(), out->c_str(), out->c_str());

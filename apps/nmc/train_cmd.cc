@@ -90,7 +90,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
     cmd->callback([=] {
-      CheckOutPath(*out, "--out");
+      const auto locks = ClaimOutputs({{"--data", *data}}, {{"--out", *out}});
       // Settings are checked before the (slow) dataset load.
       Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
@@ -145,7 +145,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
     cmd->callback([=] {
-      CheckOutPath(*out, "--out");
+      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}});
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -174,9 +174,7 @@ void RegisterTrainCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       torch::set_num_threads(2);
       nn::MultitaskCnn c = agent::LoadCnn(*cnn);
-      agent::VqaBundle b = agent::LoadVqa(*ckpt);
-      if (b.answers.size() != d.answers.size() || b.vocab.size() != d.vocab.size())
-        ThrowInputError(*ckpt, "vocab", "was trained on a dataset with another vocabulary");
+      agent::VqaBundle b = agent::LoadVqa(*ckpt, {&d.vocab, &d.answers, *data + "/dataset.json"});
       const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
       agent::FeatureExtractor fx(c);
       Json out;

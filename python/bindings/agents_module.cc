@@ -39,13 +39,15 @@ Json RunAgent(const std::string& data_dir, const std::string& model, const std::
   torch::set_num_threads(threads);
   const eqa::Dataset d = eqa::LoadDataset(data_dir);
   nn::MultitaskCnn cnn = agent::LoadCnn(cnn_path);
-  agent::VqaBundle vqa = agent::LoadVqa(vqa_path);
+  const agent::DatasetWords words{&d.vocab, &d.answers, data_dir + "/dataset.json"};
+  agent::VqaBundle vqa = agent::LoadVqa(vqa_path, words);
   agent::AgentCheckpoints ckpts;
   ckpts.master = master_path;
   ckpts.subpolicies = subpolicies_path;
   ckpts.pacman = pacman_path;
   agent::LoadOptions load;
   load.without_subpolicies = ec.ideal_subpolicies;
+  load.words = words;
   const agent::LoadedAgent loaded = agent::LoadAgent(model, ckpts, load);
   const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
   agent::FeatureExtractor fx(cnn, threads);

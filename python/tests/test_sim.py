@@ -45,6 +45,17 @@ def test_frames_have_the_documented_shapes_and_dtypes(two_rooms):
     assert 1.5 < f["depth"][24, 24] < 2.5
 
 
+def test_poses_outside_the_house_are_value_errors_not_aborts_or_hangs(two_rooms):
+    # Embree aborted the interpreter on x = 1e20; a far map dot hung the
+    # fill loop. Both are now refused where the pose enters (docs/reliability.md).
+    world = nmc.World(two_rooms)
+    for pose in (nmc.Pose(1e20, 1, 0), nmc.Pose(float("nan"), 1, 0), nmc.Pose(2, 1.5, 99)):
+        with pytest.raises(ValueError, match="pose"):
+            world.render(pose)
+    with pytest.raises(ValueError, match="path point 0"):
+        two_rooms.top_down_map(path=[nmc.Pose(53687090.625, 1, 0)])
+
+
 def test_simulator_steps_with_the_dynamics_and_renders_deterministically(two_rooms):
     sim = nmc.Simulator(two_rooms)
     first = sim.reset(nmc.Pose(2.0, 1.5, 0))

@@ -262,5 +262,35 @@ TEST(AgentRegistryTest, UnknownAgentsAndMissingCheckpointsNameTheFlag) {
   ExpectInputError([&] { LoadAgent("nmc", AgentCheckpoints(), sub_only); }, {"--subpolicies"});
 }
 
+// Each question reader keeps its own checkpoint's vocabulary: loading the
+// sub-policies after the master used to replace the master's words with
+// theirs. A reader trained on another dataset is refused, naming both.
+TEST(AgentRegistryTest, PoliciesKeepTheirOwnVocabularyAndOtherDatasetsAreRefused) {
+  const std::string dir = nmc::testing::FreshDir("agent", "vocab");
+  const eqa::Vocabulary a = eqa::Vocabulary::Build({"what color is the sofa?"});
+  const eqa::Vocabulary b = eqa::Vocabulary::Build({"where is the fruit bowl located?"});
+  nn::PolicyConfig pc = testing::SmallPolicy(8);
+  pc.master_question.vocab_size = a.size();
+  pc.pacman_question.vocab_size = a.size();
+  nn::Checkpoint meta;
+  meta.kind = "master";
+  meta.config = {{"policy", nn::PolicyConfigToJson(pc)}, {"vocab", a.ToJson()}};
+  nn::SaveCheckpoint(dir + "/master.ckpt", *nn::MasterPolicy(pc), meta);
+  meta.kind = "subpolicies";
+  meta.config["vocab"] = b.ToJson();  // another dataset's sub-policies
+  nn::SaveCheckpoint(dir + "/sub.ckpt", *nn::SubPolicies(pc), meta);
+  AgentCheckpoints ckpts;
+  ckpts.master = dir + "/master.ckpt";
+  ckpts.subpolicies = dir + "/sub.ckpt";
+  const LoadedAgent nmc = LoadAgent("nmc", ckpts);
+  EXPECT_EQ(nmc.policies.vocab.ToJson(), a.ToJson());
+  LoadOptions same;
+  same.words = {&a, nullptr, "data A"};
+  EXPECT_NO_THROW(LoadAgent("nmc", ckpts, same));
+  LoadOptions other;
+  other.words = {&b, nullptr, "data B"};
+  ExpectInputError([&] { LoadAgent("nmc", ckpts, other); }, {"master.ckpt", "data B", "vocab"});
+}
+
 }  // namespace
 }  // namespace nmc::agent

@@ -40,6 +40,27 @@ VqaBundle LoadVqa(const std::string& path) {
   return b;
 }
 
+void CheckWords(const std::string& checkpoint, const eqa::Vocabulary& vocab,
+                const eqa::AnswerSet* answers, const DatasetWords& words) {
+  if (words.vocab && vocab.ToJson() != words.vocab->ToJson())
+    ThrowInputError(checkpoint, "vocab",
+                    "reads a question vocabulary of " + std::to_string(vocab.size()) +
+                        " tokens that differs from the one of " + words.source + " (" +
+                        std::to_string(words.vocab->size()) +
+                        " tokens): it was trained on another dataset");
+  if (answers && words.answers && answers->ToJson() != words.answers->ToJson())
+    ThrowInputError(checkpoint, "answers",
+                    "has " + std::to_string(answers->size()) + " answers that differ from the " +
+                        std::to_string(words.answers->size()) + " of " + words.source +
+                        ": it was trained on another dataset");
+}
+
+VqaBundle LoadVqa(const std::string& path, const DatasetWords& words) {
+  VqaBundle b = LoadVqa(path);
+  CheckWords(path, b.vocab, &b.answers, words);
+  return b;
+}
+
 torch::nn::Module* LoadPolicy(const std::string& path, PolicyKind kind, PolicyBundle* bundle) {
   const std::string name = PolicyKindName(kind);
   const nn::Checkpoint header = nn::ReadCheckpointHeader(path);
@@ -47,7 +68,9 @@ torch::nn::Module* LoadPolicy(const std::string& path, PolicyKind kind, PolicyBu
     ThrowInputError(path, "kind", "holds a '" + header.kind + "' model, expected '" + name + "'");
   const JsonReader r(header.config, path + " config");
   const nn::PolicyConfig pc = nn::PolicyConfigFromJson(r.Field("policy"));
-  bundle->vocab = eqa::Vocabulary::FromJson(r.Field("vocab"));
+  // Only a question reader's vocabulary is the bundle's: the sub-policies'
+  // checkpoint (loaded after the master) must not replace the master's.
+  if (kind != PolicyKind::kSubPolicies) bundle->vocab = eqa::Vocabulary::FromJson(r.Field("vocab"));
   torch::nn::Module* m = nullptr;
   switch (kind) {
     case PolicyKind::kMaster:
@@ -118,6 +141,7 @@ LoadedAgent LoadAgent(const std::string& name, const AgentCheckpoints& checkpoin
       ThrowInputError(std::string("--") + PolicyKindName(k), PolicyKindName(k),
                       "agent '" + name + "' needs a " + PolicyKindName(k) + " checkpoint");
     LoadPolicy(path, k, &a.policies);
+    if (k != PolicyKind::kSubPolicies) CheckWords(path, a.policies.vocab, nullptr, options.words);
   }
   return a;
 }

@@ -35,7 +35,23 @@ struct VqaBundle {
 };
 VqaBundle LoadVqa(const std::string& checkpoint_path);
 
-// Trained policies with the vocabulary their question encoders read.
+// The question vocabulary and answers a dataset's models must share.
+struct DatasetWords {
+  const eqa::Vocabulary* vocab = nullptr;   // null: not checked
+  const eqa::AnswerSet* answers = nullptr;  // null: not checked
+  std::string source;                       // named in errors: "data/tiny/dataset.json"
+};
+// Throws InputError naming `checkpoint` and `words.source` unless the
+// model's vocabulary (and answers, when both are given) equal the
+// dataset's: a model trained on another dataset reads other token ids.
+void CheckWords(const std::string& checkpoint, const eqa::Vocabulary& vocab,
+                const eqa::AnswerSet* answers, const DatasetWords& words);
+// LoadVqa, checked against `words`.
+VqaBundle LoadVqa(const std::string& checkpoint_path, const DatasetWords& words);
+
+// Trained policies with the vocabulary their question encoders read: the
+// master's or PACMAN's (the sub-policies read no question, so their
+// checkpoint's vocabulary is not used).
 struct PolicyBundle {
   nn::MasterPolicy master{nullptr};
   nn::SubPolicies subpolicies{nullptr};
@@ -43,7 +59,8 @@ struct PolicyBundle {
   eqa::Vocabulary vocab;
 };
 // Loads a checkpoint of `kind` into `bundle` (eval mode); the kind and
-// every tensor are checked. Returns the loaded module.
+// every tensor are checked. Only the question readers (master, PACMAN) set
+// bundle->vocab. Returns the loaded module.
 torch::nn::Module* LoadPolicy(const std::string& path, PolicyKind kind, PolicyBundle* bundle);
 
 // Encodes `text` with `vocab` into a [1, T] token row (and its length);
@@ -65,6 +82,7 @@ struct AgentCheckpoints {
 struct LoadOptions {
   bool without_master = false;       // sub-policy episodes only (no master needed)
   bool without_subpolicies = false;  // NMC on ideal sub-policies
+  DatasetWords words;                // the question readers must read these (CheckWords)
 };
 // An agent ready to run: its registered name and its policies.
 struct LoadedAgent {

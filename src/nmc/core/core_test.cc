@@ -10,12 +10,15 @@
 #include <sys/wait.h>
 
 #include <csignal>
+#include <cmath>
 #include <functional>
+#include <limits>
 #include <filesystem>
 #include <string>
 
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
+#include "nmc/core/image.h"
 #include "nmc/core/json_util.h"
 #include "nmc/core/test_files.h"
 #include "nmc/core/thread_pool.h"
@@ -116,6 +119,95 @@ TEST(FileIoTest, CheckWritableDirFailsEarlyNamingTheFlag) {
   EXPECT_NE(ErrorOf([&] { CheckWritableDir(dir + "/file", "--out"); }).find("--out"), std::string::npos);
   EXPECT_NE(ErrorOf([&] { CheckWritableDir("/proc/nmc_no_such_dir", "--out"); }).find("--out"),
             std::string::npos);
+}
+
+// Outputs compared with inputs by file identity (docs/reliability.md).
+TEST(FileIoTest, SameFileComparesIdentityNotSpelling) {
+  const std::string dir = testing::FreshDir("file_io", "same");
+  testing::WriteBytes(dir + "/a", "x");
+  testing::WriteBytes(dir + "/b", "x");
+  fs::create_symlink("a", dir + "/link");
+  EXPECT_TRUE(SameFile(dir + "/a", dir + "/./a"));
+  EXPECT_TRUE(SameFile(dir + "/a", dir + "/link"));
+  EXPECT_TRUE(SameFile(dir + "/sub/../a", dir + "/a"));
+  EXPECT_FALSE(SameFile(dir + "/a", dir + "/b"));            // equal bytes, other files
+  EXPECT_TRUE(SameFile(dir + "/new", dir + "/./new"));       // neither exists yet
+  EXPECT_FALSE(SameFile(dir + "/new", dir + "/a"));
+}
+
+// A second holder is refused naming the first's pid; a lock file that no
+// process holds (left by a killed run) is taken over; the holder removes it.
+TEST(FileIoTest, OutputLockIsExclusiveAndStaleLocksAreTakenOver) {
+  const std::string dir = testing::FreshDir("file_io", "lock");
+  const std::string out = dir + "/run.ckpt";
+  {
+    OutputLock first(out, "--out");
+    EXPECT_TRUE(fs::exists(out + ".lock"));
+    const std::string e = ErrorOf([&] { OutputLock second(out, "--out"); });
+    EXPECT_NE(e.find("--out"), std::string::npos) << e;
+    EXPECT_NE(e.find("pid " + std::to_string(getpid())), std::string::npos) << e;
+  }
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+  testing::WriteBytes(out + ".lock", "999999\n");  // no one holds it
+  EXPECT_NO_THROW(OutputLock again(out, "--out"));
+  EXPECT_FALSE(fs::exists(out + ".lock"));
+}
+
+// A staged directory replaces the old one whole, or not at all.
+TEST(FileIoTest, StagingDirSwapsInWholeOrLeavesTheOldOne) {
+  const std::string dir = testing::FreshDir("file_io", "staging");
+  const std::string models = dir + "/models";
+  fs::create_directories(models);
+  testing::WriteBytes(models + "/old", "old");
+  {
+    StagingDir staged(models, {"old", "new"}, "--out");
+    testing::WriteBytes(staged.path() + "/new", "new");
+  }  // not committed: a failure part-way
+  EXPECT_EQ(ReadFile(models + "/old"), "old");
+  EXPECT_FALSE(fs::exists(models + "/new"));
+  {
+    StagingDir staged(models + "/", {"old", "new"}, "--out");
+    testing::WriteBytes(staged.path() + "/new", "new");
+    staged.Commit();
+  }
+  EXPECT_EQ(ReadFile(models + "/new"), "new");
+  EXPECT_FALSE(fs::exists(models + "/old"));
+  // A directory holding something the command does not write is refused
+  // up front, before any work.
+  fs::create_directories(dir + "/home");
+  testing::WriteBytes(dir + "/home/notes.txt", "mine");
+  const std::string e = ErrorOf([&] { StagingDir s(dir + "/home", {"new"}, "--out"); });
+  EXPECT_NE(e.find("notes.txt"), std::string::npos) << e;
+  EXPECT_EQ(ReadFile(dir + "/home/notes.txt"), "mine");
+  fs::remove_all(dir + "/home");
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) entries += e.exists();
+  EXPECT_EQ(entries, 1);  // no .tmp or .old directory left
+}
+
+// Drawing clips to the image before any pixel coordinate becomes an int: a
+// far or non-finite point used to overflow the fill loop (a hang) or walk
+// billions of line steps.
+TEST(ImageTest, DrawingFarOrNonFinitePointsClipsAndReturns) {
+  Image img(32, 32, {0, 0, 0});
+  const Rgb red{255, 0, 0};
+  FillCircle(&img, 53687090.625 * 40, 16, 5, red);
+  FillCircle(&img, std::nan(""), 16, 5, red);
+  FillCircle(&img, 16, 16, 1e300, red);  // covers the image: every pixel, once
+  EXPECT_EQ(img.Get(0, 0).r, 255);
+  EXPECT_EQ(img.Get(31, 31).r, 255);
+  Image line(32, 32, {0, 0, 0});
+  DrawLine(&line, -1e18, 16.2, 1e18, 16.2, red, 1);  // returns (where it ends is rounding)
+  DrawLine(&line, -1e6, 16.2, 1e6, 16.2, red, 1);    // crosses the image
+  EXPECT_EQ(line.Get(0, 16).r, 255);
+  EXPECT_EQ(line.Get(31, 16).r, 255);
+  EXPECT_EQ(line.Get(16, 10).r, 0);
+  DrawLine(&line, 1e18, 1e18, 2e18, 2e18, red, 3);     // misses it
+  DrawLine(&line, 0, 0, std::numeric_limits<double>::infinity(), 0, red, 1);
+  Image inside(32, 32, {0, 0, 0});
+  DrawLine(&inside, 2.3, 4.1, 20.7, 9.9, red, 1);      // unclipped: both ends drawn
+  EXPECT_EQ(inside.Get(2, 4).r, 255);
+  EXPECT_EQ(inside.Get(21, 10).r, 255);
 }
 
 // The pool every parallel part uses (also run under ThreadSanitizer by

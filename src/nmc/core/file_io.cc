@@ -1,8 +1,12 @@
 #include "nmc/core/file_io.h"
 
+#include <fcntl.h>
 #include <signal.h>
+#include <sys/file.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -97,6 +101,105 @@ void WriteFileAtomic(const std::string& path, const std::string& data) {
     ThrowInputError(path, "", std::string("cannot rename into place: ") +
                                   std::strerror(errno));
   }
+}
+
+bool SameFile(const std::string& a, const std::string& b) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+  const fs::path pa = fs::weakly_canonical(fs::absolute(a), ec);
+  const fs::path pb = fs::weakly_canonical(fs::absolute(b), ec);
+  return pa.lexically_normal() == pb.lexically_normal();
+}
+
+StagingDir::StagingDir(const std::string& dir, const std::vector<std::string>& owned,
+                       const std::string& flag)
+    : dir_(dir) {
+  namespace fs = std::filesystem;
+  while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
+  std::error_code ec;
+  if (fs::exists(dir_, ec)) {
+    if (!fs::is_directory(dir_, ec)) ThrowInputError(flag, dir, "exists and is not a directory");
+    for (fs::directory_iterator it(dir_, ec), end; !ec && it != end; it.increment(ec)) {
+      const std::string name = it->path().filename().string();
+      if (std::find(owned.begin(), owned.end(), name) == owned.end())
+        ThrowInputError(flag, dir,
+                        "holds '" + name +
+                            "', which this command does not write; the directory is replaced "
+                            "whole, so give an empty one or one this command wrote");
+    }
+  }
+  tmp_ = dir_ + ".tmp." + std::to_string(getpid());
+  std::filesystem::remove_all(tmp_, ec);
+  MakeDirs(tmp_);
+}
+
+StagingDir::~StagingDir() {
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(tmp_, ec);
+}
+
+void StagingDir::Commit() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const std::string old = dir_ + ".old." + std::to_string(getpid());
+  fs::remove_all(old, ec);
+  const bool had = fs::exists(dir_, ec);
+  if (had && std::rename(dir_.c_str(), old.c_str()) != 0)
+    ThrowInputError(dir_, "", std::string("cannot move aside to replace it: ") + std::strerror(errno));
+  if (std::rename(tmp_.c_str(), dir_.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    if (had) std::rename(old.c_str(), dir_.c_str());
+    ThrowInputError(dir_, "", "cannot move the new one into place: " + why);
+  }
+  committed_ = true;
+  if (had) fs::remove_all(old, ec);
+}
+
+OutputLock::OutputLock(const std::string& path, const std::string& flag) : lock_path_(path + ".lock") {
+  const std::filesystem::path p(lock_path_);
+  if (p.has_parent_path()) MakeDirs(p.parent_path().string());
+  // Another run may remove the lock file between our open and our flock:
+  // then the inode we locked is no longer the path's, and we try again.
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const int fd = open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0)
+      ThrowInputError(flag, path, std::string("cannot create its lock file: ") + std::strerror(errno));
+    if (flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      char buf[32] = {0};
+      const ssize_t n = pread(fd, buf, sizeof(buf) - 1, 0);
+      close(fd);
+      const std::string pid = n > 0 ? std::string(buf, static_cast<size_t>(n)) : "?";
+      ThrowInputError(flag, path,
+                      "is being written by another run (pid " + pid.substr(0, pid.find('\n')) +
+                          ", lock " + lock_path_ + "); wait for it or give another output");
+    }
+    struct stat by_fd {}, by_path {};
+    if (fstat(fd, &by_fd) == 0 && stat(lock_path_.c_str(), &by_path) == 0 &&
+        by_fd.st_ino == by_path.st_ino && by_fd.st_dev == by_path.st_dev) {
+      const std::string pid = std::to_string(getpid()) + "\n";
+      if (ftruncate(fd, 0) != 0 || pwrite(fd, pid.data(), pid.size(), 0) < 0) {
+        close(fd);
+        ThrowInputError(flag, path, std::string("cannot write its lock file: ") + std::strerror(errno));
+      }
+      fd_ = fd;
+      return;
+    }
+    close(fd);
+  }
+  ThrowInputError(flag, path, "its lock file keeps changing; is another run starting?");
+}
+
+OutputLock::OutputLock(OutputLock&& other) noexcept
+    : lock_path_(std::move(other.lock_path_)), fd_(other.fd_) {
+  other.fd_ = -1;
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ < 0) return;
+  unlink(lock_path_.c_str());  // still locked: no one else holds this inode
+  close(fd_);
 }
 
 }  // namespace nmc

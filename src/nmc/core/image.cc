@@ -85,11 +85,52 @@ void DrawRect(Image* img, int x0, int y0, int x1, int y1, Rgb c) {
   DrawLine(img, x0, y1, x0, y0, c);
 }
 
+namespace {
+
+// Clips the segment (x0, y0)-(x1, y1) to [lo_x, hi_x] x [lo_y, hi_y]
+// (Liang-Barsky). False when nothing of it is inside, or it is not finite.
+bool ClipSegment(double lo_x, double lo_y, double hi_x, double hi_y, double* x0, double* y0,
+                 double* x1, double* y1) {
+  if (!std::isfinite(*x0) || !std::isfinite(*y0) || !std::isfinite(*x1) || !std::isfinite(*y1))
+    return false;
+  const double dx = *x1 - *x0, dy = *y1 - *y0;
+  double t0 = 0, t1 = 1;
+  const double p[4] = {-dx, dx, -dy, dy};
+  const double q[4] = {*x0 - lo_x, hi_x - *x0, *y0 - lo_y, hi_y - *y0};
+  for (int i = 0; i < 4; ++i) {
+    if (p[i] == 0) {
+      if (q[i] < 0) return false;
+      continue;
+    }
+    const double t = q[i] / p[i];
+    if (p[i] < 0) t0 = std::max(t0, t);
+    else t1 = std::min(t1, t);
+    if (t0 > t1) return false;
+  }
+  // Endpoints inside stay bit for bit what they were.
+  if (t1 < 1) {
+    *x1 = *x0 + t1 * dx;
+    *y1 = *y0 + t1 * dy;
+  }
+  if (t0 > 0) {
+    *x0 += t0 * dx;
+    *y0 += t0 * dy;
+  }
+  return true;
+}
+
+}  // namespace
+
 void DrawLine(Image* img, double x0, double y0, double x1, double y1, Rgb c,
               int thickness) {
+  const int r = thickness / 2;
+  // Only the part that can touch the image is walked (a far endpoint would
+  // otherwise take billions of steps or overflow the pixel coordinates).
+  if (!ClipSegment(-r - 1.0, -r - 1.0, img->width + r + 1.0, img->height + r + 1.0, &x0, &y0, &x1,
+                   &y1))
+    return;
   const double len = std::hypot(x1 - x0, y1 - y0);
   const int steps = std::max(1, static_cast<int>(std::ceil(len * 2)));
-  const int r = thickness / 2;
   for (int i = 0; i <= steps; ++i) {
     const double t = static_cast<double>(i) / steps;
     const int x = static_cast<int>(std::lround(x0 + (x1 - x0) * t));
@@ -100,12 +141,16 @@ void DrawLine(Image* img, double x0, double y0, double x1, double y1, Rgb c,
 }
 
 void FillCircle(Image* img, double cx, double cy, double radius, Rgb c) {
-  const int x0 = static_cast<int>(std::floor(cx - radius));
-  const int x1 = static_cast<int>(std::ceil(cx + radius));
-  const int y0 = static_cast<int>(std::floor(cy - radius));
-  const int y1 = static_cast<int>(std::ceil(cy + radius));
-  for (int y = y0; y <= y1; ++y)
-    for (int x = x0; x <= x1; ++x)
+  if (!std::isfinite(cx) || !std::isfinite(cy) || !std::isfinite(radius)) return;
+  // The bounding box clipped to the image in floating point, before any
+  // conversion to int can overflow.
+  const double lo_x = std::max(std::floor(cx - radius), 0.0);
+  const double hi_x = std::min(std::ceil(cx + radius), img->width - 1.0);
+  const double lo_y = std::max(std::floor(cy - radius), 0.0);
+  const double hi_y = std::min(std::ceil(cy + radius), img->height - 1.0);
+  if (lo_x > hi_x || lo_y > hi_y) return;
+  for (int y = static_cast<int>(lo_y); y <= static_cast<int>(hi_y); ++y)
+    for (int x = static_cast<int>(lo_x); x <= static_cast<int>(hi_x); ++x)
       if ((x + 0.5 - cx) * (x + 0.5 - cx) + (y + 0.5 - cy) * (y + 0.5 - cy) <=
           radius * radius)
         img->Set(x, y, c);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "nmc/core/check.h"
+#include "nmc/sim/bounds.h"
 
 namespace nmc::env {
 
@@ -13,6 +14,13 @@ HouseWorld::HouseWorld(sim::House house, const sim::AgentConfig& config)
 }
 
 render::Camera HouseWorld::CameraAt(const sim::Pose& pose) const {
+  // Every rendered pose passes here, wherever it came from (an
+  // environment, a trace, Python): Embree aborts on rays from non-finite
+  // or enormous origins.
+  sim::CheckPointInHouse(house_, pose.x, pose.z, "pose");
+  if (pose.heading < 0 || pose.heading >= config_.num_headings)
+    ThrowInputError("pose", "heading " + std::to_string(pose.heading),
+                    "expected 0 to " + std::to_string(config_.num_headings - 1));
   render::Camera c;
   c.x = pose.x;
   c.z = pose.z;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -43,6 +44,25 @@ TEST(EnvTest, ResetRejectsPosesThatAreNotFree) {
   // A failed reset leaves the pose alone.
   EXPECT_THROW(env.Reset(Pose{4.0, 0.5, 0}), InputError);
   EXPECT_EQ(env.pose(), good);
+}
+
+// Every rendered pose passes CameraAt: a pose from a trace or Python that
+// is not finite or far outside the house is refused before Embree sees it
+// (which aborted the process on x = 1e308).
+TEST(EnvTest, CameraAtRefusesPosesOutsideTheHouse) {
+  const auto w = TwoRoomsWorld();
+  EXPECT_NO_THROW(w->CameraAt(Pose{2, 1.5, 0}));
+  EXPECT_NO_THROW(w->CameraAt(Pose{-0.5, 1.5, 0}));  // within the margin
+  for (const Pose& p : {Pose{1e308, 1, 0}, Pose{1e20, 1, 0}, Pose{std::nan(""), 1, 0},
+                        Pose{2, -std::numeric_limits<double>::infinity(), 0}, Pose{-20, 1.5, 0},
+                        Pose{2, 1.5, 40}, Pose{2, 1.5, -1}}) {
+    try {
+      w->CameraAt(p);
+      ADD_FAILURE() << "accepted x " << p.x << " z " << p.z << " heading " << p.heading;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("pose"), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(EnvTest, StepAndObserve) {

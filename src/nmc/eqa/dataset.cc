@@ -276,7 +276,9 @@ Dataset LoadDataset(const std::string& dir) {
   const std::string meta_path = dir + "/dataset.json";
   if (!std::filesystem::exists(meta_path))
     ThrowInputError(dir, "", "not a dataset directory (no dataset.json)");
-  const Json meta = LoadJsonFile(meta_path);
+  const std::string meta_bytes = ReadFile(meta_path);
+  const Json meta = ParseJson(meta_bytes, meta_path);
+  d.checksum = HexChecksum(meta_bytes);
   const JsonReader mr(meta, meta_path);
   CheckHeader(mr, "nmc-eqa-dataset");
   d.config = DatasetConfigFromJson(mr.Field("config"));

@@ -83,6 +83,10 @@ struct Dataset {
   Vocabulary vocab;
   AnswerSet answers;
   std::vector<QuestionRecord> questions;  // sorted by id
+  // Fnv1a64 (hex) of dataset.json, which records every other file's
+  // checksum: the identity of a loaded dataset that results, tables and
+  // traces record. Empty for a dataset built in memory.
+  std::string checksum;
 
   const sim::House& HouseOf(const Question& q) const;
   Split SplitOf(const Question& q) const { return split_of.at(q.house); }

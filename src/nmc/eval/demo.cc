@@ -32,6 +32,12 @@ ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
   if (r.String("format") != "nmc-models") r.Field("format").Fail("must be \"nmc-models\"");
   if (r.Int32("version") != 1) r.Field("version").Fail("unsupported version");
   m.dataset = eqa::DatasetConfigFromJson(r.Field("dataset"));
+  // The settings the models were trained under: an edit (num_headings 40
+  // -> 8) would run them in another world than the one they learnt.
+  if (r.Has("dataset_fnv1a64") &&
+      HexChecksum(r.Field("dataset").json().dump()) != r.String("dataset_fnv1a64"))
+    r.Field("dataset").Fail("was changed after shipping (dataset_fnv1a64 does not match): the "
+                            "models were trained under the settings models ship recorded");
   const JsonReader models = r.Field("models");
   for (const char* role : kModelRoles) {
     const JsonReader e = models.Field(role);
@@ -148,7 +154,10 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
     ec = agent::ExecutorConfigFromJson(
         JsonReader(models.manifest["table1"]["executor"], models.dir + "/manifest.json", "table1.executor"));
   for (const DemoAgent& a : agents) {
-    const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints);
+    // Shipped together, so the policies read the VQA model's words.
+    agent::LoadOptions load;
+    load.words = {&vqa.vocab, nullptr, models.Path("vqa")};
+    const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints, load);
     run->traces.push_back(agent::RunEpisodes(loaded, run->specs, &vqa, &fx, ec, false));
     const auto columns = agent::ScoreEqaEpisodes(d, run->specs, run->traces.back());
     run->metrics.push_back(columns.empty() ? std::vector<EpisodeMetrics>{}
@@ -196,6 +205,8 @@ std::string Fixed(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
+
+std::vector<std::string> DemoPageEntries() { return {"index.html", "house.png", "episodes"}; }
 
 void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir) {
   MakeDirs(out_dir + "/episodes");

@@ -89,6 +89,9 @@ Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 // against the truth, its path on the map coloured by subgoal and a strip of
 // first-person frames with the subgoal on them.
 void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::string& out_dir);
+// The entries WriteDemoPage writes in its directory: index.html, house.png,
+// episodes.
+std::vector<std::string> DemoPageEntries();
 
 // A number with `digits` decimals (the demo page, the study report).
 std::string Fixed(double v, int digits);

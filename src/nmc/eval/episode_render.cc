@@ -39,6 +39,25 @@ std::string SubgoalAt(const Trace& t, int i) {
   return s < 0 ? "" : expert::SubgoalName(t.subgoals[s].subgoal);
 }
 
+const eqa::QuestionRecord& QuestionOfTrace(const eqa::Dataset& d, const std::string& recorded,
+                                           const Trace& t, const std::string& source) {
+  if (!recorded.empty() && !d.checksum.empty() && recorded != d.checksum)
+    ThrowInputError(source, "dataset",
+                    "records dataset " + recorded + ", not the given one (" + d.checksum +
+                        "): the traces ran on another dataset");
+  for (const eqa::QuestionRecord& r : d.questions)
+    if (r.question.id == t.question_id) {
+      if (r.question.house != t.house || r.question.text != t.question)
+        ThrowInputError(source, "question " + std::to_string(t.question_id),
+                        "is \"" + t.question + "\" in " + t.house + " there, but \"" +
+                            r.question.text + "\" in " + r.question.house +
+                            " in the dataset: the traces ran on another dataset");
+      return r;
+    }
+  ThrowInputError(source, "question " + std::to_string(t.question_id),
+                  "is not a question of the dataset: the traces ran on another dataset");
+}
+
 void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConfig& agent_in,
                    const std::string& out_dir, const EpisodeRenderOptions& o) {
   NMC_CHECK(house.name == t.house);

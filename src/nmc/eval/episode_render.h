@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "nmc/eqa/dataset.h"
 #include "nmc/task/trace.h"
 #include "nmc/sim/agent.h"
 #include "nmc/sim/house.h"
@@ -43,6 +44,13 @@ std::string SubgoalAt(const Trace& trace, int action_index);
 
 // Writes into `out_dir`: map.png, frames/step_NNNN.png (one per pose),
 // sheet.png and strip.png as the options ask. `house` must be the trace's house.
+// The question of dataset `d` that trace `t` ran on. Throws InputError
+// naming `source` when the trace belongs to another dataset: the file's
+// `recorded` dataset checksum (empty: an older file, not compared) is not
+// d's, or d has no question of the trace's id in its house with its text.
+const eqa::QuestionRecord& QuestionOfTrace(const eqa::Dataset& d, const std::string& recorded,
+                                           const Trace& t, const std::string& source);
+
 void RenderEpisode(const Trace& trace, const sim::House& house, const sim::AgentConfig& agent,
                    const std::string& out_dir, const EpisodeRenderOptions& options = {});
 

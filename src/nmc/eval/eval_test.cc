@@ -186,6 +186,36 @@ TEST(TraceTest, JsonRoundTripAndDamage) {
   j["poses"].erase(0);
   SaveJsonFile(dir + "/bad2.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
   ExpectInputError([&] { LoadTraces(dir + "/bad2.json"); }, {"bad2.json", "poses"});
+  // Subgoal ids out of range are input errors (they were internal check
+  // failures where a name was looked up).
+  for (int bad : {1000000, -5}) {
+    j = t.ToJson();
+    j["subgoals"][0][0] = bad;
+    SaveJsonFile(dir + "/bad3.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+    ExpectInputError([&] { LoadTraces(dir + "/bad3.json"); }, {"bad3.json", "subgoals"});
+  }
+  // The dataset a file records comes back; QuestionOfTrace checks it.
+  std::string recorded;
+  SaveTraces(dir + "/d.json", {t}, "abc123");
+  LoadTraces(dir + "/d.json", &recorded);
+  EXPECT_EQ(recorded, "abc123");
+  // Traces drawn on the wrong dataset's house are refused.
+  eqa::Dataset d;
+  d.checksum = "abc123";
+  eqa::QuestionRecord r;
+  r.question.id = 7;
+  r.question.house = "h";
+  r.question.text = t.question;
+  d.questions.push_back(r);
+  EXPECT_EQ(&QuestionOfTrace(d, recorded, t, "d.json"), &d.questions[0]);
+  EXPECT_NO_THROW(QuestionOfTrace(d, "", t, "old.json"));  // files before the record
+  ExpectInputError([&] { QuestionOfTrace(d, "fff", t, "d.json"); }, {"d.json", "another dataset"});
+  Trace moved = t;
+  moved.question = "what color is the bed?";
+  ExpectInputError([&] { QuestionOfTrace(d, recorded, moved, "d.json"); }, {"question 7", "bed"});
+  moved = t;
+  moved.question_id = 8;
+  ExpectInputError([&] { QuestionOfTrace(d, recorded, moved, "d.json"); }, {"question 8"});
 }
 
 
@@ -858,6 +888,40 @@ TEST(MetricsTest, PairedComparisonMatchesEpisodesByQuestion) {
   EXPECT_THROW(PairedComparison(JsonReader(bare, "a"), JsonReader(b, "b")), InputError);
   const Json other = HandRow({7}, {1}, {1});
   EXPECT_THROW(PairedComparison(JsonReader(a, "a"), JsonReader(other, "c")), InputError);
+}
+
+// Rows record their dataset and split; rows of another dataset or split do
+// not pair, and a table is read and checked before a run adds to it (a
+// table of {"rows": 5} used to fail only after every episode had run).
+TEST(MetricsTest, RowsOfOtherDatasetsOrSplitsNeitherPairNorMerge) {
+  Json a = HandRow({1, 2}, {1, 2}, {1, 0});
+  Json b = HandRow({1, 2}, {2, 3}, {0, 0});
+  a["dataset"] = b["dataset"] = "abc";
+  a["split"] = b["split"] = "test";
+  EXPECT_NO_THROW(PairedComparison(JsonReader(a, "a"), JsonReader(b, "b")));
+  Json val = b;
+  val["split"] = "val";
+  ExpectInputError([&] { PairedComparison(JsonReader(a, "a"), JsonReader(val, "b")); },
+                   {"split", "do not pair"});
+  Json other = b;
+  other["dataset"] = "def";
+  ExpectInputError([&] { PairedComparison(JsonReader(a, "a"), JsonReader(other, "b")); },
+                   {"dataset"});
+  const std::string dir = Scratch("table_merge");
+  EXPECT_EQ(task::LoadTableToMerge(dir + "/none.json", "abc", "test"), Json::object());
+  SaveJsonFile(dir + "/t.json", {{"rows", {{"NMC", a}, {"PACMAN", b}}}});
+  EXPECT_NO_THROW(task::LoadTableToMerge(dir + "/t.json", "abc", "test"));
+  ExpectInputError([&] { task::LoadTableToMerge(dir + "/t.json", "def", "test"); },
+                   {"t.json", "rows.NMC", "dataset abc"});
+  ExpectInputError([&] { task::LoadTableToMerge(dir + "/t.json", "abc", "val"); }, {"split"});
+  SaveJsonFile(dir + "/five.json", {{"rows", 5}});
+  ExpectInputError([&] { task::LoadTableToMerge(dir + "/five.json", "abc", "test"); },
+                   {"five.json", "rows"});
+  Json unrecorded = a;
+  unrecorded.erase("dataset");
+  SaveJsonFile(dir + "/old.json", {{"rows", {{"NMC", unrecorded}}}});
+  ExpectInputError([&] { task::LoadTableToMerge(dir + "/old.json", "abc", "test"); },
+                   {"unrecorded dataset"});
 }
 
 }  // namespace

@@ -277,12 +277,12 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
     if (label.find(" seed ") != std::string::npos) continue;
     const std::string traces_path = study + "/eval/traces_" + RowSlug(label) + ".json";
     if (!fs::exists(traces_path)) continue;
-    const std::vector<Trace> traces = task::LoadTraces(traces_path);
+    std::string recorded;
+    const std::vector<Trace> traces = task::LoadTraces(traces_path, &recorded);
     std::vector<const Trace*> right, wrong;
     for (const Trace& t : traces) {
-      if (t.k != o.gallery_k || !by_id.count(t.question_id) ||
-          by_id[t.question_id]->question.house != t.house)
-        continue;
+      if (t.k != o.gallery_k) continue;
+      QuestionOfTrace(d, recorded, t, traces_path);  // the study's own dataset
       auto& v = t.answer == t.truth ? right : wrong;
       if (static_cast<int>(v.size()) < o.gallery_per_kind) v.push_back(&t);
     }

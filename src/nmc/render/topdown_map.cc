@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "nmc/core/check.h"
+#include "nmc/sim/bounds.h"
 #include "nmc/sim/catalog.h"
 
 namespace nmc::render {
@@ -468,6 +469,14 @@ Image RenderTopDownMap(const sim::House& house, const MapOptions& options) {
                 "num_headings = " << options.num_headings);
   NMC_CHECK_MSG(options.text_scale >= 0,
                 "text_scale = " << options.text_scale);
+  // Path points and markers may come from a trace file or Python: checked
+  // here, before any becomes a pixel coordinate.
+  for (size_t i = 0; i < options.path.size(); ++i)
+    sim::CheckPointInHouse(house, options.path[i].x, options.path[i].z,
+                           "path point " + std::to_string(i));
+  for (size_t i = 0; i < options.markers.size(); ++i)
+    sim::CheckPointInHouse(house, options.markers[i].first, options.markers[i].second,
+                           "marker " + std::to_string(i));
   const MapProjection proj = MakeMapProjection(house, options);
   Image img(proj.width, proj.height, kBackground);
   const double ppm = options.pixels_per_m;

@@ -137,6 +137,28 @@ TEST(TopDownMapTest, WallsAreDarkExceptInDoorOpenings) {
   EXPECT_FALSE(Dark(PixelAt(img, p, 4.01, 1.5)));
 }
 
+// Path points and markers may come from a trace file or Python: a point far
+// outside the house (53687090.625 m made the dot fill loop hang) or not
+// finite is refused, naming it.
+TEST(TopDownMapTest, PathPointsAndMarkersOutsideTheHouseAreRefused) {
+  const sim::House h = TwoRoomHouse();
+  MapOptions o = PlainOptions();
+  o.path = {{2.5, 0.8, 0, 0}, {53687090.625, 1, 0, 0}};
+  try {
+    RenderTopDownMap(h, o);
+    ADD_FAILURE() << "a far path point was drawn";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("path point 1"), std::string::npos) << e.what();
+  }
+  o.path = {{std::nan(""), 1, 0, 0}};
+  EXPECT_THROW(RenderTopDownMap(h, o), InputError);
+  o.path = {{2.5, 0.8, 0, 0}};
+  o.markers = {{1, 1e20}};
+  EXPECT_THROW(RenderTopDownMap(h, o), InputError);
+  o.markers = {{1, 1}};
+  EXPECT_NO_THROW(RenderTopDownMap(h, o));
+}
+
 TEST(TopDownMapTest, WallsAreAtLeastTwoPixelsThick) {
   sim::House h = TwoRoomHouse();
   h.wall_thickness_m = 0.01;

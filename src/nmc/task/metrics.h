@@ -62,8 +62,23 @@ Json MetricIntervals(const EpisodeColumn& c, uint64_t seed = 1);
 // the share of resamples where a - b <= 0 (for dT, where lower is better,
 // that is the share where a ends closer)}. Throws InputError naming the
 // readers' source if a row has no per-episode values or they share no
-// episode.
+// episode, or the rows record other datasets or splits (CheckComparable).
 Json PairedComparison(const JsonReader& a, const JsonReader& b, uint64_t seed = 1);
+
+// Table 1 files merge rows across runs; each row records the dataset
+// (eqa::Dataset::checksum, key "dataset") and the split its episodes came
+// from, and rows of other datasets or splits never meet in one table or
+// one comparison.
+//
+// The table at `path` to add rows of a run on `dataset` / `split` to (an
+// empty table when the file does not exist), read and checked before the
+// run: "rows" an object of rows, each with readable T-k columns and this
+// dataset and split. Throws InputError naming the path and the row.
+Json LoadTableToMerge(const std::string& path, const std::string& dataset,
+                      const std::string& split);
+// Throws InputError naming `a` and `b` unless the two rows record the same
+// dataset and split (rows of older tables that record neither pass).
+void CheckComparable(const JsonReader& a, const JsonReader& b);
 
 // Intersection over union of two subgoal sequences as multisets:
 // sum over subgoals of min(count in a, count in b) over the sum of max.

@@ -2,6 +2,7 @@
 
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
+#include "nmc/expert/lifting.h"
 
 namespace nmc::task {
 
@@ -66,7 +67,7 @@ Trace Trace::FromJson(const JsonReader& r) {
   t.truth = r.String("truth");
   t.k = r.Int32("k");
   t.spawn_index = r.Int32("spawn_index");
-  t.subgoal = r.Int32("subgoal");
+  t.subgoal = r.Field("subgoal").GetIntIn(-1, expert::kNumSubgoals - 1);
   t.poses = PosesFromJson(r.Field("poses"));
   t.actions = IntsFromJson(r.Field("actions"));
   t.collisions = IntsFromJson(r.Field("collisions"));
@@ -74,9 +75,10 @@ Trace Trace::FromJson(const JsonReader& r) {
   for (size_t i = 0; i < spans.ArraySize(); ++i) {
     const JsonReader s = spans.At(i);
     if (s.ArraySize() != 3) s.Fail("expected [subgoal, start, end]");
-    t.subgoals.push_back({s.At(0).GetInt32(), s.At(1).GetInt32(),
+    t.subgoals.push_back({s.At(0).GetIntIn(0, expert::kNumSubgoals - 1), s.At(1).GetInt32(),
                           s.At(2).GetInt32()});
-    if (t.subgoals.back().start > t.subgoals.back().end) s.Fail("start > end");
+    if (t.subgoals.back().start < 0 || t.subgoals.back().start > t.subgoals.back().end)
+      s.Fail("expected 0 <= start <= end");
   }
   t.stopped = r.Bool("stopped");
   // Optional: traces written before the task layer have neither.
@@ -103,23 +105,30 @@ Trace Trace::FromJson(const JsonReader& r) {
   return t;
 }
 
-void SaveTraces(const std::string& path, const std::vector<Trace>& traces) {
+void SaveTraces(const std::string& path, const std::vector<Trace>& traces,
+                const std::string& dataset) {
   Json a = Json::array();
   for (const Trace& t : traces) a.push_back(t.ToJson());
-  SaveJsonFile(path, {{"format", "nmc-traces"}, {"version", kTraceFormatVersion}, {"traces", a}});
+  Json file = {{"format", "nmc-traces"}, {"version", kTraceFormatVersion}};
+  if (!dataset.empty()) file["dataset"] = dataset;
+  file["traces"] = a;
+  SaveJsonFile(path, file);
 }
 
-std::vector<Trace> LoadTraces(const std::string& path) {
-  return ParseTraces(ReadFile(path), path);
+std::vector<Trace> LoadTraces(const std::string& path, std::string* dataset) {
+  return ParseTraces(ReadFile(path), path, dataset);
 }
 
-std::vector<Trace> ParseTraces(const std::string& text, const std::string& path) {
+std::vector<Trace> ParseTraces(const std::string& text, const std::string& path,
+                               std::string* dataset) {
   const Json j = ParseJson(text, path);
   const JsonReader r(j, path);
   if (r.String("format") != "nmc-traces") r.Field("format").Fail("expected \"nmc-traces\"");
   if (r.Int("version") != kTraceFormatVersion)
     r.Field("version").Fail("unsupported version (this build reads " +
                             std::to_string(kTraceFormatVersion) + ")");
+  const std::string recorded = r.Has("dataset") ? r.String("dataset") : "";
+  if (dataset) *dataset = recorded;
   std::vector<Trace> out;
   const JsonReader ts = r.Field("traces");
   for (size_t i = 0; i < ts.ArraySize(); ++i) out.push_back(Trace::FromJson(ts.At(i)));

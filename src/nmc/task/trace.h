@@ -53,12 +53,17 @@ struct Trace {
   static Trace FromJson(const JsonReader& r);
 };
 
-// Writes traces as {"format": "nmc-traces", "version": 1, "traces": [...]}
-// atomically; LoadTraces reads that file back.
-void SaveTraces(const std::string& path, const std::vector<Trace>& traces);
-std::vector<Trace> LoadTraces(const std::string& path);
+// Writes traces as {"format": "nmc-traces", "version": 1, "dataset":
+// checksum, "traces": [...]} atomically; `dataset` is the checksum of the
+// dataset they ran on (eqa::Dataset::checksum; omitted when empty).
+// LoadTraces reads that file back and sets *dataset (empty for files
+// written before traces recorded it).
+void SaveTraces(const std::string& path, const std::vector<Trace>& traces,
+                const std::string& dataset = "");
+std::vector<Trace> LoadTraces(const std::string& path, std::string* dataset = nullptr);
 // The same from a file's text; errors name `source`.
-std::vector<Trace> ParseTraces(const std::string& text, const std::string& source);
+std::vector<Trace> ParseTraces(const std::string& text, const std::string& source,
+                               std::string* dataset = nullptr);
 
 }  // namespace nmc::task
 

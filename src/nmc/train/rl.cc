@@ -368,6 +368,13 @@ class Trainer {
     const nn::PolicyConfig scratch = SizedForData(nn::PolicyConfig(), data, cnn);
     agent::AgentCheckpoints ckpt;
     agent::LoadOptions load;
+    const agent::DatasetWords words{&data.vocab, &data.answers, "the dataset (--data)"};
+    load.words = words;
+    // An input the run does not use would still be recorded as if it had.
+    if (model != RlModel::kMaster && !in.subpolicies.empty())
+      ThrowInputError("--subpolicies", in.subpolicies, "only the master's RL runs sub-policies");
+    if (model == RlModel::kSubPolicies && !in.vqa.empty())
+      ThrowInputError("--vqa", in.vqa, "a sub-policy's reward does not use the VQA model");
     switch (model) {
       case RlModel::kSubPolicies:
         if (!in.init.empty()) {
@@ -376,8 +383,8 @@ class Trainer {
           bundle_ = agent::LoadAgent("nmc", ckpt, load).policies;
         } else {
           bundle_.subpolicies = nn::SubPolicies(scratch);
-          bundle_.vocab = data.vocab;
         }
+        bundle_.vocab = data.vocab;  // what its checkpoint records
         module_ = bundle_.subpolicies.ptr();
         trained_ = bundle_.subpolicies->task(cfg.task).ptr();
         break;
@@ -405,7 +412,7 @@ class Trainer {
     }
     if (model != RlModel::kSubPolicies) {
       if (in.vqa.empty()) ThrowInputError("--vqa", "vqa", "the answer reward needs the VQA model");
-      vqa_ = agent::LoadVqa(in.vqa);
+      vqa_ = agent::LoadVqa(in.vqa, words);
     }
     const double lr = model == RlModel::kPacman ? cfg.pacman_lr : cfg.lr;
     opt_ = std::make_unique<torch::optim::Adam>(trained_->parameters(), torch::optim::AdamOptions(lr));
@@ -1013,18 +1020,62 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   const std::string kind = KindOf(model);
   const std::string last = out + ".last";
   RunState& st = tr.state();
+  // What the run reads, by checksum: a resume on other inputs would mix
+  // two experiments (and a record naming only paths would not say so).
+  auto record = [](const std::string& path) { return path.empty() ? Json() : nn::CheckpointRecord(path); };
+  const Json inputs = {{"init", in.init},
+                       {"subpolicies", in.subpolicies},
+                       {"vqa", in.vqa},
+                       {"files",
+                        {{"init", record(in.init)},
+                         {"subpolicies", record(in.subpolicies)},
+                         {"vqa", record(in.vqa)},
+                         {"cnn", record(in.cnn)}}},
+                       {"dataset", data.checksum}};
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
     nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
     if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
     // A run resumed under other settings would mix two experiments.
     const Json was = c.state.value("rl_config", Json::object());
-    for (const char* key : {"task", "episodes_per_update", "seed", "rollout", "rollout_decisions",
-                            "master_rollout_decisions", "warm_start"})
-      if (was.contains(key) && was.value(key, Json()) != RlConfigToJson(cfg)[key])
-        ThrowInputError(last, std::string("state.rl_config.") + key,
-                        "was " + was.value(key, Json()).dump() + " when this run started, now " +
-                            RlConfigToJson(cfg)[key].dump() + " (pass --fresh to start over)");
+    const Json now = RlConfigToJson(cfg);
+    for (auto it = now.begin(); it != now.end(); ++it) {
+      const std::string& key = it.key();
+      // How long it runs and how it is checkpointed may change on resume.
+      if (key == "env_steps" || key == "threads" || key == "checkpoint_every") continue;
+      if (was.contains(key) && was[key] != it.value())
+        ThrowInputError(last, "state.rl_config." + key,
+                        "was " + was[key].dump() + " when this run started, now " +
+                            it.value().dump() + " (pass --fresh to start over)");
+    }
+    // Inputs by content, not path (a study may move): each file given
+    // then is given now with the same checksum, and none is added.
+    // Runs recorded before checksums compare which inputs were given.
+    const Json had = c.state.value("inputs", Json::object());
+    auto given = [](const Json& v) { return !v.is_null() && !(v.is_string() && v.get<std::string>().empty()); };
+    for (const char* key : {"init", "subpolicies", "vqa", "cnn"}) {
+      const bool checksums = had.contains("files");
+      const Json then = checksums ? had["files"].value(key, Json()) : had.value(key, Json());
+      const Json cur = checksums ? inputs["files"][key] : inputs.value(key, Json());
+      if (!checksums && !had.contains(key)) continue;
+      const std::string field = std::string("state.inputs.") + (checksums ? "files." : "") + key;
+      if (given(then) != given(cur))
+        ThrowInputError(last, field,
+                        std::string("--") + key + (given(then) ? " was" : " was not") +
+                            " given when this run started, and" + (given(cur) ? " is" : " is not") +
+                            " now (pass --fresh to start over)");
+      if (checksums && given(cur) &&
+          then.value("fnv1a64", std::string()) != cur.value("fnv1a64", std::string()))
+        ThrowInputError(last, field,
+                        "--" + std::string(key) + " " + cur.value("path", std::string()) +
+                            " is not the file this run started from (checksum " +
+                            then.value("fnv1a64", std::string()) + ", now " +
+                            cur.value("fnv1a64", std::string()) + "; pass --fresh to start over)");
+    }
+    if (had.contains("dataset") && had["dataset"] != inputs["dataset"])
+      ThrowInputError(last, "state.inputs.dataset",
+                      "this run started on dataset " + had["dataset"].dump() + ", not " +
+                          inputs["dataset"].dump() + " (pass --fresh to start over)");
     if (c.state.value("model", std::string()) != RlModelName(model))
       ThrowInputError(last, "state.model", "holds a '" + c.state.value("model", std::string()) +
                                                "' run, not '" + RlModelName(model) + "'");
@@ -1033,7 +1084,6 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
       std::fprintf(stderr, "resuming %s at update %d (%lld env steps)\n", last.c_str(), st.updates,
                    static_cast<long long>(st.env_steps));
   }
-  const Json inputs = {{"init", in.init}, {"subpolicies", in.subpolicies}, {"vqa", in.vqa}};
   auto save = [&](const std::string& path) {
     tr.SaveRollout();
     nn::Checkpoint c;
@@ -1074,10 +1124,14 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   bar.Finish();
   const bool final_done = !st.evaluations.empty() &&
                           st.evaluations.back().value("env_steps", int64_t{-1}) == st.env_steps;
+  // A re-run of a finished run changes nothing, so it writes nothing.
+  const bool finished_before = st.env_steps == start_steps && final_done && std::filesystem::exists(out);
   if (!final_done) tr.Evaluate();
-  save(out);
-  save(last);
-  write_history();
+  if (!finished_before) {
+    save(out);
+    save(last);
+    write_history();
+  }
   rep.env_steps = st.env_steps;
   rep.updates = st.updates;
   rep.seconds = Since(t0);

@@ -91,6 +91,7 @@ struct RlInputs {
   std::string init;         // checkpoint to start from ("" = from scratch; master/PACMAN need it)
   std::string subpolicies;  // master: the (fine-tuned) sub-policies to run under it
   std::string vqa;          // master / PACMAN: the frozen VQA model
+  std::string cnn;          // the CNN's checkpoint (recorded; the CNN itself is passed in)
 };
 
 struct RlReport {
@@ -106,7 +107,11 @@ struct RlReport {
 // Trains `model` with `config`, writing `out` (the final model, kind as
 // BC's so that every executor loads it) and `<out>.last` (resumable state)
 // every checkpoint_every updates; `<out>.history.json` holds the curves.
-// Resumes when `<out>.last` exists and `resume`.
+// Resumes when `<out>.last` exists and `resume`. The run records its
+// inputs (each file's checksum, the dataset's) and settings; a resume whose
+// inputs or settings differ (other than env_steps, threads and
+// checkpoint_every) is refused naming the difference, and a re-run of a
+// finished run writes nothing.
 RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
                  const RlConfig& config, const RlInputs& inputs, const std::string& out,
                  bool resume, bool progress);

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <string>
 
+#include "nmc/core/file_io.h"
 #include "nmc/core/test_files.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/test_datasets.h"
@@ -31,6 +32,7 @@
 namespace nmc::train {
 namespace {
 
+using nn::testing::ExpectInputError;
 using agent::LoadPolicy;
 using agent::LoadVqa;
 using agent::PolicyBundle;
@@ -152,6 +154,41 @@ TEST_P(RlResumeTest, ResumeEqualsAnUninterruptedRun) {
 }
 INSTANTIATE_TEST_SUITE_P(Rollouts, RlResumeTest,
                          ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep), RolloutTestName);
+
+// A run records its settings and inputs: resuming it under other settings
+// or inputs is refused naming what changed, and re-running a finished run
+// writes nothing (it used to rewrite the record with the re-run's flags).
+TEST(RlRecordTest, ResumeWithOtherSettingsOrInputsIsRefusedAndAFinishedRunIsLeftAlone) {
+  torch::manual_seed(5);
+  const eqa::Dataset d = CorridorDataset(2);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  RlConfig c = CorridorConfig();
+  c.threads = 1;
+  c.episodes_per_update = 4;
+  c.env_steps = 200;
+  const std::string dir = Scratch("record");
+  const std::string out = dir + "/run.ckpt";
+  TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
+  const auto stamp = std::filesystem::last_write_time(out);
+  const std::string history = ReadFile(out + ".history.json");
+  const RlReport again = TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, true, false);
+  EXPECT_FALSE(again.trained);
+  EXPECT_EQ(std::filesystem::last_write_time(out), stamp);
+  EXPECT_EQ(ReadFile(out + ".history.json"), history);
+  RlConfig other = c;
+  other.gamma = 0.5;
+  other.env_steps = 400;
+  ExpectInputError([&] { TrainRl(d, cnn, RlModel::kSubPolicies, other, RlInputs{}, out, true, false); },
+                   {"run.ckpt.last", "rl_config.gamma"});
+  // An input given now that was not given then (the run started from scratch).
+  std::filesystem::copy_file(out, dir + "/bc.ckpt");
+  RlInputs init;
+  init.init = dir + "/bc.ckpt";
+  c.env_steps = 400;
+  ExpectInputError([&] { TrainRl(d, cnn, RlModel::kSubPolicies, c, init, dir + "/run.ckpt", true, false); },
+                   {"inputs.files.init", "was not"});
+  EXPECT_EQ(ReadFile(out + ".history.json"), history);  // nothing written by the refusals
+}
 
 // Accuracy and the share of episodes it ended by answering (fractions),
 // and the mean d_delta of `master` on ideal sub-policies from every T-k

@@ -1,0 +1,107 @@
+#!/usr/bin/env bash
+# The file rules of docs/reliability.md across commands (ctest: cli.files):
+# no output is an input, a second run on one output is refused, a failed
+# `models ship` leaves the old models as they were, and seeds are range-
+# checked alike everywhere.   apps/nmc/cli_files_test.sh path/to/nmc SOURCE_DIR
+set -uo pipefail
+nmc="$1"
+src="$2"
+tmp=$(mktemp -d)
+trap 'kill $(jobs -p) 2>/dev/null; rm -rf "$tmp"' EXIT
+fails=0
+
+. "$(dirname "$0")/cli_test_lib.sh"
+unchanged() {  # unchanged FILE SUM
+  [ "$(md5sum < "$1")" = "$2" ] || { echo "FAIL: $1 was changed"; fails=$((fails + 1)); }
+}
+
+# An output that is one of the inputs: by name, by another spelling, through
+# a link, or as a file the checkpoint comes with.
+echo "a CNN" > "$tmp/x.ckpt"
+sum=$(md5sum < "$tmp/x.ckpt")
+ln -s x.ckpt "$tmp/link.ckpt"
+expect_error "same file as --cnn" train rl --model subpolicies --task exit-room --data "$tmp/none" --cnn "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --cnn" train rl --model subpolicies --task exit-room --data "$tmp/none" --cnn "$tmp/x.ckpt" --out "$tmp/./x.ckpt"
+expect_error "same file as --cnn" train bc --model master --data "$tmp/none" --cnn "$tmp/link.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --cnn" train vqa --data "$tmp/none" --cnn "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --init" train rl --model subpolicies --task exit-room --data "$tmp/none" --init "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --vqa "$tmp/x.ckpt.json" --out "$tmp/x.ckpt"
+echo "{}" > "$tmp/x.ckpt.json"
+expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --vqa "$tmp/x.ckpt.json" --out "$tmp/x.ckpt"
+expect_error "same file as --data" train cnn --data "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+unchanged "$tmp/x.ckpt" "$sum"
+
+# A second run on an output another run holds is refused; a lock file that
+# no process holds (a killed run's) is taken over.
+(exec 9>"$tmp/busy.ckpt.lock"; flock 9; echo 4242 >&9; sleep 30) &
+for _ in $(seq 50); do [ -s "$tmp/busy.ckpt.lock" ] && break; sleep 0.1; done
+expect_error "another run (pid 4242" train rl --model master --data "$tmp/none" --out "$tmp/busy.ckpt"
+expect_error "another run" train bc --model master --data "$tmp/none" --out "$tmp/busy.ckpt"
+kill %1 2>/dev/null; wait 2>/dev/null
+echo 999999 > "$tmp/stale.ckpt.lock"
+out=$("$nmc" train rl --model master --data "$tmp/none" --out "$tmp/stale.ckpt" 2>&1)
+if grep -q "another run" <<<"$out" || ! grep -q "dataset.json" <<<"$out"; then
+  echo "FAIL: a stale lock was not taken over: $(head -c 300 <<<"$out")"; fails=$((fails + 1))
+fi
+[ -e "$tmp/stale.ckpt.lock" ] && { echo "FAIL: the lock was left behind"; fails=$((fails + 1)); }
+
+# models ship with one checkpoint missing: nothing of the old models changes.
+mkdir -p "$tmp/study/data" "$tmp/study/rl" "$tmp/models"
+python3 -c 'import json, sys; print(json.dumps({"config": json.load(open(sys.argv[1]))["dataset"]}))' \
+  "$src/models/manifest.json" > "$tmp/study/data/dataset.json"
+cp "$src/models/cnn.ckpt" "$tmp/study/cnn.ckpt"
+cp "$src/models/vqa.ckpt" "$tmp/study/vqa.ckpt"
+cp "$src/models/nmc_bc_master.ckpt" "$tmp/study/master.ckpt"
+cp "$src/models/nmc_bc_subpolicies.ckpt" "$tmp/study/subpolicies.ckpt"
+cp "$src/models/nmc_rl_master.ckpt" "$tmp/study/rl/master.ckpt"
+cp "$src/models/nmc_rl_subpolicies.ckpt" "$tmp/study/rl/sub_find-object_bc_s1.ckpt"
+cp "$src/models/pacman_bc.ckpt" "$tmp/study/pacman.ckpt"   # rl/pacman.ckpt missing
+echo "old manifest" > "$tmp/models/manifest.json"
+echo "old cnn" > "$tmp/models/cnn.ckpt"
+msum=$(md5sum < "$tmp/models/manifest.json")
+csum=$(md5sum < "$tmp/models/cnn.ckpt")
+expect_error "rl/pacman.ckpt" models ship --study "$tmp/study" --out "$tmp/models"
+unchanged "$tmp/models/manifest.json" "$msum"
+unchanged "$tmp/models/cnn.ckpt" "$csum"
+[ "$(ls "$tmp/models" | wc -l)" -eq 2 ] || { echo "FAIL: models ship added files"; fails=$((fails + 1)); }
+cp "$src/models/pacman_rl.ckpt" "$tmp/study/rl/pacman.ckpt"
+echo '{"rows": 5}' > "$tmp/study/eval_table1.json"
+mkdir -p "$tmp/study/eval" && mv "$tmp/study/eval_table1.json" "$tmp/study/eval/table1.json"
+expect_error "rows" models ship --study "$tmp/study" --out "$tmp/models"
+unchanged "$tmp/models/manifest.json" "$msum"
+expect_error "same as --study" models ship --study "$tmp/study" --out "$tmp/study/"
+# A directory holding what models ship does not write is not replaced.
+mkdir -p "$tmp/home" && echo "mine" > "$tmp/home/notes.txt"
+expect_error "notes.txt" models ship --study "$tmp/study" --out "$tmp/home"
+[ -f "$tmp/home/notes.txt" ] || { echo "FAIL: models ship removed a user's file"; fails=$((fails + 1)); }
+# A complete study ships (swapped in whole); its manifest's settings are
+# then sealed: an edit is refused before any model runs.
+rm -f "$tmp/study/eval/table1.json"
+if ! "$nmc" models ship --study "$tmp/study" --out "$tmp/models" --questions 1 > "$tmp/ship.log" 2>&1; then
+  echo "FAIL: models ship of a complete study: $(tail -c 300 "$tmp/ship.log")"; fails=$((fails + 1))
+fi
+[ -f "$tmp/models/pacman_rl.ckpt" ] && [ ! -e "$tmp/models.lock" ] ||
+  { echo "FAIL: the shipped directory is not whole, or its lock was left"; fails=$((fails + 1)); }
+python3 - "$tmp/models/manifest.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["dataset"]["agent"]["num_headings"] = 8
+json.dump(m, open(sys.argv[1], "w"))
+PY
+expect_error "dataset" ask "what color is the sofa?" --models "$tmp/models"
+
+# Seeds: refused, not wrapped, by every command that takes one.
+for seed in -1 18446744073709551616 99999999999999999999999 1e3 " 7"; do
+  expect_error "--house-seed" demo --house-seed "$seed" --out "$tmp/demo"
+  expect_error "--house-seed" ask "what color is the sofa?" --house-seed "$seed"
+  expect_error "--seed" house generate --seed "$seed" --out "$tmp/h.json"
+done
+expect_error "--seed" house generate --seed 18446744073709551615 --count 2 --out "$tmp/hs"
+
+left=$(find "$tmp" -name '*.tmp.*' -o -name '*.old.*' | wc -l)
+[ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }
+if [ "$fails" -gt 0 ]; then
+  echo "$fails file check(s) failed"
+  exit 1
+fi
+echo "all file checks passed"
