@@ -90,6 +90,27 @@ json.dump(m, open(sys.argv[1], "w"))
 PY
 expect_error "dataset" ask "what color is the sofa?" --models "$tmp/models"
 
+# A training run records its settings and dataset: a re-run of a finished
+# run under other settings, or a resume on another dataset, is refused; a
+# plain re-run writes nothing.
+"$nmc" data build --preset tiny --out "$tmp/data" > /dev/null 2>&1 || { echo "FAIL: data build"; fails=$((fails + 1)); }
+cp -r "$tmp/data" "$tmp/data2"
+python3 - "$tmp/data2/dataset.json" <<'PY'
+import json, sys
+d = json.load(open(sys.argv[1]))
+d["config"]["target"]["near_m"] = d["config"]["target"]["near_m"] * 0.99  # another dataset
+json.dump(d, open(sys.argv[1], "w"))
+PY
+"$nmc" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 > /dev/null 2>&1 ||
+  { echo "FAIL: train cnn"; fails=$((fails + 1)); }
+csum=$(md5sum < "$tmp/cnn.ckpt")
+"$nmc" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 > /dev/null 2>&1 ||
+  { echo "FAIL: a plain re-run of train cnn"; fails=$((fails + 1)); }
+unchanged "$tmp/cnn.ckpt" "$csum"
+expect_error "train_config.lr" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 lr=0.5
+expect_error "inputs.dataset" train cnn --data "$tmp/data2" --out "$tmp/cnn.ckpt" --set steps=3 batch=4
+unchanged "$tmp/cnn.ckpt" "$csum"
+
 # Seeds: refused, not wrapped, by every command that takes one.
 for seed in -1 18446744073709551616 99999999999999999999999 1e3 " 7"; do
   expect_error "--house-seed" demo --house-seed "$seed" --out "$tmp/demo"

@@ -9,6 +9,7 @@
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
+#include "nmc/core/binary_io.h"
 #include "nmc/core/file_io.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/episode_render.h"
@@ -21,6 +22,7 @@
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/bc.h"
 #include "nmc/train/rl.h"
+#include "nmc/train/run_record.h"
 
 namespace nmc::app {
 
@@ -132,12 +134,16 @@ void RegisterPolicyCommands(CLI::App* app) {
       Json cj = train::BcConfigToJson(defaults);
       ApplySetOverrides(&cj, *sets);
       const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
-      if (KeepFinishedReport(path, !*fresh && std::filesystem::exists(path) &&
-                                       nn::CheckpointReached(path + ".last", "epoch", cfg.epochs)))
-        return;
+      const bool finished = !*fresh && std::filesystem::exists(path) &&
+                            nn::CheckpointReached(path + ".last", "epoch", cfg.epochs);
+      if (finished)  // a re-run under other settings or data is refused, not kept
+        train::CheckFinishedRun(path + ".last", "train_config", cj,
+                                {"epochs", "threads", "checkpoint_every", "policy"},
+                                HexChecksum(ReadFile(*data + "/dataset.json")));
+      if (KeepFinishedReport(path, finished)) return;
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
-      const train::BcReport r = train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true);
+      const train::BcReport r = train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true, *cnn);
       const Json report = r.ToJson();
       SaveJsonFile(path + ".json", report);
       std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), path.c_str(), path.c_str());

@@ -18,6 +18,7 @@
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/cnn_train.h"
 #include "nmc/train/rl.h"
+#include "nmc/train/run_record.h"
 #include "nmc/train/vqa_train.h"
 
 namespace nmc::app {
@@ -96,7 +97,11 @@ void RegisterTrainCommands(CLI::App* app) {
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
       cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
-      if (KeepFinishedReport(*out, !*fresh && nn::CheckpointReached(*out, "step", cfg.steps))) return;
+      const bool finished = !*fresh && nn::CheckpointReached(*out, "step", cfg.steps);
+      if (finished)  // a re-run under other settings or data is refused, not kept
+        train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
+                                d.checksum);
+      if (KeepFinishedReport(*out, finished)) return;
       const auto t0 = Clock::now();
       const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -149,11 +154,14 @@ void RegisterTrainCommands(CLI::App* app) {
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
-      if (KeepFinishedReport(*out, !*fresh && std::filesystem::exists(*out) &&
-                                       nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs)))
-        return;
+      const bool finished = !*fresh && std::filesystem::exists(*out) &&
+                            nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
+      if (finished)  // a re-run under other settings or data is refused, not kept
+        train::CheckFinishedRun(*out + ".last", "train_config", cj,
+                                {"epochs", "threads", "checkpoint_every"}, d.checksum);
+      if (KeepFinishedReport(*out, finished)) return;
       const auto t0 = Clock::now();
-      const train::VqaReport r = train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true);
+      const train::VqaReport r = train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn);
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       PrintReport("val", r);
       SaveJsonFile(*out + ".json", {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}});

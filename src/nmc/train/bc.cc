@@ -1,4 +1,5 @@
 #include "nmc/train/bc.h"
+#include "nmc/train/run_record.h"
 
 #include <algorithm>
 #include <chrono>
@@ -295,7 +296,8 @@ BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures
 }
 
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
-                 const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress) {
+                 const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress,
+                 const std::string& cnn_path) {
   BcConfig cfg = cfg_in;
   cfg.policy = SizedForData(cfg.policy, data, cnn);
   torch::set_num_threads(cfg.threads);
@@ -326,8 +328,11 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   int epoch = 0;
   double best_loss = std::numeric_limits<double>::infinity();
   Json history = Json::array();
+  const Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, module.get());
+    CheckSameRun(last, c.state, "train_config", BcConfigToJson(cfg),
+                 {"epochs", "threads", "checkpoint_every"}, inputs);
     nn::DeserializeOptimizer(c.optimizer, opt.get());
     epoch = c.state.value("epoch", 0);
     best_loss = c.state.value("best_val_loss", best_loss);
@@ -339,7 +344,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     c.kind = kind;
     c.config = {{"policy", nn::PolicyConfigToJson(cfg.policy)}, {"vocab", data.vocab.ToJson()}};
     c.state = {{"epoch", epoch}, {"best_val_loss", best_loss}, {"history", history},
-               {"train_config", BcConfigToJson(cfg)}};
+               {"train_config", BcConfigToJson(cfg)}, {"inputs", inputs}};
     c.optimizer = nn::SerializeOptimizer(*opt);
     nn::SaveCheckpoint(path, *module, c);
   };

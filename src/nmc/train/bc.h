@@ -86,10 +86,12 @@ std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatur
 
 // Trains `model` on the train split, keeps the epoch with the lowest val
 // loss in `checkpoint_path` (kind = BcModelName) and resumable state in
-// `<checkpoint_path>.last` every checkpoint_every epochs.
+// `<checkpoint_path>.last` every checkpoint_every epochs. The run records
+// its inputs (the dataset; `cnn_path`, when given, by checksum) and
+// settings, and refuses to resume under others (train/run_record.h).
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
                  const BcConfig& config, const std::string& checkpoint_path, bool resume,
-                 bool progress);
+                 bool progress, const std::string& cnn_path = "");
 
 }  // namespace nmc::train
 

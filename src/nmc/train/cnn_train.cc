@@ -1,4 +1,5 @@
 #include "nmc/train/cnn_train.h"
+#include "nmc/train/run_record.h"
 
 #include <filesystem>
 
@@ -109,8 +110,11 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
   int step = 0;
   double running = 0;  // smoothed training loss, kept across resumes
   Json history = Json::array();
+  const Json inputs = RecordInputs(data.checksum, {});
   if (resume && std::filesystem::exists(ckpt)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(ckpt, "cnn", cnn.ptr().get());
+    CheckSameRun(ckpt, c.state, "train_config", CnnTrainConfigToJson(cfg),
+                 {"steps", "threads", "checkpoint_every"}, inputs);
     nn::DeserializeOptimizer(c.optimizer, &opt);
     step = c.state.value("step", 0);
     history = c.state.value("history", Json::array());
@@ -122,7 +126,7 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
     c.kind = "cnn";
     c.config = nn::CnnConfigToJson(cfg.cnn);
     c.state = {{"step", step}, {"history", history}, {"running_loss", running},
-               {"train_config", CnnTrainConfigToJson(cfg)}};
+               {"train_config", CnnTrainConfigToJson(cfg)}, {"inputs", inputs}};
     c.optimizer = nn::SerializeOptimizer(opt);
     nn::SaveCheckpoint(ckpt, *cnn, c);
   };

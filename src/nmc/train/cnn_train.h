@@ -47,7 +47,9 @@ CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
 
 // Trains from scratch, or resumes from `checkpoint_path` when it exists
 // and `resume` is set; writes the checkpoint every checkpoint_every steps
-// and at the end (kind "cnn"). Returns the final validation metrics.
+// and at the end (kind "cnn"). Returns the final validation metrics. The
+// run records its dataset and settings and refuses to resume under others
+// (train/run_record.h).
 CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& config,
                     const std::string& checkpoint_path, bool resume,
                     bool progress);

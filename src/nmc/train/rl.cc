@@ -1,4 +1,5 @@
 #include "nmc/train/rl.h"
+#include "nmc/train/run_record.h"
 
 #include <algorithm>
 #include <chrono>
@@ -1022,60 +1023,22 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   RunState& st = tr.state();
   // What the run reads, by checksum: a resume on other inputs would mix
   // two experiments (and a record naming only paths would not say so).
-  auto record = [](const std::string& path) { return path.empty() ? Json() : nn::CheckpointRecord(path); };
-  const Json inputs = {{"init", in.init},
-                       {"subpolicies", in.subpolicies},
-                       {"vqa", in.vqa},
-                       {"files",
-                        {{"init", record(in.init)},
-                         {"subpolicies", record(in.subpolicies)},
-                         {"vqa", record(in.vqa)},
-                         {"cnn", record(in.cnn)}}},
-                       {"dataset", data.checksum}};
+  // The paths stay beside the checksums (scripts and Fig. 3 read them).
+  Json inputs = RecordInputs(data.checksum, {{"init", in.init},
+                                             {"subpolicies", in.subpolicies},
+                                             {"vqa", in.vqa},
+                                             {"cnn", in.cnn}});
+  inputs["init"] = in.init;
+  inputs["subpolicies"] = in.subpolicies;
+  inputs["vqa"] = in.vqa;
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
     nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
     if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
-    // A run resumed under other settings would mix two experiments.
-    const Json was = c.state.value("rl_config", Json::object());
-    const Json now = RlConfigToJson(cfg);
-    for (auto it = now.begin(); it != now.end(); ++it) {
-      const std::string& key = it.key();
-      // How long it runs and how it is checkpointed may change on resume.
-      if (key == "env_steps" || key == "threads" || key == "checkpoint_every") continue;
-      if (was.contains(key) && was[key] != it.value())
-        ThrowInputError(last, "state.rl_config." + key,
-                        "was " + was[key].dump() + " when this run started, now " +
-                            it.value().dump() + " (pass --fresh to start over)");
-    }
-    // Inputs by content, not path (a study may move): each file given
-    // then is given now with the same checksum, and none is added.
-    // Runs recorded before checksums compare which inputs were given.
-    const Json had = c.state.value("inputs", Json::object());
-    auto given = [](const Json& v) { return !v.is_null() && !(v.is_string() && v.get<std::string>().empty()); };
-    for (const char* key : {"init", "subpolicies", "vqa", "cnn"}) {
-      const bool checksums = had.contains("files");
-      const Json then = checksums ? had["files"].value(key, Json()) : had.value(key, Json());
-      const Json cur = checksums ? inputs["files"][key] : inputs.value(key, Json());
-      if (!checksums && !had.contains(key)) continue;
-      const std::string field = std::string("state.inputs.") + (checksums ? "files." : "") + key;
-      if (given(then) != given(cur))
-        ThrowInputError(last, field,
-                        std::string("--") + key + (given(then) ? " was" : " was not") +
-                            " given when this run started, and" + (given(cur) ? " is" : " is not") +
-                            " now (pass --fresh to start over)");
-      if (checksums && given(cur) &&
-          then.value("fnv1a64", std::string()) != cur.value("fnv1a64", std::string()))
-        ThrowInputError(last, field,
-                        "--" + std::string(key) + " " + cur.value("path", std::string()) +
-                            " is not the file this run started from (checksum " +
-                            then.value("fnv1a64", std::string()) + ", now " +
-                            cur.value("fnv1a64", std::string()) + "; pass --fresh to start over)");
-    }
-    if (had.contains("dataset") && had["dataset"] != inputs["dataset"])
-      ThrowInputError(last, "state.inputs.dataset",
-                      "this run started on dataset " + had["dataset"].dump() + ", not " +
-                          inputs["dataset"].dump() + " (pass --fresh to start over)");
+    // A run resumed under other settings or inputs would mix two
+    // experiments; how long it runs and how it is checkpointed may change.
+    CheckSameRun(last, c.state, "rl_config", RlConfigToJson(cfg),
+                 {"env_steps", "threads", "checkpoint_every"}, inputs);
     if (c.state.value("model", std::string()) != RlModelName(model))
       ThrowInputError(last, "state.model", "holds a '" + c.state.value("model", std::string()) +
                                                "' run, not '" + RlModelName(model) + "'");

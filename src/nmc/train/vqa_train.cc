@@ -1,4 +1,5 @@
 #include "nmc/train/vqa_train.h"
+#include "nmc/train/run_record.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -104,7 +105,7 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
 
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
-                   bool progress) {
+                   bool progress, const std::string& cnn_path) {
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
@@ -124,8 +125,11 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   int epoch = 0;
   double best_acc = -1;
   Json history = Json::array();
+  const Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, "vqa", model.ptr().get());
+    CheckSameRun(last, c.state, "train_config", VqaTrainConfigToJson(cfg),
+                 {"epochs", "threads", "checkpoint_every"}, inputs);
     nn::DeserializeOptimizer(c.optimizer, &opt);
     epoch = c.state.value("epoch", 0);
     best_acc = c.state.value("best_val_accuracy", -1.0);
@@ -137,7 +141,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     c.kind = "vqa";
     c.config = VqaCheckpointConfig(mc, data);
     c.state = {{"epoch", epoch}, {"best_val_accuracy", best_acc}, {"history", history},
-               {"train_config", VqaTrainConfigToJson(cfg)}};
+               {"train_config", VqaTrainConfigToJson(cfg)}, {"inputs", inputs}};
     c.optimizer = nn::SerializeOptimizer(opt);
     nn::SaveCheckpoint(path, *model, c);
   };

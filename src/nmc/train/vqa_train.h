@@ -61,9 +61,12 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex);
 
 // Trains on train, keeps the epoch with the best val accuracy in the
 // checkpoint (kind "vqa"); resumes from a periodic checkpoint when `resume`.
+// The run records its inputs (the dataset; `cnn_path`, when given, by
+// checksum) and settings, and refuses to resume under others
+// (train/run_record.h).
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& config, const std::string& checkpoint_path,
-                   bool resume, bool progress);
+                   bool resume, bool progress, const std::string& cnn_path = "");
 
 }  // namespace nmc::train
 

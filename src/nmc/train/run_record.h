@@ -1,0 +1,46 @@
+// What a training run records of its inputs and settings, and the check
+// that resuming it continues the same run (docs/reliability.md, rule 1):
+// every trainer (CNN, VQA, BC, RL) stores RecordInputs(...) as its state's
+// "inputs" and calls CheckSameRun before it resumes.
+#ifndef NMC_TRAIN_RUN_RECORD_H_
+#define NMC_TRAIN_RUN_RECORD_H_
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "nmc/core/json_util.h"
+
+namespace nmc::train {
+
+// {"dataset": checksum, "files": {name: {"path", "kind", "fnv1a64"} or
+// null when not given}} for input files {name, path} (an empty path: not
+// given).
+Json RecordInputs(const std::string& dataset_checksum,
+                  const std::vector<std::pair<std::string, std::string>>& files);
+
+// Throws InputError naming `last` and the field unless resuming the run
+// whose checkpoint state is `state` continues the same run:
+//  * every setting of `config` other than `may_change` equals
+//    state[config_key]'s (settings the record lacks pass: older runs);
+//  * `inputs` (RecordInputs) has the recorded dataset and, for each input
+//    file, is given exactly when it was given then, with the same checksum
+//    (by content, not path: a study may move). Runs recorded before
+//    checksums compare which path inputs were given.
+void CheckSameRun(const std::string& last, const Json& state, const std::string& config_key,
+                  const Json& config, const std::vector<std::string>& may_change,
+                  const Json& inputs);
+
+// For a command about to skip a finished run (a re-run keeps the run's
+// report and writes nothing): CheckSameRun against the header of the
+// checkpoint at `state_path` with `config` as the command resolved it
+// (flags over defaults) and `dataset_checksum`. Settings in `skip` are not
+// compared: how long it runs, and the sections the trainer derives from
+// the data (a policy's input sizes).
+void CheckFinishedRun(const std::string& state_path, const std::string& config_key,
+                      const Json& config, const std::vector<std::string>& skip,
+                      const std::string& dataset_checksum);
+
+}  // namespace nmc::train
+
+#endif  // NMC_TRAIN_RUN_RECORD_H_
