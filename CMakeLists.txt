@@ -31,6 +31,10 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# `cmake --install build/release [--prefix DIR]` installs bin/nmc,
+# share/nmc/models and (with NMC_BUILD_PYTHON) the Python package under
+# NMC_PYTHON_INSTALL_DIR.
+include(GNUInstallDirs)
 
 if(NMC_BUILD_TESTS)
   enable_testing()

@@ -44,6 +44,12 @@ endforeach()
 add_custom_target(nmc_py_package ALL DEPENDS ${NMC_PY_COPIES})
 add_dependencies(nmc_py_core nmc_py_package)
 
+# Installed as Debian's python3 looks for packages (override for a venv).
+set(NMC_PYTHON_INSTALL_DIR "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages" CACHE STRING
+    "where cmake --install puts the nmc Python package, relative to the prefix")
+install(TARGETS nmc_py_core nmc_py_agents LIBRARY DESTINATION ${NMC_PYTHON_INSTALL_DIR}/nmc)
+install(FILES ${NMC_PY_SOURCES} DESTINATION ${NMC_PYTHON_INSTALL_DIR}/nmc)
+
 if(NMC_BUILD_TESTS)
   # pytest over python/tests with the built package first on the path; it
   # builds a tiny dataset and models of its own (see tests/conftest.py).

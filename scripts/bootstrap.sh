@@ -45,17 +45,18 @@ install_packages() {
 }
 
 build() {
-  # The Python module (python/, pybind11) is built too; its tests are in
-  # the ctest suite.
+  # The Python module (python/, pybind11) is configured too; its tests are
+  # in the ctest suite. `build nmc` builds only the CLI (the demo does not
+  # wait for the test binaries); no argument builds everything.
   cmake --preset release -DNMC_BUILD_PYTHON=ON >/dev/null
-  cmake --build --preset release
+  cmake --build --preset release ${1:+--target "$1"}
 }
 
 mode="${1:-demo}"
 case "$mode" in
   demo)
     install_packages
-    build
+    build nmc
     ./build/release/apps/nmc/nmc demo --out out/demo
     ;;
   test)

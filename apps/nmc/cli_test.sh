@@ -10,6 +10,10 @@ fails=0
 
 . "$(dirname "$0")/cli_test_lib.sh"
 
+# bare commands list what there is (and --help exits 0)
+expect_error "demo"
+expect_error "rl" train
+"$nmc" --help > /dev/null 2>&1 || { echo "FAIL: nmc --help exits non-zero"; fails=$((fails + 1)); }
 # house
 expect_error "--size" house render --size 0
 expect_error "--size" house render --size 100000
@@ -61,6 +65,7 @@ expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 0
 expect_error "--threads" eval eqa --data "$tmp/none" --model nmc --threads 100000
 expect_error "--split" eval eqa --data "$tmp/none" --model nmc --split holdout
 expect_error "dataset.json" eval eqa --data "$tmp/none" --model oracle
+expect_error "manifest.json" eval eqa --data "$tmp/none" --model nmc --models "$tmp/none"
 # ask, episode
 expect_error "--top" ask --top 0
 expect_error "--k" episode render --question 1 --k 20

@@ -150,6 +150,27 @@ std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, cons
   return locks;
 }
 
+std::string ResolveModelsDir(const std::string& given, const std::string& flag) {
+  namespace fs = std::filesystem;
+  if (!given.empty()) return given;
+  std::vector<std::string> tried = {"models"};
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) tried.push_back((exe.parent_path().parent_path() / "share/nmc/models").string());
+#ifdef NMC_SOURCE_MODELS_DIR
+  tried.push_back(NMC_SOURCE_MODELS_DIR);
+#endif
+  for (const std::string& dir : tried)
+    if (fs::exists(fs::path(dir) / "manifest.json", ec)) {
+      std::fprintf(stderr, "models: %s\n", dir.c_str());  // which ones, since none was given
+      return dir;
+    }
+  std::string list;
+  for (const std::string& dir : tried) list += (list.empty() ? "" : ", ") + dir;
+  ThrowInputError(flag, "", "no shipped models found (looked for manifest.json in " + list +
+                                "): give --models DIR, or install nmc (cmake --install)");
+}
+
 bool KeepFinishedReport(const std::string& checkpoint, bool finished) {
   if (!finished || !std::filesystem::exists(checkpoint + ".json")) return false;
   std::printf("%s: already trained to its settings' length; kept %s.json (--fresh retrains)\n",

@@ -74,6 +74,13 @@ std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, cons
 // of overwriting it with a no-op's timing.
 bool KeepFinishedReport(const std::string& checkpoint, bool finished);
 
+// The shipped models directory: `given` when not empty, else the first of
+// ./models, <binary>/../share/nmc/models (an installed nmc) and the
+// source tree's models/ (a build tree's nmc) that holds a manifest.json,
+// so that nmc runs from any folder. Throws InputError naming `flag` and
+// every place it looked when none does.
+std::string ResolveModelsDir(const std::string& given, const std::string& flag);
+
 // Loads a house file, or generates the house of `seed` when path is empty.
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings);

@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <string>
 
 #include "apps/nmc/commands.h"
 #include "nmc/core/check.h"
@@ -46,6 +47,15 @@ int main(int argc, char** argv) {
   nmc::app::RegisterSettingsCommands(&app);
   try {
     app.parse(argc, argv);
+  } catch (const CLI::RequiredError& e) {
+    // `nmc` or a command group (`nmc train`) without its command: list the
+    // commands there are, then fail.
+    if (std::string(e.what()).find("subcommand") == std::string::npos) return app.exit(e);
+    const CLI::App* at = &app;
+    while (!at->get_subcommands().empty()) at = at->get_subcommands().front();
+    std::fprintf(stderr, "%s\nerror: %s: give one of the commands above (--help: this list)\n",
+                 at->help().c_str(), e.what());
+    return 2;
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const nmc::InputError& e) {

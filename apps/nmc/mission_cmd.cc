@@ -23,7 +23,7 @@ namespace {
 namespace fs = std::filesystem;
 
 struct MissionFlags {
-  std::string models = "models";
+  std::string models;  // empty: ResolveModelsDir finds them
   uint64_t house_seed = eval::DemoConfig{}.house_seed;
   int questions = eval::DemoConfig{}.questions;
   int k = 30;
@@ -31,8 +31,9 @@ struct MissionFlags {
 };
 
 void AddMissionFlags(CLI::App* cmd, MissionFlags* f) {
-  cmd->add_option("--models", f->models, "shipped models directory (manifest.json)")
-      ->capture_default_str();
+  cmd->add_option("--models", f->models,
+                  "shipped models directory (manifest.json); default: ./models, the installed "
+                  "share/nmc/models, or the source tree's models/");
   AddSeedOption(cmd, "--house-seed", &f->house_seed, "generator seed of the house");
   cmd->add_option("--k", f->k, "spawn: k expert actions before the target (10, 30, 50)")
       ->capture_default_str()
@@ -182,9 +183,10 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
     cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
     cmd->callback([=] {
-      const auto locks = ClaimOutputDir({{"--models", f->models}}, {"--out", *out});
+      const std::string models = ResolveModelsDir(f->models, "--models");
+      const auto locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
       StagingDir page(*out, eval::DemoPageEntries(), "--out");  // checked before the agents run
-      const eval::ShippedModels m = eval::LoadShippedModels(f->models);
+      const eval::ShippedModels m = eval::LoadShippedModels(models);
       const eval::DemoConfig c = ConfigOf(*f);
       const auto run = eval::RunDemo(m, eval::ShippedAgents(m, *all), c);
       PrintRun(*run);
@@ -220,13 +222,14 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->callback([=] {
       if (!v->data.empty()) return RunVqaAsk(*v, *question);
       if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
+      const std::string models = ResolveModelsDir(f->models, "--models");
       std::vector<OutputLock> locks;
       std::unique_ptr<StagingDir> page;  // checked before the agents run
       if (!out->empty()) {
-        locks = ClaimOutputDir({{"--models", f->models}}, {"--out", *out});
+        locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
         page = std::make_unique<StagingDir>(*out, eval::DemoPageEntries(), "--out");
       }
-      const eval::ShippedModels m = eval::LoadShippedModels(f->models);
+      const eval::ShippedModels m = eval::LoadShippedModels(models);
       eval::DemoConfig c = ConfigOf(*f);
       c.question = *question;
       c.questions = 50;  // look for the typed question among all of the house's

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 
 #include "apps/nmc/commands.h"
@@ -12,6 +13,7 @@
 #include "nmc/core/binary_io.h"
 #include "nmc/core/file_io.h"
 #include "nmc/eqa/dataset.h"
+#include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
 #include "nmc/agent/calls.h"
@@ -43,18 +45,43 @@ struct EvalFlags {
   std::string pacman = "out/pacman.ckpt";
   std::vector<std::string> sets;
   int threads = 2;
+  std::string models;  // --models DIR: the shipped checkpoints by role
+  std::map<std::string, CLI::Option*> given;  // checkpoint flags, to tell given from default
 };
 
 void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, bool pacman) {
   cmd->add_option("--data", f->data, "dataset directory")->required();
-  cmd->add_option("--cnn", f->cnn, "CNN checkpoint")->capture_default_str();
-  if (vqa) cmd->add_option("--vqa", f->vqa, "VQA checkpoint")->capture_default_str();
-  if (master) cmd->add_option("--master", f->master, "master checkpoint")->capture_default_str();
+  f->given["cnn"] = cmd->add_option("--cnn", f->cnn, "CNN checkpoint")->capture_default_str();
+  if (vqa) f->given["vqa"] = cmd->add_option("--vqa", f->vqa, "VQA checkpoint")->capture_default_str();
+  if (master)
+    f->given["master"] = cmd->add_option("--master", f->master, "master checkpoint")->capture_default_str();
   if (sub)
-    cmd->add_option("--subpolicies", f->subpolicies, "sub-policies checkpoint")->capture_default_str();
-  if (pacman) cmd->add_option("--pacman", f->pacman, "PACMAN checkpoint")->capture_default_str();
+    f->given["subpolicies"] =
+        cmd->add_option("--subpolicies", f->subpolicies, "sub-policies checkpoint")->capture_default_str();
+  if (pacman)
+    f->given["pacman"] = cmd->add_option("--pacman", f->pacman, "PACMAN checkpoint")->capture_default_str();
+  cmd->add_option("--models", f->models,
+                  "shipped models directory (nmc models ship): the checkpoints not given by flag "
+                  "are its CNN, VQA and fine-tuned (BC+A3C, BC+REINFORCE) policies");
   cmd->add_option("--threads", f->threads, "LibTorch and rendering threads")->capture_default_str()->check(CLI::Range(1, 256));
   cmd->add_option("--set", f->sets, "executor setting, e.g. --set max_actions=100 (nmc settings show ExecutorConfig)")->take_all();
+}
+
+// With --models, every checkpoint flag left at its default names the
+// shipped file of its role (the fine-tuned policies, as the demo runs).
+void ApplyModelsDir(EvalFlags* f) {
+  if (f->models.empty()) return;
+  const eval::ShippedModels m = eval::LoadShippedModels(f->models);
+  const std::pair<const char*, std::pair<const char*, std::string*>> roles[] = {
+      {"cnn", {"cnn", &f->cnn}},
+      {"vqa", {"vqa", &f->vqa}},
+      {"master", {"nmc_rl_master", &f->master}},
+      {"subpolicies", {"nmc_rl_subpolicies", &f->subpolicies}},
+      {"pacman", {"pacman_rl", &f->pacman}}};
+  for (const auto& [flag, role] : roles) {
+    auto it = f->given.find(flag);
+    if (it != f->given.end() && it->second->count() == 0) *role.second = m.Path(role.first);
+  }
 }
 
 agent::ExecutorConfig ExecutorFromFlags(const EvalFlags& f) {
@@ -226,6 +253,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
+      ApplyModelsDir(f.get());
       agent::ExecutorConfig ec = ExecutorFromFlags(*f);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
@@ -280,6 +308,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
+      ApplyModelsDir(f.get());
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
       agent::PolicyBundle policies;
@@ -325,6 +354,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       for (const std::string& m : *models) agent::FindAgent(m, "--model");
       if (!label->empty() && models->size() != 1)
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
+      ApplyModelsDir(f.get());
       const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
       const auto locks = ClaimOutputDir({{"--data", f->data}}, {"--out", *out});
       const eqa::Dataset d = eqa::LoadDataset(f->data);

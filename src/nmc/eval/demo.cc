@@ -26,7 +26,8 @@ ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
   m.dir = dir;
   const std::string path = dir + "/manifest.json";
   if (!std::filesystem::exists(path))
-    ThrowInputError(path, "manifest", "not found: --models must name a models directory");
+    ThrowInputError(path, "", "not found: --models must name a models directory (one that "
+                              "nmc models ship wrote)");
   m.manifest = LoadJsonFile(path);
   const JsonReader r(m.manifest, path);
   if (r.String("format") != "nmc-models") r.Field("format").Fail("must be \"nmc-models\"");
