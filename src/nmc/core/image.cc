@@ -179,6 +179,38 @@ void TextSize(const std::string& text, int scale, int* w, int* h) {
   *h = stb_easy_font_height(t.data()) * scale;
 }
 
+std::vector<std::string> WrapText(const std::string& text, int scale, int max_width) {
+  auto width = [scale](const std::string& s) {
+    int w = 0, h = 0;
+    TextSize(s, scale, &w, &h);
+    return w;
+  };
+  std::vector<std::string> lines;
+  std::string rest = text;
+  while (!rest.empty()) {
+    if (width(rest) <= max_width) {
+      lines.push_back(rest);
+      break;
+    }
+    // The longest prefix that fits, preferring to end after a break mark.
+    size_t fit = 1;
+    while (fit < rest.size() && width(rest.substr(0, fit + 1)) <= max_width) ++fit;
+    size_t cut = fit;
+    for (size_t i = fit; i > 0; --i)
+      if (rest[i - 1] == ' ' || rest[i - 1] == '[' || rest[i - 1] == '_') {
+        cut = i;
+        break;
+      }
+    std::string line = rest.substr(0, cut);
+    while (!line.empty() && line.back() == ' ') line.pop_back();
+    lines.push_back(line);
+    rest = rest.substr(cut);
+    while (!rest.empty() && rest.front() == ' ') rest.erase(0, 1);
+  }
+  if (lines.empty()) lines.push_back("");
+  return lines;
+}
+
 void Paste(Image* dst, const Image& src, int x, int y) {
   for (int j = 0; j < src.height; ++j)
     for (int i = 0; i < src.width; ++i) dst->Set(x + i, y + j, src.Get(i, j));

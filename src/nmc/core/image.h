@@ -45,6 +45,10 @@ void DrawText(Image* img, int x, int y, const std::string& text, Rgb c,
               int scale = 1);
 // Width and height in pixels that DrawText would use.
 void TextSize(const std::string& text, int scale, int* w, int* h);
+// `text` in lines that DrawText draws at most `max_width` pixels wide:
+// broken after spaces, '[' or '_' where it can be, else between
+// characters, so that no label is cut off at an image's edge.
+std::vector<std::string> WrapText(const std::string& text, int scale, int max_width);
 // Pastes src into dst with its top-left corner at (x, y).
 void Paste(Image* dst, const Image& src, int x, int y);
 // Nearest-neighbour upscale by an integer factor.

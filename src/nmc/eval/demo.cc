@@ -189,7 +189,8 @@ constexpr const char* kPageStyle =
     "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;"
     "text-align:left}th{background:#eee}.ok{color:#186a18;font-weight:bold}"
     ".bad{color:#a01818;font-weight:bold}img{max-width:100%;border:1px solid #ccc}"
-    ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1;min-width:420px}"
+    ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1 1 420px;max-width:600px}"
+    ".flag{background:#fde8c8;border-radius:3px;padding:0 4px;font-size:90%}"
     "section{border-top:2px solid #ddd;margin-top:2em}";
 
 // d0 of the question's T-k spawn.
@@ -206,6 +207,32 @@ std::string Fixed(double v, int digits) {
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
+
+std::vector<std::string> EpisodeFlags(const Trace& t, const EpisodeMetrics& m, bool has_target) {
+  std::vector<std::string> flags;
+  // The longest run of actions that left the position where it was.
+  int still = 0, longest = 0;
+  for (size_t i = 1; i < t.poses.size(); ++i) {
+    const bool moved = t.poses[i].x != t.poses[i - 1].x || t.poses[i].z != t.poses[i - 1].z;
+    still = moved ? 0 : still + 1;
+    longest = std::max(longest, still);
+  }
+  if (longest >= kStuckActions)
+    flags.push_back("stuck (" + std::to_string(longest) + " actions without moving)");
+  if (!t.stopped) flags.push_back("hit the action cap");
+  if (has_target && t.stopped && !m.reached_room) flags.push_back("answered away from the target");
+  return flags;
+}
+
+namespace {
+
+std::string FlagsHtml(const std::vector<std::string>& flags) {
+  std::string h;
+  for (const std::string& f : flags) h += " <span class=\"flag\">" + HtmlEscape(f) + "</span>";
+  return h;
+}
+
+}  // namespace
 
 std::vector<std::string> DemoPageEntries() { return {"index.html", "house.png", "episodes"}; }
 
@@ -224,8 +251,10 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
        "teacher-forced) up to " + std::to_string(config.k) +
        " actions before the target (T-" + std::to_string(config.k) +
        "), then navigates from its first-person frames alone and answers (the oracle instead "
-       "follows the expert path to its end). Paths on the maps are coloured by subgoal (NMC) or "
-       "drawn in one colour (PACMAN); the magenta mark is the question's target view. " +
+       "follows the expert path to its end). On the maps: the green dot is where the agent "
+       "started, the red dot where it ended, the line its path coloured by subgoal (NMC; the "
+       "legend names them) or in one colour (PACMAN), with a tick for its heading; the magenta "
+       "bullseye is the question's target view. " +
        std::to_string(run.specs.size()) + " questions; " + Fixed(run.seconds, 1) +
        " s in all (house, questions, models and every agent's episodes).</p>";
   h += "<img src=\"house.png\" alt=\"house map\" style=\"max-width:600px\">";
@@ -243,12 +272,26 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       const Trace& t = run.traces[a][i];
       const bool ok = !q.answer.empty() && t.answer == q.answer;
       h += "<td><span class=\"" + std::string(q.answer.empty() ? "" : ok ? "ok" : "bad") + "\">" +
-           HtmlEscape(t.answer) + "</span>" +
-           (q.answer.empty() ? "" : " (" + Fixed(run.metrics[a][i].dT, 2) + ")") + "</td>";
+           HtmlEscape(t.answer) + (q.answer.empty() ? "" : ok ? " (right)" : " (wrong)") +
+           "</span>" + (q.answer.empty() ? "" : " d<sub>T</sub> " + Fixed(run.metrics[a][i].dT, 2)) +
+           FlagsHtml(EpisodeFlags(t, run.metrics[a][i], !q.answer.empty())) + "</td>";
     }
     h += "</tr>";
   }
-  h += "</table>";
+  // The score of each agent over the questions with a ground truth.
+  h += "<tr><th></th><th>score</th><th></th>";
+  for (size_t a = 0; a < run.agents.size(); ++a) {
+    int right = 0, scored = 0;
+    for (size_t i = 0; i < run.specs.size(); ++i) {
+      const std::string& truth = run.specs[i].record->question.answer;
+      if (truth.empty()) continue;
+      ++scored;
+      right += run.traces[a][i].answer == truth;
+    }
+    h += "<th>" + HtmlEscape(run.agents[a].label) + ": " + std::to_string(right) + "/" +
+         std::to_string(scored) + " right</th>";
+  }
+  h += "</tr></table>";
   if (!run.unknown_words.empty()) {
     h += "<p class=\"bad\">Words outside the models' vocabulary (read as &lt;UNK&gt;): ";
     for (const std::string& w : run.unknown_words) h += HtmlEscape(w) + " ";
@@ -275,9 +318,11 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       std::string plan;
       for (const SubgoalSpan& s : t.subgoals) plan += (plan.empty() ? "" : " &rarr; ") +
                                                     HtmlEscape(expert::SubgoalName(s.subgoal));
+      const bool right = t.answer == r.question.answer;
       h += "<div class=\"agent\"><h3>" + HtmlEscape(run.agents[a].label) + ": <span class=\"" +
-           (r.question.answer.empty() ? "" : t.answer == r.question.answer ? "ok" : "bad") +
-           "\">" + HtmlEscape(t.answer) + "</span></h3><p>" + std::to_string(t.actions.size()) +
+           (typed ? "" : right ? "ok" : "bad") + "\">" + HtmlEscape(t.answer) +
+           (typed ? "" : right ? " (right)" : " (wrong)") + "</span>" +
+           FlagsHtml(EpisodeFlags(t, m, !typed)) + "</h3><p>" + std::to_string(t.actions.size()) +
            " actions, " + (t.stopped ? "stopped" : "ran out of actions") +
            (typed ? std::string()
                   : "; d<sub>T</sub> " + Fixed(m.dT, 2) + " m, " +

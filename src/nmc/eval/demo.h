@@ -84,6 +84,14 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
 // {label: {"answers": [...], "actions": [...]}}}.
 Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 
+// What went wrong in an episode, in words, for the demo page: "stuck"
+// (the position did not change over the last kStuckActions actions or
+// more), "hit the action cap" (it never stopped) and "answered away from the
+// target" (it stopped outside the target's room). Empty for a typed
+// question without a target.
+inline constexpr int kStuckActions = 20;
+std::vector<std::string> EpisodeFlags(const Trace& t, const EpisodeMetrics& m, bool has_target);
+
 // Writes `out_dir`/index.html with house.png and, per question and agent,
 // episodes/q<i>_<row>/{map,strip}.png: the question, each agent's answer
 // against the truth, its path on the map coloured by subgoal and a strip of

@@ -73,12 +73,24 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
   }
   for (const SubgoalSpan& s : t.subgoals) mo.segment_labels.push_back(expert::SubgoalName(s.subgoal));
   const Image plan = render::RenderTopDownMap(house, mo);
-  // The question and the answer in a strip under the map.
-  Image map(plan.width, plan.height + 40, {255, 255, 255});
+  // The question and the answer under the map, wrapped to its width.
+  const std::vector<std::string> q_lines = WrapText("Q: " + t.question, 2, plan.width - 8);
+  const std::vector<std::string> a_lines =
+      WrapText("A: " + t.answer + " (truth: " + t.truth + ")   " + Header(t), 1, plan.width - 8);
+  const int q_h = 22, a_h = 11;
+  Image map(plan.width, plan.height + 6 + q_h * static_cast<int>(q_lines.size()) +
+                            a_h * static_cast<int>(a_lines.size()),
+            {255, 255, 255});
   Paste(&map, plan, 0, 0);
-  DrawText(&map, 4, plan.height + 2, "Q: " + t.question, {20, 20, 20}, 2);
-  DrawText(&map, 4, plan.height + 24, "A: " + t.answer + " (truth: " + t.truth + ")   " + Header(t),
-           {20, 20, 20});
+  int y = plan.height + 2;
+  for (const std::string& l : q_lines) {
+    DrawText(&map, 4, y, l, {20, 20, 20}, 2);
+    y += q_h;
+  }
+  for (const std::string& l : a_lines) {
+    DrawText(&map, 4, y, l, {20, 20, 20});
+    y += a_h;
+  }
   SavePng(out_dir + "/map.png", map);
 
   // First-person frames with the subgoal and the next action.
@@ -121,8 +133,11 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
     const std::string act = i < static_cast<int>(t.actions.size())
                                 ? kActionNames[t.actions[i]]
                                 : (t.stopped ? "stop" : "cap");
-    FillRect(&img, 0, 0, img.width - 1, 10, {0, 0, 0});
-    DrawText(&img, 2, 1, sub.empty() ? act : sub, {255, 255, 0});
+    // The subgoal over the frame, wrapped rather than cut at its edge.
+    const std::vector<std::string> label = WrapText(sub.empty() ? act : sub, 1, img.width - 4);
+    FillRect(&img, 0, 0, img.width - 1, 10 * static_cast<int>(label.size()), {0, 0, 0});
+    for (size_t l = 0; l < label.size(); ++l)
+      DrawText(&img, 2, 1 + 10 * static_cast<int>(l), label[l], {255, 255, 0});
     if (o.write_frames) {
       char name[64];
       std::snprintf(name, sizeof name, "/frames/step_%04d.png", i);
@@ -132,14 +147,17 @@ void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConf
     for (auto it = strip_it; it != strip_picks.end(); it = std::find(it + 1, strip_picks.end(), i)) {
       const int cx = static_cast<int>(it - strip_picks.begin()) * cell + 2;
       Paste(&strip, img, cx, 2);
-      DrawText(&strip, cx, o.frame_size + 4, "step " + std::to_string(i) + ": " + act,
-               {220, 220, 220});
+      // Within its own cell (captions of neighbours ran together).
+      const std::vector<std::string> cap = WrapText("step " + std::to_string(i) + ": " + act, 1, cell - 4);
+      for (size_t l = 0; l < cap.size() && l < 2; ++l)
+        DrawText(&strip, cx, o.frame_size + 4 + 10 * static_cast<int>(l), cap[l], {220, 220, 220});
     }
     if (in_sheet) {
       const int cx = (sheet_slot % cols) * cell + 2, cy = head + (sheet_slot / cols) * (cell + caption) + 2;
       Paste(&sheet, img, cx, cy);
-      DrawText(&sheet, cx, cy + o.frame_size + 2, "step " + std::to_string(i) + ": " + act,
-               {220, 220, 220});
+      const std::vector<std::string> cap = WrapText("step " + std::to_string(i) + ": " + act, 1, cell - 4);
+      for (size_t l = 0; l < cap.size() && l < 2; ++l)
+        DrawText(&sheet, cx, cy + o.frame_size + 2 + 10 * static_cast<int>(l), cap[l], {220, 220, 220});
     }
   }
   if (o.write_sheet) SavePng(out_dir + "/sheet.png", sheet);

@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -23,6 +24,7 @@
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/test_datasets.h"
 #include "nmc/core/image.h"
+#include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
 #include "nmc/agent/calls.h"
@@ -888,6 +890,49 @@ TEST(MetricsTest, PairedComparisonMatchesEpisodesByQuestion) {
   EXPECT_THROW(PairedComparison(JsonReader(bare, "a"), JsonReader(b, "b")), InputError);
   const Json other = HandRow({7}, {1}, {1});
   EXPECT_THROW(PairedComparison(JsonReader(a, "a"), JsonReader(other, "c")), InputError);
+}
+
+// The demo page's flags: stuck, the action cap, an answer away from the
+// target.
+TEST(DemoTest, EpisodeFlagsSayWhatWentWrong) {
+  Trace t;
+  t.poses.assign(1, {1, 1, 0});
+  for (int i = 0; i < 25; ++i) t.poses.push_back({1, 1, i % 40});  // turning in place
+  t.poses.push_back({1.5, 1, 0});
+  t.stopped = false;
+  EpisodeMetrics m;
+  m.reached_room = false;
+  const std::vector<std::string> f = EpisodeFlags(t, m, true);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_EQ(f[0], "stuck (25 actions without moving)");
+  EXPECT_EQ(f[1], "hit the action cap");
+  t.stopped = true;
+  EXPECT_EQ(EpisodeFlags(t, m, true).back(), "answered away from the target");
+  m.reached_room = true;
+  t.poses.resize(5);
+  EXPECT_TRUE(EpisodeFlags(t, m, true).empty());
+  m.reached_room = false;
+  EXPECT_TRUE(EpisodeFlags(t, m, false).empty());  // a typed question: no target
+}
+
+// Labels wrap instead of running off the image.
+TEST(DemoTest, WrapTextKeepsEveryLineWithinTheWidth) {
+  for (const std::string& s : {std::string("find-object[coffee_machine]"),
+                               std::string("what room is the dressing table located in?"),
+                               std::string("x")}) {
+    const std::vector<std::string> lines = WrapText(s, 1, 60);
+    std::string joined;
+    for (const std::string& l : lines) {
+      int w = 0, h = 0;
+      TextSize(l, 1, &w, &h);
+      EXPECT_LE(w, 60) << l;
+      joined += l;
+    }
+    std::string compact = s;
+    compact.erase(std::remove(compact.begin(), compact.end(), ' '), compact.end());
+    joined.erase(std::remove(joined.begin(), joined.end(), ' '), joined.end());
+    EXPECT_EQ(joined, compact) << "nothing dropped";
+  }
 }
 
 // Rows record their dataset and split; rows of another dataset or split do
