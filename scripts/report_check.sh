@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The study report in a real browser (ctest report.chromium, integration):
-# a small study on the tiny preset with the shipped models, nmc report,
-# then headless Chromium takes a screenshot and dumps the DOM after the
-# page's own check ran; the page must show its tables and every image.
+# a small study on the tiny preset with quickly trained models of its own
+# (the shipped ones read another dataset's words and are refused), nmc
+# report, then headless Chromium takes a screenshot and dumps the DOM after
+# the page's own check ran; the page must show its tables and every image.
 #   scripts/report_check.sh NMC WORK
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,14 +16,20 @@ study="$work/study"
 mkdir -p "$study/eval"
 $nmc data build --preset tiny --out "$study/data" > /dev/null
 $nmc data stats "$study/data" > "$study/stats.txt"
-ev=(--data "$study/data" --cnn models/cnn.ckpt --vqa models/vqa.ckpt --out "$study/eval" --split val)
-$nmc eval eqa "${ev[@]}" --model nmc --master models/nmc_rl_master.ckpt \
-  --subpolicies models/nmc_rl_subpolicies.ckpt --label "NMC (BC+A3C)" > /dev/null
-$nmc eval eqa "${ev[@]}" --model pacman --pacman models/pacman_rl.ckpt \
-  --label "PACMAN (BC+REINFORCE)" > /dev/null
+d=(--data "$study/data")
+$nmc train cnn "${d[@]}" --out "$study/cnn.ckpt" --set steps=20 > /dev/null
+$nmc train vqa "${d[@]}" --cnn "$study/cnn.ckpt" --out "$study/vqa.ckpt" --set epochs=2 > /dev/null
+for model in master subpolicies pacman; do
+  $nmc train bc "${d[@]}" --cnn "$study/cnn.ckpt" --model $model --out "$study/$model.ckpt" \
+    --set epochs=1 > /dev/null
+done
+ev=("${d[@]}" --cnn "$study/cnn.ckpt" --vqa "$study/vqa.ckpt" --out "$study/eval" --split val)
+$nmc eval eqa "${ev[@]}" --model nmc --master "$study/master.ckpt" \
+  --subpolicies "$study/subpolicies.ckpt" --label "NMC (BC)" > /dev/null
+$nmc eval eqa "${ev[@]}" --model pacman --pacman "$study/pacman.ckpt" --label "PACMAN (BC)" > /dev/null
 $nmc eval eqa "${ev[@]}" --model random oracle > /dev/null
-$nmc eval subpolicies --data "$study/data" --cnn models/cnn.ckpt \
-  --subpolicies models/nmc_rl_subpolicies.ckpt --out "$study/eval_subpolicies.json" > /dev/null
+$nmc eval subpolicies "${d[@]}" --cnn "$study/cnn.ckpt" \
+  --subpolicies "$study/subpolicies.ckpt" --out "$study/eval_subpolicies.json" > /dev/null
 $nmc report "$study" --out "$work/report" --title "report check"
 page="file://$(realpath "$work/report/index.html")"
 flags=(--headless --no-sandbox --disable-gpu --hide-scrollbars --virtual-time-budget=10000)
@@ -39,9 +46,11 @@ ok, total, tables, rows = map(int, m.groups())
 print(f"report_check: images {ok}/{total}, tables {tables}, table rows {rows}")
 if total < 5 or ok != total:
     sys.exit(f"report_check: {total - ok} of {total} images did not load")
-if tables < 4 or rows < 20:
+# Table 1, RL seeds and sub-policy success (the paired NMC - PACMAN table
+# needs the fine-tuned rows, which this quick study does not train).
+if tables < 3 or rows < 20:
     sys.exit("report_check: the tables did not render")
-for needle in ("NMC (BC+A3C)", "PACMAN (BC+REINFORCE)", "paper: NMC (BC+A3C)"):
+for needle in ("NMC (BC)", "PACMAN (BC)", "paper: NMC (BC+A3C)"):
     if needle not in dom:
         sys.exit(f"report_check: '{needle}' is not on the page")
 # The screenshot: a PNG of the requested size that is not one flat colour.

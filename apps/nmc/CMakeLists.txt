@@ -29,7 +29,7 @@ endif()
 
 if(NMC_BUILD_TESTS)
   # The study report opened in headless Chromium (screenshot, tables and
-  # images rendered), over a tiny study made with the shipped models.
+  # images rendered), over a tiny study with quickly trained models.
   add_test(NAME report.chromium
            COMMAND ${PROJECT_SOURCE_DIR}/scripts/report_check.sh $<TARGET_FILE:nmc>
                    ${CMAKE_BINARY_DIR}/report_check)
