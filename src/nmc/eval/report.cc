@@ -332,15 +332,24 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   std::time_t now = std::time(nullptr);
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  h += "<p>Study <code>" + HtmlEscape(study) + "</code>; report written " + when + " on " +
+  // The study's folder name, not the machine path it lies at.
+  const std::string study_name = fs::path(study).lexically_normal().filename().empty()
+                                     ? fs::path(study).lexically_normal().parent_path().filename().string()
+                                     : fs::path(study).lexically_normal().filename().string();
+  h += "<p>Study <code>" + HtmlEscape(study_name) + "</code>; report written " + when + " on " +
        HtmlEscape(Machine()) + (code.empty() ? "" : "; code: " + HtmlEscape(code)) + ".</p>";
 
   h += "<h2>Dataset</h2>";
   const std::string stats = ReadText(study + "/stats.txt");
   h += stats.empty() ? Missing(study + "/stats.txt") : "<pre>" + HtmlEscape(stats) + "</pre>";
-  for (const char* p : {"path_lengths", "d0_T30", "questions_per_type", "subgoal_share"})
-    h += Image(study + "/data/stats/" + p + ".png", out_dir, std::string("stats/") + p + ".png", p,
-               &images);
+  const std::pair<const char*, const char*> stats_figures[] = {
+      {"path_lengths", "Expert path lengths (actions per question)"},
+      {"d0_T30", "Distance to the target at the T-30 spawns (m)"},
+      {"questions_per_type", "Questions per type"},
+      {"subgoal_share", "Share of each subgoal by distance to the target (Fig. 4b)"}};
+  for (const auto& [p, caption] : stats_figures)
+    h += Image(study + "/data/stats/" + p + ".png", out_dir, std::string("stats/") + p + ".png",
+               caption, &images);
 
   h += "<h2>Table 1</h2><p>Split: " + HtmlEscape(table.value("split", std::string("test"))) +
        "; intervals: 95% percentile bootstrap over questions (10,000 resamples). Paper rows "
@@ -352,8 +361,14 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   h += "<h3>RL seeds</h3>" + Guarded(table_path, [&] { return Seeds(table); });
 
   h += "<h2>Fig. 3: sub-policy fine-tuning and the master's cloning</h2>";
-  for (const char* p : {"fig3_exit-room", "fig3_find-room", "fig3_find-object", "fig3d_master_bc"})
-    h += Image(study + "/fig3/" + p + ".png", out_dir, std::string("fig3/") + p + ".png", p, &images);
+  const std::pair<const char*, const char*> fig3[] = {
+      {"fig3_exit-room", "Fig. 3a: exit-room success over RL, BC+A3C and A3C from scratch"},
+      {"fig3_find-room", "Fig. 3b: find-room success over RL, BC+A3C and A3C from scratch"},
+      {"fig3_find-object", "Fig. 3c: find-object success over RL, BC+A3C and A3C from scratch"},
+      {"fig3d_master_bc", "Fig. 3d: the master's behaviour cloning"}};
+  for (const auto& [p, caption] : fig3)
+    h += Image(study + "/fig3/" + p + ".png", out_dir, std::string("fig3/") + p + ".png", caption,
+               &images);
   const std::string master = study + "/master.ckpt.eval.json";
   h += Guarded(master, [&] {
     std::string part;
