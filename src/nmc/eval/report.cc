@@ -69,6 +69,18 @@ std::string Image(const std::string& src, const std::string& out_dir, const std:
          HtmlEscape(alt) + "</figcaption></figure>";
 }
 
+// Image() for each {name, caption}: <src_dir>/<name>.png shown as
+// <rel_dir>/<name>.png.
+template <size_t N>
+std::string Figures(const std::string& src_dir, const std::string& out_dir,
+                    const std::string& rel_dir,
+                    const std::pair<const char*, const char*> (&figures)[N], int* images) {
+  std::string h;
+  for (const auto& [name, caption] : figures)
+    h += Image(src_dir + "/" + name + ".png", out_dir, rel_dir + "/" + name + ".png", caption, images);
+  return h;
+}
+
 // One part of the page; a damaged or foreign study file shows as missing
 // (naming the file and what was wrong) instead of failing the report.
 template <typename F>
@@ -270,8 +282,6 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
   const std::string data_dir = study + "/data";
   if (!fs::exists(data_dir + "/dataset.json")) return Missing(data_dir);
   const eqa::Dataset d = eqa::LoadDataset(data_dir);
-  std::map<int, const eqa::QuestionRecord*> by_id;
-  for (const eqa::QuestionRecord& r : d.questions) by_id[r.question.id] = &r;
   std::string h;
   for (const auto& [label, row] : table.at("rows").items()) {
     if (label.find(" seed ") != std::string::npos) continue;
@@ -279,18 +289,19 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
     if (!fs::exists(traces_path)) continue;
     std::string recorded;
     const std::vector<Trace> traces = task::LoadTraces(traces_path, &recorded);
-    std::vector<const Trace*> right, wrong;
+    // Each shown trace with its question (checked to be the study's own).
+    std::vector<std::pair<const Trace*, const eqa::QuestionRecord*>> right, wrong;
     for (const Trace& t : traces) {
       if (t.k != o.gallery_k) continue;
-      QuestionOfTrace(d, recorded, t, traces_path);  // the study's own dataset
       auto& v = t.answer == t.truth ? right : wrong;
-      if (static_cast<int>(v.size()) < o.gallery_per_kind) v.push_back(&t);
+      if (static_cast<int>(v.size()) < o.gallery_per_kind)
+        v.push_back({&t, &QuestionOfTrace(d, recorded, t, traces_path)});
     }
     h += "<h3>" + HtmlEscape(label) + "</h3><div class=\"gallery\">";
     for (const auto* list : {&right, &wrong})
-      for (const Trace* t : *list) {
+      for (const auto& [t, rec] : *list) {
         const std::string rel = "gallery/" + RowSlug(label) + "_q" + std::to_string(t->question_id);
-        const eqa::QuestionRecord& r = *by_id[t->question_id];
+        const eqa::QuestionRecord& r = *rec;
         EpisodeRenderOptions eo = EpisodeRenderOptions::MapAndStrip(80, 6, 25);
         eo.markers.push_back({r.target.pose.x, r.target.pose.z});
         RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, out_dir + "/" + rel, eo);
@@ -333,9 +344,9 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   char when[64];
   std::strftime(when, sizeof when, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
   // The study's folder name, not the machine path it lies at.
-  const std::string study_name = fs::path(study).lexically_normal().filename().empty()
-                                     ? fs::path(study).lexically_normal().parent_path().filename().string()
-                                     : fs::path(study).lexically_normal().filename().string();
+  fs::path study_dir = fs::path(study).lexically_normal();
+  if (!study_dir.has_filename()) study_dir = study_dir.parent_path();  // "study/"
+  const std::string study_name = study_dir.filename().string();
   h += "<p>Study <code>" + HtmlEscape(study_name) + "</code>; report written " + when + " on " +
        HtmlEscape(Machine()) + (code.empty() ? "" : "; code: " + HtmlEscape(code)) + ".</p>";
 
@@ -347,9 +358,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
       {"d0_T30", "Distance to the target at the T-30 spawns (m)"},
       {"questions_per_type", "Questions per type"},
       {"subgoal_share", "Share of each subgoal by distance to the target (Fig. 4b)"}};
-  for (const auto& [p, caption] : stats_figures)
-    h += Image(study + "/data/stats/" + p + ".png", out_dir, std::string("stats/") + p + ".png",
-               caption, &images);
+  h += Figures(study + "/data/stats", out_dir, "stats", stats_figures, &images);
 
   h += "<h2>Table 1</h2><p>Split: " + HtmlEscape(table.value("split", std::string("test"))) +
        "; intervals: 95% percentile bootstrap over questions (10,000 resamples). Paper rows "
@@ -366,9 +375,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
       {"fig3_find-room", "Fig. 3b: find-room success over RL, BC+A3C and A3C from scratch"},
       {"fig3_find-object", "Fig. 3c: find-object success over RL, BC+A3C and A3C from scratch"},
       {"fig3d_master_bc", "Fig. 3d: the master's behaviour cloning"}};
-  for (const auto& [p, caption] : fig3)
-    h += Image(study + "/fig3/" + p + ".png", out_dir, std::string("fig3/") + p + ".png", caption,
-               &images);
+  h += Figures(study + "/fig3", out_dir, "fig3", fig3, &images);
   const std::string master = study + "/master.ckpt.eval.json";
   h += Guarded(master, [&] {
     std::string part;
