@@ -21,6 +21,7 @@ nmc_fuzz_target(fuzz_paths_bin paths_fuzz.cc)
 # the CLI's --set parser are compiled in directly.
 nmc_fuzz_target(fuzz_trace trace_fuzz.cc ${PROJECT_SOURCE_DIR}/src/nmc/eval/episode_render.cc)
 nmc_fuzz_target(fuzz_table table_fuzz.cc)
+nmc_fuzz_target(fuzz_manifest manifest_fuzz.cc)
 nmc_fuzz_target(fuzz_config config_fuzz.cc ${PROJECT_SOURCE_DIR}/apps/nmc/common.cc)
 target_link_libraries(fuzz_config PRIVATE CLI11::CLI11)
 nmc_fuzz_target(fuzz_checkpoint checkpoint_fuzz.cc

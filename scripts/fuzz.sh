@@ -13,7 +13,7 @@ cd "$(dirname "$0")/.."
 root="$PWD"
 seconds="${1:-60}"
 work="${FUZZ_WORK:-/tmp/nmc_fuzz}"
-targets="${FUZZ_TARGETS:-fuzz_house fuzz_dataset_json fuzz_questions_json fuzz_plans_json fuzz_vocab_json fuzz_paths_bin fuzz_checkpoint fuzz_trace fuzz_table fuzz_config}"
+targets="${FUZZ_TARGETS:-fuzz_house fuzz_dataset_json fuzz_questions_json fuzz_plans_json fuzz_vocab_json fuzz_paths_bin fuzz_checkpoint fuzz_trace fuzz_table fuzz_manifest fuzz_config}"
 
 need=()
 for p in clang-14 libfuzzer-14-dev; do

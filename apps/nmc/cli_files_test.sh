@@ -29,6 +29,17 @@ expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --v
 echo "{}" > "$tmp/x.ckpt.json"
 expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --vqa "$tmp/x.ckpt.json" --out "$tmp/x.ckpt"
 expect_error "same file as --data" train cnn --data "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+# The same for the evaluators, the drawing commands and the report.
+expect_error "same file as --subpolicies" eval subpolicies --data "$tmp/none" --subpolicies "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --checkpoint" eval vqa --data "$tmp/none" --checkpoint "$tmp/x.ckpt" --json "$tmp/link.ckpt"
+expect_error "same file as --checkpoint" eval cnn --data "$tmp/none" --checkpoint "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --table" eval compare --table "$tmp/x.ckpt" --a A --b B --json "$tmp/x.ckpt"
+expect_error "same file as --house" house map --house "$tmp/x.ckpt" --out "$tmp/x.ckpt"
+expect_error "same file as --house" house render --house "$tmp/x.ckpt_rgb.png" --out "$tmp/x.ckpt"
+expect_error "same as study" report "$tmp" --out "$tmp"
+mkdir -p "$tmp/dset/houses" && echo "{}" > "$tmp/dset/dataset.json"
+expect_error "same file as --data" eval vqa --data "$tmp/dset" --json "$tmp/dset/dataset.json"
+expect_error "inside the houses of" eval vqa --data "$tmp/dset" --json "$tmp/dset/houses/house_1.json"
 unchanged "$tmp/x.ckpt" "$sum"
 
 # A second run on an output another run holds is refused; a lock file that
@@ -89,6 +100,26 @@ m["dataset"]["agent"]["num_headings"] = 8
 json.dump(m, open(sys.argv[1], "w"))
 PY
 expect_error "dataset" ask "what color is the sofa?" --models "$tmp/models"
+# A manifest naming a file outside its directory, or swapping two roles'
+# files, is refused before any model loads (task/manifest.h).
+cp "$tmp/models/manifest.json" "$tmp/manifest.edited"
+python3 - "$tmp/models/manifest.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["dataset"]["agent"]["num_headings"] = 40
+m["models"]["cnn"]["file"] = "../study/cnn.ckpt"
+json.dump(m, open(sys.argv[1], "w"))
+PY
+expect_error "models.cnn.file" demo --models "$tmp/models" --out "$tmp/demo_bad"
+python3 - "$tmp/models/manifest.json" <<'PY'
+import json, sys
+m = json.load(open(sys.argv[1]))
+m["models"]["cnn"]["file"] = "cnn.ckpt"
+m["models"]["pacman_rl"]["kind"] = "master"
+json.dump(m, open(sys.argv[1], "w"))
+PY
+expect_error "models.pacman_rl.kind" demo --models "$tmp/models" --out "$tmp/demo_bad"
+[ ! -e "$tmp/demo_bad" ] || { echo "FAIL: a refused demo left its output"; fails=$((fails + 1)); }
 
 # A training run records its settings and dataset: a re-run of a finished
 # run under other settings, or a resume on another dataset, is refused; a

@@ -1,8 +1,11 @@
 #include "apps/nmc/common.h"
 
+#include <unistd.h>
+
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 
 #include "nmc/core/file_io.h"
@@ -109,14 +112,32 @@ namespace {
 // The files `out` stands for when it is a checkpoint.
 constexpr const char* kCheckpointSiblings[] = {"", ".json", ".last", ".history.json", ".eval.json"};
 
+// The files an input stands for: a dataset directory its files (and its
+// houses/ folder), anything else itself.
+std::vector<std::string> FilesOfInput(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_directory(path, ec) || !fs::exists(fs::path(path) / "dataset.json", ec)) return {path};
+  std::vector<std::string> files = {path};
+  for (const char* f : {"dataset.json", "questions.json", "plans.json", "vocab.json", "paths.bin"})
+    files.push_back((fs::path(path) / f).string());
+  return files;
+}
+
 void CheckNotAnInput(const std::vector<FileFlag>& inputs, const FileFlag& out) {
+  namespace fs = std::filesystem;
   for (const FileFlag& in : inputs) {
     if (in.path.empty()) continue;
-    for (const char* suffix : kCheckpointSiblings)
-      if (SameFile(out.path + suffix, in.path))
-        ThrowInputError(out.flag, out.path + suffix,
-                        "is the same file as " + in.flag + " " + in.path +
-                            "; writing it would replace an input: give another " + out.flag);
+    for (const std::string& file : FilesOfInput(in.path))
+      for (const char* suffix : kCheckpointSiblings)
+        if (SameFile(out.path + suffix, file))
+          ThrowInputError(out.flag, out.path + suffix,
+                          "is the same file as " + in.flag + " " + file +
+                              "; writing it would replace an input: give another " + out.flag);
+    const fs::path parent = fs::path(out.path).parent_path();
+    if (SameFile(parent.empty() ? "." : parent.string(), (fs::path(in.path) / "houses").string()))
+      ThrowInputError(out.flag, out.path,
+                      "is inside the houses of " + in.flag + " " + in.path + ": give another " + out.flag);
   }
 }
 
@@ -139,7 +160,21 @@ std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
 }
 
 std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, const FileFlag& dir) {
-  CheckWritableDir(dir.path, dir.flag);
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir.path, ec)) {
+    CheckWritableDir(dir.path, dir.flag);
+  } else {
+    // Nothing is created before the work is done: the nearest folder that
+    // exists above it must be one we can create it in.
+    fs::path up = fs::absolute(fs::path(dir.path), ec).parent_path();
+    while (!up.empty() && !fs::exists(up, ec) && up != up.parent_path()) up = up.parent_path();
+    if (!fs::is_directory(up, ec))
+      ThrowInputError(dir.flag, dir.path, up.string() + " is not a directory");
+    if (access(up.c_str(), W_OK | X_OK) != 0)
+      ThrowInputError(dir.flag, dir.path, "cannot be created in " + up.string() + ": " +
+                                              std::strerror(errno));
+  }
   for (const FileFlag& in : inputs)
     if (!in.path.empty() && SameFile(dir.path, in.path))
       ThrowInputError(dir.flag, dir.path, "is the same as " + in.flag + "; give another " + dir.flag);

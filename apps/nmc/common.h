@@ -64,8 +64,10 @@ struct FileFlag {
 // the returned vector is destroyed. Throws InputError naming both flags.
 std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
                                      const std::vector<FileFlag>& outputs);
-// As ClaimOutputs, for an output directory: checked with CheckWritableDir
-// and locked as "<dir>.lock" beside it.
+// As ClaimOutputs, for an output directory: an existing one is checked
+// with CheckWritableDir, a new one is not created (the command creates it
+// when it writes) but the folder it would go in must be writable; locked as
+// "<dir>.lock" beside it.
 std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, const FileFlag& dir);
 
 // Training commands resume, so re-running a finished one trains nothing.

@@ -103,6 +103,7 @@ void RegisterDataCommands(CLI::App* app) {
       mo.label_objects = true;
       mo.pixels_per_m = 50;
       const std::string path = out->empty() ? *dir + "/plan_" + std::to_string(*id) + ".png" : *out;
+      const auto locks = ClaimOutputs({{"dir", *dir}}, {{"--out", path}});
       Image map = render::RenderTopDownMap(h, mo);
       DrawText(&map, 4, map.height - 12, r.question.text + "  ->  " + r.question.answer, {0, 0, 0});
       SavePng(path, map);

@@ -26,6 +26,11 @@ struct HouseFlags {
   SettingsFlags settings;
 };
 
+// The files a house command reads, for ClaimOutputs.
+std::vector<FileFlag> HouseInputs(const HouseFlags& f) {
+  return {{"--house", f.house_path}, {"--config", f.settings.config_path}};
+}
+
 void AddHouseFlags(CLI::App* cmd, HouseFlags* f) {
   cmd->add_option("--house", f->house_path, "house JSON file (default: generate from --seed)");
   AddSeedOption(cmd, "--seed", &f->seed, "generator seed when no --house is given");
@@ -140,6 +145,9 @@ void RegisterHouseCommands(CLI::App* app) {
       if (f->seed > UINT64_MAX - static_cast<uint64_t>(*count - 1))
         ThrowInputError("--seed", std::to_string(f->seed),
                         "seed + count - 1 exceeds 18446744073709551615");
+      const FileFlag config{"--config", f->settings.config_path};
+      const auto locks = *count <= 1 ? ClaimOutputs({config}, {{"--out", *out}})
+                                     : ClaimOutputDir({config}, {"--out", *out});
       const Settings s = ResolveSettings(f->settings);
       if (*count <= 1) {
         const sim::House h = sim::GenerateHouse(f->seed, s.generator);
@@ -171,6 +179,10 @@ void RegisterHouseCommands(CLI::App* app) {
     cmd->add_option("--size", *size, "image side in pixels (default: agent.image_size)")->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output prefix: writes <out>_rgb.png, _depth, _semantic, _instance")->capture_default_str();
     cmd->callback([f, out, pose, size] {
+      std::vector<FileFlag> outs;
+      for (const char* kind : {"rgb", "depth", "semantic", "instance"})
+        outs.push_back({"--out", *out + "_" + kind + ".png"});
+      const auto locks = ClaimOutputs(HouseInputs(*f), outs);
       Settings s = ResolveSettings(f->settings);
       if (*size > 0) s.agent.image_size = *size;
       env::HouseWorld world(HouseFromFlags(f->house_path, f->seed, s), s.agent);
@@ -200,6 +212,7 @@ void RegisterHouseCommands(CLI::App* app) {
     cmd->add_flag("--object-labels", *labels, "write object names on the map");
     cmd->add_option("--pixels-per-m", *ppm, "scale")->capture_default_str()->check(CLI::Range(1.0, 400.0));
     cmd->callback([f, out, labels, ppm] {
+      const auto locks = ClaimOutputs(HouseInputs(*f), {{"--out", *out}});
       const Settings s = ResolveSettings(f->settings);
       const sim::House h = HouseFromFlags(f->house_path, f->seed, s);
       render::MapOptions mo;
@@ -219,7 +232,10 @@ void RegisterHouseCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
     cmd->add_option("--steps", *steps, "maximum number of actions")->capture_default_str()->check(CLI::Range(1, 1000000));
     cmd->add_option("--every", *every, "keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->callback([f, out, steps, every] { RunTour(*f, *out, *steps, *every, true); });
+    cmd->callback([f, out, steps, every] {
+      const auto locks = ClaimOutputDir(HouseInputs(*f), {"--out", *out});
+      RunTour(*f, *out, *steps, *every, true);
+    });
   }
 }
 

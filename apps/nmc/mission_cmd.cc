@@ -267,8 +267,10 @@ void RegisterMissionCommands(CLI::App* app) {
         ->capture_default_str()
         ->check(CLI::Range(0, 50));
     cmd->callback([=] {
-      CheckWritableDir(*out, "--out");
-      const int images = eval::WriteStudyReport(*study, *out, *opts);
+      const auto locks = ClaimOutputDir({{"study", *study}}, {"--out", *out});
+      StagingDir page(*out, eval::ReportPageEntries(), "--out");  // whole or not at all
+      const int images = eval::WriteStudyReport(*study, page.path(), *opts);
+      page.Commit();
       std::printf("wrote %s/index.html (%d images)\n", out->c_str(), images);
     });
   }

@@ -254,6 +254,11 @@ void RegisterPolicyCommands(CLI::App* app) {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       ApplyModelsDir(f.get());
+      const std::vector<FileFlag> inputs = {
+          {"--data", f->data}, {"--cnn", f->cnn}, {"--subpolicies", f->subpolicies}};
+      auto locks = ClaimOutputs(inputs, {{"--out", *out}});
+      if (!traces_dir->empty())
+        for (OutputLock& l : ClaimOutputDir(inputs, {"--traces", *traces_dir})) locks.push_back(std::move(l));
       agent::ExecutorConfig ec = ExecutorFromFlags(*f);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
@@ -434,7 +439,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--b", *b, "row label, e.g. \"PACMAN (BC+REINFORCE)\"")->required();
     cmd->add_option("--json", *json, "also write the comparison here");
     cmd->callback([=] {
-      if (!json->empty()) CheckOutputFile(*json, "--json");
+      const auto locks = ClaimOutputs({{"--table", *table}}, {{"--json", *json}});
       const Json t = LoadJsonFile(*table);
       const JsonReader rows = JsonReader(t, *table).Field("rows");
       for (const std::string* l : {a.get(), b.get()})
@@ -475,6 +480,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str()->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
     cmd->callback([=] {
+      const auto locks = ClaimOutputDir({{"--traces", *traces}, {"--data", *data}}, {"--out", *out});
+      StagingDir staged(*out, {"map.png", "sheet.png", "frames"}, "--out");  // whole or not at all
       std::string recorded;
       const std::vector<task::Trace> all = task::LoadTraces(*traces, &recorded);
       const task::Trace* t = nullptr;
@@ -492,7 +499,8 @@ void RegisterPolicyCommands(CLI::App* app) {
       eval::EpisodeRenderOptions o;
       o.frame_size = *size;
       o.markers.push_back({r.target.pose.x, r.target.pose.z});
-      eval::RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, *out, o);
+      eval::RenderEpisode(*t, d.HouseOf(r.question), d.config.agent, staged.path(), o);
+      staged.Commit();
       std::printf("%s\nQ: %s\nA: %s (truth %s)\nwrote %s/map.png, %s/sheet.png, %s/frames/\n",
                   t->agent.c_str(), t->question.c_str(), t->answer.c_str(), t->truth.c_str(),
                   out->c_str(), out->c_str(), out->c_str());

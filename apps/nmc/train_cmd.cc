@@ -124,6 +124,7 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--checkpoint", *ckpt, "CNN checkpoint")->capture_default_str();
     cmd->add_option("--out", *png, "side-by-side PNG")->capture_default_str();
     cmd->callback([=] {
+      const auto locks = ClaimOutputs({{"--data", *data}, {"--checkpoint", *ckpt}}, {{"--out", *png}});
       const eqa::Dataset d = eqa::LoadDataset(*data);
       train::CnnTrainConfig cfg;
       torch::set_num_threads(cfg.threads);
@@ -179,6 +180,8 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--checkpoint", *ckpt, "VQA checkpoint")->capture_default_str();
     cmd->add_option("--json", *json, "also write the report as JSON here");
     cmd->callback([=] {
+      const auto locks =
+          ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--checkpoint", *ckpt}}, {{"--json", *json}});
       const eqa::Dataset d = eqa::LoadDataset(*data);
       torch::set_num_threads(2);
       nn::MultitaskCnn c = agent::LoadCnn(*cnn);

@@ -16,40 +16,15 @@
 
 namespace nmc::eval {
 
-std::string ShippedModels::Path(const std::string& role) const {
-  const JsonReader r(manifest, dir + "/manifest.json");
-  return dir + "/" + r.Field("models").Field(role).String("file");
-}
-
 ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
   ShippedModels m;
-  m.dir = dir;
-  const std::string path = dir + "/manifest.json";
-  if (!std::filesystem::exists(path))
-    ThrowInputError(path, "", "not found: --models must name a models directory (one that "
-                              "nmc models ship wrote)");
-  m.manifest = LoadJsonFile(path);
-  const JsonReader r(m.manifest, path);
-  if (r.String("format") != "nmc-models") r.Field("format").Fail("must be \"nmc-models\"");
-  if (r.Int32("version") != 1) r.Field("version").Fail("unsupported version");
-  m.dataset = eqa::DatasetConfigFromJson(r.Field("dataset"));
-  // The settings the models were trained under: an edit (num_headings 40
-  // -> 8) would run them in another world than the one they learnt.
-  if (r.Has("dataset_fnv1a64") &&
-      HexChecksum(r.Field("dataset").json().dump()) != r.String("dataset_fnv1a64"))
-    r.Field("dataset").Fail("was changed after shipping (dataset_fnv1a64 does not match): the "
-                            "models were trained under the settings models ship recorded");
-  const JsonReader models = r.Field("models");
-  for (const char* role : kModelRoles) {
-    const JsonReader e = models.Field(role);
-    const std::string file = dir + "/" + e.String("file");
-    if (!verify) continue;
-    if (!std::filesystem::exists(file)) e.Field("file").Fail("file " + file + " is missing");
-    const std::string bytes = ReadFile(file);
-    if (static_cast<int64_t>(bytes.size()) != e.Int("bytes") ||
-        HexChecksum(bytes) != e.String("fnv1a64"))
-      ThrowInputError(file, "fnv1a64", "does not match " + path + " (damaged or replaced)");
-  }
+  static_cast<task::ModelsManifest&>(m) = task::LoadModelsManifest(dir, verify);
+  // The protocol the shipped models were evaluated under (their Table 1's
+  // executor settings), so that the demo shows what that table measured.
+  const Json& t = m.manifest.contains("table1") ? m.manifest["table1"] : Json();
+  if (t.is_object() && t.contains("executor"))
+    m.executor = agent::ExecutorConfigFromJson(
+        JsonReader(t["executor"], dir + "/manifest.json", "table1.executor"));
   return m;
 }
 
@@ -148,12 +123,7 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   for (const EpisodeSpec& s : agent::EqaEpisodes(d, eqa::Split::kTest, *run->worlds))
     if (s.k == config.k) run->specs.push_back(s);
   agent::FeatureExtractor fx(cnn, config.threads);
-  // The protocol the shipped models were evaluated under (their Table 1's
-  // executor settings), so that the demo shows what that table measured.
-  agent::ExecutorConfig ec;
-  if (models.manifest.contains("table1") && models.manifest["table1"].contains("executor"))
-    ec = agent::ExecutorConfigFromJson(
-        JsonReader(models.manifest["table1"]["executor"], models.dir + "/manifest.json", "table1.executor"));
+  const agent::ExecutorConfig& ec = models.executor;
   for (const DemoAgent& a : agents) {
     // Shipped together, so the policies read the VQA model's words.
     agent::LoadOptions load;

@@ -3,12 +3,9 @@
 // models, and a static page of what they did.
 //
 // A models directory holds checkpoints without optimizer state and
-// manifest.json:
-//   {"format": "nmc-models", "version": 1, "code": ..., "dataset": {config},
-//    "models": {"<role>": {"file", "kind", "fnv1a64", "bytes"}, ...},
-//    "table1": {...}, "regression": {...}}
-// with the roles cnn, vqa, nmc_bc_master, nmc_bc_subpolicies,
-// nmc_rl_master, nmc_rl_subpolicies, pacman_bc, pacman_rl.
+// manifest.json (task/manifest.h) with the roles cnn, vqa, nmc_bc_master,
+// nmc_bc_subpolicies, nmc_rl_master, nmc_rl_subpolicies, pacman_bc,
+// pacman_rl.
 #ifndef NMC_EVAL_DEMO_H_
 #define NMC_EVAL_DEMO_H_
 
@@ -21,22 +18,20 @@
 #include "nmc/agent/models.h"
 #include "nmc/core/html.h"
 #include "nmc/eval/evaluate.h"
+#include "nmc/task/manifest.h"
 
 namespace nmc::eval {
 
-inline constexpr const char* kModelRoles[] = {
-    "cnn",           "vqa",           "nmc_bc_master", "nmc_bc_subpolicies",
-    "nmc_rl_master", "nmc_rl_subpolicies", "pacman_bc", "pacman_rl"};
+using task::kModelRoles;
 
-struct ShippedModels {
-  std::string dir;
-  Json manifest;
-  eqa::DatasetConfig dataset;  // the training houses' settings (generator, agent)
-  // The file of a role; throws InputError naming the manifest if absent.
-  std::string Path(const std::string& role) const;
+// A models directory (task/manifest.h) with the executor settings its
+// Table 1 was measured under (the demo runs the agents under them).
+struct ShippedModels : task::ModelsManifest {
+  agent::ExecutorConfig executor;
 };
-// Reads `dir`/manifest.json; with `verify`, checks every file's size and
-// checksum (InputError naming the file on a mismatch).
+// Reads `dir`/manifest.json, checking every field before any model is
+// loaded; with `verify`, checks every file's size and checksum (InputError
+// naming the file on a mismatch).
 ShippedModels LoadShippedModels(const std::string& dir, bool verify = true);
 
 // One agent row of a demo run.

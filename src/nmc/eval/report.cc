@@ -319,6 +319,8 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
 
 }  // namespace
 
+std::vector<std::string> ReportPageEntries() { return {"index.html", "stats", "fig3", "gallery"}; }
+
 int WriteStudyReport(const std::string& study, const std::string& out_dir, const ReportOptions& o) {
   const std::string table_path = study + "/eval/table1.json";
   if (!fs::exists(table_path))

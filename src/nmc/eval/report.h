@@ -8,6 +8,7 @@
 #define NMC_EVAL_REPORT_H_
 
 #include <string>
+#include <vector>
 
 namespace nmc::eval {
 
@@ -23,6 +24,9 @@ struct ReportOptions {
 // images the page links.
 int WriteStudyReport(const std::string& study_dir, const std::string& out_dir,
                      const ReportOptions& options = {});
+// The entries WriteStudyReport writes in its folder (index.html and the
+// image folders), so that a staged report replaces only a report.
+std::vector<std::string> ReportPageEntries();
 
 }  // namespace nmc::eval
 

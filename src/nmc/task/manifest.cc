@@ -1,0 +1,117 @@
+#include "nmc/task/manifest.h"
+
+#include <filesystem>
+
+#include "nmc/core/binary_io.h"
+#include "nmc/core/file_io.h"
+
+namespace nmc::task {
+
+std::string ModelRoleKind(const std::string& role) {
+  if (role == "cnn" || role == "vqa") return role;
+  for (const char* kind : {"master", "subpolicies"})
+    if (role.size() > std::string(kind).size() &&
+        role.compare(role.size() - std::string(kind).size(), std::string::npos, kind) == 0)
+      return kind;
+  if (role.rfind("pacman_", 0) == 0) return "pacman";
+  NMC_CHECK_MSG(false, "unknown model role " << role);
+  return "";
+}
+
+std::string ModelsManifest::Path(const std::string& role) const {
+  const JsonReader r(manifest, dir + "/manifest.json");
+  return dir + "/" + r.Field("models").Field(role).String("file");
+}
+
+namespace {
+
+bool IsHex16(const std::string& s) {
+  if (s.size() != 16) return false;
+  for (char c : s)
+    if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  return true;
+}
+
+// A file name that stays inside the models directory.
+void CheckPlainFileName(const JsonReader& r) {
+  const std::string name = r.GetString();
+  if (name.empty() || name == "." || name == ".." || name.find('/') != std::string::npos ||
+      name.find('\0') != std::string::npos)
+    r.Fail("must be a file name inside the models directory (no '/'), got \"" + name + "\"");
+}
+
+void CheckTableSummary(const JsonReader& t) {
+  if (!t.json().is_object()) t.Fail("expected an object (Table 1's rows)");
+  const JsonReader rows = t.Field("rows");
+  if (!rows.json().is_object()) rows.Fail("expected an object of rows");
+  for (const auto& [label, row] : rows.json().items())
+    if (!row.is_object()) rows.Field(label).Fail("expected an object");
+  if (t.Has("executor") && !t.Field("executor").json().is_object())
+    t.Field("executor").Fail("expected an object (the executor's settings)");
+}
+
+}  // namespace
+
+ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
+                                   const std::string& source) {
+  ModelsManifest m;
+  m.dir = dir;
+  m.manifest = manifest;
+  const JsonReader r(m.manifest, source);
+  if (!m.manifest.is_object()) r.Fail("expected an object");
+  if (r.String("format") != "nmc-models") r.Field("format").Fail("must be \"nmc-models\"");
+  if (r.Int32("version") != 1) r.Field("version").Fail("unsupported version");
+  if (r.Has("code")) r.String("code");
+  m.dataset = eqa::DatasetConfigFromJson(r.Field("dataset"));
+  // The settings the models were trained under: an edit (num_headings 40
+  // -> 8) would run them in another world than the one they learnt.
+  if (r.Has("dataset_fnv1a64") &&
+      HexChecksum(r.Field("dataset").json().dump()) != r.String("dataset_fnv1a64"))
+    r.Field("dataset").Fail("was changed after shipping (dataset_fnv1a64 does not match): the "
+                            "models were trained under the settings models ship recorded");
+  const JsonReader models = r.Field("models");
+  if (!models.json().is_object()) models.Fail("expected an object of roles");
+  for (const char* role : kModelRoles) {
+    const JsonReader e = models.Field(role);
+    if (!e.json().is_object()) e.Fail("expected an object");
+    CheckPlainFileName(e.Field("file"));
+    const std::string kind = ModelRoleKind(role);
+    if (e.String("kind") != kind)
+      e.Field("kind").Fail("the " + std::string(role) + " role holds a '" + kind +
+                           "' model, not '" + e.String("kind") + "'");
+    if (e.Int("bytes") < 0) e.Field("bytes").Fail("must be non-negative");
+    if (!IsHex16(e.String("fnv1a64")))
+      e.Field("fnv1a64").Fail("must be 16 lower-case hex digits (an FNV-1a checksum)");
+  }
+  if (r.Has("table1") && !r.Field("table1").json().is_null()) CheckTableSummary(r.Field("table1"));
+  if (r.Has("regression")) {
+    const JsonReader reg = r.Field("regression");
+    if (!reg.json().is_null() && !reg.json().is_object())
+      reg.Fail("expected an object (the answers models ship recorded) or null");
+  }
+  return m;
+}
+
+ModelsManifest LoadModelsManifest(const std::string& dir, bool verify) {
+  const std::string path = dir + "/manifest.json";
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec))
+    ThrowInputError(path, "", "not found: --models must name a models directory (one that "
+                              "nmc models ship wrote)");
+  ModelsManifest m = ParseModelsManifest(LoadJsonFile(path), dir, path);
+  if (!verify) return m;
+  const JsonReader models = JsonReader(m.manifest, path).Field("models");
+  for (const char* role : kModelRoles) {
+    const JsonReader e = models.Field(role);
+    const std::string file = m.Path(role);
+    if (!std::filesystem::is_regular_file(file, ec))
+      e.Field("file").Fail("file " + file + " is missing");
+    const std::string bytes = ReadFile(file);
+    if (static_cast<int64_t>(bytes.size()) != e.Int("bytes") ||
+        HexChecksum(bytes) != e.String("fnv1a64"))
+      ThrowInputError(file, "fnv1a64", "does not match " + path + " (damaged or replaced)");
+  }
+  return m;
+}
+
+}  // namespace nmc::task

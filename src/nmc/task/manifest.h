@@ -1,0 +1,48 @@
+// The shipped models' manifest (models/manifest.json), read without
+// LibTorch so that it is fuzzed (fuzz/manifest_fuzz.cc):
+//   {"format": "nmc-models", "version": 1, "code": ..., "dataset": {config},
+//    "dataset_fnv1a64": ..., "models": {"<role>": {"file", "kind",
+//    "fnv1a64", "bytes", ...}, ...}, "table1": {...}, "regression": {...}}
+// with one entry per role of kModelRoles. `nmc models ship` writes it.
+#ifndef NMC_TASK_MANIFEST_H_
+#define NMC_TASK_MANIFEST_H_
+
+#include <string>
+
+#include "nmc/core/json_util.h"
+#include "nmc/eqa/dataset.h"
+
+namespace nmc::task {
+
+// The roles a models directory holds, and the checkpoint kind of each.
+inline constexpr const char* kModelRoles[] = {
+    "cnn",           "vqa",           "nmc_bc_master", "nmc_bc_subpolicies",
+    "nmc_rl_master", "nmc_rl_subpolicies", "pacman_bc", "pacman_rl"};
+// "cnn", "vqa", "master", "subpolicies" or "pacman".
+std::string ModelRoleKind(const std::string& role);
+
+struct ModelsManifest {
+  std::string dir;
+  Json manifest;
+  eqa::DatasetConfig dataset;  // the training houses' settings (generator, agent)
+  // The file of a role (dir/<file>); throws InputError naming the manifest if
+  // the role is absent.
+  std::string Path(const std::string& role) const;
+};
+
+// Checks every field of a parsed manifest (`source` names it in errors):
+// format and version, the dataset settings and their recorded checksum,
+// each role's entry (a plain file name inside the directory, the role's
+// checkpoint kind, a size and a 16-digit checksum), the Table 1 summary's
+// rows and the regression record's shape. Throws InputError naming the
+// field; reads no other file.
+ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
+                                   const std::string& source);
+
+// Reads `dir`/manifest.json and parses it; with `verify`, also checks every
+// model file's size and checksum (InputError naming the file on a mismatch).
+ModelsManifest LoadModelsManifest(const std::string& dir, bool verify = true);
+
+}  // namespace nmc::task
+
+#endif  // NMC_TASK_MANIFEST_H_
