@@ -121,6 +121,12 @@ PY
 expect_error "models.pacman_rl.kind" demo --models "$tmp/models" --out "$tmp/demo_bad"
 [ ! -e "$tmp/demo_bad" ] || { echo "FAIL: a refused demo left its output"; fails=$((fails + 1)); }
 
+# Typed questions outside the templates, or without one answer in the
+# house, are refused before any model loads, with the reason.
+expect_error "matches none of the question templates" ask "is there a bed in the bedroom?" --models "$src/models"
+expect_error "nearest supported phrasings" ask "how big is the sofa?" --models "$src/models"
+expect_error "no single answer" ask "what colour is the couch in the bathroom?" --models "$src/models"
+
 # A training run records its settings and dataset: a re-run of a finished
 # run under other settings, or a resume on another dataset, is refused; a
 # plain re-run writes nothing.

@@ -232,7 +232,7 @@ void RegisterMissionCommands(CLI::App* app) {
       const eval::ShippedModels m = eval::LoadShippedModels(models);
       eval::DemoConfig c = ConfigOf(*f);
       c.question = *question;
-      c.questions = 50;  // look for the typed question among all of the house's
+      c.progress = true;
       std::vector<eval::DemoAgent> agents;
       for (const eval::DemoAgent& a : eval::ShippedAgents(m, false))
         if (*agent == "both" || (*agent == "nmc") == (a.agent == "nmc"))
@@ -241,10 +241,7 @@ void RegisterMissionCommands(CLI::App* app) {
       for (const std::string& w : run->unknown_words)
         std::fprintf(stderr, "warning: '%s' is not in the models' vocabulary; read as <UNK>\n",
                      w.c_str());
-      if (!run->typed_has_truth)
-        std::fprintf(stderr,
-                     "note: not one of this house's questions, so no ground truth; the agents "
-                     "start from the spawn of the house's first question\n");
+      for (const std::string& n : run->notes) std::fprintf(stderr, "note: %s\n", n.c_str());
       PrintRun(*run);
       if (page) {
         eval::WriteDemoPage(*run, c, page->path());

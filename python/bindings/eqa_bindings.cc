@@ -105,6 +105,15 @@ void BindEqa(py::module_& m) {
          py::arg("progress") = false,
          "Builds a dataset (preset tiny, small or paper; `config` overrides settings, e.g. "
          "{'train_houses': 3}) and writes it to `dir`.")
+      .def("__repr__", [](const eqa::Dataset& d) {
+        int n[3] = {0, 0, 0};
+        for (const sim::House& h : d.houses) ++n[static_cast<int>(d.split_of.at(h.name))];
+        return "<nmc.Dataset: " + std::to_string(d.houses.size()) + " houses (train " +
+               std::to_string(n[0]) + ", val " + std::to_string(n[1]) + ", test " +
+               std::to_string(n[2]) + "), " + std::to_string(d.questions.size()) +
+               " questions, " + std::to_string(d.vocab.size()) + " words, " +
+               std::to_string(d.answers.size()) + " answers>";
+      })
       .def_property_readonly("config", [](const eqa::Dataset& d) {
         return FromJson(eqa::DatasetConfigToJson(d.config));
       })

@@ -2,6 +2,7 @@
 // nmc.Simulator (one agent in a world): rendering as NumPy arrays.
 #include <memory>
 
+#include "nmc/core/image.h"
 #include "nmc/core/rng.h"
 #include "nmc/env/env.h"
 #include "nmc/sim/nav.h"
@@ -49,9 +50,41 @@ struct Simulator {
   bool started = false;
 };
 
+// A uint8 (H, W, 3) RGB or (H, W) grey array as an Image, else ValueError
+// naming `field`.
+Image ImageArg(py::handle obj, const std::string& field) {
+  if (!py::isinstance<py::array>(obj))
+    ThrowInputError(field, py::str(obj.get_type()).cast<std::string>(), "expected a NumPy array");
+  const py::array a = py::reinterpret_borrow<py::array>(obj);
+  if (!a.dtype().is(py::dtype::of<uint8_t>()))
+    ThrowInputError(field, py::str(a.dtype()).cast<std::string>(),
+                    "expected dtype uint8 (frames' rgb or semantic; scale depth first)");
+  const bool rgb = a.ndim() == 3 && a.shape(2) == 3;
+  if (!(a.ndim() == 2 || rgb) || a.shape(0) < 1 || a.shape(1) < 1 || a.shape(0) > 16384 ||
+      a.shape(1) > 16384)
+    ThrowInputError(field, "shape", "expected (H, W, 3) or (H, W) with 1 <= H, W <= 16384");
+  const auto c = py::array_t<uint8_t, py::array::c_style | py::array::forcecast>::ensure(a);
+  const int h = static_cast<int>(a.shape(0)), w = static_cast<int>(a.shape(1));
+  Image img(w, h);
+  const uint8_t* src = c.data();
+  for (size_t i = 0; i < static_cast<size_t>(w) * h; ++i)
+    for (int k = 0; k < 3; ++k) img.data[i * 3 + k] = rgb ? src[i * 3 + k] : src[i];
+  return img;
+}
+
 }  // namespace
 
 void BindRender(py::module_& m) {
+  m.def("png_bytes", [](py::handle image) {
+    const std::string png = EncodePng(ImageArg(image, "image"));
+    return py::bytes(png);
+  }, py::arg("image"),
+     "The PNG encoding of a uint8 image: (H, W, 3) RGB (a frame's 'rgb') or (H, W) grey.");
+  m.def("save_png", [](py::handle path, py::handle image) {
+    SavePng(PathArg(path, "path"), ImageArg(image, "image"));
+  }, py::arg("path"), py::arg("image"),
+     "Writes a uint8 image ((H, W, 3) RGB or (H, W) grey) as PNG, atomically.");
+
   py::class_<env::HouseWorld, WorldPtr>(
       m, "World",
       "A house with its navigation map and render scene, under an agent config. Shared "
@@ -124,8 +157,12 @@ void BindRender(py::module_& m) {
         CheckPose(s.env.world(), pose, "pose");
         s.env.Reset(pose);
         s.started = true;
-        return Render(s.env.world(), s.env.pose(), s.outputs);
-      }, py::arg("pose"), "Puts the agent at `pose`; returns the observation (a dict of arrays).")
+        py::dict info;  // the keys step's info has
+        info["collided"] = false;
+        info["stopped"] = false;
+        return py::make_tuple(Render(s.env.world(), s.env.pose(), s.outputs), info);
+      }, py::arg("pose"),
+         "Puts the agent at `pose`; returns (observation, info), as step does.")
       .def("step", [](Simulator& s, py::handle action) {
         if (!s.started) ThrowInputError("step", "", "call reset first");
         const int a = IntArg(action, "action");

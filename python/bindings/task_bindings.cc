@@ -31,7 +31,7 @@ py::dict EpisodeInfo(const task::TaskSet& s, int i) {
     ThrowInputError("episode", std::to_string(i), "out of range");
   const task::TaskEpisode& e = s.episodes[i];
   py::dict d;
-  d["episode"] = i;
+  d["episode_id"] = i;
   d["house"] = s.worlds[e.world]->house().name;
   if (e.subgoal >= 0) d["subgoal"] = expert::SubgoalName(e.subgoal);
   if (e.question >= 0 && s.dataset) {
@@ -52,7 +52,8 @@ struct Batch {
   py::dict obs;
   py::array_t<double> reward;
   py::array_t<uint8_t> terminated, truncated, success, collided;
-  py::array_t<int32_t> episode;
+  py::array_t<int32_t> episode, answer;
+  py::array_t<double> distance_m;
   task::VectorBuffers buffers;
 };
 
@@ -94,12 +95,16 @@ Batch MakeBatch(const task::TaskSet& set, int outputs, int n, int size) {
   b.success = py::array_t<uint8_t>(N);
   b.collided = py::array_t<uint8_t>(N);
   b.episode = py::array_t<int32_t>(N);
+  b.distance_m = py::array_t<double>(N);
+  b.answer = py::array_t<int32_t>(N);
   b.buffers.reward = b.reward.mutable_data();
   b.buffers.terminated = b.terminated.mutable_data();
   b.buffers.truncated = b.truncated.mutable_data();
   b.buffers.success = b.success.mutable_data();
   b.buffers.collided = b.collided.mutable_data();
   b.buffers.episode = b.episode.mutable_data();
+  b.buffers.distance_m = b.distance_m.mutable_data();
+  b.buffers.answer = b.answer.mutable_data();
   return b;
 }
 
@@ -107,9 +112,12 @@ py::array AsBool(const py::array_t<uint8_t>& a) { return a.attr("view")("bool");
 
 py::tuple Result(Batch& b) {
   py::dict info;
+  // The keys of a single environment's info (nmc/envs.py), as arrays.
   info["success"] = AsBool(b.success);
   info["collided"] = AsBool(b.collided);
-  info["episode"] = b.episode;
+  info["distance_m"] = b.distance_m;
+  info["answer_given"] = b.answer;
+  info["episode_id"] = b.episode;
   return py::make_tuple(b.obs, b.reward, AsBool(b.terminated), AsBool(b.truncated), info);
 }
 
@@ -245,7 +253,8 @@ void BindTask(py::module_& m) {
         info["success"] = r.success;
         info["collided"] = r.collided;
         info["distance_m"] = e.distance();
-        if (r.answer >= 0) info["answer_given"] = r.answer;
+        info["answer_given"] = r.answer;
+        info["episode_id"] = e.episode();
         return py::make_tuple(Observe(e), r.reward, r.terminated, r.truncated, info);
       }, py::arg("action"))
       .def_property_readonly("pose", [](const task::TaskEnv& e) {

@@ -17,16 +17,33 @@ training and evaluation.
 * Sub-policy tasks (``exit-room``, ``find-room``, ``find-object``): actions
   0-3 with 3 = stop; ``terminated`` on stop, with ``info["success"]``
   the paper's success test; ``truncated`` after 50 moves.
+* ``info`` has the same keys from ``reset`` and ``step``, in single and
+  vector environments (there as arrays of shape (num_envs,)):
+  ``success`` (bool), ``collided`` (bool), ``distance_m`` (geodesic metres
+  to the target), ``answer_given`` (EQA: the answer's index when the agent
+  answered, else -1) and ``episode_id`` (the task set's episode: see
+  ``episode_info``). A single environment's ``reset`` adds that episode's
+  description (house, question, subgoal, ...).
+* Episode statistics in the shape of Gymnasium's RecordEpisodeStatistics:
+  on the step an episode ends, ``info["episode"] = {"r": return, "l":
+  length, "t": seconds}``; a vector environment always has
+  ``info["episode"]`` (arrays, zero where no episode ended) and the mask
+  ``info["_episode"]``.
 * :class:`VectorEnv` steps a batch across C++ threads with the GIL
   released, with Gymnasium's next-step autoreset: the step after an episode
   ended resets that environment (reward 0) and returns its first
   observation. Its arrays are fresh each step (they never change later).
+* ``action_space.sample()`` draws the stop/answer actions too (EQA: 3 + a
+  for every answer), so a uniformly random policy mostly stops at once; the
+  random agent of Table 1 moves with ``rng.integers(0, 3)`` (forward, left,
+  right) and answers at the action cap.
 
 Frames returned by single environments share memory with nothing but
 themselves: they stay valid after the environment is gone.
 """
 
 import os
+import time
 
 import numpy as np
 
@@ -142,13 +159,22 @@ class TaskEnv:
             raise ValueError("options: 'k' needs 'question_id'")
         obs = self._env.reset(episode)
         self._last = obs
-        info = self.task_set.episode_info(self._env.episode)
-        info["distance_m"] = self._env.distance_m
+        info = {"success": False, "collided": False, "distance_m": self._env.distance_m,
+                "answer_given": -1}
+        info.update(self.task_set.episode_info(self._env.episode))
+        self._return, self._length, self._t0 = 0.0, 0, time.perf_counter()
         return obs, info
 
     def step(self, action):
+        """Applies ``action``; returns (obs, reward, terminated, truncated,
+        info) with the keys of the module's documentation."""
         obs, reward, terminated, truncated, info = self._env.step(action)
         self._last = obs
+        self._return += reward
+        self._length += 1
+        if terminated or truncated:
+            info["episode"] = {"r": self._return, "l": self._length,
+                               "t": round(time.perf_counter() - self._t0, 6)}
         return obs, reward, terminated, truncated, info
 
     @property
@@ -241,15 +267,40 @@ class VectorEnv:
         seed = _entropy_seed() if seed is None else _seed(seed)
         self.action_space.seed(seed)
         obs, _, _, _, info = self._vec.reset(seed)
+        n = self.num_envs
+        self._return = np.zeros(n)
+        self._length = np.zeros(n, np.int64)
+        self._t0 = np.full(n, time.perf_counter())
+        self._ended = np.zeros(n, bool)  # the next step of these resets them
         return obs, info
 
     def step(self, actions):
         """``actions``: an integer array of shape (num_envs,). Returns (obs,
-        reward float64, terminated bool, truncated bool, info with arrays
-        'success', 'collided', 'episode')."""
-        return self._vec.step(actions)
+        reward float64, terminated bool, truncated bool, info): arrays with
+        the keys of the module's documentation, and the episode statistics
+        ``info["episode"]`` with the mask ``info["_episode"]``."""
+        if not hasattr(self, "_ended"):
+            raise ValueError("step: call reset first")
+        obs, reward, terminated, truncated, info = self._vec.step(actions)
+        now = time.perf_counter()
+        restarted = self._ended
+        self._return[restarted] = 0.0
+        self._length[restarted] = 0
+        self._t0[restarted] = now
+        moved = ~restarted
+        self._return[moved] += reward[moved]
+        self._length[moved] += 1
+        ended = terminated | truncated
+        info["episode"] = {"r": np.where(ended, self._return, 0.0),
+                           "l": np.where(ended, self._length, 0),
+                           "t": np.where(ended, np.round(now - self._t0, 6), 0.0)}
+        info["_episode"] = ended
+        self._ended = ended
+        return obs, reward, terminated, truncated, info
 
     def episode_info(self, episode):
+        """The description of task-set episode ``episode`` (as
+        ``info["episode_id"]`` names it): house, question or subgoal, ..."""
         return self.task_set.episode_info(int(episode))
 
     def close(self):

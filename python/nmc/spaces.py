@@ -125,7 +125,11 @@ class Dict(Space):
 
 def to_gymnasium(space):
     """The same space as a gymnasium.spaces object (needs gymnasium)."""
-    import gymnasium  # noqa: PLC0415 - optional dependency
+    try:
+        import gymnasium  # noqa: PLC0415 - optional dependency
+    except ImportError as e:
+        raise ImportError("nmc.spaces.to_gymnasium needs the gymnasium package (pip install "
+                          "gymnasium); nmc's environments and spaces work without it") from e
 
     g = gymnasium.spaces
     if isinstance(space, Discrete):

@@ -305,3 +305,76 @@ def test_one_vector_env_stepped_from_several_threads_stays_consistent(tiny):
     for t in threads:
         t.join()
     assert errors == []
+
+
+INFO_KEYS = {"success", "collided", "distance_m", "answer_given", "episode_id"}
+
+
+def test_info_keys_are_the_same_from_reset_and_step_single_and_vector(tiny):
+    env = nmc.make("find-room", tiny)
+    _, info = env.reset(seed=1)
+    assert INFO_KEYS <= set(info) and info["answer_given"] == -1
+    _, _, _, _, info = env.step(nmc.FORWARD)
+    assert set(info) == INFO_KEYS
+    vec = nmc.make_vec("find-room", tiny, num_envs=3, num_threads=1)
+    _, vinfo = vec.reset(seed=1)
+    assert set(vinfo) == INFO_KEYS and vinfo["distance_m"].shape == (3,)
+    _, _, _, _, vinfo = vec.step(np.zeros(3, dtype=np.int64))
+    assert set(vinfo) == INFO_KEYS | {"episode", "_episode"}
+    assert vinfo["distance_m"].dtype == np.float64 and vinfo["episode_id"].dtype == np.int32
+
+
+def test_episode_statistics_have_gymnasiums_shape(tiny):
+    env = nmc.EqaEnv(tiny, split="train", max_actions=4)
+    env.reset(seed=0)
+    total = 0.0
+    for _ in range(4):
+        _, r, term, trunc, info = env.step(nmc.TURN_LEFT)
+        total += r
+    assert trunc and info["episode"]["l"] == 4 and info["episode"]["r"] == pytest.approx(total)
+    n = 3
+    vec = nmc.make_vec("eqa", tiny, num_envs=n, num_threads=1, max_actions=3)
+    vec.reset(seed=0)
+    returns = np.zeros(n)
+    for step in range(7):  # two episodes of 3 moves, the autoreset step between
+        _, r, term, trunc, info = vec.step(np.full(n, nmc.TURN_RIGHT))
+        if step != 3:
+            returns += r
+        ended = term | trunc
+        assert np.array_equal(info["_episode"], ended)
+        if step in (2, 6):
+            assert ended.all() and (info["episode"]["l"] == 3).all()
+            assert np.allclose(info["episode"]["r"], returns)
+            returns[:] = 0
+        else:
+            assert not ended.any() and (info["episode"]["l"] == 0).all()
+
+
+def test_png_writer_and_semantic_names(two_rooms, tmp_path):
+    sim = nmc.Simulator(two_rooms)
+    obs, info = sim.reset(nmc.Pose(2.0, 1.5, 0))
+    assert info == {"collided": False, "stopped": False}
+    png = nmc.png_bytes(obs["rgb"])
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    nmc.save_png(tmp_path / "f.png", obs["semantic"])
+    assert (tmp_path / "f.png").read_bytes()[:4] == b"\x89PNG"
+    with pytest.raises(ValueError, match="uint8"):
+        nmc.save_png(tmp_path / "d.png", obs["depth"])
+    with pytest.raises(ValueError, match="shape"):
+        nmc.png_bytes(np.zeros((4, 4, 2), np.uint8))
+    names = nmc.semantic_classes()
+    assert names[:4] == ["nothing", "wall", "floor", "ceiling"]
+    assert set(np.unique(obs["semantic"])) <= set(range(len(names)))
+
+
+def test_dataset_repr_names_its_size(tiny):
+    r = repr(tiny)
+    assert r.startswith("<nmc.Dataset: ") and f"{len(tiny)} questions" in r
+
+
+def test_to_gymnasium_says_what_is_missing():
+    try:
+        import gymnasium  # noqa: F401
+    except ImportError:
+        with pytest.raises(ImportError, match="pip install gymnasium"):
+            nmc.spaces.to_gymnasium(nmc.spaces.Discrete(3))

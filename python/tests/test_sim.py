@@ -1,6 +1,7 @@
 """Houses, worlds, rendering and the expert from Python."""
 
 import gc
+import os
 
 import numpy as np
 import pytest
@@ -58,10 +59,10 @@ def test_poses_outside_the_house_are_value_errors_not_aborts_or_hangs(two_rooms)
 
 def test_simulator_steps_with_the_dynamics_and_renders_deterministically(two_rooms):
     sim = nmc.Simulator(two_rooms)
-    first = sim.reset(nmc.Pose(2.0, 1.5, 0))
+    first, _ = sim.reset(nmc.Pose(2.0, 1.5, 0))
     obs, info = sim.step(nmc.FORWARD)
     assert sim.pose.x == pytest.approx(2.5) and not info["collided"]
-    again = nmc.Simulator(two_rooms).reset(nmc.Pose(2.0, 1.5, 0))
+    again, _ = nmc.Simulator(two_rooms).reset(nmc.Pose(2.0, 1.5, 0))
     assert np.array_equal(first["rgb"], again["rgb"])
     assert not np.array_equal(first["rgb"], obs["rgb"])
     assert set(obs) == {"rgb", "depth", "semantic"}
@@ -69,7 +70,7 @@ def test_simulator_steps_with_the_dynamics_and_renders_deterministically(two_roo
 
 def test_arrays_stay_valid_after_the_simulator_is_gone(two_rooms):
     sim = nmc.Simulator(nmc.World(two_rooms))
-    obs = sim.reset(nmc.Pose(2.0, 1.5, 0))
+    obs, info = sim.reset(nmc.Pose(2.0, 1.5, 0))
     copy = obs["rgb"].copy()
     del sim
     gc.collect()
@@ -130,3 +131,16 @@ def test_bad_input_raises_value_error(tmp_path, two_rooms):
         nmc.World(two_rooms).render(nmc.Pose(2.0, 1.5, 400))
     with pytest.raises(TypeError):
         nmc.World(two_rooms).render("pose")
+
+
+def test_the_docs_semantic_table_matches_the_renderer():
+    doc = open(os.path.join(os.path.dirname(__file__), "..", "..", "docs", "python.md")).read()
+    pairs = {}
+    for line in doc.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0].isdigit():
+            for i in range(0, 6, 2):
+                if cells[i]:
+                    pairs[int(cells[i])] = cells[i + 1]
+    names = nmc.semantic_classes()
+    assert pairs == {i: name.replace("_", " ") for i, name in enumerate(names)}

@@ -48,14 +48,16 @@ static void AppendBytes(void* ctx, void* bytes, int size) {
   out->append(static_cast<const char*>(bytes), size);
 }
 
-void SavePng(const std::string& path, const Image& img) {
-  NMC_CHECK(img.width > 0 && img.height > 0);
+std::string EncodePng(const Image& img) {
+  NMC_CHECK(img.width > 0 && img.height > 0 &&
+            img.data.size() == static_cast<size_t>(img.width) * img.height * 3);
   std::string encoded;
-  if (!stbi_write_png_to_func(AppendBytes, &encoded, img.width, img.height, 3,
-                              img.data.data(), img.width * 3))
-    ThrowInputError(path, "", "PNG encoding failed");
-  WriteFileAtomic(path, encoded);
+  NMC_CHECK(stbi_write_png_to_func(AppendBytes, &encoded, img.width, img.height, 3,
+                                   img.data.data(), img.width * 3));
+  return encoded;
 }
+
+void SavePng(const std::string& path, const Image& img) { WriteFileAtomic(path, EncodePng(img)); }
 
 Image LoadPng(const std::string& path) {
   int w = 0, h = 0, n = 0;

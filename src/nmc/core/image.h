@@ -28,6 +28,8 @@ struct Image {
   void Blend(int x, int y, Rgb c, float alpha);
 };
 
+// `img` encoded as PNG. Requires a non-empty image.
+std::string EncodePng(const Image& img);
 // Writes `img` as PNG to `path` atomically. Throws InputError on failure.
 void SavePng(const std::string& path, const Image& img);
 

@@ -348,10 +348,20 @@ Image HistogramChart(const std::string& title, const std::vector<double>& values
   std::vector<double> counts(bins, 0);
   for (double v : values)
     ++counts[std::min(bins - 1, static_cast<int>((v - lo) / (hi - lo) * bins))];
+  // Every other bin labelled with where it starts, at the data's own
+  // precision: whole numbers for counts (path lengths in actions), one
+  // decimal otherwise ("48.80 actions" read as a fractional action).
+  const bool whole = std::all_of(values.begin(), values.end(),
+                                 [](double v) { return v == std::floor(v); });
   std::vector<std::string> labels;
-  for (int b = 0; b < bins; ++b) labels.push_back(b % 2 == 0 ? Fmt(lo + (hi - lo) * b / bins) : "");
+  for (int b = 0; b < bins; ++b) {
+    char text[32] = "";
+    if (b % 2 == 0)
+      std::snprintf(text, sizeof text, whole ? "%.0f" : "%.1f", lo + (hi - lo) * b / bins);
+    labels.push_back(text);
+  }
   Image img = BarChart(title, labels, counts);
-  DrawText(&img, kW / 2 - 40, kH - 16, x_label, kInk);
+  DrawText(&img, kW / 2 - 40, kH - 16, x_label + " (bin start)", kInk);
   return img;
 }
 

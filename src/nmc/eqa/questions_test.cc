@@ -11,6 +11,7 @@
 
 #include "nmc/core/check.h"
 #include "nmc/core/json_util.h"
+#include "nmc/eqa/typed_question.h"
 #include "nmc/eqa/vocab.h"
 #include "nmc/sim/catalog.h"
 #include "nmc/sim/test_houses.h"
@@ -448,6 +449,62 @@ TEST(VocabTest, JsonRoundTripAndValidation) {
   EXPECT_EQ(ab.Id("kitchen"), 1);
   EXPECT_THROW(AnswerSet::FromJson(JsonReader(Json::array({"red", "red"}), "v")),
                InputError);
+}
+
+// Typed questions (nmc ask): matched against the templates after the
+// replacements, resolved in a house with its ground truth or a reason.
+TEST(TypedQuestionTest, MatchesTheTemplatesThroughSynonymsAndForms) {
+  TypedQuestion q = ParseTypedQuestion("What colour is the fridge?");
+  ASSERT_TRUE(q.matched);
+  EXPECT_EQ(q.type, QuestionType::kColor);
+  EXPECT_EQ(q.text, "what color is the refrigerator?");
+  EXPECT_EQ(q.replaced.size(), 2u);
+  q = ParseTypedQuestion("where is the piano?");
+  ASSERT_TRUE(q.matched);
+  EXPECT_EQ(q.type, QuestionType::kLocation);
+  EXPECT_EQ(q.text, "what room is the piano located in?");
+  q = ParseTypedQuestion("what's on the table in the lounge");
+  ASSERT_TRUE(q.matched);
+  EXPECT_EQ(q.type, QuestionType::kPreposition);
+  EXPECT_EQ(q.room_type, static_cast<int>(RoomType::kLivingRoom));
+  EXPECT_TRUE(ParseTypedQuestion("what color is the sofa in the living room?").matched);
+  EXPECT_TRUE(ParseTypedQuestion("which room is the table in").matched);
+  // Outside every template: refused with the nearest phrasings.
+  q = ParseTypedQuestion("is there a bed in the bedroom?");
+  EXPECT_FALSE(q.matched);
+  EXPECT_EQ(q.nearest.size(), 3u);
+  EXPECT_FALSE(ParseTypedQuestion("what color is the zeppelin?").matched);
+}
+
+TEST(TypedQuestionTest, ResolvesInTheHouseOrSaysWhyNot) {
+  House h = Furnished();
+  TypedResolution r = ResolveTypedQuestion(ParseTypedQuestion("what colour is the couch?"), h);
+  ASSERT_TRUE(r.resolved) << r.why;
+  EXPECT_EQ(r.question.answer, "red");
+  EXPECT_EQ(r.question.target_object, 0);
+  r = ResolveTypedQuestion(ParseTypedQuestion("where is the fridge"), h);
+  ASSERT_TRUE(r.resolved) << r.why;
+  EXPECT_EQ(r.question.answer, "kitchen");
+  r = ResolveTypedQuestion(ParseTypedQuestion("what is on the table?"), h);
+  ASSERT_TRUE(r.resolved) << r.why;
+  EXPECT_EQ(r.question.answer, "vase");
+  r = ResolveTypedQuestion(ParseTypedQuestion("where is the piano?"), h);
+  EXPECT_FALSE(r.resolved);
+  EXPECT_EQ(r.why, "this house has no piano");
+  r = ResolveTypedQuestion(ParseTypedQuestion("what color is the sofa in the kitchen?"), h);
+  EXPECT_FALSE(r.resolved);
+  EXPECT_NE(r.why.find("the kitchen has no sofa"), std::string::npos) << r.why;
+  r = ResolveTypedQuestion(ParseTypedQuestion("what color is the sofa in the office?"), h);
+  EXPECT_EQ(r.why, "this house has no office");
+  h.objects.push_back(Sofa(1, 6.0, 2.4, kGreen));
+  r = ResolveTypedQuestion(ParseTypedQuestion("what color is the sofa?"), h);
+  EXPECT_FALSE(r.resolved);
+  EXPECT_NE(r.why.find("has 2 sofas"), std::string::npos) << r.why;
+  r = ResolveTypedQuestion(ParseTypedQuestion("what color is the sofa in the kitchen?"), h);
+  ASSERT_TRUE(r.resolved) << r.why;
+  EXPECT_EQ(r.question.answer, "green");
+  r = ResolveTypedQuestion(ParseTypedQuestion("what color is the toy?"), h);
+  EXPECT_NE(r.why.find("too small"), std::string::npos) << r.why;
 }
 
 }  // namespace

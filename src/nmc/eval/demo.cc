@@ -3,15 +3,19 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <set>
 
 #include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/image.h"
+#include "nmc/core/rng.h"
 #include "nmc/eqa/build.h"
+#include "nmc/eqa/typed_question.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/render/topdown_map.h"
+#include "nmc/sim/catalog.h"
 #include "nmc/sim/generator.h"
 
 namespace nmc::eval {
@@ -66,6 +70,49 @@ std::string Joined(const std::vector<std::string>& tokens) {
   return s;
 }
 
+void Progress(const DemoConfig& config, const std::string& what) {
+  if (config.progress) std::fprintf(stderr, "%s\n", what.c_str());
+}
+
+// The typed question's record: matched against the templates, resolved in
+// the house (with its ground truth), its expert path and T-k spawns drawn
+// as the dataset draws them. Throws InputError with the reason when the
+// question fits no template or the house does not determine its answer.
+eqa::QuestionRecord TypedQuestionRecord(const env::HouseWorld& world, const eqa::DatasetConfig& dc,
+                                        const DemoConfig& config, DemoRun* run) {
+  const eqa::TypedQuestion q = eqa::ParseTypedQuestion(config.question);
+  for (const auto& [from, to] : q.replaced)
+    run->notes.push_back("read '" + from + "' as '" + to + "'");
+  if (!q.matched) {
+    std::string msg = "matches none of the question templates (";
+    for (const std::string& e : eqa::TemplateExamples()) msg += "\"" + e + "\" ";
+    msg.back() = ')';
+    msg += "; the nearest supported phrasings: ";
+    for (size_t i = 0; i < q.nearest.size(); ++i) msg += (i ? ", \"" : "\"") + q.nearest[i] + "\"";
+    ThrowInputError("question \"" + config.question + "\"", "", msg);
+  }
+  const eqa::TypedResolution r = eqa::ResolveTypedQuestion(q, world.house());
+  const std::string where = " (house seed " + std::to_string(config.house_seed) + ")";
+  if (!r.resolved) {
+    std::set<std::string> kinds;  // what the user could ask about instead
+    for (const sim::Object& o : world.house().objects)
+      if (!sim::ObjectCatalog()[o.type].tiny) kinds.insert(eqa::Spoken(sim::ObjectCatalog()[o.type].name));
+    std::string have;
+    for (const std::string& k : kinds) have += (have.empty() ? "" : ", ") + k;
+    ThrowInputError("question \"" + q.text + "\"", "",
+                    r.why + where + ", so it has no single answer; try another question or "
+                    "--house-seed (this house has: " + have + ")");
+  }
+  Rng rng(DeriveSeed(config.house_seed, Fnv1a64(q.text.data(), q.text.size())));
+  eqa::QuestionRecord rec;
+  if (!eqa::ComputeExpert(world, r.question, dc, &rng, &rec))
+    ThrowInputError("question \"" + q.text + "\"", "",
+                    "the expert finds no path to the target" + where + "; try another --house-seed");
+  rec.question.id = 0;
+  run->typed_has_truth = true;
+  return rec;
+}
+
 }  // namespace
 
 std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<DemoAgent>& agents,
@@ -79,41 +126,40 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   d.houses = {sim::GenerateHouse(config.house_seed, models.dataset.generator)};
   const sim::House& house = d.houses.front();
   d.split_of[house.name] = eqa::Split::kTest;
+  const env::HouseWorld expert_world(house, models.dataset.agent);
+  // A typed question is checked before the models load.
+  if (!config.question.empty())
+    d.questions = {TypedQuestionRecord(expert_world, models.dataset, config, run.get())};
   agent::VqaBundle vqa = agent::LoadVqa(models.Path("vqa"));
   nn::MultitaskCnn cnn = agent::LoadCnn(models.Path("cnn"));
   d.vocab = vqa.vocab;
   d.answers = vqa.answers;
+  Progress(config, "models loaded from " + models.dir);
 
-  // The house's questions that the models can take.
-  const env::HouseWorld expert_world(house, models.dataset.agent);
-  std::vector<eqa::QuestionRecord> all =
-      eqa::BuildHouseQuestions(expert_world, models.dataset, 4 * config.questions, config.house_seed);
-  for (eqa::QuestionRecord& r : all) {
-    std::vector<std::string> unknown;
-    vqa.vocab.Encode(r.question.text, &unknown);
-    if (!unknown.empty())
-      run->skipped.push_back("\"" + r.question.text + "\": words outside the vocabulary (" +
-                             Joined(unknown) + ")");
-    else if (vqa.answers.Id(r.question.answer) < 0)
-      run->skipped.push_back("\"" + r.question.text + "\": answer '" + r.question.answer +
-                             "' is not among the VQA model's answers");
-    else if (static_cast<int>(d.questions.size()) < config.questions)
-      d.questions.push_back(std::move(r));
-  }
-  if (!config.question.empty()) {
-    vqa.vocab.Encode(config.question, &run->unknown_words);
-    const std::string typed = Joined(eqa::Tokenize(config.question));
-    std::vector<eqa::QuestionRecord> pick;
-    for (eqa::QuestionRecord& r : d.questions)
-      if (Joined(eqa::Tokenize(r.question.text)) == typed) pick.push_back(r);
-    run->typed_has_truth = !pick.empty();
-    if (pick.empty() && !d.questions.empty()) {
-      pick.push_back(d.questions.front());
-      pick.back().question.text = config.question;
-      pick.back().question.answer = "";  // no ground truth
+  if (config.question.empty()) {
+    // The house's questions that the models can take.
+    std::vector<eqa::QuestionRecord> all = eqa::BuildHouseQuestions(
+        expert_world, models.dataset, 4 * config.questions, config.house_seed);
+    for (eqa::QuestionRecord& r : all) {
+      std::vector<std::string> unknown;
+      vqa.vocab.Encode(r.question.text, &unknown);
+      if (!unknown.empty())
+        run->skipped.push_back("\"" + r.question.text + "\": words outside the vocabulary (" +
+                               Joined(unknown) + ")");
+      else if (vqa.answers.Id(r.question.answer) < 0)
+        run->skipped.push_back("\"" + r.question.text + "\": answer '" + r.question.answer +
+                               "' is not among the VQA model's answers");
+      else if (static_cast<int>(d.questions.size()) < config.questions)
+        d.questions.push_back(std::move(r));
     }
-    d.questions = std::move(pick);
+  } else {
+    vqa.vocab.Encode(d.questions.front().question.text, &run->unknown_words);
+    if (vqa.answers.Id(d.questions.front().question.answer) < 0)
+      run->notes.push_back("the true answer '" + d.questions.front().question.answer +
+                           "' is not among the VQA model's answers, so no agent can give it");
   }
+  Progress(config, "house " + house.name + ": " + std::to_string(d.questions.size()) +
+                       " question(s) with expert paths");
   for (size_t i = 0; i < d.questions.size(); ++i) d.questions[i].question.id = static_cast<int>(i);
   if (d.questions.empty())
     ThrowInputError("house seed " + std::to_string(config.house_seed), "questions",
@@ -133,6 +179,7 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
     const auto columns = agent::ScoreEqaEpisodes(d, run->specs, run->traces.back());
     run->metrics.push_back(columns.empty() ? std::vector<EpisodeMetrics>{}
                                            : columns.begin()->second.metrics);
+    Progress(config, a.label + ": " + std::to_string(run->specs.size()) + " episode(s) run");
   }
   run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return run;
@@ -215,6 +262,11 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
   std::string h = "<!DOCTYPE html><html><head><meta charset=\"utf-8\"><title>NMC demo: " +
                   HtmlEscape(house.name) + "</title><style>" + kPageStyle + "</style></head><body>";
   h += "<h1>Embodied question answering in a house the models never saw</h1>";
+  if (!config.question.empty())
+    h += "<p>Your question: <b>" + HtmlEscape(config.question) + "</b>, asked as the question "
+         "template reads it, with its own expert path and spawn (drawn among the poses farthest "
+         "from its target, as the dataset draws them).</p>";
+  for (const std::string& n : run.notes) h += "<p><small>Note: " + HtmlEscape(n) + ".</small></p>";
   h += "<p>House <b>" + HtmlEscape(house.name) + "</b> (generator seed " +
        std::to_string(config.house_seed) + ", " + std::to_string(house.rooms.size()) +
        " rooms). Each agent is walked along the expert's path (its recurrent state "
@@ -225,7 +277,8 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
        "started, the red dot where it ended, the line its path coloured by subgoal (NMC; the "
        "legend names them) or in one colour (PACMAN), with a tick for its heading; the magenta "
        "bullseye is the question's target view. " +
-       std::to_string(run.specs.size()) + " questions; " + Fixed(run.seconds, 1) +
+       std::to_string(run.specs.size()) + (run.specs.size() == 1 ? " question; " : " questions; ") +
+       Fixed(run.seconds, 1) +
        " s in all (house, questions, models and every agent's episodes).</p>";
   h += "<img src=\"house.png\" alt=\"house map\" style=\"max-width:600px\">";
   // Summary table.

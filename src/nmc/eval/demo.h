@@ -50,9 +50,11 @@ struct DemoConfig {
   int k = 30;        // spawn: k actions before the end of the expert path
   int threads = 2;
   // A question typed by the user instead of the house's own (nmc ask):
-  // asked from the spawn of the house question with the same text if there
-  // is one (then with its ground truth), else from the first question's.
+  // matched against the question templates (eqa/typed_question.h) and
+  // resolved in the house, with its ground truth and its own expert path
+  // and T-k spawns; RunDemo throws InputError naming the reason otherwise.
   std::string question;
+  bool progress = false;  // print each stage on stderr
 };
 
 struct DemoRun {
@@ -64,7 +66,8 @@ struct DemoRun {
   std::vector<std::vector<EpisodeMetrics>> metrics;  // [agent][episode]
   std::vector<std::string> skipped;  // house questions the models cannot take, and why
   std::vector<std::string> unknown_words;  // of a typed question
-  bool typed_has_truth = false;      // the typed question is one of the house's
+  std::vector<std::string> notes;    // how a typed question was read, what it cannot give
+  bool typed_has_truth = false;      // a typed question resolved in the house
   double seconds = 0;
 };
 

@@ -319,6 +319,61 @@ std::string Gallery(const std::string& study, const Json& table, const std::stri
 
 }  // namespace
 
+// The headline gaps between this study and the paper, with their reasons:
+// the measured figures from the table and the VQA report, the reasons from
+// what is known to differ (docs/evaluation.md).
+std::string AgainstPaper(const Json& table, const std::string& study) {
+  auto accuracy = [&](const std::string& row, const char* k) -> double {
+    const Json& rows = table.at("rows");
+    if (!rows.contains(row) || !rows[row].is_object() || !rows[row].contains(k)) return -1;
+    const Json& c = rows[row][k];
+    return c.is_object() && c.contains("accuracy") && c["accuracy"].is_number()
+               ? c["accuracy"].get<double>() : -1;
+  };
+  std::string h = "<div class=\"box\"><b>Against the paper</b><ul>";
+  for (const PaperRow& p : kPaperRows) {
+    const double t50 = accuracy(p.label, "T-50"), t10 = accuracy(p.label, "T-10");
+    if (t50 < 0) continue;
+    h += "<li>" + HtmlEscape(p.label) + ": T-10 " + Fixed(t10, 1) + "% (paper " +
+         Fixed(p.accuracy[0], 1) + "%), T-50 <b>" + Fixed(t50, 1) + "%</b> (paper " +
+         Fixed(p.accuracy[2], 1) + "%, " + (t50 >= p.accuracy[2] ? "+" : "") +
+         Fixed(t50 - p.accuracy[2], 1) + " points).</li>";
+  }
+  const std::string vqa_path = study + "/vqa_eval.json";
+  if (fs::exists(vqa_path)) {
+    const Json v = LoadJsonFile(vqa_path);
+    if (v.contains("test") && v["test"].is_object() && v["test"].value("accuracy", -1.0) >= 0)
+      h += "<li>VQA with the expert's frames (test): <b>" +
+           Fixed(100 * v["test"]["accuracy"].get<double>(), 1) +
+           "%</b> (paper's VQA 58.5%): our houses are generated, with clean renders, fewer "
+           "colours and objects, so answering from the right view is easier than in SUNCG.</li>";
+  }
+  const double oracle = accuracy("oracle", "T-50");
+  if (oracle >= 0)
+    h += "<li>Oracle (expert path + the same VQA) at T-50: " + Fixed(oracle, 1) +
+         "%: the gap between an agent and it is navigation, not answering.</li>";
+  h += "<li>Why the agents fall short of the paper far from the target: our houses, "
+       "budgets and models are smaller (CPU-sized networks, hours of training on 2 cores, not "
+       "days on GPUs), and the houses are not SUNCG's; the subgoal-call breakdown of "
+       "<code>results/paper/eval/answer_gap.md</code> shows where T-50 episodes end.</li>";
+  return h + "</ul></div>";
+}
+
+// Section headings with anchors, and the contents list they make.
+struct Sections {
+  std::vector<std::pair<std::string, std::string>> list;  // id, title
+  std::string Heading(const std::string& id, const std::string& title) {
+    list.emplace_back(id, title);
+    return "<h2 id=\"" + id + "\">" + HtmlEscape(title) + "</h2>";
+  }
+  std::string Contents() const {
+    std::string h = "<nav><b>Contents</b><ol>";
+    for (const auto& [id, title] : list)
+      h += "<li><a href=\"#" + id + "\">" + HtmlEscape(title) + "</a></li>";
+    return h + "</ol></nav>";
+  }
+};
+
 std::vector<std::string> ReportPageEntries() { return {"index.html", "stats", "fig3", "gallery"}; }
 
 int WriteStudyReport(const std::string& study, const std::string& out_dir, const ReportOptions& o) {
@@ -339,7 +394,8 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
       "figure{display:inline-block;margin:0.5em;width:46%;vertical-align:top}figure img{width:100%}"
       "img{max-width:100%;border:1px solid #ccc}"
       ".gallery{display:flex;flex-wrap:wrap;gap:1em}.episode{max-width:520px}pre{background:#f5f5f5;"
-      "padding:1em}</style></head><body>";
+      "padding:1em}.box{border:2px solid #c08020;background:#fff8ec;padding:0.5em 1em;"
+      "max-width:1100px}nav ol{columns:2;max-width:700px}</style></head><body>";
   h += "<h1>" + HtmlEscape(o.title) + "</h1>";
   const std::string code = ReadText(study + "/../CODE_VERSION");
   std::time_t now = std::time(nullptr);
@@ -350,9 +406,12 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   if (!study_dir.has_filename()) study_dir = study_dir.parent_path();  // "study/"
   const std::string study_name = study_dir.filename().string();
   h += "<p>Study <code>" + HtmlEscape(study_name) + "</code>; report written " + when + " on " +
-       HtmlEscape(Machine()) + (code.empty() ? "" : "; code: " + HtmlEscape(code)) + ".</p>";
+       HtmlEscape(Machine()) + (code.empty() ? "" : "; study code: " + HtmlEscape(code)) + ".</p>";
+  h += Guarded(table_path, [&] { return AgainstPaper(table, study); });
+  const size_t contents_at = h.size();  // filled in once every section is known
+  Sections sec;
 
-  h += "<h2>Dataset</h2>";
+  h += sec.Heading("dataset", "Dataset");
   const std::string stats = ReadText(study + "/stats.txt");
   h += stats.empty() ? Missing(study + "/stats.txt") : "<pre>" + HtmlEscape(stats) + "</pre>";
   const std::pair<const char*, const char*> stats_figures[] = {
@@ -362,7 +421,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
       {"subgoal_share", "Share of each subgoal by distance to the target (Fig. 4b)"}};
   h += Figures(study + "/data/stats", out_dir, "stats", stats_figures, &images);
 
-  h += "<h2>Table 1</h2><p>Split: " + HtmlEscape(table.value("split", std::string("test"))) +
+  h += sec.Heading("table1", "Table 1") + "<p>Split: " + HtmlEscape(table.value("split", std::string("test"))) +
        "; intervals: 95% percentile bootstrap over questions (10,000 resamples). Paper rows "
        "(italic) are EQA v1 test figures, on other houses and a different simulator; d in "
        "EQA's connMap metres both.</p>" +
@@ -371,7 +430,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
        Guarded(table_path, [&] { return Paired(table, table_path); });
   h += "<h3>RL seeds</h3>" + Guarded(table_path, [&] { return Seeds(table); });
 
-  h += "<h2>Fig. 3: sub-policy fine-tuning and the master's cloning</h2>";
+  h += sec.Heading("fig3", "Fig. 3: sub-policy fine-tuning and the master's cloning");
   const std::pair<const char*, const char*> fig3[] = {
       {"fig3_exit-room", "Fig. 3a: exit-room success over RL, BC+A3C and A3C from scratch"},
       {"fig3_find-room", "Fig. 3b: find-room success over RL, BC+A3C and A3C from scratch"},
@@ -401,11 +460,13 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
     }
     return part;
   });
-  h += "<h2>Sub-policy success</h2>" + Guarded("sub-policy evaluations", [&] { return SubPolicies(study); });
-  h += "<h2>VQA with ground-truth navigation</h2>" + Guarded(study + "/vqa_eval.json", [&] { return Vqa(study); });
-  h += "<h2>Timings</h2>" + Guarded("training reports", [&] { return Timings(study, table); });
-  h += "<h2>Gallery (T-" + std::to_string(o.gallery_k) + ", successes then failures)</h2>" +
+  h += sec.Heading("subpolicies", "Sub-policy success") + Guarded("sub-policy evaluations", [&] { return SubPolicies(study); });
+  h += sec.Heading("vqa", "VQA with ground-truth navigation") + Guarded(study + "/vqa_eval.json", [&] { return Vqa(study); });
+  h += sec.Heading("timings", "Timings") + Guarded("training reports", [&] { return Timings(study, table); });
+  h += sec.Heading("gallery", "Gallery (T-" + std::to_string(o.gallery_k) +
+                                  ", successes then failures)") +
        Guarded("gallery", [&] { return Gallery(study, table, out_dir, o, &images); });
+  h.insert(contents_at, sec.Contents());
   // Filled in by the browser: what rendered (the report's Chromium check
   // reads it from the DOM).
   h += "<p id=\"render-check\">not rendered by a browser</p><script>window.addEventListener('load',"

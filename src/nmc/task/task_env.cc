@@ -336,6 +336,8 @@ void VectorTaskEnv::Write(int i, const TaskStepResult& r, render::Frame* frame,
   if (out.collided) out.collided[i] = r.collided;
   const TaskEpisode& ep = e.set().episodes[e.episode()];
   if (out.episode) out.episode[i] = e.episode();
+  if (out.distance_m) out.distance_m[i] = e.distance();
+  if (out.answer) out.answer[i] = r.answer;
   if (out.subgoal) out.subgoal[i] = ep.subgoal;
   if (out.tokens) {
     const int L = e.set().max_tokens;

@@ -172,6 +172,8 @@ struct VectorBuffers {
   uint8_t* success = nullptr;
   uint8_t* collided = nullptr;
   int32_t* episode = nullptr;  // the episode each env is in after the step
+  double* distance_m = nullptr;  // geodesic distance to the target after the step
+  int32_t* answer = nullptr;     // EQA: the answer given (-1: none)
   int32_t* tokens = nullptr;   // EQA: n x max_tokens, <NULL>-padded
   int32_t* subgoal = nullptr;  // sub-policy tasks: the subgoal id
 };
