@@ -65,6 +65,26 @@ TEST(ShippedModelsTest, ADamagedModelFileIsRefusedNamingIt) {
   EXPECT_THROW(LoadShippedModels(dir + "/nowhere"), InputError);
 }
 
+TEST(ShippedModelsTest, ATypedQuestionGetsItsTemplateTruthAndOwnSpawn) {
+  const ShippedModels m = LoadShippedModels("models");
+  DemoConfig c;
+  c.house_seed = 900001;
+  c.question = "What colour is the couch in the living room?";
+  const std::vector<DemoAgent> agents = {ShippedAgents(m, false).front()};
+  const auto run = RunDemo(m, agents, c);
+  ASSERT_EQ(run->specs.size(), 1u);
+  const eqa::QuestionRecord& r = *run->specs[0].record;
+  EXPECT_EQ(r.question.text, "what color is the sofa in the living room?");
+  EXPECT_EQ(r.question.answer, "green");  // the house's one sofa
+  EXPECT_EQ(run->specs[0].k, c.k);
+  EXPECT_TRUE(run->typed_has_truth);
+  EXPECT_EQ(run->notes.size(), 2u);  // colour -> color, couch -> sofa
+  c.question = "is there a bed in the bedroom?";
+  EXPECT_THROW(RunDemo(m, agents, c), InputError);
+  c.question = "what color is the piano?";  // house 900001 has none
+  EXPECT_THROW(RunDemo(m, agents, c), InputError);
+}
+
 TEST(DemoTest, HtmlEscapeLeavesNoMarkup) {
   EXPECT_EQ(HtmlEscape("a<b>&\"c'"), "a&lt;b&gt;&amp;&quot;c&#39;");
 }
