@@ -351,11 +351,13 @@ std::string AgainstPaper(const Json& table, const std::string& study) {
   const double oracle = accuracy("oracle", "T-50");
   if (oracle >= 0)
     h += "<li>Oracle (expert path + the same VQA) at T-50: " + Fixed(oracle, 1) +
-         "%: the gap between an agent and it is navigation, not answering.</li>";
+         "%: an agent's gap to it is navigation and its own final view, not the answering "
+         "model's knowledge.</li>";
   h += "<li>Why the agents fall short of the paper far from the target: our houses, "
        "budgets and models are smaller (CPU-sized networks, hours of training on 2 cores, not "
-       "days on GPUs), and the houses are not SUNCG's; the subgoal-call breakdown of "
-       "<code>results/paper/eval/answer_gap.md</code> shows where T-50 episodes end.</li>";
+       "days on GPUs), and the houses are not SUNCG's; <code>scripts/call_breakdown.py</code> and "
+       "<code>scripts/answer_gap.py</code> on this study's Table 1 show where T-50 episodes end "
+       "and how often each ending answers right.</li>";
   return h + "</ul></div>";
 }
 
