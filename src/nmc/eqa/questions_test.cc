@@ -468,6 +468,16 @@ TEST(TypedQuestionTest, MatchesTheTemplatesThroughSynonymsAndForms) {
   EXPECT_EQ(q.type, QuestionType::kPreposition);
   EXPECT_EQ(q.room_type, static_cast<int>(RoomType::kLivingRoom));
   EXPECT_TRUE(ParseTypedQuestion("what color is the sofa in the living room?").matched);
+  // A replacement's own full phrase is left alone.
+  for (const char* full : {"what color is the bunker bed?", "what color is the wardrobe cabinet?",
+                           "what color is the pedestal fan in the laundry room?",
+                           "what is on the table in the dining room?"}) {
+    q = ParseTypedQuestion(full);
+    EXPECT_TRUE(q.matched) << full;
+    EXPECT_EQ(q.text, full);
+    EXPECT_TRUE(q.replaced.empty()) << full;
+  }
+  EXPECT_EQ(ParseTypedQuestion("what colour is the bed?").text, "what color is the bunker bed?");
   EXPECT_TRUE(ParseTypedQuestion("which room is the table in").matched);
   // Outside every template: refused with the nearest phrasings.
   q = ParseTypedQuestion("is there a bed in the bedroom?");

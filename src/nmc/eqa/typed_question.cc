@@ -55,10 +55,16 @@ std::vector<std::string> Normalise(std::vector<std::string> w,
     bool hit = false;
     for (const auto& [from, to] : rules) {
       if (i + from.size() > w.size() || !std::equal(from.begin(), from.end(), w.begin() + i)) continue;
-      // "dining room" / "laundry room" stay as they are.
-      if ((Join(from) == "dining" || Join(from) == "laundry") && i + 1 < w.size() && w[i + 1] == "room")
-        continue;
-      for (const std::string& t : Tokenize(to)) out.push_back(t);
+      // Already the full phrase ("bunker bed", "wardrobe cabinet", "dining
+      // room"): `from` sits inside `to` and the words around it spell `to`.
+      const std::vector<std::string> target = Tokenize(to);
+      bool whole = false;
+      for (size_t o = 0; o + from.size() <= target.size() && !whole; ++o)
+        whole = std::equal(from.begin(), from.end(), target.begin() + o) && i >= o &&
+                i - o + target.size() <= w.size() &&
+                std::equal(target.begin(), target.end(), w.begin() + (i - o));
+      if (whole) continue;
+      for (const std::string& t : target) out.push_back(t);
       replaced->push_back({Join(from), to});
       i += from.size();
       hit = true;
