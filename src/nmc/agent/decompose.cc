@@ -88,6 +88,17 @@ std::vector<DecisionSequence> MasterMidStepSequences(const eqa::QuestionRecord& 
   return out;
 }
 
+void AttachMidStepBranches(const std::vector<DecisionSequence>& mid, DecisionSequence* boundary) {
+  for (const DecisionSequence& s : mid) {
+    const size_t j = static_cast<size_t>(s.first_trained);
+    NMC_CHECK(s.record == boundary->record && j + 1 == s.poses.size() &&
+              j < boundary->poses.size() && s.prev[j] == boundary->prev[j]);
+    boundary->branch_step.push_back(static_cast<int>(j));
+    boundary->branch_pose.push_back(s.poses[j]);
+    boundary->branch_target.push_back(s.targets[j]);
+  }
+}
+
 std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record) {
   std::vector<DecisionSequence> out;
   for (const expert::PlanStep& st : r.plan.steps) {

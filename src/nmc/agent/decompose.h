@@ -50,6 +50,12 @@ struct DecisionSequence {
   // a mid-step master sequence trains on its last decision alone.
   int first_trained = 0;
   PacmanDecisions pacman;
+  // Master: mid-step decisions branched off this sequence (BcConfig::
+  // master_mid_step_branch): decision branch_step[i] taken at pose
+  // branch_pose[i] instead of the boundary's, from the state after the
+  // decisions before it, with the boundary's prev input; label
+  // branch_target[i].
+  std::vector<int> branch_step, branch_pose, branch_target;
 };
 // Master: one decision per plan step at the step's start pose (answer at
 // the last pose); prev is the previous subgoal (kStartSubgoal first).
@@ -65,6 +71,10 @@ std::vector<DecisionSequence> MasterMidStepSequences(const eqa::QuestionRecord& 
                                                      int points, Rng* rng);
 // Sub-policies: one sequence per plan step other than answer, its actions
 // ending in stop; prev is the previous action (kStartAction first).
+// The mid-step sequences of `boundary` (MasterMidStepSequences of the same
+// record) as branches of it: the same decisions, each computed from the
+// boundary sequence's state instead of a replay of its context.
+void AttachMidStepBranches(const std::vector<DecisionSequence>& mid, DecisionSequence* boundary);
 std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record);
 // PACMAN: the planner decisions as poses/prev/targets and the controller's
 // in `pacman`.

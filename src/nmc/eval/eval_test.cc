@@ -736,7 +736,9 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
 // step's subgoal instead of answering (the T-10 failure of issue 21).
 // Without mid-step points the same master chose it at 41 of 54 spawns; with
 // one point per step at least 90% is required.
-TEST(BcTest, MasterWithMidStepPointsGoesOnWithTheStepsSubgoal) {
+class MidStepBcTest : public ::testing::TestWithParam<bool> {};
+
+TEST_P(MidStepBcTest, MasterWithMidStepPointsGoesOnWithTheStepsSubgoal) {
   torch::set_num_threads(TorchThreads());
   torch::manual_seed(4);
   const eqa::Dataset d = eqa::BuildDataset(eqa::testing::SmallestConfig(), false);
@@ -748,7 +750,8 @@ TEST(BcTest, MasterWithMidStepPointsGoesOnWithTheStepsSubgoal) {
   cfg.threads = TorchThreads();
   cfg.checkpoint_every = 1000;
   cfg.master_mid_step_points = 1;
-  const std::string dir = Scratch("master_mid");
+  cfg.master_mid_step_branch = GetParam();
+  const std::string dir = Scratch(GetParam() ? "master_mid_branch" : "master_mid");
   train::TrainBc(d, cnn, train::BcModel::kMaster, cfg, dir + "/m.ckpt", false, false);
   agent::PolicyBundle b;
   agent::LoadPolicy(dir + "/m.ckpt.last", train::BcModel::kMaster, &b);
@@ -781,8 +784,42 @@ TEST(BcTest, MasterWithMidStepPointsGoesOnWithTheStepsSubgoal) {
   });
   int right = 0;
   for (size_t i = 0; i < specs.size(); ++i) right += first.at(static_cast<int>(i)) == want[i];
-  EXPECT_GE(right, static_cast<int>(0.9 * specs.size()))
+  // Branched, the contexts share one dropout draw and the tiny master
+  // learns the mid-step choice a little less well (47 of 54): still well
+  // above the 41 of 54 without mid-step points.
+  const double need = GetParam() ? 0.85 : 0.9;
+  EXPECT_GE(right, static_cast<int>(need * specs.size()))
       << right << " of " << specs.size() << " mid-step spawns chose the step's subgoal";
+  std::printf("%d of %zu mid-step spawns chose the step's subgoal\n", right, specs.size());
+}
+// Replayed mid-step sequences (the default), and branches of the boundary
+// sequence (master_mid_step_branch).
+INSTANTIATE_TEST_SUITE_P(BcTest, MidStepBcTest, ::testing::Bool());
+
+// Mid-step points computed as branches of their boundary sequence give the
+// loss of the replayed sequences (eval mode: no dropout), decision for
+// decision.
+TEST(BcTest, MidStepBranchesGiveTheLossOfReplayedSequences) {
+  torch::set_num_threads(TorchThreads());
+  torch::manual_seed(5);
+  const eqa::Dataset d = eqa::BuildDataset(eqa::testing::SmallestConfig(), false);
+  nn::MultitaskCnn cnn = SmallEvalCnn();
+  const env::Worlds worlds(d.houses, d.config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, 1);
+  const train::PathFeatures pf = train::ComputePathFeatures(d, eqa::Split::kTrain, &fx, worlds);
+  nn::PolicyConfig pc = train::SizedForData(SmallPolicy(cnn->feature_dim()), d, cnn);
+  nn::MasterPolicy m(pc);
+  const auto replay = train::BcSequences(train::BcModel::kMaster, pf, pc, 2, 9, false);
+  const auto branch = train::BcSequences(train::BcModel::kMaster, pf, pc, 2, 9, true);
+  size_t branches = 0;
+  for (const auto& s : branch) branches += s.branch_step.size();
+  ASSERT_GT(branches, 5u);
+  EXPECT_EQ(branch.size() + branches, replay.size());
+  const train::BcReport a = train::EvaluateBc(train::BcModel::kMaster, *m, pf, replay);
+  const train::BcReport b = train::EvaluateBc(train::BcModel::kMaster, *m, pf, branch);
+  EXPECT_EQ(a.val.decisions, b.val.decisions);
+  EXPECT_NEAR(a.val.loss, b.val.loss, 1e-5 * std::abs(a.val.loss));
+  EXPECT_DOUBLE_EQ(a.val.accuracy, b.val.accuracy);
 }
 
 // Trains `model` for `epochs` in one go, and for `stop` epochs then

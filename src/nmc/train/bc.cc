@@ -40,7 +40,10 @@ const FieldTable<BcConfig>& BcConfigFields() {
           .Seed("seed", &C::seed, "shuffling and initialisation")
           .Int("master_mid_step_points", &C::master_mid_step_points, 0, 1000,
                "master: decision points inside each plan step, labelled with its subgoal "
-               "(docs/training.md); 0: boundaries only, as the paper");
+               "(docs/training.md); 0: boundaries only, as the paper")
+          .Bool("master_mid_step_branch", &C::master_mid_step_branch,
+                "master: compute each mid-step point as a one-step branch of its boundary "
+                "sequence instead of replaying its context (faster; dropout draws are shared)");
   return t;
 }
 Json BcConfigToJson(const BcConfig& c) { return BcConfigFields().ToJson(c); }
@@ -75,7 +78,7 @@ PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
 
 std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatures& pf,
                                                  const nn::PolicyConfig& policy,
-                                                 int mid_step_points, uint64_t seed) {
+                                                 int mid_step_points, uint64_t seed, bool branch) {
   std::vector<agent::DecisionSequence> out;
   for (int i = 0; i < static_cast<int>(pf.records.size()); ++i) {
     const eqa::QuestionRecord& r = *pf.records[i];
@@ -84,8 +87,13 @@ std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatur
         out.push_back(agent::MasterSequence(r, i));
         if (mid_step_points == 0) break;
         Rng rng(DeriveSeed(seed, 0x3D5000ull + static_cast<uint64_t>(i)));
-        for (agent::DecisionSequence& s : agent::MasterMidStepSequences(r, i, mid_step_points, &rng))
-          out.push_back(std::move(s));
+        std::vector<agent::DecisionSequence> mid =
+            agent::MasterMidStepSequences(r, i, mid_step_points, &rng);
+        if (branch) {
+          agent::AttachMidStepBranches(mid, &out.back());
+        } else {
+          for (agent::DecisionSequence& s : mid) out.push_back(std::move(s));
+        }
         break;
       }
       case BcModel::kSubPolicies:
@@ -126,6 +134,8 @@ struct Batch {
   torch::Tensor argument; // [B]
   // PACMAN controller decisions, flattened over the batch.
   torch::Tensor ctrl_image, ctrl_action, ctrl_b, ctrl_parent, ctrl_target;
+  // Master mid-step branches, flattened: sequence, step, image, prev, label.
+  torch::Tensor br_b, br_step, br_image, br_prev, br_target;
 };
 
 Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequence>& seqs,
@@ -136,6 +146,7 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequenc
   std::vector<int64_t> image_rows(b * t, 0), prev(b * t, 0), targets(b * t, kIgnore), rows(b),
       argument(b);
   std::vector<int64_t> c_rows, c_action, c_b, c_parent, c_target;
+  std::vector<int64_t> br_rows, br_b, br_step, br_prev, br_target;
   for (int64_t k = 0; k < b; ++k) {
     const agent::DecisionSequence& s = seqs[pick[k]];
     const int64_t base = pf.offset[s.record];
@@ -145,6 +156,13 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequenc
       image_rows[k * t + j] = base + s.poses[j];
       prev[k * t + j] = s.prev[j];
       targets[k * t + j] = static_cast<int>(j) < s.first_trained ? kIgnore : s.targets[j];
+    }
+    for (size_t i = 0; i < s.branch_step.size(); ++i) {
+      br_rows.push_back(base + s.branch_pose[i]);
+      br_b.push_back(k);
+      br_step.push_back(s.branch_step[i]);
+      br_prev.push_back(s.prev[s.branch_step[i]]);
+      br_target.push_back(s.branch_target[i]);
     }
     const agent::PacmanDecisions& d = s.pacman;
     for (size_t j = 0; j < d.ctrl_pose.size(); ++j) {
@@ -168,6 +186,13 @@ Batch MakeBatch(const PathFeatures& pf, const std::vector<agent::DecisionSequenc
     out.ctrl_b = tensor(c_b);
     out.ctrl_parent = tensor(c_parent);
     out.ctrl_target = tensor(c_target);
+  }
+  if (!br_rows.empty()) {
+    out.br_image = pf.features.index_select(0, tensor(br_rows));
+    out.br_b = tensor(br_b);
+    out.br_step = tensor(br_step);
+    out.br_prev = tensor(br_prev);
+    out.br_target = tensor(br_target);
   }
   return out;
 }
@@ -201,7 +226,22 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
       auto& m = dynamic_cast<nn::MasterPolicyImpl&>(module);
       const torch::Tensor q =
           m.EncodeQuestion(pf.tokens.index_select(0, b.rows), pf.lengths.index_select(0, b.rows));
-      return SumCe(m.Forward(q, b.image, b.prev).logits, b.targets);
+      const nn::RecurrentOutput seq = m.Forward(q, b.image, b.prev);
+      LossSum s = SumCe(seq.logits, b.targets);
+      if (b.br_image.defined()) {
+        // The state before decision j is the GRU's output at j - 1 (zeros
+        // before the first): one step from it at the branch's pose.
+        const torch::Tensor before = seq.states.index({b.br_b, (b.br_step - 1).clamp_min(0)});
+        const torch::Tensor h0 =
+            torch::where((b.br_step > 0).unsqueeze(1), before, torch::zeros_like(before));
+        const nn::RecurrentOutput br = m.Forward(q.index_select(0, b.br_b), b.br_image.unsqueeze(1),
+                                                 b.br_prev.unsqueeze(1), h0.unsqueeze(0));
+        const LossSum c = SumCe(br.logits, b.br_target);
+        s.loss = s.loss + c.loss;
+        s.decisions += c.decisions;
+        s.correct += c.correct;
+      }
+      return s;
     }
     case BcModel::kSubPolicies: {
       auto& m = dynamic_cast<nn::SubPoliciesImpl&>(module);
@@ -310,9 +350,11 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   fx.ClearCache();
   const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
   const std::vector<agent::DecisionSequence> train_seqs =
-      BcSequences(model, train, cfg.policy, cfg.master_mid_step_points, cfg.seed);
+      BcSequences(model, train, cfg.policy, cfg.master_mid_step_points, cfg.seed,
+                  cfg.master_mid_step_branch);
   const std::vector<agent::DecisionSequence> val_seqs =
-      BcSequences(model, val, cfg.policy, cfg.master_mid_step_points, cfg.seed + 1);
+      BcSequences(model, val, cfg.policy, cfg.master_mid_step_points, cfg.seed + 1,
+                  cfg.master_mid_step_branch);
   if (train_seqs.empty()) ThrowInputError("dataset", "train", "has no questions to clone");
 
   std::shared_ptr<torch::nn::Module> module = MakeModule(model, cfg.policy);

@@ -36,6 +36,10 @@ struct BcConfig {
   // warm start (the default protocol; docs/evaluation.md); 0: boundaries
   // only, as the paper.
   int master_mid_step_points = 2;
+  // Mid-step points as one-step branches of their boundary sequence (the
+  // same decisions from the same states, without replaying the context;
+  // opt-in: dropout then shares the context's draw across the branches).
+  bool master_mid_step_branch = false;
 };
 const FieldTable<BcConfig>& BcConfigFields();
 Json BcConfigToJson(const BcConfig& c);
@@ -80,9 +84,13 @@ BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures
 
 // All sequences of `model` over the records of `pf`; the master's include
 // `mid_step_points` mid-step decisions per plan step, drawn from `seed`.
+// With `branch`, the mid-step decisions are branches of their question's
+// boundary sequence (DecisionSequence::branch_step) instead of sequences of
+// their own.
 std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatures& pf,
                                                  const nn::PolicyConfig& policy,
-                                                 int mid_step_points = 0, uint64_t seed = 1);
+                                                 int mid_step_points = 0, uint64_t seed = 1,
+                                                 bool branch = false);
 
 // Trains `model` on the train split, keeps the epoch with the lowest val
 // loss in `checkpoint_path` (kind = BcModelName) and resumable state in
