@@ -202,6 +202,11 @@ struct LossSum {
   torch::Tensor loss;
   int64_t decisions = 0;
   int64_t correct = 0;
+  void Add(const LossSum& o) {
+    loss = loss + o.loss;
+    decisions += o.decisions;
+    correct += o.correct;
+  }
 };
 
 LossSum SumCe(const torch::Tensor& logits, const torch::Tensor& targets) {
@@ -236,10 +241,7 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
             torch::where((b.br_step > 0).unsqueeze(1), before, torch::zeros_like(before));
         const nn::RecurrentOutput br = m.Forward(q.index_select(0, b.br_b), b.br_image.unsqueeze(1),
                                                  b.br_prev.unsqueeze(1), h0.unsqueeze(0));
-        const LossSum c = SumCe(br.logits, b.br_target);
-        s.loss = s.loss + c.loss;
-        s.decisions += c.decisions;
-        s.correct += c.correct;
+        s.Add(SumCe(br.logits, b.br_target));
       }
       return s;
     }
@@ -256,10 +258,7 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
       if (b.ctrl_image.defined()) {
         // The planner state that chose each repeated action.
         const torch::Tensor state = plan.states.index({b.ctrl_b, b.ctrl_parent});
-        const LossSum c = SumCe(m.Control(b.ctrl_image, b.ctrl_action, state), b.ctrl_target);
-        s.loss = s.loss + c.loss;
-        s.decisions += c.decisions;
-        s.correct += c.correct;
+        s.Add(SumCe(m.Control(b.ctrl_image, b.ctrl_action, state), b.ctrl_target));
       }
       return s;
     }
