@@ -19,6 +19,13 @@ trap '[ -n "${NMC_REGRESSION_DIR:-}" ] || rm -rf "$work"' EXIT
 export CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
   PACMAN_RL_STEPS=2000 RL_SEEDS=1
 export OMP_WAIT_POLICY=PASSIVE
+# The same kernels on every x86-64 machine with AVX2: oneDNN (LibTorch's
+# convolutions), ATen's vectorised kernels and OpenBLAS each pick code by
+# the CPU they find, and their sums round differently (a record made on one
+# machine type differed on an AMD EPYC Zen 5 in 53 of 74 files; oneDNN's
+# choice alone moved Table 1). Pinned, the record holds across CPUs that
+# have AVX2; a CPU without it computes other bits.
+export DNNL_MAX_CPU_ISA=AVX2 ATEN_CPU_CAPABILITY=avx2 OPENBLAS_CORETYPE=Haswell
 echo "pipeline_regression: tiny pipeline in $work/tiny (${NMC:-build/release/apps/nmc/nmc})"
 scripts/pipeline.sh tiny "$work/tiny" > "$work/pipeline.log" 2>&1 ||
   { tail -30 "$work/pipeline.log"; echo "pipeline_regression: the pipeline failed" >&2; exit 1; }
