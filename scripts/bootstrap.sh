@@ -19,6 +19,7 @@ PACKAGES=(
   g++ cmake ninja-build pkg-config
   libembree-dev nlohmann-json3-dev libcli11-dev libstb-dev
   libtorch-dev libopenblas0-openmp
+  libgloo-dev  # Gloo's headers, which c10d's ProcessGroupGloo.hpp includes (nmc launch, groups)
   libgtest-dev libbenchmark-dev
   pybind11-dev python3-dev python3-numpy python3-pytest
 )

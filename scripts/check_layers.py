@@ -2,7 +2,7 @@
 """The layer check (ctest `layers`; docs/architecture.md, "Layers").
 
 Data flows one way: core <- sim <- render <- env <- expert <- eqa <- task
-form the LibTorch-free library; nn <- agent <- {train, eval} the LibTorch
+form the LibTorch-free library; nn <- agent <- dist <- {train, eval} the LibTorch
 one; apps/, python/, bench/ and fuzz/ sit on top. A file may include its
 own module and modules below it; train and eval are siblings and never
 include each other; nothing below nn includes LibTorch.
@@ -17,8 +17,8 @@ import re
 import sys
 
 RANK = {"core": 0, "sim": 1, "render": 2, "env": 3, "expert": 4, "eqa": 5, "task": 6,
-        "nn": 7, "agent": 8, "train": 9, "eval": 9}
-TOP = 10  # apps, python, bench, fuzz
+        "nn": 7, "agent": 8, "dist": 9, "train": 10, "eval": 10}
+TOP = 11  # apps, python, bench, fuzz
 TORCH_FREE = {m for m, r in RANK.items() if r < RANK["nn"]}
 INCLUDE = re.compile(r'^\s*#\s*include\s*[<"]([^>"]+)[>"]', re.M)
 

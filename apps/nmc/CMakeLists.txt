@@ -1,4 +1,4 @@
-add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc mission_cmd.cc settings_cmd.cc)
+add_executable(nmc main.cc common.cc house_cmd.cc tour.cc bench_cmd.cc data_cmd.cc train_cmd.cc policy_cmd.cc plot_cmd.cc mission_cmd.cc settings_cmd.cc dist_cmd.cc)
 target_link_libraries(nmc PRIVATE nmc::lib nmc::nn CLI11::CLI11)
 target_include_directories(nmc PRIVATE ${PROJECT_SOURCE_DIR})
 # A build tree's nmc finds the shipped models of its source tree from any
@@ -52,4 +52,13 @@ if(NMC_BUILD_TESTS)
   add_test(NAME pipeline.regression COMMAND ${PROJECT_SOURCE_DIR}/scripts/pipeline_regression.sh)
   set_tests_properties(pipeline.regression PROPERTIES LABELS integration TIMEOUT 900
                        ENVIRONMENT "NMC=$<TARGET_FILE:nmc>;NMC_REGRESSION_DIR=${CMAKE_BINARY_DIR}/pipeline_regression")
+endif()
+
+if(NMC_BUILD_TESTS)
+  # Groups of ranks on loopback (docs/distributed.md): 2-rank BC equals one
+  # process, sharded evaluation equals one process, a killed rank is named
+  # within 60 s and the relaunch resumes.
+  add_test(NAME dist.loopback COMMAND ${PROJECT_SOURCE_DIR}/scripts/dist_test.sh $<TARGET_FILE:nmc>)
+  set_tests_properties(dist.loopback PROPERTIES LABELS integration TIMEOUT 900
+                       ENVIRONMENT "DIST_WORK=${CMAKE_BINARY_DIR}/dist_test")
 endif()

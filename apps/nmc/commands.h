@@ -18,6 +18,8 @@ void RegisterPolicyCommands(CLI::App* app);
 void RegisterPlotCommands(CLI::App* app);
 // Adds the settings group: settings list|show|docs.
 void RegisterSettingsCommands(CLI::App* app);
+// Adds launch, and allreduce under the bench group (after RegisterBenchCommands).
+void RegisterDistCommands(CLI::App* app);
 // Adds "features" under the bench group.
 void RegisterFeatureBench(CLI::App* bench);
 

@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
   nmc::app::RegisterPolicyCommands(&app);
   nmc::app::RegisterPlotCommands(&app);
   nmc::app::RegisterSettingsCommands(&app);
+  nmc::app::RegisterDistCommands(&app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RequiredError& e) {

@@ -10,6 +10,8 @@
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
+#include "apps/nmc/dist_flags.h"
+#include "nmc/dist/episodes.h"
 #include "nmc/core/binary_io.h"
 #include "nmc/core/file_io.h"
 #include "nmc/eqa/dataset.h"
@@ -143,10 +145,15 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512 (nmc settings show BcConfig)")
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
-      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
+      // In a group rank 0 owns the outputs (it alone writes them).
+      const dist::DistConfig dc = ResolveDist(*df);
+      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}})
+                                      : std::vector<OutputLock>{};
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
       // Per model, from the small-preset ablation (docs/training.md, "Model
@@ -167,10 +174,16 @@ void RegisterPolicyCommands(CLI::App* app) {
         train::CheckFinishedRun(path + ".last", "train_config", cj,
                                 {"epochs", "threads", "checkpoint_every", "policy"},
                                 HexChecksum(ReadFile(*data + "/dataset.json")));
-      if (KeepFinishedReport(path, finished)) return;
+      // Every rank keeps a finished run's report when rank 0 does.
+      if (dc.rank == 0 ? KeepFinishedReport(path, finished)
+                       : finished && std::filesystem::exists(path + ".json"))
+        return;
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
-      const train::BcReport r = train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true, *cnn);
+      const train::BcReport r =
+          train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true, *cnn, group.get());
+      if (dc.rank != 0) return;
       const Json report = r.ToJson();
       SaveJsonFile(path + ".json", report);
       std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), path.c_str(), path.c_str());
@@ -199,6 +212,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5 (nmc settings show RlConfig)")
         ->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       const train::RlModel m = train::RlModelNames().Parse(*model, "--model", "model");
       Json cj = train::RlConfigToJson(train::RlConfig());
@@ -216,17 +231,22 @@ void RegisterPolicyCommands(CLI::App* app) {
       std::string path = *out;
       if (path.empty())
         path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";
-      const auto locks = ClaimOutputs({{"--data", *data},
-                                       {"--cnn", *cnn},
-                                       {"--init", in->init},
-                                       {"--subpolicies", in->subpolicies},
-                                       {"--vqa", in->vqa}},
-                                      {{"--out", path}});
+      const dist::DistConfig dc = ResolveDist(*df);
+      const std::vector<FileFlag> ins = {{"--data", *data},
+                                         {"--cnn", *cnn},
+                                         {"--init", in->init},
+                                         {"--subpolicies", in->subpolicies},
+                                         {"--vqa", in->vqa}};
+      // In a group rank 0 owns the outputs (it alone writes them).
+      const auto locks = dc.rank == 0 ? ClaimOutputs(ins, {{"--out", path}}) : std::vector<OutputLock>{};
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
       train::RlInputs inputs = *in;
       inputs.cnn = *cnn;  // recorded with its checksum
-      const train::RlReport r = train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, inputs, path, !*fresh, true);
+      const train::RlReport r =
+          train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, inputs, path, !*fresh, true, group.get());
+      if (dc.rank != 0) return;
       if (KeepFinishedReport(path, !r.trained)) return;
       Json report = r.ToJson();
       report["config"] = train::RlConfigToJson(cfg);
@@ -250,15 +270,23 @@ void RegisterPolicyCommands(CLI::App* app) {
         ->capture_default_str();
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
     cmd->add_option("--out", *out, "JSON report")->capture_default_str();
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
       ApplyModelsDir(f.get());
       const std::vector<FileFlag> inputs = {
           {"--data", f->data}, {"--cnn", f->cnn}, {"--subpolicies", f->subpolicies}};
-      auto locks = ClaimOutputs(inputs, {{"--out", *out}});
-      if (!traces_dir->empty())
-        for (OutputLock& l : ClaimOutputDir(inputs, {"--traces", *traces_dir})) locks.push_back(std::move(l));
+      const dist::DistConfig dc = ResolveDist(*df);
+      std::vector<OutputLock> locks;
+      if (dc.rank == 0) {  // in a group rank 0 owns the outputs
+        locks = ClaimOutputs(inputs, {{"--out", *out}});
+        if (!traces_dir->empty())
+          for (OutputLock& l : ClaimOutputDir(inputs, {"--traces", *traces_dir})) locks.push_back(std::move(l));
+      }
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
+      const bool main = dc.rank == 0;
       agent::ExecutorConfig ec = ExecutorFromFlags(*f);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
@@ -278,13 +306,15 @@ void RegisterPolicyCommands(CLI::App* app) {
         // "expert-step": the name earlier reports and trace files use.
         const bool expert = spawns == task::SpawnMode::kExpert;
         const std::string mode = expert ? "expert-step" : task::SpawnModeName(spawns);
-        std::printf("spawns: %s\n", mode.c_str());
+        if (main) std::printf("spawns: %s\n", mode.c_str());
         for (const agent::LoadedAgent& a : agents) {
           // The expert's path exists only from its own spawns.
           if (!agent::FindAgent(a.name, "agent").free_spawns && !expert) continue;
           const auto t0 = Clock::now();
           const std::vector<task::Trace> traces =
-              agent::RunEpisodes(a, specs, nullptr, &fx, ec, true);
+              group ? dist::RunEpisodesSharded(*group, a, specs, &fx, ec, true)
+                    : agent::RunEpisodes(a, specs, nullptr, &fx, ec, true);
+          if (!main) continue;
           const auto s = agent::ScoreSubgoals(d, specs, traces);
           const std::string label = a.name == "nmc" ? *label_flag
                                     : a.name == "oracle" ? "expert" : a.name;
@@ -299,6 +329,7 @@ void RegisterPolicyCommands(CLI::App* app) {
           }
         }
       }
+      if (!main) return;
       SaveJsonFile(*out, report);
       std::printf("wrote %s\n", out->c_str());
     });
@@ -353,6 +384,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--out", *out,
                     "directory: table1.json (rows merged across runs), traces_<row>.json")
         ->capture_default_str();
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
@@ -361,7 +394,10 @@ void RegisterPolicyCommands(CLI::App* app) {
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
       ApplyModelsDir(f.get());
       const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
-      const auto locks = ClaimOutputDir({{"--data", f->data}}, {"--out", *out});
+      const dist::DistConfig dc = ResolveDist(*df);
+      const auto locks = dc.rank == 0 ? ClaimOutputDir({{"--data", f->data}}, {"--out", *out})
+                                      : std::vector<OutputLock>{};
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       // The table this run adds to is read and checked before any episode.
       const std::string table_path = *out + "/table1.json";
@@ -382,7 +418,10 @@ void RegisterPolicyCommands(CLI::App* app) {
       std::map<std::string, std::map<int, task::MetricMeans>> rows;
       for (const agent::LoadedAgent& a : agents) {
         const auto t0 = Clock::now();
-        const std::vector<task::Trace> traces = agent::RunEpisodes(a, specs, &vqa, &fx, ec, true);
+        std::vector<task::Trace> traces =
+            group ? dist::RunEpisodesSharded(*group, a, specs, &fx, ec, true) : agent::RunEpisodes(a, specs, &vqa, &fx, ec, true);
+        if (group && !group->main()) continue;  // rank 0 answers, scores and writes
+        if (group) agent::AnswerEpisodes(specs, vqa, &fx, ec.top_answers, &traces);
         const double secs = Since(t0);
         const auto columns = agent::ScoreEqaEpisodes(d, specs, traces);
         const auto calls = agent::EpisodeCallColumns(specs, traces, ec);  // same order
@@ -418,6 +457,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces, d.checksum);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
       }
+      if (group && !group->main()) return;
       SaveJsonFile(table_path, table);
       // Every row of the table, this run's and earlier runs'.
       for (auto it = table["rows"].begin(); it != table["rows"].end(); ++it)

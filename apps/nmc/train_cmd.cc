@@ -9,6 +9,7 @@
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
+#include "apps/nmc/dist_flags.h"
 #include "nmc/agent/features.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/file_io.h"
@@ -220,14 +221,20 @@ void RegisterFeatureBench(CLI::App* bench) {
     cmd->add_option("--init", *init, "sub-policies checkpoint to start from (BC: the BC+A3C workload; "
                                      "default: from scratch, whose episodes are short)");
     cmd->add_option("--set", *sets, "RL settings, e.g. --set task=0 episodes_per_update=128")->take_all();
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       if (*updates < 1) ThrowInputError("--updates", "updates", "must be >= 1");
+      // Under nmc launch: every rank steps its own environments, the
+      // updates are synchronous; rank 0 prints every rank's steps/s.
+      const std::unique_ptr<dist::Group> group = JoinGroup(ResolveDist(*df));
       const eqa::Dataset d = eqa::LoadDataset(*data);
       Json cj = train::RlConfigToJson(train::RlConfig());
       ApplySetOverrides(&cj, *sets);
       const train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
       nn::MultitaskCnn c = agent::LoadCnn(*cnn);
-      const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates);
+      const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates, group.get());
+      if (group && !group->main()) return;
       // The feature pipeline alone (batch 64, uncached) on the same houses.
       const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
       agent::FeatureExtractor fx(c, cfg.threads, 0);
@@ -244,6 +251,7 @@ void RegisterFeatureBench(CLI::App* bench) {
                                 {"rollout_decisions", cfg.rollout_decisions},
                                 {"image_size", c->config().image_size},
                                 {"timed_updates", *updates},
+                                {"ranks", group ? group->size() : 1},
                                 {"env_steps_per_s", rl}}},
                         {"features_batch64_frames_per_s", fps},
                         {"rl_over_features", rl / fps}};

@@ -54,7 +54,7 @@ add_library(nmc::lib ALIAS nmc_lib)
 
 set(NMC_NN_SOURCES)
 set(NMC_NN_TEST_SOURCES)
-foreach(module nn agent train eval)
+foreach(module nn agent dist train eval)
   file(GLOB module_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cc)
   foreach(f ${module_sources})
     if(f MATCHES "_test\\.cc$")

@@ -275,19 +275,20 @@ void CheckAndFill(EpisodeSpec* s, const AgentEntry& entry, const std::string& ag
 
 }  // namespace
 
-std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
-                                     const std::vector<EpisodeSpec>& specs, VqaBundle* vqa,
-                                     FeatureExtractor* features, const ExecutorConfig& cfg,
-                                     bool progress, const DecisionHook& hook) {
+std::vector<task::Trace> RunEpisodeRange(const LoadedAgent& agent,
+                                         const std::vector<EpisodeSpec>& specs, size_t begin,
+                                         size_t end, FeatureExtractor* features,
+                                         const ExecutorConfig& cfg, bool progress,
+                                         const DecisionHook& hook) {
+  NMC_CHECK(begin <= end && end <= specs.size());
   torch::NoGradGuard no_grad;
   const AgentEntry& entry = FindAgent(agent.name, "agent");
   // EQA episodes without a target distance share one per question.
   std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> dist;
-  std::vector<EpisodeSpec> filled;
   std::vector<task::Trace> traces;
-  ProgressBar bar("episodes " + agent.name, static_cast<int64_t>(specs.size()), progress);
-  for (size_t c0 = 0; c0 < specs.size(); c0 += cfg.batch) {
-    const size_t c1 = std::min(specs.size(), c0 + cfg.batch);
+  ProgressBar bar("episodes " + agent.name, static_cast<int64_t>(end - begin), progress);
+  for (size_t c0 = begin; c0 < end; c0 += cfg.batch) {
+    const size_t c1 = std::min(end, c0 + cfg.batch);
     std::vector<EpisodeSpec> chunk(specs.begin() + c0, specs.begin() + c1);
     std::vector<const EpisodeSpec*> ptrs;
     for (EpisodeSpec& s : chunk) {
@@ -303,6 +304,15 @@ std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
     bar.Add(static_cast<int64_t>(c1 - c0));
   }
   bar.Finish();
+  return traces;
+}
+
+std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
+                                     const std::vector<EpisodeSpec>& specs, VqaBundle* vqa,
+                                     FeatureExtractor* features, const ExecutorConfig& cfg,
+                                     bool progress, const DecisionHook& hook) {
+  std::vector<task::Trace> traces =
+      RunEpisodeRange(agent, specs, 0, specs.size(), features, cfg, progress, hook);
   if (vqa) AnswerEpisodes(specs, *vqa, features, cfg.top_answers, &traces);
   return traces;
 }

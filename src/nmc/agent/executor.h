@@ -29,6 +29,17 @@ std::vector<task::Trace> RunEpisodes(const LoadedAgent& agent,
                                      FeatureExtractor* features, const ExecutorConfig& config,
                                      bool progress = false, const DecisionHook& hook = nullptr);
 
+// The navigation of RunEpisodes for specs [begin, end) only, without the
+// answers: exactly the traces RunEpisodes gives those episodes when `begin`
+// is a multiple of config.batch (the same batches, the same seeds), so
+// that ranks running a share of the batches each (eval eqa in a group)
+// together give a single process's traces.
+std::vector<task::Trace> RunEpisodeRange(const LoadedAgent& agent,
+                                         const std::vector<EpisodeSpec>& specs, size_t begin,
+                                         size_t end, FeatureExtractor* features,
+                                         const ExecutorConfig& config, bool progress = false,
+                                         const DecisionHook& hook = nullptr);
+
 // n-step rollouts over persistent environments (docs/training.md, "Rollouts"):
 // `slots` episodes run at once. Segment(n) steps them until every slot has
 // made n counted decisions (the counted model's rows with a choice; for

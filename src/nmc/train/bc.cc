@@ -1,4 +1,6 @@
 #include "nmc/train/bc.h"
+
+#include "nmc/dist/config.h"
 #include "nmc/train/run_record.h"
 
 #include <algorithm>
@@ -120,6 +122,10 @@ Json BcReport::ToJson() const {
             {"config", config}};
   for (size_t t = 0; t < val_per_task.size(); ++t)
     j["val_per_task"][expert::TaskName(static_cast<expert::Task>(t))] = scores(val_per_task[t]);
+  if (world_size > 0) {
+    j["updates"] = updates;
+    j["world_size"] = world_size;
+  }
   return j;
 }
 
@@ -336,7 +342,9 @@ BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures
 
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
                  const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress,
-                 const std::string& cnn_path) {
+                 const std::string& cnn_path, dist::Group* group) {
+  const bool main = !group || group->main();
+  progress = progress && main;
   BcConfig cfg = cfg_in;
   cfg.policy = SizedForData(cfg.policy, data, cnn);
   torch::set_num_threads(cfg.threads);
@@ -380,7 +388,9 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     history = c.state.value("history", Json::array());
     if (progress) std::fprintf(stderr, "resuming %s at epoch %d\n", last.c_str(), epoch);
   }
+  if (group) group->BroadcastModule(*module);  // one start on every rank
   auto save = [&](const std::string& path) {
+    if (!main) return;  // rank 0 writes
     nn::Checkpoint c;
     c.kind = kind;
     c.config = {{"policy", nn::PolicyConfigToJson(cfg.policy)}, {"vocab", data.vocab.ToJson()}};
@@ -391,7 +401,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   };
 
   BcReport rep;
-  int64_t decisions = 0;
+  int64_t decisions = 0, updates = 0;
   const auto t0 = Clock::now();
   ProgressBar bar(std::string("bc ") + kind + " epochs", cfg.epochs, progress);
   bar.Add(epoch);
@@ -400,14 +410,31 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     torch::manual_seed(DeriveSeed(cfg.seed, 0xBC0u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     BcScores tr;
-    for (const auto& [task, pick] : MakeBatches(train_seqs, cfg.batch, &rng)) {
+    for (const auto& [task, batch] : MakeBatches(train_seqs, cfg.batch, &rng)) {
       ClearGradients(*module);
-      const LossSum l = BatchLoss(model, *module, train, MakeBatch(train, train_seqs, pick), task);
-      if (l.decisions == 0) continue;
-      (l.loss / static_cast<double>(l.decisions)).backward();
+      // In a group each rank takes its share of the batch; the gradient is
+      // the sum over ranks of their losses over the batch's decisions.
+      std::vector<int> pick = batch;
+      if (group) {
+        const auto [b, e] = dist::ShardRange(static_cast<int64_t>(batch.size()), group->rank(), group->size());
+        pick.assign(batch.begin() + b, batch.begin() + e);
+      }
+      const LossSum l = pick.empty() ? LossSum{torch::zeros({}), 0, 0}
+                                     : BatchLoss(model, *module, train, MakeBatch(train, train_seqs, pick), task);
+      const double total = group ? group->Sum(static_cast<double>(l.decisions)) : l.decisions;
+      if (total == 0) continue;
+      if (l.decisions > 0) (l.loss / total).backward();
+      if (group) group->AllReduceGradients(module->parameters());
       if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(module->parameters(), cfg.grad_clip);
       opt->step();
       Accumulate(l, &tr);
+      ++updates;
+    }
+    if (group) {
+      const std::vector<double> s = group->SumDoubles({tr.loss, tr.accuracy, static_cast<double>(tr.decisions)});
+      tr.loss = s[0];
+      tr.accuracy = s[1];
+      tr.decisions = static_cast<int64_t>(s[2]);
     }
     decisions += tr.decisions;
     Finish(&tr);
@@ -428,7 +455,8 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     bar.Add();
   }
   bar.Finish();
-  if (!std::filesystem::exists(ckpt)) save(ckpt);
+  if (main && !std::filesystem::exists(ckpt)) save(ckpt);
+  if (group) group->Barrier();  // the kept checkpoint is on disk for every rank
   rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   rep.decisions_per_s = rep.seconds > 0 ? decisions / rep.seconds : 0;
   // Report the kept (best) epoch on val.
@@ -439,6 +467,10 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   rep.epochs = epoch;
   rep.config = BcConfigToJson(cfg);
   rep.feature_seconds = feature_seconds;
+  if (group) {  // single-process reports stay as they were
+    rep.updates = updates;
+    rep.world_size = group->size();
+  }
   return rep;
 }
 

@@ -15,6 +15,7 @@
 #include "nmc/agent/models.h"
 #include "nmc/core/settings.h"
 #include "nmc/env/worlds.h"
+#include "nmc/dist/group.h"
 
 namespace nmc::train {
 
@@ -74,6 +75,8 @@ struct BcReport {
   double seconds = 0;                  // training wall time (this run), with val passes
   double feature_seconds = 0;          // rendering + encoding every path pose first
   Json config;                         // the BcConfig used (sizes from the data)
+  int64_t updates = 0;                 // in a group only: optimizer steps of this run
+  int world_size = 0;                  // in a group only: its ranks (each batch split over them)
   Json ToJson() const;
 };
 
@@ -99,7 +102,7 @@ std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatur
 // settings, and refuses to resume under others (train/run_record.h).
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
                  const BcConfig& config, const std::string& checkpoint_path, bool resume,
-                 bool progress, const std::string& cnn_path = "");
+                 bool progress, const std::string& cnn_path = "", dist::Group* group = nullptr);
 
 }  // namespace nmc::train
 

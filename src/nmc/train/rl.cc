@@ -12,6 +12,8 @@
 #include "nmc/core/check.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
+#include "nmc/dist/config.h"
+#include "nmc/dist/episodes.h"
 #include "nmc/agent/episodes.h"
 #include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
@@ -123,8 +125,13 @@ Json RlConfigToJson(const RlConfig& c) { return RlConfigFields().ToJson(c); }
 RlConfig RlConfigFromJson(const JsonReader& r) { return RlConfigFields().FromJson(r); }
 
 Json RlReport::ToJson() const {
-  return {{"env_steps", env_steps}, {"updates", updates}, {"seconds", seconds},
-          {"steps_per_s", steps_per_s}};
+  Json j = {{"env_steps", env_steps}, {"updates", updates}, {"seconds", seconds},
+            {"steps_per_s", steps_per_s}};
+  if (world_size > 0) {  // single-process reports stay as they were
+    j["world_size"] = world_size;
+    j["effective_batch"] = effective_batch;
+  }
+  return j;
 }
 
 namespace {
@@ -270,7 +277,8 @@ torch::Tensor A2cLossSum(const torch::Tensor& logits, const torch::Tensor& value
 
 // Normalises the advantages of all episodes together (zero mean, unit
 // standard deviation over every decision).
-void NormalizeAdvantages(std::vector<std::vector<double>>* adv) {
+// In a group, over every rank's decisions.
+void NormalizeAdvantages(std::vector<std::vector<double>>* adv, dist::Group* group) {
   double sum = 0, sq = 0;
   int64_t n = 0;
   for (const auto& a : *adv)
@@ -279,6 +287,12 @@ void NormalizeAdvantages(std::vector<std::vector<double>>* adv) {
       sq += x * x;
       ++n;
     }
+  if (group) {
+    const std::vector<double> all = group->SumDoubles({sum, sq, static_cast<double>(n)});
+    sum = all[0];
+    sq = all[1];
+    n = static_cast<int64_t>(all[2]);
+  }
   if (n == 0) return;
   const double mean = sum / n, sd = std::sqrt(std::max(0.0, sq / n - mean * mean));
   for (auto& a : *adv)
@@ -359,9 +373,10 @@ struct RunState {
 class Trainer {
  public:
   Trainer(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model, const RlConfig& cfg,
-          const RlInputs& in)
+          const RlInputs& in, dist::Group* group)
       : data_(data), model_(model), cfg_(cfg), worlds_(data.houses, data.config.agent, cnn->config().image_size),
-        fx_(cnn, cfg.threads) {
+        fx_(cnn, cfg.threads), group_(group),
+        seed_(dist::RankSeed(cfg.seed, group ? group->rank() : 0)) {
     torch::set_num_threads(cfg.threads);
     torch::manual_seed(cfg.seed);
     state_.curriculum = task::Curriculum(cfg.curriculum);
@@ -425,6 +440,13 @@ class Trainer {
     BuildPools();
   }
 
+  dist::Group* group() const { return group_; }
+  bool main() const { return !group_ || group_->main(); }
+  // A count over the group (this rank's alone without one).
+  int64_t Total(int64_t x) const {
+    return group_ ? static_cast<int64_t>(group_->Sum(static_cast<double>(x))) : x;
+  }
+
   RunState& state() { return state_; }
   torch::nn::Module& module() { return *module_; }
   torch::optim::Optimizer& optimizer() { return *opt_; }
@@ -435,13 +457,13 @@ class Trainer {
   int64_t Update() {
     if (NStep()) return UpdateNStep();
     const uint64_t u = static_cast<uint64_t>(state_.updates);
-    Rng rng(DeriveSeed(cfg_.seed, kSpawnStream + u));
-    torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
+    Rng rng(DeriveSeed(seed_, kSpawnStream + u));
+    torch::manual_seed(DeriveSeed(seed_, kTorchStream + u));
     const auto ts = Clock::now();
     const std::vector<agent::EpisodeSpec> specs = TrainSpecs(&rng);
     const double spawn_s = Since(ts);  // target fields built for new goals
     agent::ExecutorConfig ec = Executor(true);
-    ec.seed = DeriveSeed(cfg_.seed, kActionStream + u);
+    ec.seed = DeriveSeed(seed_, kActionStream + u);
     std::vector<EpisodeSteps> steps(specs.size());
     for (size_t i = 0; i < specs.size(); ++i) steps[i].record = specs[i].record;
     module_->eval();
@@ -455,6 +477,7 @@ class Trainer {
     const auto t1 = Clock::now();
     int64_t taken = 0;
     for (const task::Trace& t : traces) taken += static_cast<int64_t>(t.actions.size()) + t.stopped;
+    taken = Total(taken);
     // Eval mode for the update too: the policies' only mode-dependent
     // layers are BC's dropout, and the update must score the actions with
     // the policy that sampled them.
@@ -491,19 +514,51 @@ class Trainer {
     if (model_ == RlModel::kSubPolicies) {
       for (const auto& [name, specs] : {std::make_pair("suitable_room", &val_suitable_),
                                         std::make_pair("expert_step", &val_expert_)}) {
-        const auto traces = agent::RunEpisodes(Agent(), *specs, nullptr, &fx_, ec);
+        const auto traces = Run(*specs, ec, false);
+        if (!main()) continue;
         const auto s = agent::ScoreSubgoals(data_, *specs, traces);
         const int t = static_cast<int>(cfg_.task);
         e[std::string("success_") + name] = s[t].Rate();
         e[std::string("episodes_") + name] = s[t].episodes;
       }
     } else {
-      const auto traces = agent::RunEpisodes(Agent(), val_eqa_, Vqa(), &fx_, ec);
-      const auto by_k = agent::ScoreEqa(data_, val_eqa_, traces);
-      for (const auto& [k, m] : by_k) e["T-" + std::to_string(k)] = m.ToJson();
+      const auto traces = Run(val_eqa_, ec, true);
+      if (main())
+        for (const auto& [k, m] : agent::ScoreEqa(data_, val_eqa_, traces)) e["T-" + std::to_string(k)] = m.ToJson();
     }
+    // The other ranks keep the entry without scores: every rank's run state
+    // takes the same turns.
     state_.evaluations.push_back(e);
     return e;
+  }
+
+  // Episodes on validation: in a group over the ranks, traces on rank 0.
+  std::vector<task::Trace> Run(const std::vector<agent::EpisodeSpec>& specs, const agent::ExecutorConfig& ec,
+                               bool answer) {
+    if (!group_) return agent::RunEpisodes(Agent(), specs, answer ? Vqa() : nullptr, &fx_, ec);
+    std::vector<task::Trace> traces = dist::RunEpisodesSharded(*group_, Agent(), specs, &fx_, ec);
+    if (answer && main()) agent::AnswerEpisodes(specs, *Vqa(), &fx_, ec.top_answers, &traces);
+    return traces;
+  }
+
+  // Records episode successes in the curriculum; in a group every rank's,
+  // in rank order, so that alpha moves together. Returns how many there
+  // were and how many succeeded.
+  std::pair<int64_t, int64_t> RecordSuccesses(const std::vector<bool>& mine) {
+    std::vector<std::vector<double>> all;
+    if (group_) {
+      all = group_->AllGather(std::vector<double>(mine.begin(), mine.end()));
+    } else {
+      all.emplace_back(mine.begin(), mine.end());
+    }
+    int64_t n = 0, ok = 0;
+    for (const std::vector<double>& rank : all)
+      for (double x : rank) {
+        state_.curriculum.Record(x != 0, state_.env_steps);
+        ++n;
+        ok += x != 0;
+      }
+    return {n, ok};
   }
 
   Json CheckpointConfig() const {
@@ -685,7 +740,7 @@ class Trainer {
     const int n = static_cast<int>(specs.size());
     std::vector<std::vector<double>> adv(n), ret(n);
     double reward_sum = 0;
-    int successes = 0;
+    std::vector<bool> successes;
     for (int i = 0; i < n; ++i) {
       const task::Trace& t = traces[i];
       EpisodeSteps& e = steps[i];
@@ -693,15 +748,15 @@ class Trainer {
         NMC_CHECK_MSG(static_cast<int>(t.rewards.size()) == e.size(),
                       "rewards " << t.rewards.size() << " vs decisions " << e.size());
       const std::vector<double> r = DecisionRewards(e, t, true);
-      const bool success = Success(t);
-      successes += success;
+      successes.push_back(Success(t));
       for (double x : r) reward_sum += x;
-      state_.curriculum.Record(success, state_.env_steps);
       adv[i] = task::Gae(r, e.value, 0.0, cfg_.gamma, cfg_.lambda, &ret[i]);
     }
+    const auto [episodes, ok] = RecordSuccesses(successes);
+    if (group_) reward_sum = group_->Sum(reward_sum);
     Json h = Learn(steps, &adv, ret);
-    h["success"] = 100.0 * successes / std::max(1, n);
-    h["mean_episode_reward"] = reward_sum / std::max(1, n);
+    h["success"] = 100.0 * ok / std::max<int64_t>(1, episodes);
+    h["mean_episode_reward"] = reward_sum / std::max<int64_t>(1, episodes);
     h["alpha"] = state_.curriculum.alpha();
     return h;
   }
@@ -711,11 +766,12 @@ class Trainer {
   // asked) and returns; critic only during the warm-up.
   Json Learn(const std::vector<EpisodeSteps>& steps, std::vector<std::vector<double>>* adv,
              const std::vector<std::vector<double>>& ret) {
-    if (cfg_.normalize_advantages) NormalizeAdvantages(adv);
+    if (cfg_.normalize_advantages) NormalizeAdvantages(adv, group_);
     LossStats ls;
     const bool warm = state_.updates < warmup_;
     int64_t decisions = 0;
     for (const EpisodeSteps& e : steps) decisions += e.size();
+    decisions = Total(decisions);  // in a group: the loss is the mean over every rank's decisions
     if (decisions > 0) {
       torch::optim::Optimizer& opt = warm ? *value_opt_ : *opt_;
       opt.zero_grad();
@@ -734,6 +790,13 @@ class Trainer {
         (loss / static_cast<double>(decisions)).backward();
       }
       const std::vector<torch::Tensor> params = warm ? value_params_ : trained_->parameters();
+      if (group_) {
+        group_->AllReduceGradients(params);
+        const std::vector<double> sums = group_->SumDoubles({ls.policy, ls.value, ls.entropy});
+        ls.policy = sums[0];
+        ls.value = sums[1];
+        ls.entropy = sums[2];
+      }
       if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg_.grad_clip);
       opt.step();
       ls.policy /= decisions;
@@ -758,16 +821,16 @@ class Trainer {
   agent::PersistentRollout& Persistent() {
     if (persistent_) return *persistent_;
     agent::ExecutorConfig ec = Executor(true);
-    ec.seed = DeriveSeed(cfg_.seed, kActionStream);  // episode s: DeriveSeed(this, s)
+    ec.seed = DeriveSeed(seed_, kActionStream);  // episode s: DeriveSeed(this, s)
     persistent_ = std::make_unique<agent::PersistentRollout>(
         Agent(), cfg_.episodes_per_update, &fx_, ec, Kind(), cfg_.task,
         [this](int, int64_t serial) {
-          Rng rng(DeriveSeed(cfg_.seed, kNStepSpawnStream + static_cast<uint64_t>(serial)));
+          Rng rng(DeriveSeed(seed_, kNStepSpawnStream + static_cast<uint64_t>(serial)));
           return DrawSpec(&rng);
         },
         Recorder(Kind(), cfg_.task, [this](int slot) -> EpisodeSteps& { return PieceOf(slot); }));
     if (!state_.rollout.is_null())
-      persistent_->Load(state_.rollout, [this](const Json& j) { return SpecFromJson(j); });
+      persistent_->Load(RankRollout(), [this](const Json& j) { return SpecFromJson(j); });
     return *persistent_;
   }
 
@@ -821,7 +884,7 @@ class Trainer {
   // One segment of n decisions per environment and one update from it.
   int64_t UpdateNStep() {
     const uint64_t u = static_cast<uint64_t>(state_.updates);
-    torch::manual_seed(DeriveSeed(cfg_.seed, kTorchStream + u));
+    torch::manual_seed(DeriveSeed(seed_, kTorchStream + u));
     const auto ts = Clock::now();
     agent::PersistentRollout& pr = Persistent();
     pieces_.clear();
@@ -834,7 +897,7 @@ class Trainer {
     const double rollout_s = Since(ts);
     const double feature_s = FeatureSeconds(f0);
     const auto t1 = Clock::now();
-    const int64_t taken = pr.env_steps() - steps0;
+    const int64_t taken = Total(pr.env_steps() - steps0);
     std::map<int64_t, const task::Trace*> ended_trace;
     for (const auto& e : ended) ended_trace[e.serial] = &e.trace;
     std::map<int, std::vector<int>> by_slot;  // each slot's pieces, in order
@@ -872,15 +935,13 @@ class Trainer {
       }
       for (double x : r) reward_sum += x;
     }
-    int successes = 0;
-    for (const auto& e : ended) {
-      const bool ok = Success(e.trace);
-      successes += ok;
-      state_.curriculum.Record(ok, state_.env_steps);
-    }
+    std::vector<bool> successes;
+    for (const auto& e : ended) successes.push_back(Success(e.trace));
+    const auto [episodes, ok] = RecordSuccesses(successes);
+    if (group_) reward_sum = group_->Sum(reward_sum);
     Json h = Learn(pieces_, &adv, ret);
-    h["success"] = 100.0 * successes / std::max<size_t>(1, ended.size());
-    h["episodes_ended"] = ended.size();
+    h["success"] = 100.0 * ok / std::max<int64_t>(1, episodes);
+    h["episodes_ended"] = episodes;
     h["mean_decision_reward"] = reward_sum / std::max<int64_t>(1, h["decisions"].get<int64_t>());
     h["alpha"] = state_.curriculum.alpha();
     return EndUpdate(std::move(h), taken,
@@ -890,10 +951,34 @@ class Trainer {
 
  public:
   // Before a checkpoint: the environments in flight go into the run state.
+  // In a group every rank calls it (rank 0 gets each rank's environments,
+  // as {"ranks": [...]}, in rank order).
   void SaveRollout() {
-    if (persistent_)
-      state_.rollout = persistent_->Save([this](const agent::EpisodeSpec& sp) { return SpecToJson(sp); });
+    if (!persistent_) return;
+    const Json mine = persistent_->Save([this](const agent::EpisodeSpec& sp) { return SpecToJson(sp); });
+    if (!group_) {
+      state_.rollout = mine;
+      return;
+    }
+    Json ranks = Json::array();
+    for (const std::string& part : group_->GatherToMain(mine.dump())) ranks.push_back(Json::parse(part));
+    if (main()) state_.rollout = {{"ranks", ranks}};
   }
+
+ private:
+  // This rank's saved environments; a checkpoint of another group size is
+  // refused (its environments are not this group's).
+  Json RankRollout() const {
+    const int world = group_ ? group_->size() : 1;
+    const bool grouped = state_.rollout.is_object() && state_.rollout.contains("ranks");
+    const int saved = grouped ? static_cast<int>(state_.rollout["ranks"].size()) : 1;
+    if (saved != world)
+      ThrowInputError("RL checkpoint", "state.rl.rollout",
+                      "holds the environments of " + std::to_string(saved) + " rank(s); resume it with " +
+                          std::to_string(saved) + " (this run has " + std::to_string(world) + ")");
+    return grouped ? state_.rollout["ranks"][group_ ? group_->rank() : 0] : state_.rollout;
+  }
+ public:
 
  private:
   // PACMAN by REINFORCE as EQA's code: returns with gamma over the actions,
@@ -936,6 +1021,14 @@ class Trainer {
     double pl_v = 0, cl_v = 0;
     torch::Tensor loss = torch::zeros({});
     nn::RecurrentOutput out;
+    // In a group each loss is the mean over every rank's decisions.
+    double plan_decisions = 0, ctrl_decisions = static_cast<double>(c_choice.size());
+    for (const EpisodeSteps& e : steps) plan_decisions += e.size();
+    if (group_) {
+      const std::vector<double> d = group_->SumDoubles({plan_decisions, ctrl_decisions});
+      plan_decisions = d[0];
+      ctrl_decisions = d[1];
+    }
     if (!p.rows.empty()) {
       std::vector<std::string> texts;
       for (int row : p.rows) texts.push_back(specs[row].record->question.text);
@@ -943,7 +1036,9 @@ class Trainer {
       agent::EncodeQuestions(bundle_.vocab, texts, &tok, &len);
       out = bundle_.pacman->Plan(bundle_.pacman->EncodeQuestion(tok, len), p.feats, p.prev, p.h0);
       const torch::Tensor logp = torch::log_softmax(out.logits, 2).gather(2, p.choice.unsqueeze(2)).squeeze(2);
-      const torch::Tensor pl = -(logp * PadValues(p, plan_adv) * p.mask).sum() / p.mask.sum().clamp_min(1);
+      const torch::Tensor pl =
+          group_ ? -(logp * PadValues(p, plan_adv) * p.mask).sum() / std::max(1.0, plan_decisions)
+                 : -(logp * PadValues(p, plan_adv) * p.mask).sum() / p.mask.sum().clamp_min(1);
       pl_v = pl.item<double>();
       loss = loss + pl;
     }
@@ -957,13 +1052,31 @@ class Trainer {
       const torch::Tensor logp = torch::log_softmax(logits, 1)
                                      .gather(1, torch::tensor(c_choice, torch::kLong).unsqueeze(1))
                                      .squeeze(1);
-      const torch::Tensor cl =
-          -(logp * torch::tensor(std::vector<float>(ctrl_adv.begin(), ctrl_adv.end()))).mean();
+      const torch::Tensor w = torch::tensor(std::vector<float>(ctrl_adv.begin(), ctrl_adv.end()));
+      const torch::Tensor cl = group_ ? -(logp * w).sum() / ctrl_decisions : -(logp * w).mean();
       cl_v = cl.item<double>();
       loss = loss + cl;
     }
-    if (loss.requires_grad()) Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
-    // The baseline and EQA's curriculum follow the episodes in order.
+    if (!group_) {
+      if (loss.requires_grad()) Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
+    } else if (plan_decisions + ctrl_decisions > 0) {
+      opt_->zero_grad();
+      if (loss.requires_grad()) loss.backward();
+      group_->AllReduceGradients(trained_->parameters());
+      if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(trained_->parameters(), cfg_.grad_clip);
+      opt_->step();
+    }
+    // The baseline and EQA's curriculum follow the episodes in order (in a
+    // group: every rank's, in rank order).
+    if (group_) {
+      std::vector<double> all;
+      for (const std::vector<double>& r : group_->AllGather(episode_rewards)) all.insert(all.end(), r.begin(), r.end());
+      episode_rewards = all;
+      const std::vector<double> sums = group_->SumDoubles({reward_sum, static_cast<double>(correct)});
+      reward_sum = sums[0];
+      correct = static_cast<int>(sums[1]);
+    }
+    const int n_all = static_cast<int>(episode_rewards.size());
     for (double total : episode_rewards) {
       state_.baseline = cfg_.pacman_baseline_decay * state_.baseline +
                         (1 - cfg_.pacman_baseline_decay) * total;
@@ -975,8 +1088,8 @@ class Trainer {
         state_.m_window_episodes = 0;
       }
     }
-    return {{"accuracy", 100.0 * correct / std::max(1, n)},
-            {"mean_episode_reward", reward_sum / std::max(1, n)},
+    return {{"accuracy", 100.0 * correct / std::max(1, n_all)},
+            {"mean_episode_reward", reward_sum / std::max(1, n_all)},
             {"baseline", state_.baseline},
             {"m", state_.pacman_m},
             {"planner_loss", pl_v},
@@ -994,6 +1107,8 @@ class Trainer {
   std::unique_ptr<torch::optim::Adam> opt_, value_opt_;
   std::vector<torch::Tensor> value_params_;
   int warmup_ = 0;
+  dist::Group* group_ = nullptr;
+  uint64_t seed_ = 0;  // this rank's training streams (the run's seed on rank 0; eval keeps cfg_.seed)
   task::TargetCache targets_;
   std::map<const eqa::QuestionRecord*, std::shared_ptr<const task::TargetDistance>> distances_;
   std::vector<const eqa::QuestionRecord*> train_questions_;
@@ -1016,8 +1131,19 @@ std::string KindOf(RlModel m) {
 
 RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
                  const RlConfig& cfg, const RlInputs& in, const std::string& out, bool resume,
-                 bool progress) {
-  Trainer tr(data, cnn, model, cfg, in);
+                 bool progress, dist::Group* group) {
+  Trainer tr(data, cnn, model, cfg, in, group);
+  const bool main = tr.main();
+  progress = progress && main;
+  // Every rank must take the same turns: what rank 0 sees on disk decides.
+  auto agreed = [&](bool mine) {
+    if (!group) return mine;
+    const double n = group->Sum(mine ? 1.0 : 0.0);
+    if (n != 0 && n != group->size())
+      throw std::runtime_error("ranks disagree on what is on disk under " + out +
+                               ": run every rank on one shared file system");
+    return mine;
+  };
   const std::string kind = KindOf(model);
   const std::string last = out + ".last";
   RunState& st = tr.state();
@@ -1031,7 +1157,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   inputs["init"] = in.init;
   inputs["subpolicies"] = in.subpolicies;
   inputs["vqa"] = in.vqa;
-  if (resume && std::filesystem::exists(last)) {
+  if (agreed(resume && std::filesystem::exists(last))) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
     nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
     if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
@@ -1047,8 +1173,10 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
       std::fprintf(stderr, "resuming %s at update %d (%lld env steps)\n", last.c_str(), st.updates,
                    static_cast<long long>(st.env_steps));
   }
+  if (group) group->BroadcastModule(tr.module());  // one start on every rank
   auto save = [&](const std::string& path) {
-    tr.SaveRollout();
+    tr.SaveRollout();  // in a group, on every rank
+    if (!main) return;  // rank 0 writes
     nn::Checkpoint c;
     c.kind = kind;
     c.config = tr.CheckpointConfig();
@@ -1058,6 +1186,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     nn::SaveCheckpoint(path, tr.module(), c);
   };
   auto write_history = [&] {
+    if (!main) return;
     SaveJsonFile(out + ".history.json",
                  {{"model", RlModelName(model)}, {"task", static_cast<int>(cfg.task)}, {"config", RlConfigToJson(cfg)},
                   {"inputs", inputs}, {"updates", st.history}, {"evaluations", st.evaluations},
@@ -1088,7 +1217,8 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   const bool final_done = !st.evaluations.empty() &&
                           st.evaluations.back().value("env_steps", int64_t{-1}) == st.env_steps;
   // A re-run of a finished run changes nothing, so it writes nothing.
-  const bool finished_before = st.env_steps == start_steps && final_done && std::filesystem::exists(out);
+  const bool finished_before =
+      agreed(st.env_steps == start_steps && final_done && std::filesystem::exists(out));
   if (!final_done) tr.Evaluate();
   if (!finished_before) {
     save(out);
@@ -1101,6 +1231,11 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   rep.steps_per_s = rep.seconds > 0 ? (st.env_steps - start_steps) / rep.seconds : 0;
   rep.trained = st.env_steps > start_steps;
   rep.history = st.evaluations;
+  if (group) {
+    rep.world_size = group->size();
+    rep.effective_batch = cfg.episodes_per_update * group->size();
+    group->Barrier();  // the checkpoint is on disk before any rank goes on
+  }
   return rep;
 }
 
@@ -1114,14 +1249,16 @@ std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, boo
 }
 
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& cfg,
-                        const std::string& init, int updates) {
+                        const std::string& init, int updates, dist::Group* group) {
   RlInputs in;
   in.init = init;
-  Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, in);
+  Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, in, group);
+  if (group) group->BroadcastModule(tr.module());
   for (int i = 0; i < 2; ++i) tr.Update();  // warm-up: first-call costs, target fields
+  if (group) group->Barrier();
   const auto t0 = Clock::now();
   int64_t steps = 0;
-  for (int i = 0; i < updates; ++i) steps += tr.Update();
+  for (int i = 0; i < updates; ++i) steps += tr.Update();  // every rank's (Update sums them)
   return steps / Since(t0);
 }
 

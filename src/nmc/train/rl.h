@@ -25,6 +25,7 @@
 #include "nmc/agent/agent.h"
 #include "nmc/core/json_util.h"
 #include "nmc/core/settings.h"
+#include "nmc/dist/group.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/policy.h"
@@ -101,9 +102,16 @@ struct RlReport {
   double steps_per_s = 0;    // env steps per second, learning included
   bool trained = false;      // this process took env steps (false: the run was finished)
   Json history;              // per update and per evaluation
+  int world_size = 0;        // in a group only: its ranks
+  int effective_batch = 0;   // in a group only: environments per update over all ranks
   Json ToJson() const;
 };
 
+// In a group (docs/distributed.md) each rank runs its own environments
+// from its own random streams (dist::RankSeed), every update is
+// synchronous over the ranks (gradients all-reduced, the curriculum fed
+// every rank's episodes in rank order), validation is sharded, and rank 0
+// alone writes; every rank resumes from the same checkpoint.
 // Trains `model` with `config`, writing `out` (the final model, kind as
 // BC's so that every executor loads it) and `<out>.last` (resumable state)
 // every checkpoint_every updates; `<out>.history.json` holds the curves.
@@ -114,7 +122,7 @@ struct RlReport {
 // finished run writes nothing.
 RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
                  const RlConfig& config, const RlInputs& inputs, const std::string& out,
-                 bool resume, bool progress);
+                 bool resume, bool progress, dist::Group* group = nullptr);
 
 // PACMAN's REINFORCE returns for one episode as EQA's code computes them:
 // `action_rewards` (one per action: 0.005 x connMap progress in steps, 0
@@ -127,9 +135,11 @@ std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, boo
 
 // One measured stretch of sub-policy A2C on config.task (learning
 // included) for `bench rl`, from `init` ("" = scratch): env steps per
-// second over `updates` updates after two warm-up updates.
+// second over `updates` updates after two warm-up updates; in a group,
+// every rank's steps (each rank its own environments, the updates
+// synchronous).
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& config,
-                        const std::string& init, int updates);
+                        const std::string& init, int updates, dist::Group* group = nullptr);
 
 }  // namespace nmc::train
 

@@ -1,0 +1,155 @@
+#!/usr/bin/env bash
+# The group tests on loopback (ctest dist.loopback; docs/distributed.md):
+#   1. BC with 2 ranks equals 1 process with the combined batch, to 1e-5
+#      over every tensor, after at least 100 updates (dropout off);
+#   2. eval eqa and eval subpolicies sharded over 2 ranks equal 1 process,
+#      episode for episode (Table 1 and every trace);
+#   3. a rank of a 2-rank RL run killed mid-run: the other stops within 60 s
+#      naming it, nmc launch exits non-zero, and a relaunch resumes from the
+#      last checkpoint on every rank and finishes.
+#   scripts/dist_test.sh [NMC]      work in $DIST_WORK (default: a temp dir)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+nmc="$(realpath "${1:-${NMC:-build/release/apps/nmc/nmc}}")"
+work="${DIST_WORK:-$(mktemp -d /tmp/nmc-dist.XXXXXX)}"
+rm -rf "$work" && mkdir -p "$work"
+trap '[ -n "${DIST_WORK:-}" ] || rm -rf "$work"' EXIT
+export OMP_WAIT_POLICY=PASSIVE
+fail() { echo "dist_test: FAIL: $*" >&2; exit 1; }
+log() { echo "dist_test: $*"; }
+
+data="$work/data"
+"$nmc" data build --preset tiny --out "$data" > "$work/data.log" 2>&1
+"$nmc" train cnn --data "$data" --out "$work/cnn.ckpt" --set steps=20 > "$work/cnn.log" 2>&1
+"$nmc" train vqa --data "$data" --cnn "$work/cnn.ckpt" --out "$work/vqa.ckpt" --set epochs=1 > "$work/vqa.log" 2>&1
+
+# 1. BC: 2 ranks x half of every batch against 1 process.
+# On the tiny data a batch of 8 makes 19 sub-policy and 40 master updates an
+# epoch: 6 and 3 epochs give 100-120 updates. (Float sums in another order
+# drift apart under Adam as training goes on: 480 master updates differ by
+# 1.2e-5.)
+bc=(train bc --data "$data" --cnn "$work/cnn.ckpt" --set batch=8 threads=1 policy.image_dropout=0)
+for model in subpolicies master; do
+  epochs=6
+  [ "$model" = master ] && epochs=3
+  "$nmc" "${bc[@]}" epochs=$epochs --model "$model" --out "$work/bc1/$model.ckpt" > "$work/bc1_$model.log" 2>&1
+  "$nmc" launch -n 2 -- "${bc[@]}" epochs=$epochs --model "$model" --out "$work/bc2/$model.ckpt" \
+    > "$work/bc2_$model.log" 2>&1 ||
+    { tail -20 "$work/bc2_$model.log"; fail "2-rank BC of $model"; }
+  updates=$(python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['updates'])" "$work/bc2/$model.ckpt.json")
+  [ "$updates" -ge 100 ] || fail "BC $model made $updates updates (the target is at least 100)"
+done
+diff=$(python3 scripts/crashcheck.py --max-diff "$work/bc1" "$work/bc2")
+log "BC, 2 ranks vs 1 process: largest parameter difference $diff"
+python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$diff" ||
+  fail "BC parameters differ by $diff (> 1e-5)"
+
+# 2. Sharded evaluation: Table 1 and the traces equal a single process's.
+"$nmc" train bc --data "$data" --cnn "$work/cnn.ckpt" --model pacman --out "$work/bc1/pacman.ckpt" \
+  --set epochs=1 threads=1 > "$work/pacman.log" 2>&1
+eqa=(eval eqa --data "$data" --cnn "$work/cnn.ckpt" --vqa "$work/vqa.ckpt" --master "$work/bc1/master.ckpt"
+     --subpolicies "$work/bc1/subpolicies.ckpt" --pacman "$work/bc1/pacman.ckpt" --threads 1
+     --set batch=8 --model nmc pacman random oracle)
+"$nmc" "${eqa[@]}" --out "$work/eval1" > "$work/eval1.log" 2>&1
+"$nmc" launch -n 2 -- "${eqa[@]}" --out "$work/eval2" > "$work/eval2.log" 2>&1 ||
+  { tail -20 "$work/eval2.log"; fail "2-rank eval eqa"; }
+sub=(eval subpolicies --data "$data" --cnn "$work/cnn.ckpt" --subpolicies "$work/bc1/subpolicies.ckpt"
+     --threads 1 --set batch=8)
+"$nmc" "${sub[@]}" --out "$work/eval1/sub.json" --traces "$work/eval1" > "$work/sub1.log" 2>&1
+"$nmc" launch -n 2 -- "${sub[@]}" --out "$work/eval2/sub.json" --traces "$work/eval2" > "$work/sub2.log" 2>&1 ||
+  { tail -20 "$work/sub2.log"; fail "2-rank eval subpolicies"; }
+# Every action, pose, stop, answer and metric is compared exactly; answer
+# probabilities to 1e-6 relative: rank 0 computes the CNN features of other
+# ranks' answer frames in another batch than a single process (which had
+# most of them cached from navigation), and the CNN's sums then round
+# differently (seen: 1 probability of 21 episodes, by 4e-9).
+python3 - "$work/eval1" "$work/eval2" <<'EOF' || fail "sharded evaluation differs from one process"
+import json, math, os, re, sys
+a, b = sys.argv[1:]
+timing = re.compile(r"^(seconds|.*_s)$")
+near = [0]
+def same(x, y, where):
+    if isinstance(x, dict):
+        kx = {k for k in x if not timing.match(k)}
+        ky = {k for k in y if not timing.match(k)}
+        return kx == ky and all(same(x[k], y[k], where + "." + k) for k in kx)
+    if isinstance(x, list):
+        return isinstance(y, list) and len(x) == len(y) and all(same(p, q, where) for p, q in zip(x, y))
+    if isinstance(x, float) and isinstance(y, float) and x != y:
+        near[0] += 1
+        return math.isclose(x, y, rel_tol=1e-6, abs_tol=1e-12)
+    if x != y:
+        print(f"dist_test: {where}: {x!r} != {y!r}")
+    return x == y
+files = sorted(f for f in os.listdir(a) if f.endswith(".json"))
+episodes = 0
+for f in files:
+    ja = json.load(open(os.path.join(a, f)))
+    jb = json.load(open(os.path.join(b, f)))
+    if f.startswith("traces_"):
+        episodes += len(ja["traces"])
+    if not same(ja, jb, f):
+        sys.exit(f"dist_test: {f} differs between 1 process and 2 ranks")
+print(f"dist_test: sharded evaluation equals one process: {len(files)} files, {episodes} traced episodes "
+      f"({near[0]} floats equal to 1e-6 only)")
+EOF
+
+# 3. A rank killed mid-run; the relaunch resumes.
+rl_run() {  # OUT: a 2-rank sub-policy RL run's arguments
+  rl=(train rl --data "$data" --cnn "$work/cnn.ckpt" --model subpolicies --task exit-room
+      --init "$work/bc1/subpolicies.ckpt" --out "$1"
+      --set env_steps=6000 episodes_per_update=8 checkpoint_every=1 eval_every=0 threads=1)
+}
+rl_run "$work/rl/sub.ckpt"
+"$nmc" launch -n 2 -- "${rl[@]}" > "$work/rl_killed.log" 2>&1 &
+launcher=$!
+for _ in $(seq 600); do [ -f "$work/rl/sub.ckpt.last" ] && break; sleep 0.1; done
+[ -f "$work/rl/sub.ckpt.last" ] || { kill $launcher; fail "no RL checkpoint appeared"; }
+sleep 1
+victim=""
+for p in $(pgrep -P $launcher); do
+  if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then victim=$p; fi
+done
+[ -n "$victim" ] || fail "rank 1's process not found"
+t0=$(date +%s)
+kill -9 "$victim"
+rc=0
+wait $launcher || rc=$?
+t1=$(date +%s)
+[ $rc -ne 0 ] || fail "nmc launch exited 0 after a rank was killed"
+grep -q "rank 1 (pid $victim) was killed by signal 9" "$work/rl_killed.log" || fail "launch did not name rank 1"
+grep -q "stopped answering: rank 1" "$work/rl_killed.log" ||
+  { tail -5 "$work/rl_killed.log"; fail "rank 0 did not name rank 1"; }
+[ $((t1 - t0)) -le 60 ] || fail "the group took $((t1 - t0)) s to stop (the target is 60)"
+log "killed rank 1: rank 0 named it and nmc launch exited $rc after $((t1 - t0)) s"
+"$nmc" launch -n 2 -- "${rl[@]}" > "$work/rl_resumed.log" 2>&1 ||
+  { tail -20 "$work/rl_resumed.log"; fail "the relaunch failed"; }
+grep -q "resuming .*sub.ckpt.last at update" "$work/rl_resumed.log" || fail "the relaunch did not resume"
+python3 - "$work/rl/sub.ckpt.json" <<'EOF' || fail "the resumed run did not finish"
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["env_steps"] >= 6000 and r["world_size"] == 2 and r["effective_batch"] == 16, r
+print(f"dist_test: resumed RL run finished: {r['env_steps']} env steps, {r['updates']} updates, 2 ranks")
+EOF
+# 4. A frozen rank (SIGSTOP: its connections stay open): the others stop
+#    when its heartbeat has been still for NMC_DIST_SILENT_S.
+rl_run "$work/rl_frozen/sub.ckpt"
+NMC_DIST_SILENT_S=5 "$nmc" launch -n 2 --grace 2 -- "${rl[@]}" > "$work/rl_frozen.log" 2>&1 &
+launcher=$!
+for _ in $(seq 600); do [ -f "$work/rl_frozen/sub.ckpt.last" ] && break; sleep 0.1; done
+victim=""
+for p in $(pgrep -P $launcher); do
+  if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then victim=$p; fi
+done
+[ -n "$victim" ] || fail "rank 1's process not found (frozen run)"
+t0=$(date +%s)
+kill -STOP "$victim"
+rc=0
+wait $launcher || rc=$?
+t1=$(date +%s)
+[ $rc -ne 0 ] || fail "nmc launch exited 0 after a rank froze"
+grep -q "rank 1 stopped answering (no heartbeat for 5 s)" "$work/rl_frozen.log" ||
+  { tail -5 "$work/rl_frozen.log"; fail "rank 0 did not name the frozen rank 1"; }
+[ $((t1 - t0)) -le 60 ] || fail "the group took $((t1 - t0)) s to stop after a rank froze"
+log "frozen rank 1: rank 0 named it and nmc launch exited $rc after $((t1 - t0)) s"
+log "all passed"
