@@ -11,6 +11,7 @@
 
 #include "nmc/core/check.h"
 #include "nmc/dist/config.h"
+#include "nmc/dist/test_ranks.h"
 
 namespace nmc::dist {
 namespace {
@@ -59,29 +60,6 @@ TEST(DistConfigTest, EnvironmentVariablesAreCheckedAndNamed) {
   EXPECT_EQ(c.master_port, 1234);
   for (const char* v : {"WORLD_SIZE", "RANK", "MASTER_PORT"}) unsetenv(v);
   EXPECT_FALSE(DistConfigFromEnv().grouped());
-}
-
-// Runs body(group) on `world` threads, each a rank of one group.
-void OnRanks(int world, const std::function<void(Group&)>& body, double timeout_s = 30) {
-  const int port = FreeLoopbackPort();
-  std::vector<std::thread> ranks;
-  std::vector<std::string> errors(world);
-  for (int r = 0; r < world; ++r)
-    ranks.emplace_back([&, r] {
-      try {
-        DistConfig c;
-        c.world_size = world;
-        c.rank = r;
-        c.master_port = port;
-        c.timeout_s = timeout_s;
-        Group g(c);
-        body(g);
-      } catch (const std::exception& e) {
-        errors[r] = e.what();
-      }
-    });
-  for (std::thread& t : ranks) t.join();
-  for (int r = 0; r < world; ++r) EXPECT_EQ(errors[r], "") << "rank " << r;
 }
 
 TEST(GroupTest, SumsGathersAndBroadcasts) {

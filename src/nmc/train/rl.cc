@@ -541,24 +541,8 @@ class Trainer {
     return traces;
   }
 
-  // Records episode successes in the curriculum; in a group every rank's,
-  // in rank order, so that alpha moves together. Returns how many there
-  // were and how many succeeded.
   std::pair<int64_t, int64_t> RecordSuccesses(const std::vector<bool>& mine) {
-    std::vector<std::vector<double>> all;
-    if (group_) {
-      all = group_->AllGather(std::vector<double>(mine.begin(), mine.end()));
-    } else {
-      all.emplace_back(mine.begin(), mine.end());
-    }
-    int64_t n = 0, ok = 0;
-    for (const std::vector<double>& rank : all)
-      for (double x : rank) {
-        state_.curriculum.Record(x != 0, state_.env_steps);
-        ++n;
-        ok += x != 0;
-      }
-    return {n, ok};
+    return RecordEpisodeSuccesses(mine, state_.env_steps, group_, &state_.curriculum);
   }
 
   Json CheckpointConfig() const {
@@ -1237,6 +1221,24 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     group->Barrier();  // the checkpoint is on disk before any rank goes on
   }
   return rep;
+}
+
+std::pair<int64_t, int64_t> RecordEpisodeSuccesses(const std::vector<bool>& mine, int64_t env_steps,
+                                                   dist::Group* group, task::Curriculum* curriculum) {
+  std::vector<std::vector<double>> all;
+  if (group) {
+    all = group->AllGather(std::vector<double>(mine.begin(), mine.end()));
+  } else {
+    all.emplace_back(mine.begin(), mine.end());
+  }
+  int64_t n = 0, ok = 0;
+  for (const std::vector<double>& rank : all)
+    for (double x : rank) {
+      curriculum->Record(x != 0, env_steps);
+      ++n;
+      ok += x != 0;
+    }
+  return {n, ok};
 }
 
 std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, bool stopped,

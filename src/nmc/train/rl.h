@@ -133,6 +133,13 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
 std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, bool stopped,
                                   bool correct, double success, double gamma, double* total);
 
+// Records an update's episode successes (this rank's, `mine`) in the
+// curriculum's window; in a group every rank's, in rank order, so that
+// every rank's curriculum (and alpha) stays the same. Returns how many
+// episodes there were over the group and how many succeeded.
+std::pair<int64_t, int64_t> RecordEpisodeSuccesses(const std::vector<bool>& mine, int64_t env_steps,
+                                                   dist::Group* group, task::Curriculum* curriculum);
+
 // One measured stretch of sub-policy A2C on config.task (learning
 // included) for `bench rl`, from `init` ("" = scratch): env steps per
 // second over `updates` updates after two warm-up updates; in a group,

@@ -17,6 +17,7 @@
 
 #include "nmc/core/file_io.h"
 #include "nmc/core/test_files.h"
+#include "nmc/dist/test_ranks.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/test_datasets.h"
 #include "nmc/agent/episodes.h"
@@ -308,6 +309,37 @@ TEST(RlTest, MasterFineTunedOnIdealSubpoliciesKeepsItsAnswers) {
   EXPECT_GE(after.answered, before.answered - 0.04);
   EXPECT_GT(after.d_delta, before.d_delta - 0.3)
       << "d_delta before " << before.d_delta << ", after " << after.d_delta;
+}
+
+// In a group the curriculum's window gets every rank's episodes in rank
+// order: each rank's curriculum (and alpha) is the one a single process
+// gets from all of them.
+TEST(RlGroupTest, TheCurriculumWindowIsReducedOverRanksInRankOrder) {
+  task::CurriculumConfig cc;
+  cc.window = 8;
+  cc.check_every = 4;
+  cc.threshold = 0.5;
+  // Rank 0 succeeds, rank 1 fails: 3 updates of 4 episodes on each rank.
+  auto mine = [](int rank, int u) { return std::vector<bool>(4, rank == 0 || u == 2); };
+  task::Curriculum single(cc);
+  for (int u = 0; u < 3; ++u)
+    for (int rank = 0; rank < 2; ++rank) {
+      const std::vector<bool> m = mine(rank, u);
+      RecordEpisodeSuccesses(m, 100 * u, nullptr, &single);
+    }
+  ASSERT_LT(single.alpha(), 1.0);  // the rate crossed at least once
+  std::vector<Json> states(2);
+  dist::OnRanks(2, [&](dist::Group& g) {
+    task::Curriculum c(cc);
+    for (int u = 0; u < 3; ++u) {
+      const auto [n, ok] = RecordEpisodeSuccesses(mine(g.rank(), u), 100 * u, &g, &c);
+      EXPECT_EQ(n, 8);
+      EXPECT_EQ(ok, u == 2 ? 8 : 4);
+    }
+    states[g.rank()] = c.ToJson();
+  });
+  EXPECT_EQ(states[0], single.ToJson());
+  EXPECT_EQ(states[1], single.ToJson());
 }
 
 TEST(RlTest, PacmanRewardOnAKnownTrace) {
