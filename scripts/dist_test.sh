@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The group tests on loopback (ctest dist.loopback; docs/distributed.md):
 #   1. BC with 2 ranks equals 1 process with the combined batch, to 1e-5
-#      over every tensor, after at least 100 updates (dropout off);
+#      over every tensor, after at least 100 updates (dropout off); CNN and
+#      VQA training run on 2 ranks;
 #   2. eval eqa and eval subpolicies sharded over 2 ranks equal 1 process,
 #      episode for episode (Table 1 and every trace);
 #   3. a rank of a 2-rank RL run killed mid-run: the other stops within 60 s
@@ -43,6 +44,19 @@ diff=$(python3 scripts/crashcheck.py --max-diff "$work/bc1" "$work/bc2")
 log "BC, 2 ranks vs 1 process: largest parameter difference $diff"
 python3 -c "import sys; sys.exit(0 if float(sys.argv[1]) <= 1e-5 else 1)" "$diff" ||
   fail "BC parameters differ by $diff (> 1e-5)"
+
+# 1b. CNN and VQA in a group train and write what one process writes (their
+#     dropout masks are each rank's own and the CNN's BatchNorm normalises
+#     each rank's share, so they are close to a single process, not equal).
+"$nmc" launch -n 2 -- train cnn --data "$data" --out "$work/group/cnn.ckpt" --set steps=10 threads=1 \
+  > "$work/cnn2.log" 2>&1 || { tail -20 "$work/cnn2.log"; fail "2-rank CNN training"; }
+"$nmc" launch -n 2 -- train vqa --data "$data" --cnn "$work/cnn.ckpt" --out "$work/group/vqa.ckpt" \
+  --set epochs=2 threads=1 > "$work/vqa2.log" 2>&1 || { tail -20 "$work/vqa2.log"; fail "2-rank VQA training"; }
+python3 scripts/crashcheck.py "$work/group" > /dev/null || fail "the group's CNN or VQA files are damaged"
+for f in cnn.ckpt cnn.ckpt.json cnn.ckpt.predictions.png vqa.ckpt vqa.ckpt.last vqa.ckpt.json; do
+  [ -f "$work/group/$f" ] || fail "2-rank training wrote no $f"
+done
+log "CNN and VQA trained on 2 ranks"
 
 # 2. Sharded evaluation: Table 1 and the traces equal a single process's.
 "$nmc" train bc --data "$data" --cnn "$work/cnn.ckpt" --model pacman --out "$work/bc1/pacman.ckpt" \

@@ -91,8 +91,13 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
     cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
-      const auto locks = ClaimOutputs({{"--data", *data}}, {{"--out", *out}});
+      // In a group rank 0 owns the outputs (it alone writes them).
+      const dist::DistConfig dc = ResolveDist(*df);
+      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}}, {{"--out", *out}})
+                                      : std::vector<OutputLock>{};
       // Settings are checked before the (slow) dataset load.
       Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
@@ -102,9 +107,13 @@ void RegisterTrainCommands(CLI::App* app) {
       if (finished)  // a re-run under other settings or data is refused, not kept
         train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
                                 d.checksum);
-      if (KeepFinishedReport(*out, finished)) return;
+      // Every rank keeps a finished run's report when rank 0 does.
+      if (dc.rank == 0 ? KeepFinishedReport(*out, finished) : finished && std::filesystem::exists(*out + ".json"))
+        return;
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
-      const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true);
+      const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
+      if (dc.rank != 0) return;
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       ThreadPool pool(cfg.threads);
       const train::FrameSampler val(d, eqa::Split::kVal, d.config.agent.image_size, cfg.path_share,
@@ -151,8 +160,13 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
     cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
+    auto df = std::make_shared<DistFlags>();
+    AddDistFlags(cmd, df.get());
     cmd->callback([=] {
-      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}});
+      // In a group rank 0 owns the outputs (it alone writes them).
+      const dist::DistConfig dc = ResolveDist(*df);
+      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}})
+                                      : std::vector<OutputLock>{};
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -161,9 +175,13 @@ void RegisterTrainCommands(CLI::App* app) {
       if (finished)  // a re-run under other settings or data is refused, not kept
         train::CheckFinishedRun(*out + ".last", "train_config", cj,
                                 {"epochs", "threads", "checkpoint_every"}, d.checksum);
-      if (KeepFinishedReport(*out, finished)) return;
+      if (dc.rank == 0 ? KeepFinishedReport(*out, finished) : finished && std::filesystem::exists(*out + ".json"))
+        return;
+      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
-      const train::VqaReport r = train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn);
+      const train::VqaReport r =
+          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get());
+      if (dc.rank != 0) return;
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       PrintReport("val", r);
       SaveJsonFile(*out + ".json", {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}});

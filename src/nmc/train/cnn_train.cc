@@ -1,4 +1,6 @@
 #include "nmc/train/cnn_train.h"
+
+#include "nmc/dist/config.h"
 #include "nmc/train/run_record.h"
 
 #include <filesystem>
@@ -97,7 +99,9 @@ CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
 }
 
 CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
-                    const std::string& ckpt, bool resume, bool progress) {
+                    const std::string& ckpt, bool resume, bool progress, dist::Group* group) {
+  const bool main = !group || group->main();
+  progress = progress && main;
   CnnTrainConfig cfg = cfg_in;
   cfg.cnn.image_size = data.config.agent.image_size;
   torch::set_num_threads(cfg.threads);
@@ -121,7 +125,9 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
     running = c.state.value("running_loss", 0.0);
     if (progress) std::fprintf(stderr, "resuming %s at step %d\n", ckpt.c_str(), step);
   }
+  if (group) group->BroadcastModule(*cnn);  // one start on every rank
   auto save = [&] {
+    if (!main) return;  // rank 0 writes
     nn::Checkpoint c;
     c.kind = "cnn";
     c.config = nn::CnnConfigToJson(cfg.cnn);
@@ -134,15 +140,37 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
   ProgressBar bar("cnn steps", cfg.steps, progress);
   bar.Add(step);
   while (step < cfg.steps) {
-    const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch);
+    // In a group each rank renders and runs its share of the batch.
+    const auto [b0, b1] = group ? dist::ShardRange(cfg.batch, group->rank(), group->size())
+                                : std::pair<int64_t, int64_t>{0, cfg.batch};
+    const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch, static_cast<int>(b0), static_cast<int>(b1));
     // Per step, so that a resumed run draws the EQA decoder's Dropout2d
-    // masks as an uninterrupted one does.
-    torch::manual_seed(DeriveSeed(cfg.seed, 0xC7Bu + static_cast<uint64_t>(step)));
+    // masks as an uninterrupted one does (each rank its own masks).
+    torch::manual_seed(DeriveSeed(dist::RankSeed(static_cast<uint64_t>(cfg.seed), group ? group->rank() : 0),
+                                  0xC7Bu + static_cast<uint64_t>(step)));
     opt.zero_grad();
-    const torch::Tensor loss = Loss(cnn->Forward(b.rgb), b, cfg);
-    loss.backward();
+    torch::Tensor loss = Loss(cnn->Forward(b.rgb), b, cfg);
+    double loss_v = 0;
+    if (!group) {
+      loss.backward();
+      loss_v = loss.item<double>();
+    } else {
+      // The batch mean: each rank's mean weighted by its share.
+      loss = loss * (static_cast<double>(b1 - b0) / cfg.batch);
+      loss.backward();
+      group->AllReduceGradients(cnn->parameters());
+      loss_v = group->Sum(loss.item<double>());
+    }
     opt.step();
-    running = step == 0 ? loss.item<double>() : 0.98 * running + 0.02 * loss.item<double>();
+    if (group) {  // BatchNorm's running statistics: the ranks' mean
+      torch::NoGradGuard no_grad;
+      for (torch::Tensor& buf : cnn->buffers())
+        if (buf.is_floating_point()) {
+          group->AllReduceSum(buf);
+          buf.div_(group->size());
+        }
+    }
+    running = step == 0 ? loss_v : 0.98 * running + 0.02 * loss_v;
     ++step;
     bar.Add();
     if (step % cfg.eval_every == 0 || step == cfg.steps) {

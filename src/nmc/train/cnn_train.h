@@ -7,6 +7,7 @@
 
 #include "nmc/core/json_util.h"
 #include "nmc/core/settings.h"
+#include "nmc/dist/group.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/train/frames.h"
@@ -50,9 +51,14 @@ CnnMetrics EvaluateCnn(nn::MultitaskCnn cnn, const FrameSampler& sampler,
 // and at the end (kind "cnn"). Returns the final validation metrics. The
 // run records its dataset and settings and refuses to resume under others
 // (train/run_record.h).
+// In a group (docs/distributed.md) each rank renders and runs its share of
+// every batch and the gradients are all-reduced; BatchNorm normalises each
+// rank's share by its own statistics and the running statistics are
+// averaged over the ranks after every step (so a group's CNN is close to,
+// not equal to, a single process's); rank 0 writes.
 CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& config,
                     const std::string& checkpoint_path, bool resume,
-                    bool progress);
+                    bool progress, dist::Group* group = nullptr);
 
 // Side-by-side PNG rows (input | predicted segmentation | predicted depth |
 // reconstruction | true segmentation) for `count` validation frames.

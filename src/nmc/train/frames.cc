@@ -54,10 +54,14 @@ FrameSampler::Sample FrameSampler::Draw(Rng* rng) const {
   return s;
 }
 
-FrameBatch FrameSampler::Batch(uint64_t seed, int64_t index, int n) const {
+FrameBatch FrameSampler::Batch(uint64_t seed, int64_t index, int n, int begin, int end) const {
   Rng rng(DeriveSeed(seed, static_cast<uint64_t>(index)));
   std::vector<Sample> samples(n);
   for (Sample& s : samples) s = Draw(&rng);
+  if (end < 0) end = n;
+  NMC_CHECK(0 <= begin && begin <= end && end <= n);
+  samples = std::vector<Sample>(samples.begin() + begin, samples.begin() + end);
+  n = end - begin;
   const int sz = image_size_;
   const size_t plane = static_cast<size_t>(sz) * sz;
   FrameBatch b;

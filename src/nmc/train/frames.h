@@ -32,7 +32,9 @@ class FrameSampler {
 
   // Batch number `index` of size `n`: the same index always gives the same
   // frames (so a resumed run sees what an uninterrupted one would).
-  FrameBatch Batch(uint64_t seed, int64_t index, int n) const;
+  // With [begin, end) only those frames of it are rendered (a rank's share
+  // in a group; the batch holds end - begin frames).
+  FrameBatch Batch(uint64_t seed, int64_t index, int n, int begin = 0, int end = -1) const;
   int num_worlds() const { return static_cast<int>(worlds_.size()); }
 
  private:

@@ -1,4 +1,6 @@
 #include "nmc/train/vqa_train.h"
+
+#include "nmc/dist/config.h"
 #include "nmc/train/run_record.h"
 
 #include <algorithm>
@@ -105,7 +107,9 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
 
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
-                   bool progress, const std::string& cnn_path) {
+                   bool progress, const std::string& cnn_path, dist::Group* group) {
+  const bool main = !group || group->main();
+  progress = progress && main;
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
@@ -136,7 +140,9 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     history = c.state.value("history", Json::array());
     if (progress) std::fprintf(stderr, "resuming %s at epoch %d\n", last.c_str(), epoch);
   }
+  if (group) group->BroadcastModule(*model);  // one start on every rank
   auto save = [&](const std::string& path) {
+    if (!main) return;  // rank 0 writes
     nn::Checkpoint c;
     c.kind = "vqa";
     c.config = VqaCheckpointConfig(mc, data);
@@ -152,7 +158,9 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     model->train();
     // Dropout draws from LibTorch's global generator: seeding it per epoch
     // makes a resumed run repeat an uninterrupted one exactly.
-    torch::manual_seed(DeriveSeed(cfg.seed, 0xD50u + static_cast<uint64_t>(epoch)));
+    // (In a group each rank draws its own masks.)
+    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group ? group->rank() : 0),
+                                  0xD50u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     std::vector<int64_t> order(n);
     for (int i = 0; i < n; ++i) order[i] = i;
@@ -161,17 +169,39 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     double loss_sum = 0;
     int batches = 0;
     for (int s = 0; s < n; s += cfg.batch) {
-      const torch::Tensor idx = perm.slice(0, s, std::min(n, s + cfg.batch));
+      const int e = std::min(n, s + cfg.batch);
       opt.zero_grad();
-      const torch::Tensor logits =
-          model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
-                         train.lengths.index_select(0, idx))
-              .logits;
-      const torch::Tensor loss =
-          torch::nn::functional::cross_entropy(logits, train.answers.index_select(0, idx));
-      loss.backward();
+      if (!group) {
+        const torch::Tensor idx = perm.slice(0, s, e);
+        const torch::Tensor logits =
+            model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
+                           train.lengths.index_select(0, idx))
+                .logits;
+        const torch::Tensor loss =
+            torch::nn::functional::cross_entropy(logits, train.answers.index_select(0, idx));
+        loss.backward();
+        loss_sum += loss.item<double>();
+      } else {
+        // Each rank its share of the batch; the loss is the batch's mean.
+        const auto [r0, r1] = dist::ShardRange(e - s, group->rank(), group->size());
+        double part = 0;
+        if (r1 > r0) {
+          const torch::Tensor idx = perm.slice(0, s + r0, s + r1);
+          const torch::Tensor logits =
+              model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
+                             train.lengths.index_select(0, idx))
+                  .logits;
+          const torch::Tensor loss =
+              torch::nn::functional::cross_entropy(logits, train.answers.index_select(0, idx),
+                                                   torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)) /
+              static_cast<double>(e - s);
+          loss.backward();
+          part = loss.item<double>();
+        }
+        group->AllReduceGradients(model->parameters());
+        loss_sum += group->Sum(part);
+      }
       opt.step();
-      loss_sum += loss.item<double>();
       ++batches;
     }
     ++epoch;
@@ -186,7 +216,8 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     bar.Add();
   }
   bar.Finish();
-  if (!std::filesystem::exists(ckpt)) save(ckpt);
+  if (main && !std::filesystem::exists(ckpt)) save(ckpt);
+  if (group) group->Barrier();  // the kept checkpoint is on disk for every rank
   agent::VqaBundle best = agent::LoadVqa(ckpt);
   return EvaluateVqa(best.model, val);
 }

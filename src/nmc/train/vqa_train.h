@@ -13,6 +13,7 @@
 #include "nmc/agent/features.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/settings.h"
+#include "nmc/dist/group.h"
 #include "nmc/env/worlds.h"
 
 namespace nmc::train {
@@ -66,7 +67,8 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex);
 // (train/run_record.h).
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& config, const std::string& checkpoint_path,
-                   bool resume, bool progress, const std::string& cnn_path = "");
+                   bool resume, bool progress, const std::string& cnn_path = "",
+                   dist::Group* group = nullptr);
 
 }  // namespace nmc::train
 
