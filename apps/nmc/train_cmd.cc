@@ -251,7 +251,8 @@ void RegisterFeatureBench(CLI::App* bench) {
       ApplySetOverrides(&cj, *sets);
       const train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
       nn::MultitaskCnn c = agent::LoadCnn(*cnn);
-      const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates, group.get());
+      double per_update = 0;
+      const double rl = train::BenchSubpolicyRl(d, c, cfg, *init, *updates, group.get(), &per_update);
       if (group && !group->main()) return;
       // The feature pipeline alone (batch 64, uncached) on the same houses.
       const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
@@ -270,6 +271,7 @@ void RegisterFeatureBench(CLI::App* bench) {
                                 {"image_size", c->config().image_size},
                                 {"timed_updates", *updates},
                                 {"ranks", group ? group->size() : 1},
+                                {"seconds_per_update", per_update},
                                 {"env_steps_per_s", rl}}},
                         {"features_batch64_frames_per_s", fps},
                         {"rl_over_features", rl / fps}};

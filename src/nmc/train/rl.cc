@@ -1251,7 +1251,8 @@ std::vector<double> PacmanReturns(const std::vector<double>& action_rewards, boo
 }
 
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& cfg,
-                        const std::string& init, int updates, dist::Group* group) {
+                        const std::string& init, int updates, dist::Group* group,
+                        double* seconds_per_update) {
   RlInputs in;
   in.init = init;
   Trainer tr(data, cnn, RlModel::kSubPolicies, cfg, in, group);
@@ -1261,7 +1262,9 @@ double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const Rl
   const auto t0 = Clock::now();
   int64_t steps = 0;
   for (int i = 0; i < updates; ++i) steps += tr.Update();  // every rank's (Update sums them)
-  return steps / Since(t0);
+  const double s = Since(t0);
+  if (seconds_per_update) *seconds_per_update = s / updates;
+  return steps / s;
 }
 
 }  // namespace nmc::train

@@ -146,7 +146,8 @@ std::pair<int64_t, int64_t> RecordEpisodeSuccesses(const std::vector<bool>& mine
 // every rank's steps (each rank its own environments, the updates
 // synchronous).
 double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const RlConfig& config,
-                        const std::string& init, int updates, dist::Group* group = nullptr);
+                        const std::string& init, int updates, dist::Group* group = nullptr,
+                        double* seconds_per_update = nullptr);
 
 }  // namespace nmc::train
 
