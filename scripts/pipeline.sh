@@ -13,6 +13,10 @@
 #   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
 #     PACMAN_RL_STEPS=2000 RL_SEEDS=1 scripts/pipeline.sh tiny out/tiny
 # SUB_RL_SEEDS (default RL_SEEDS) sets the sub-policy runs per Fig. 3 curve.
+# RANKS=N runs every training and evaluation command on N local ranks of a
+# group (nmc launch; docs/distributed.md), each with RANK_THREADS threads
+# (default: the cores over N); RL's effective batch is then N times
+# episodes_per_update.
 # Every step resumes: a finished step is skipped or returns at once, and a
 # killed training run continues from its last checkpoint.
 set -euo pipefail
@@ -24,11 +28,21 @@ nmc="${NMC:-./build/release/apps/nmc/nmc}"   # NMC= runs a frozen copy (long stu
 [ -x "$nmc" ] || { echo "pipeline: build first (scripts/bootstrap.sh build)" >&2; exit 2; }
 mkdir -p "$out"
 step() { echo; echo "=== pipeline: $* ==="; }
+ranks="${RANKS:-1}"
+grp=("$nmc")        # the training and evaluation commands: one process, or N ranks
+rank_sets=()        # their thread settings in a group
+eval_threads=()
+if [ "$ranks" -gt 1 ]; then
+  rank_threads="${RANK_THREADS:-$(( $(nproc) / ranks > 0 ? $(nproc) / ranks : 1 ))}"
+  grp=("$nmc" launch -n "$ranks" --)
+  rank_sets=("threads=$rank_threads")
+  eval_threads=(--threads "$rank_threads")
+fi
 t0=$(date +%s)
 cnn_steps="${CNN_STEPS:-3000}"
 vqa_epochs="${VQA_EPOCHS:-200}"
 bc_sets=()
-[ -z "${BC_EPOCHS:-}" ] || bc_sets=(--set "epochs=$BC_EPOCHS")
+[ -z "${BC_EPOCHS:-}" ] || bc_sets=("epochs=$BC_EPOCHS")
 rl_steps="${RL_STEPS:-200000}"              # per sub-policy run
 master_rl_steps="${MASTER_RL_STEPS:-150000}"
 # PACMAN's REINFORCE gets NMC's whole RL budget: the three chained
@@ -55,16 +69,18 @@ fi
 $nmc data stats "$data" > "$out/stats.txt"
 
 step "multitask CNN"
-$nmc train cnn --data "$data" --out "$out/cnn.ckpt" --set "steps=$cnn_steps"
+"${grp[@]}" train cnn --data "$data" --out "$out/cnn.ckpt" --set "steps=$cnn_steps" ${rank_sets[@]+"${rank_sets[@]}"}
 step "VQA"
-$nmc train vqa --data "$data" --cnn "$out/cnn.ckpt" --out "$out/vqa.ckpt" --set "epochs=$vqa_epochs"
+"${grp[@]}" train vqa --data "$data" --cnn "$out/cnn.ckpt" --out "$out/vqa.ckpt" --set "epochs=$vqa_epochs" \
+  ${rank_sets[@]+"${rank_sets[@]}"}
 $nmc eval vqa --data "$data" --cnn "$out/cnn.ckpt" --checkpoint "$out/vqa.ckpt" \
   --json "$out/vqa_eval.json" > "$out/vqa_eval.txt"
 
+bc_all=(${bc_sets[@]+"${bc_sets[@]}"} ${rank_sets[@]+"${rank_sets[@]}"})
 for model in master subpolicies pacman; do
   step "behaviour cloning: $model"
-  $nmc train bc --data "$data" --cnn "$out/cnn.ckpt" --model "$model" --out "$out/$model.ckpt" \
-    ${bc_sets[@]+"${bc_sets[@]}"}
+  "${grp[@]}" train bc --data "$data" --cnn "$out/cnn.ckpt" --model "$model" --out "$out/$model.ckpt" \
+    ${bc_all[@]+--set "${bc_all[@]}"}
 done
 
 step "reinforcement fine-tuning: sub-policies"
@@ -78,10 +94,12 @@ for task in exit-room find-room find-object; do
   for seed in $(seq 1 "$sub_rl_seeds"); do
     init="$out/subpolicies.ckpt"
     [ "$seed" -ne 1 ] || init="$chain"
-    $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
-      --init "$init" --out "$rl/sub_${task}_bc_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed"
-    $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
-      --out "$rl/sub_${task}_scratch_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed"
+    "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
+      --init "$init" --out "$rl/sub_${task}_bc_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed" \
+      ${rank_sets[@]+"${rank_sets[@]}"}
+    "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
+      --out "$rl/sub_${task}_scratch_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed" \
+      ${rank_sets[@]+"${rank_sets[@]}"}
   done
   chain="$rl/sub_${task}_bc_s1.ckpt"
 done
@@ -93,37 +111,37 @@ step "reinforcement fine-tuning: master (on the fine-tuned sub-policies) and PAC
 for seed in $(seq 1 "$rl_seeds"); do
   suffix=""
   [ "$seed" -eq 1 ] || suffix="_s$seed"
-  $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
+  "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
     --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
-    --set "env_steps=$master_rl_steps" "seed=$seed" $master_sets
-  $nmc train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
+    --set "env_steps=$master_rl_steps" "seed=$seed" $master_sets ${rank_sets[@]+"${rank_sets[@]}"}
+  "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
     --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed" \
-    $pacman_sets
+    $pacman_sets ${rank_sets[@]+"${rank_sets[@]}"}
 done
 
 step "evaluation"
 mkdir -p "$out/eval"
 rm -f "$out/eval/table1.json"  # rows are merged across runs: start clean
 common=(--data "$data" --cnn "$out/cnn.ckpt")
-$nmc eval subpolicies "${common[@]}" --subpolicies "$out/subpolicies.ckpt" \
-  --out "$out/eval_subpolicies.json"
-$nmc eval subpolicies "${common[@]}" --subpolicies "$sub_rl" --label rl \
-  --out "$out/eval_subpolicies_rl.json"
+"${grp[@]}" eval subpolicies "${common[@]}" ${eval_threads[@]+"${eval_threads[@]}"} \
+  --subpolicies "$out/subpolicies.ckpt" --out "$out/eval_subpolicies.json"
+"${grp[@]}" eval subpolicies "${common[@]}" ${eval_threads[@]+"${eval_threads[@]}"} \
+  --subpolicies "$sub_rl" --label rl --out "$out/eval_subpolicies_rl.json"
 $nmc eval master "${common[@]}" --master "$out/master.ckpt"
 eqa=("${common[@]}" --vqa "$out/vqa.ckpt" --out "$out/eval")
-$nmc eval eqa "${eqa[@]}" --pacman "$out/pacman.ckpt" --model pacman --label "PACMAN (BC)"
-$nmc eval eqa "${eqa[@]}" --pacman "$rl/pacman.ckpt" --model pacman --label "PACMAN (BC+REINFORCE)"
-$nmc eval eqa "${eqa[@]}" --master "$out/master.ckpt" --subpolicies "$out/subpolicies.ckpt" \
+"${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --pacman "$out/pacman.ckpt" --model pacman --label "PACMAN (BC)"
+"${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --pacman "$rl/pacman.ckpt" --model pacman --label "PACMAN (BC+REINFORCE)"
+"${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$out/master.ckpt" --subpolicies "$out/subpolicies.ckpt" \
   --model nmc --label "NMC (BC)"
-$nmc eval eqa "${eqa[@]}" --master "$rl/master.ckpt" --subpolicies "$sub_rl" \
+"${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$rl/master.ckpt" --subpolicies "$sub_rl" \
   --model nmc --label "NMC (BC+A3C)"
 for seed in $(seq 2 "$rl_seeds"); do
-  $nmc eval eqa "${eqa[@]}" --pacman "$rl/pacman_s$seed.ckpt" --model pacman \
+  "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --pacman "$rl/pacman_s$seed.ckpt" --model pacman \
     --label "PACMAN (BC+REINFORCE) seed $seed"
-  $nmc eval eqa "${eqa[@]}" --master "$rl/master_s$seed.ckpt" --subpolicies "$sub_rl" \
+  "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$rl/master_s$seed.ckpt" --subpolicies "$sub_rl" \
     --model nmc --label "NMC (BC+A3C) seed $seed"
 done
-$nmc eval eqa "${eqa[@]}" --model random oracle | tee "$out/eval/table1.txt"
+"${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --model random oracle | tee "$out/eval/table1.txt"
 
 step "Fig. 3"
 $nmc plot fig3 "$rl"/sub_*_s*.ckpt.history.json --random "$out/eval_subpolicies.json" \
