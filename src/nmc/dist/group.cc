@@ -176,13 +176,6 @@ Group::~Group() {
     } catch (const std::exception&) {
     }
   }
-  if (impl_->failed) {
-    // A group whose peer died may block in its destructor: leave it to the
-    // process's exit.
-    impl_->pg.release();
-    impl_->store.release();
-    impl_->beat_store.release();
-  }
 }
 
 int Group::rank() const { return impl_->cfg.rank; }
