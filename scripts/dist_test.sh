@@ -115,16 +115,19 @@ rl_run() {  # OUT: a 2-rank sub-policy RL run's arguments
       --set env_steps=6000 episodes_per_update=8 checkpoint_every=1 eval_every=0 threads=1)
 }
 rl_run "$work/rl/sub.ckpt"
+# LAUNCHER CHECKPOINT: rank 1's pid once the run has written CHECKPOINT.
+rank1_once_checkpointed() {
+  for _ in $(seq 600); do [ -f "$2" ] && break; sleep 0.1; done
+  [ -f "$2" ] || { kill "$1"; fail "no RL checkpoint $2 appeared"; }
+  sleep 1
+  for p in $(pgrep -P "$1"); do
+    if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then echo "$p"; return; fi
+  done
+  fail "rank 1's process not found"
+}
 "$nmc" launch -n 2 -- "${rl[@]}" > "$work/rl_killed.log" 2>&1 &
 launcher=$!
-for _ in $(seq 600); do [ -f "$work/rl/sub.ckpt.last" ] && break; sleep 0.1; done
-[ -f "$work/rl/sub.ckpt.last" ] || { kill $launcher; fail "no RL checkpoint appeared"; }
-sleep 1
-victim=""
-for p in $(pgrep -P $launcher); do
-  if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then victim=$p; fi
-done
-[ -n "$victim" ] || fail "rank 1's process not found"
+victim=$(rank1_once_checkpointed $launcher "$work/rl/sub.ckpt.last") || fail "no rank 1 to kill"
 t0=$(date +%s)
 kill -9 "$victim"
 rc=0
@@ -150,12 +153,7 @@ EOF
 rl_run "$work/rl_frozen/sub.ckpt"
 NMC_DIST_SILENT_S=5 "$nmc" launch -n 2 --grace 2 -- "${rl[@]}" > "$work/rl_frozen.log" 2>&1 &
 launcher=$!
-for _ in $(seq 600); do [ -f "$work/rl_frozen/sub.ckpt.last" ] && break; sleep 0.1; done
-victim=""
-for p in $(pgrep -P $launcher); do
-  if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then victim=$p; fi
-done
-[ -n "$victim" ] || fail "rank 1's process not found (frozen run)"
+victim=$(rank1_once_checkpointed $launcher "$work/rl_frozen/sub.ckpt.last") || fail "no rank 1 to freeze"
 t0=$(date +%s)
 kill -STOP "$victim"
 rc=0
