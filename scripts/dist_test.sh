@@ -120,7 +120,11 @@ rank1_once_checkpointed() {
   for _ in $(seq 600); do [ -f "$2" ] && break; sleep 0.1; done
   [ -f "$2" ] || { kill "$1"; fail "no RL checkpoint $2 appeared"; }
   sleep 1
-  for p in $(pgrep -P "$1"); do
+  local status p
+  for status in /proc/[0-9]*/status; do  # the launcher's children (no procps needed)
+    grep -qx "PPid:[[:space:]]*$1" "$status" 2>/dev/null || continue
+    p=${status#/proc/}
+    p=${p%/status}
     if tr '\0' '\n' < /proc/$p/environ | grep -qx RANK=1; then echo "$p"; return; fi
   done
   fail "rank 1's process not found"
