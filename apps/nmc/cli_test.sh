@@ -79,6 +79,17 @@ expect_error "--out" demo --out /dev/null
 expect_error "table1.json" report "$tmp/none" --out "$tmp/report"
 expect_error "dataset.json" models ship --study "$tmp/none" --out "$tmp/models"
 expect_error "table1.json" eval compare --table "$tmp/none/table1.json" --a x --b y
+# groups of ranks (docs/distributed.md): checked before any work or join
+expect_error "rank" train bc --data "$tmp/none" --model master --world-size 2 --rank 2 --out "$tmp/b.ckpt"
+expect_error "master_port" train rl --data "$tmp/none" --model master --world-size 2 --master-port 0 --out "$tmp/r.ckpt"
+expect_error "world_size" eval eqa --data "$tmp/none" --model random --world-size 0 --out "$tmp/e"
+WORLD_SIZE=two expect_error "WORLD_SIZE" train cnn --data "$tmp/none" --out "$tmp/c.ckpt"
+NMC_DIST_SILENT_S=1 WORLD_SIZE=2 expect_error "silent_s" train vqa --data "$tmp/none" --out "$tmp/v.ckpt"
+expect_error "command" launch -n 2
+expect_error "--master-port" launch -n 2 --nodes 2 -- train bc
+expect_error "--node-rank" launch -n 2 --nodes 2 --node-rank 2 --master-port 29500 -- train bc
+expect_error "--ranks" launch -n 0 -- train bc
+expect_error "group of 2 or more" bench allreduce
 
 left=$(find "$tmp" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }
