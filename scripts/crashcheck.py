@@ -69,12 +69,17 @@ def tensor_digest(data):
 
 
 def tensors(data):
-    """A checkpoint's tensors as {name: float64 array} (needs NumPy)."""
-    import numpy as np  # noqa: PLC0415 - only --max-diff needs it
+    """A checkpoint's tensors as {name: array of numbers} (the standard
+    library's array: no NumPy needed)."""
+    import array  # noqa: PLC0415 - only --max-diff needs it
 
-    dtypes = [np.float32, np.float64, np.int64, np.int32, np.uint8]
-    return {name.decode(): np.frombuffer(raw, dtype=dtypes[dtype]).astype(np.float64)
-            for name, dtype, raw in raw_tensors(data)}
+    codes = ["f", "d", "q", "i", "B"]  # the checkpoint's dtype codes, in order
+    out = {}
+    for name, dtype, raw in raw_tensors(data):
+        a = array.array(codes[dtype])
+        a.frombytes(raw)  # little-endian, as the writer's x86-64 / arm64
+        out[name.decode()] = a
+    return out
 
 
 def max_diff(a_dir, b_dir):
@@ -84,11 +89,11 @@ def max_diff(a_dir, b_dir):
             continue
         with open(os.path.join(a_dir, f), "rb") as fa, open(os.path.join(b_dir, f), "rb") as fb:
             ta, tb = tensors(fa.read()), tensors(fb.read())
-        if ta.keys() != tb.keys():
+        if ta.keys() != tb.keys() or any(len(ta[k]) != len(tb[k]) for k in ta):
             return float("inf")
         for k in ta:
-            if ta[k].size:
-                worst = max(worst, float(abs(ta[k] - tb[k]).max()))
+            if len(ta[k]):
+                worst = max(worst, max(abs(x - y) for x, y in zip(ta[k], tb[k])))
     return worst
 
 
