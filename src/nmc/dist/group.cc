@@ -233,6 +233,28 @@ std::vector<std::vector<double>> Group::AllGather(const std::vector<double>& x) 
   return out;
 }
 
+torch::Tensor Group::AllGatherRows(const torch::Tensor& mine) {
+  torch::NoGradGuard no_grad;
+  const int n = size();
+  std::vector<double> rows(n, 0.0);
+  rows[rank()] = static_cast<double>(mine.size(0));
+  rows = SumDoubles(rows);
+  int64_t most = 0;
+  for (double r : rows) most = std::max<int64_t>(most, static_cast<int64_t>(r));
+  std::vector<int64_t> shape = mine.sizes().vec();
+  shape[0] = most;
+  torch::Tensor padded = torch::zeros(shape, mine.options());
+  if (mine.size(0) > 0) padded.slice(0, 0, mine.size(0)).copy_(mine);
+  std::vector<torch::Tensor> outs;
+  for (int r = 0; r < n; ++r) outs.push_back(torch::empty(shape, mine.options()));
+  std::vector<std::vector<torch::Tensor>> out_lists = {outs};
+  std::vector<torch::Tensor> in = {padded};
+  impl_->Wait(impl_->pg->allgather(out_lists, in), "all-gather");
+  std::vector<torch::Tensor> parts;
+  for (int r = 0; r < n; ++r) parts.push_back(out_lists[0][r].slice(0, 0, static_cast<int64_t>(rows[r])));
+  return torch::cat(parts);
+}
+
 void Group::AllReduceGradients(const std::vector<torch::Tensor>& params) {
   torch::NoGradGuard no_grad;
   std::vector<double> has(params.size(), 0.0);

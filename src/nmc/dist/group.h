@@ -52,6 +52,9 @@ class Group {
   // skip it, as in a single process); one with a gradient on some ranks
   // gets the sum of those.
   void AllReduceGradients(const std::vector<torch::Tensor>& params);
+  // Every rank's rows ([n_r, ...] float tensors, n_r may differ, the other
+  // sizes may not), concatenated in rank order, on every rank.
+  torch::Tensor AllGatherRows(const torch::Tensor& mine);
   // Rank 0 gets every rank's bytes in rank order; the others get {}.
   std::vector<std::string> GatherToMain(const std::string& bytes);
   void Barrier();

@@ -74,6 +74,10 @@ TEST(GroupTest, SumsGathersAndBroadcasts) {
     torch::Tensor t = torch::full({2, 3}, static_cast<float>(g.rank()));
     g.Broadcast({t});
     EXPECT_TRUE(torch::equal(t, torch::zeros({2, 3})));
+    // Rows: rank r contributes r + 1 rows of value r.
+    const torch::Tensor rows = g.AllGatherRows(torch::full({g.rank() + 1, 2}, static_cast<float>(g.rank())));
+    EXPECT_TRUE(torch::equal(rows, torch::tensor({0.f, 0.f, 1.f, 1.f, 1.f, 1.f, 2.f, 2.f, 2.f, 2.f, 2.f, 2.f})
+                                       .view({6, 2})));
     const auto parts = g.GatherToMain("rank " + std::to_string(g.rank()));
     if (g.main())
       EXPECT_EQ(parts, (std::vector<std::string>{"rank 0", "rank 1", "rank 2"}));

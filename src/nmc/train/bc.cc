@@ -60,7 +60,8 @@ nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,
 }
 
 PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
-                                 agent::FeatureExtractor* features, const env::Worlds& worlds) {
+                                 agent::FeatureExtractor* features, const env::Worlds& worlds,
+                                 dist::Group* group) {
   PathFeatures pf;
   std::vector<agent::PoseQuery> queries;
   std::vector<std::string> texts;
@@ -72,8 +73,15 @@ PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
     for (const sim::Pose& p : r.path.poses) queries.push_back({w, p});
     texts.push_back(r.question.text);
   }
-  pf.features = queries.empty() ? torch::zeros({0, features->feature_dim()})
-                                : features->Features(queries);
+  if (group) {
+    const auto [b, e] = dist::ShardRange(static_cast<int64_t>(queries.size()), group->rank(), group->size());
+    const std::vector<agent::PoseQuery> mine(queries.begin() + b, queries.begin() + e);
+    pf.features = group->AllGatherRows(mine.empty() ? torch::zeros({0, features->feature_dim()})
+                                                    : features->Features(mine));
+  } else {
+    pf.features = queries.empty() ? torch::zeros({0, features->feature_dim()})
+                                  : features->Features(queries);
+  }
   agent::EncodeQuestions(data.vocab, texts, &pf.tokens, &pf.lengths);
   return pf;
 }
@@ -352,8 +360,8 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
   agent::FeatureExtractor fx(cnn, cfg.threads);
   const auto tf = Clock::now();
-  const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds);
-  const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds);
+  const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds, group);
+  const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds, group);
   fx.ClearCache();
   const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
   const std::vector<agent::DecisionSequence> train_seqs =

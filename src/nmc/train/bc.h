@@ -59,8 +59,11 @@ struct PathFeatures {
   torch::Tensor tokens;         // [records, L] int64, <NULL>-padded
   torch::Tensor lengths;        // [records] int64
 };
+// In a group each rank renders and encodes its share of the poses and every
+// rank gets all of them.
 PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
-                                 agent::FeatureExtractor* features, const env::Worlds& worlds);
+                                 agent::FeatureExtractor* features, const env::Worlds& worlds,
+                                 dist::Group* group = nullptr);
 
 struct BcScores {
   double loss = 0;      // mean cross-entropy per decision
