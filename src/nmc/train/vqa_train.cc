@@ -34,7 +34,8 @@ VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
 }
 
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int frames,
-                            agent::FeatureExtractor* features, const env::Worlds& worlds) {
+                            agent::FeatureExtractor* features, const env::Worlds& worlds,
+                            dist::Group* group) {
   std::vector<const eqa::QuestionRecord*> recs;
   for (const eqa::QuestionRecord& r : data.questions)
     if (data.SplitOf(r.question) == split) recs.push_back(&r);
@@ -52,8 +53,16 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
     texts.push_back(r->question.text);
     ex.types.push_back(r->question.type);
   }
-  ex.features = n ? features->Features(queries).view({n, frames, -1})
-                  : torch::zeros({0, frames, features->feature_dim()});
+  if (n && group) {
+    const auto [b, e] = dist::ShardRange(static_cast<int64_t>(queries.size()), group->rank(), group->size());
+    const std::vector<agent::PoseQuery> mine(queries.begin() + b, queries.begin() + e);
+    ex.features = group->AllGatherRows(mine.empty() ? torch::zeros({0, features->feature_dim()})
+                                                    : features->Features(mine))
+                      .view({n, frames, -1});
+  } else {
+    ex.features = n ? features->Features(queries).view({n, frames, -1})
+                    : torch::zeros({0, frames, features->feature_dim()});
+  }
   agent::EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
   ex.answers = torch::zeros({n}, torch::kLong);
   for (int i = 0; i < n; ++i) ex.answers[i] = data.answers.Id(recs[i]->question.answer);
@@ -114,8 +123,8 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   torch::manual_seed(cfg.seed);
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
   agent::FeatureExtractor fx(cnn, cfg.threads);
-  const VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds);
-  const VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds);
+  const VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
+  const VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
   nn::VqaConfig mc;
   mc.question.vocab_size = data.vocab.size();
   mc.image_dim = cnn->feature_dim();

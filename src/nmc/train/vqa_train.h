@@ -43,10 +43,12 @@ struct VqaExamples {
 };
 
 // Examples of the questions of `split`, with the last `frames` poses of
-// each expert path encoded by `features`.
+// each expert path encoded by `features` (in a group each rank encodes its
+// share of the frames and every rank gets all of them).
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split,
                             int frames, agent::FeatureExtractor* features,
-                            const env::Worlds& worlds);
+                            const env::Worlds& worlds,
+                            dist::Group* group = nullptr);
 
 struct VqaScores {
   double accuracy = 0;
