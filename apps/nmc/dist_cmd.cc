@@ -82,8 +82,8 @@ int Launch(const LaunchFlags& f) {
     program = "/proc/self/exe";
     argv_s.insert(argv_s.begin(), "nmc");
   }
-  std::fprintf(stderr, "nmc launch: %d ranks here (%d of %d in all), rank 0 at %s:%d\n", f.ranks,
-               f.ranks, world, f.master_addr.c_str(), port);
+  std::fprintf(stderr, "nmc launch: %d ranks here (ranks %d-%d of %d), rank 0 at %s:%d\n", f.ranks,
+               f.node_rank * f.ranks, f.node_rank * f.ranks + f.ranks - 1, world, f.master_addr.c_str(), port);
   struct sigaction sa {};
   sa.sa_handler = OnSignal;
   sigemptyset(&sa.sa_mask);
@@ -92,7 +92,10 @@ int Launch(const LaunchFlags& f) {
   for (int local = 0; local < f.ranks; ++local) {
     const int rank = f.node_rank * f.ranks + local;
     const pid_t pid = fork();
-    if (pid < 0) throw std::runtime_error("nmc launch: fork failed");
+    if (pid < 0) {
+      for (pid_t p : pids) kill(p, SIGTERM);  // the ranks already started
+      throw std::runtime_error("nmc launch: fork failed");
+    }
     if (pid == 0) {
       setenv("WORLD_SIZE", std::to_string(world).c_str(), 1);
       setenv("RANK", std::to_string(rank).c_str(), 1);

@@ -64,8 +64,10 @@ void CheckDistConfig(const DistConfig& c, const std::string& source) {
                     std::to_string(c.rank) + " is outside [0, " + std::to_string(c.world_size) + ")");
   if (c.master_port < 1 || c.master_port > 65535)
     ThrowInputError(source, "master_port", std::to_string(c.master_port) + " is not a TCP port");
-  if (!(c.timeout_s > 0)) ThrowInputError(source, "timeout_s", "must be positive seconds");
-  if (!(c.silent_s >= 3)) ThrowInputError(source, "silent_s", "must be at least 3 seconds");
+  if (!(c.timeout_s > 0 && c.timeout_s <= 1e6))
+    ThrowInputError(source, "timeout_s", "must be in (0, 1e6] seconds");
+  if (!(c.silent_s >= 3 && c.silent_s <= 1e6))
+    ThrowInputError(source, "silent_s", "must be in [3, 1e6] seconds");
   if (c.master_addr.empty()) ThrowInputError(source, "master_addr", "is empty");
 }
 

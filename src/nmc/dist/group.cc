@@ -76,8 +76,10 @@ struct Group::Impl {
           }
         }
       } catch (const std::exception&) {
-        // The store's host (rank 0) does not answer: it alone is blamed.
+        // The store's host (rank 0) does not answer: it alone is blamed,
+        // unless it said it was through.
         for (int r = 1; r < cfg.world_size; ++r) moved[r] = now;
+        if (seen[0] == "done") moved[0] = now;
       }
       for (int r = 0; r < cfg.world_size; ++r)
         if (r != cfg.rank && now - moved[r] > silent) {
@@ -110,12 +112,17 @@ struct Group::Impl {
       read(&before);
       std::this_thread::sleep_for(kBeatWatch);
       read(&after);
+      store->setTimeout(Ms(static_cast<int64_t>(cfg.timeout_s * 1000)));
     } catch (const std::exception&) {
       return "rank 0 (the store's host, " + cfg.master_addr + ":" + std::to_string(cfg.master_port) + ")";
     }
-    std::string s;
-    for (int r = 0; r < cfg.world_size; ++r)
-      if (r != cfg.rank && before[r] == after[r]) s += (s.empty() ? "rank " : ", rank ") + std::to_string(r);
+    std::string s, finished;
+    for (int r = 0; r < cfg.world_size; ++r) {
+      if (r == cfg.rank || before[r] != after[r]) continue;
+      std::string& to = after[r] == "done" ? finished : s;
+      to += (to.empty() ? "rank " : ", rank ") + std::to_string(r);
+    }
+    if (!finished.empty()) s += (s.empty() ? "" : "; ") + finished + " had finished";
     return s.empty() ? "no rank (every heartbeat moves: a collective mismatch or a slow rank)" : s;
   }
 
@@ -144,6 +151,9 @@ Group::Group(const DistConfig& c) : impl_(std::make_unique<Impl>()) {
     g.store = g.Connect(c.rank == 0);
     g.beat_store = g.Connect(false);
     g.beat_store->set(BeatKey(c.rank), Bytes("0"));
+    // The heartbeat's reads must not wait out the collective timeout when
+    // rank 0 freezes: a few beats at most.
+    g.beat_store->setTimeout(3 * kBeatEvery);
     auto opts = c10d::ProcessGroupGloo::Options::create(Ms(static_cast<int64_t>(c.timeout_s * 1000)));
     if (!c.ifname.empty())
       opts->devices.push_back(c10d::ProcessGroupGloo::createDeviceForInterface(c.ifname));
@@ -160,7 +170,17 @@ Group::Group(const DistConfig& c) : impl_(std::make_unique<Impl>()) {
                     " s: " + std::string(e.what()).substr(0, 300));
   }
   g.beat = std::thread([&g] { g.Beat(); });
-  Barrier();
+  try {
+    Barrier();
+  } catch (...) {
+    {
+      std::lock_guard<std::mutex> lock(g.mu);
+      g.stop = true;
+    }
+    g.cv.notify_all();
+    g.beat.join();
+    throw;
+  }
 }
 
 Group::~Group() {
@@ -243,6 +263,7 @@ torch::Tensor Group::AllGatherRows(const torch::Tensor& mine) {
   for (double r : rows) most = std::max<int64_t>(most, static_cast<int64_t>(r));
   std::vector<int64_t> shape = mine.sizes().vec();
   shape[0] = most;
+  if (most == 0) return torch::zeros(shape, mine.options());  // nothing anywhere
   torch::Tensor padded = torch::zeros(shape, mine.options());
   if (mine.size(0) > 0) padded.slice(0, 0, mine.size(0)).copy_(mine);
   std::vector<torch::Tensor> outs;

@@ -415,7 +415,9 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   bar.Add(epoch);
   while (epoch < cfg.epochs) {
     module->train();
-    torch::manual_seed(DeriveSeed(cfg.seed, 0xBC0u + static_cast<uint64_t>(epoch)));
+    // (In a group each rank draws its own dropout masks.)
+    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group ? group->rank() : 0),
+                                  0xBC0u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     BcScores tr;
     for (const auto& [task, batch] : MakeBatches(train_seqs, cfg.batch, &rng)) {

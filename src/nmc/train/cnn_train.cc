@@ -102,6 +102,9 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
                     const std::string& ckpt, bool resume, bool progress, dist::Group* group) {
   const bool main = !group || group->main();
   progress = progress && main;
+  if (group && cfg_in.batch < group->size())
+    ThrowInputError("--set batch", "batch", std::to_string(cfg_in.batch) + " frames cannot be split over " +
+                                                std::to_string(group->size()) + " ranks");
   CnnTrainConfig cfg = cfg_in;
   cfg.cnn.image_size = data.config.agent.image_size;
   torch::set_num_threads(cfg.threads);

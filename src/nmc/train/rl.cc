@@ -1056,9 +1056,11 @@ class Trainer {
       std::vector<double> all;
       for (const std::vector<double>& r : group_->AllGather(episode_rewards)) all.insert(all.end(), r.begin(), r.end());
       episode_rewards = all;
-      const std::vector<double> sums = group_->SumDoubles({reward_sum, static_cast<double>(correct)});
+      const std::vector<double> sums = group_->SumDoubles({reward_sum, static_cast<double>(correct), pl_v, cl_v});
       reward_sum = sums[0];
       correct = static_cast<int>(sums[1]);
+      pl_v = sums[2];  // each rank's share of the group's mean
+      cl_v = sums[3];
     }
     const int n_all = static_cast<int>(episode_rewards.size());
     for (double total : episode_rewards) {
