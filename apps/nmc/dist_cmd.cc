@@ -9,6 +9,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <thread>
 #include <vector>
 
@@ -42,6 +43,16 @@ dist::DistConfig ResolveDist(const DistFlags& f) {
 std::unique_ptr<dist::Group> JoinGroup(const dist::DistConfig& c) {
   if (!c.grouped()) return nullptr;
   return std::make_unique<dist::Group>(c);
+}
+
+std::vector<OutputLock> ClaimOutputsOnRankZero(const dist::DistConfig& c, const std::vector<FileFlag>& inputs,
+                                               const std::vector<FileFlag>& outputs) {
+  return c.rank == 0 ? ClaimOutputs(inputs, outputs) : std::vector<OutputLock>{};
+}
+
+bool KeepFinishedReportOnRanks(const dist::DistConfig& c, const std::string& checkpoint, bool finished) {
+  return c.rank == 0 ? KeepFinishedReport(checkpoint, finished)
+                     : finished && std::filesystem::exists(checkpoint + ".json");
 }
 
 namespace {

@@ -7,7 +7,9 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "apps/nmc/common.h"
 #include "nmc/dist/config.h"
 #include "nmc/dist/group.h"
 
@@ -28,6 +30,14 @@ dist::DistConfig ResolveDist(const DistFlags& f);
 // Joins the group when it has more than one rank; nullptr for a single
 // process (every command then runs exactly as without a group).
 std::unique_ptr<dist::Group> JoinGroup(const dist::DistConfig& c);
+
+// In a group rank 0 owns the outputs (it alone writes them): ClaimOutputs
+// on rank 0, nothing on the others.
+std::vector<OutputLock> ClaimOutputsOnRankZero(const dist::DistConfig& c, const std::vector<FileFlag>& inputs,
+                                               const std::vector<FileFlag>& outputs);
+// KeepFinishedReport on rank 0; the other ranks give the same answer
+// without saying it, so every rank keeps a finished run's report together.
+bool KeepFinishedReportOnRanks(const dist::DistConfig& c, const std::string& checkpoint, bool finished);
 
 }  // namespace nmc::app
 

@@ -150,10 +150,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->callback([=] {
       const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
-      // In a group rank 0 owns the outputs (it alone writes them).
       const dist::DistConfig dc = ResolveDist(*df);
-      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}})
-                                      : std::vector<OutputLock>{};
+      const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
       train::BcConfig defaults;
       defaults.policy = nn::PolicyPreset(*preset);
       // Per model, from the small-preset ablation (docs/training.md, "Model
@@ -174,10 +172,7 @@ void RegisterPolicyCommands(CLI::App* app) {
         train::CheckFinishedRun(path + ".last", "train_config", cj,
                                 {"epochs", "threads", "checkpoint_every", "policy"},
                                 HexChecksum(ReadFile(*data + "/dataset.json")));
-      // Every rank keeps a finished run's report when rank 0 does.
-      if (dc.rank == 0 ? KeepFinishedReport(path, finished)
-                       : finished && std::filesystem::exists(path + ".json"))
-        return;
+      if (KeepFinishedReportOnRanks(dc, path, finished)) return;
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());
@@ -237,8 +232,7 @@ void RegisterPolicyCommands(CLI::App* app) {
                                          {"--init", in->init},
                                          {"--subpolicies", in->subpolicies},
                                          {"--vqa", in->vqa}};
-      // In a group rank 0 owns the outputs (it alone writes them).
-      const auto locks = dc.rank == 0 ? ClaimOutputs(ins, {{"--out", path}}) : std::vector<OutputLock>{};
+      const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", path}});
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(path).parent_path().string());

@@ -94,10 +94,8 @@ void RegisterTrainCommands(CLI::App* app) {
     auto df = std::make_shared<DistFlags>();
     AddDistFlags(cmd, df.get());
     cmd->callback([=] {
-      // In a group rank 0 owns the outputs (it alone writes them).
       const dist::DistConfig dc = ResolveDist(*df);
-      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}}, {{"--out", *out}})
-                                      : std::vector<OutputLock>{};
+      const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
       // Settings are checked before the (slow) dataset load.
       Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
       const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
@@ -107,9 +105,7 @@ void RegisterTrainCommands(CLI::App* app) {
       if (finished)  // a re-run under other settings or data is refused, not kept
         train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
                                 d.checksum);
-      // Every rank keeps a finished run's report when rank 0 does.
-      if (dc.rank == 0 ? KeepFinishedReport(*out, finished) : finished && std::filesystem::exists(*out + ".json"))
-        return;
+      if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
       const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
@@ -163,10 +159,8 @@ void RegisterTrainCommands(CLI::App* app) {
     auto df = std::make_shared<DistFlags>();
     AddDistFlags(cmd, df.get());
     cmd->callback([=] {
-      // In a group rank 0 owns the outputs (it alone writes them).
       const dist::DistConfig dc = ResolveDist(*df);
-      const auto locks = dc.rank == 0 ? ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}})
-                                      : std::vector<OutputLock>{};
+      const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}});
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -175,8 +169,7 @@ void RegisterTrainCommands(CLI::App* app) {
       if (finished)  // a re-run under other settings or data is refused, not kept
         train::CheckFinishedRun(*out + ".last", "train_config", cj,
                                 {"epochs", "threads", "checkpoint_every"}, d.checksum);
-      if (dc.rank == 0 ? KeepFinishedReport(*out, finished) : finished && std::filesystem::exists(*out + ".json"))
-        return;
+      if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
       const train::VqaReport r =

@@ -30,4 +30,14 @@ std::vector<task::Trace> RunEpisodesSharded(Group& g, const agent::LoadedAgent& 
   return all;
 }
 
+torch::Tensor FeaturesOver(Group* group, agent::FeatureExtractor* fx,
+                           const std::vector<agent::PoseQuery>& queries) {
+  auto encode = [fx](const std::vector<agent::PoseQuery>& q) {
+    return q.empty() ? torch::zeros({0, fx->feature_dim()}) : fx->Features(q);
+  };
+  if (!group) return encode(queries);
+  const auto [b, e] = ShardRange(static_cast<int64_t>(queries.size()), group->rank(), group->size());
+  return group->AllGatherRows(encode(std::vector<agent::PoseQuery>(queries.begin() + b, queries.begin() + e)));
+}
+
 }  // namespace nmc::dist

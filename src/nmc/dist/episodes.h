@@ -20,6 +20,12 @@ std::vector<task::Trace> RunEpisodesSharded(Group& group, const agent::LoadedAge
                                             const agent::ExecutorConfig& config,
                                             bool progress = false);
 
+// The features of `queries` in order ([n, F]): in a group each rank
+// encodes its share and every rank gets all of them; without one
+// (group == nullptr), features->Features(queries).
+torch::Tensor FeaturesOver(Group* group, agent::FeatureExtractor* features,
+                           const std::vector<agent::PoseQuery>& queries);
+
 }  // namespace nmc::dist
 
 #endif  // NMC_DIST_EPISODES_H_

@@ -225,6 +225,27 @@ void Group::BroadcastModule(torch::nn::Module& m) {
   Broadcast(ts);
 }
 
+void Group::AverageBuffers(torch::nn::Module& m) {
+  torch::NoGradGuard no_grad;
+  std::vector<torch::Tensor> bufs;
+  for (const torch::Tensor& b : m.buffers())
+    if (b.is_floating_point()) bufs.push_back(b);
+  if (bufs.empty()) return;
+  std::vector<torch::Tensor> flat;
+  for (const torch::Tensor& b : bufs) flat.push_back(b.reshape({-1}));
+  torch::Tensor one = torch::cat(flat);
+  AllReduceSum(one);
+  one.div_(size());
+  int64_t at = 0;
+  for (torch::Tensor& b : bufs) {
+    const int64_t n = b.numel();
+    b.copy_(one.slice(0, at, at + n).view(b.sizes()));
+    at += n;
+  }
+}
+
+uint64_t RankSeed(uint64_t seed, const Group* group) { return RankSeed(seed, group ? group->rank() : 0); }
+
 void Group::AllReduceSum(torch::Tensor t) {
   std::vector<torch::Tensor> one = {t};
   impl_->Wait(impl_->pg->allreduce(one), "all-reduce");

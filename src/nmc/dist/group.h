@@ -23,6 +23,10 @@ class DistError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+class Group;
+// This rank's seed for `seed` (RankSeed; the seed itself without a group).
+uint64_t RankSeed(uint64_t seed, const Group* group);
+
 class Group {
  public:
   // Joins the group (every rank of c.world_size must join within the
@@ -40,6 +44,9 @@ class Group {
   void Broadcast(std::vector<torch::Tensor> tensors, int root = 0);
   // Parameters and buffers of `m` from rank 0.
   void BroadcastModule(torch::nn::Module& m);
+  // The floating buffers of `m` (BatchNorm's running statistics): their
+  // mean over ranks, in one all-reduce.
+  void AverageBuffers(torch::nn::Module& m);
   // In place: the sum over ranks.
   void AllReduceSum(torch::Tensor t);
   // Element-wise sums over ranks (in double precision).

@@ -1,6 +1,7 @@
 #include "nmc/train/bc.h"
 
 #include "nmc/dist/config.h"
+#include "nmc/dist/episodes.h"
 #include "nmc/train/run_record.h"
 
 #include <algorithm>
@@ -73,15 +74,7 @@ PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,
     for (const sim::Pose& p : r.path.poses) queries.push_back({w, p});
     texts.push_back(r.question.text);
   }
-  if (group) {
-    const auto [b, e] = dist::ShardRange(static_cast<int64_t>(queries.size()), group->rank(), group->size());
-    const std::vector<agent::PoseQuery> mine(queries.begin() + b, queries.begin() + e);
-    pf.features = group->AllGatherRows(mine.empty() ? torch::zeros({0, features->feature_dim()})
-                                                    : features->Features(mine));
-  } else {
-    pf.features = queries.empty() ? torch::zeros({0, features->feature_dim()})
-                                  : features->Features(queries);
-  }
+  pf.features = dist::FeaturesOver(group, features, queries);
   agent::EncodeQuestions(data.vocab, texts, &pf.tokens, &pf.lengths);
   return pf;
 }
@@ -416,7 +409,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   while (epoch < cfg.epochs) {
     module->train();
     // (In a group each rank draws its own dropout masks.)
-    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group ? group->rank() : 0),
+    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group),
                                   0xBC0u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     BcScores tr;

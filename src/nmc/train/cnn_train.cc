@@ -149,7 +149,7 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
     const FrameBatch b = train.Batch(cfg.seed, step, cfg.batch, static_cast<int>(b0), static_cast<int>(b1));
     // Per step, so that a resumed run draws the EQA decoder's Dropout2d
     // masks as an uninterrupted one does (each rank its own masks).
-    torch::manual_seed(DeriveSeed(dist::RankSeed(static_cast<uint64_t>(cfg.seed), group ? group->rank() : 0),
+    torch::manual_seed(DeriveSeed(dist::RankSeed(static_cast<uint64_t>(cfg.seed), group),
                                   0xC7Bu + static_cast<uint64_t>(step)));
     opt.zero_grad();
     torch::Tensor loss = Loss(cnn->Forward(b.rgb), b, cfg);
@@ -165,14 +165,7 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
       loss_v = group->Sum(loss.item<double>());
     }
     opt.step();
-    if (group) {  // BatchNorm's running statistics: the ranks' mean
-      torch::NoGradGuard no_grad;
-      for (torch::Tensor& buf : cnn->buffers())
-        if (buf.is_floating_point()) {
-          group->AllReduceSum(buf);
-          buf.div_(group->size());
-        }
-    }
+    if (group) group->AverageBuffers(*cnn);  // BatchNorm's running statistics: the ranks' mean
     running = step == 0 ? loss_v : 0.98 * running + 0.02 * loss_v;
     ++step;
     bar.Add();

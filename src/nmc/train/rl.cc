@@ -376,7 +376,7 @@ class Trainer {
           const RlInputs& in, dist::Group* group)
       : data_(data), model_(model), cfg_(cfg), worlds_(data.houses, data.config.agent, cnn->config().image_size),
         fx_(cnn, cfg.threads), group_(group),
-        seed_(dist::RankSeed(cfg.seed, group ? group->rank() : 0)) {
+        seed_(dist::RankSeed(cfg.seed, group)) {
     torch::set_num_threads(cfg.threads);
     torch::manual_seed(cfg.seed);
     state_.curriculum = task::Curriculum(cfg.curriculum);

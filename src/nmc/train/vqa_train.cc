@@ -1,6 +1,7 @@
 #include "nmc/train/vqa_train.h"
 
 #include "nmc/dist/config.h"
+#include "nmc/dist/episodes.h"
 #include "nmc/train/run_record.h"
 
 #include <algorithm>
@@ -53,16 +54,8 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
     texts.push_back(r->question.text);
     ex.types.push_back(r->question.type);
   }
-  if (n && group) {
-    const auto [b, e] = dist::ShardRange(static_cast<int64_t>(queries.size()), group->rank(), group->size());
-    const std::vector<agent::PoseQuery> mine(queries.begin() + b, queries.begin() + e);
-    ex.features = group->AllGatherRows(mine.empty() ? torch::zeros({0, features->feature_dim()})
-                                                    : features->Features(mine))
-                      .view({n, frames, -1});
-  } else {
-    ex.features = n ? features->Features(queries).view({n, frames, -1})
-                    : torch::zeros({0, frames, features->feature_dim()});
-  }
+  ex.features = n ? dist::FeaturesOver(group, features, queries).view({n, frames, -1})
+                  : torch::zeros({0, frames, features->feature_dim()});
   agent::EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
   ex.answers = torch::zeros({n}, torch::kLong);
   for (int i = 0; i < n; ++i) ex.answers[i] = data.answers.Id(recs[i]->question.answer);
@@ -168,7 +161,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     // Dropout draws from LibTorch's global generator: seeding it per epoch
     // makes a resumed run repeat an uninterrupted one exactly.
     // (In a group each rank draws its own masks.)
-    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group ? group->rank() : 0),
+    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group),
                                   0xD50u + static_cast<uint64_t>(epoch)));
     Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
     std::vector<int64_t> order(n);
