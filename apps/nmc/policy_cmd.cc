@@ -25,6 +25,7 @@
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/train/bc.h"
+#include "nmc/train/dagger.h"
 #include "nmc/train/rl.h"
 #include "nmc/train/run_record.h"
 
@@ -248,6 +249,42 @@ void RegisterPolicyCommands(CLI::App* app) {
       SaveJsonFile(path + ".json", report);
       std::printf("%s\nwrote %s, %s.json, %s.history.json\n", report.dump(2).c_str(), path.c_str(),
                   path.c_str(), path.c_str());
+    });
+  }
+  {
+    auto* cmd = trn->add_subcommand(
+        "dagger", "DAgger for the sub-policies: roll out, relabel every visited state with the "
+                  "expert, aggregate, retrain (beyond the paper)");
+    auto data = std::make_shared<std::string>();
+    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+    auto model = std::make_shared<std::string>("subpolicies");
+    auto init = std::make_shared<std::string>();
+    auto out = std::make_shared<std::string>();
+    auto sets = std::make_shared<std::vector<std::string>>();
+    auto fresh = std::make_shared<bool>(false);
+    cmd->add_option("--data", *data, "dataset directory")->required();
+    cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+    cmd->add_option("--model", *model, "subpolicies (the master and PACMAN: not yet)")->capture_default_str();
+    cmd->add_option("--init", *init, "the behaviour-cloned sub-policies to start from")->required();
+    cmd->add_option("--out", *out, "checkpoint path")->required();
+    cmd->add_option("--set", *sets, "override a setting, e.g. --set iterations=4 beta=0.5 bc.lr=1e-3 "
+                    "(nmc settings show DaggerConfig)")->take_all();
+    cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+    cmd->callback([=] {
+      if (agent::PolicyKindNames().Parse(*model, "--model", "model") != train::BcModel::kSubPolicies)
+        ThrowInputError("--model", *model, "DAgger is built for the sub-policies only so far");
+      Json cj = train::DaggerConfigToJson(train::DaggerConfig());
+      ApplySetOverrides(&cj, *sets);
+      const train::DaggerConfig cfg = train::DaggerConfigFromJson(JsonReader(cj, "--set flags"));
+      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--init", *init}}, {{"--out", *out}});
+      const eqa::Dataset d = eqa::LoadDataset(*data);
+      MakeDirs(std::filesystem::path(*out).parent_path().string());
+      const train::DaggerReport r =
+          train::TrainDagger(d, agent::LoadCnn(*cnn), cfg, *init, *out, !*fresh, true, *cnn);
+      if (KeepFinishedReport(*out, !r.trained)) return;
+      const Json report = r.ToJson();
+      SaveJsonFile(*out + ".json", report);
+      std::printf("%s\nwrote %s, %s.json\n", report.dump(2).c_str(), out->c_str(), out->c_str());
     });
   }
   {

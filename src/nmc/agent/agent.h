@@ -64,6 +64,12 @@ struct ExecutorConfig {
   int top_answers = 5;           // answers (with probabilities) kept in a trace
   task::RewardConfig rewards;    // the task layer's rewards recorded in traces
   uint64_t seed = 1;             // random agent and sampling
+  // DAgger's mixture (train/dagger.h): in a sub-policy episode, each action
+  // NMC's sub-policy chooses is replaced, with this probability (drawn from
+  // the episode's stream), by the expert's (task::IdealAction on the
+  // episode's target). Not a setting (set by train dagger only): the
+  // decision hook then sees the action taken, not one the policy drew.
+  double expert_mix = 0;
 };
 const FieldTable<ExecutorConfig>& ExecutorConfigFields();
 Json ExecutorConfigToJson(const ExecutorConfig& c);

@@ -246,13 +246,25 @@ class NmcAgent : public Agent {
                                                  arg_t, before.unsqueeze(0));
     });
     const nn::RecurrentOutput& out = st.out;
-    const std::vector<int> choices = r.Choose(
+    std::vector<int> choices = r.Choose(
         s, out.logits.select(1, 0),
         [&](int k) { return r.subgoal_episode(s[k]) ? cfg_.sample : cfg_.sample_subpolicies; },
         [&](int k) { return eps_[s[k]].sub_steps >= cfg_.subgoal_max_actions; });
+    if (cfg_.expert_mix > 0) MixExpert(r, s, &choices);
     r.Emit(DecisionBatch::Model::kSubPolicy, task, s, st.features, prev, arg_t, st.before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
     for (size_t k = 0; k < s.size(); ++k) SubpolicyAct(r, s[k], choices[k]);
+  }
+
+  // DAgger's mixture (ExecutorConfig::expert_mix): in a sub-policy episode
+  // each chosen action is the expert's instead with probability beta.
+  void MixExpert(Rollout& r, const std::vector<int>& s, std::vector<int>* choices) {
+    for (size_t k = 0; k < s.size(); ++k) {
+      const int i = s[k];
+      if ((*choices)[k] < 0 || !r.subgoal_episode(i) || !r.spec(i).target) continue;
+      if (r.rng(i).Bernoulli(cfg_.expert_mix))
+        (*choices)[k] = task::IdealAction(*r.spec(i).target, r.pose(i));
+    }
   }
 
   PolicyBundle p_;

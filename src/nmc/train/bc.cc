@@ -341,6 +341,45 @@ BcReport EvaluateBc(BcModel model, torch::nn::Module& module, const PathFeatures
   return rep;
 }
 
+BcScores BcEpoch(BcModel model, torch::nn::Module& module, torch::optim::Optimizer* opt,
+                 const PathFeatures& pf, const std::vector<agent::DecisionSequence>& seqs,
+                 const BcConfig& cfg, int epoch, dist::Group* group, int64_t* updates) {
+  module.train();
+  // (In a group each rank draws its own dropout masks.)
+  torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group),
+                                0xBC0u + static_cast<uint64_t>(epoch)));
+  Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
+  BcScores tr;
+  for (const auto& [task, batch] : MakeBatches(seqs, cfg.batch, &rng)) {
+    ClearGradients(module);
+    // In a group each rank takes its share of the batch; the gradient is
+    // the sum over ranks of their losses over the batch's decisions.
+    std::vector<int> pick = batch;
+    if (group) {
+      const auto [b, e] = dist::ShardRange(static_cast<int64_t>(batch.size()), group->rank(), group->size());
+      pick.assign(batch.begin() + b, batch.begin() + e);
+    }
+    const LossSum l = pick.empty() ? LossSum{torch::zeros({}), 0, 0}
+                                   : BatchLoss(model, module, pf, MakeBatch(pf, seqs, pick), task);
+    const double total = group ? group->Sum(static_cast<double>(l.decisions)) : l.decisions;
+    if (total == 0) continue;
+    if (l.decisions > 0) (l.loss / total).backward();
+    if (group) group->AllReduceGradients(module.parameters());
+    if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(module.parameters(), cfg.grad_clip);
+    opt->step();
+    Accumulate(l, &tr);
+    if (updates) ++*updates;
+  }
+  if (group) {
+    const std::vector<double> s = group->SumDoubles({tr.loss, tr.accuracy, static_cast<double>(tr.decisions)});
+    tr.loss = s[0];
+    tr.accuracy = s[1];
+    tr.decisions = static_cast<int64_t>(s[2]);
+  }
+  Finish(&tr);
+  return tr;
+}
+
 BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
                  const BcConfig& cfg_in, const std::string& ckpt, bool resume, bool progress,
                  const std::string& cnn_path, dist::Group* group) {
@@ -407,40 +446,8 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   ProgressBar bar(std::string("bc ") + kind + " epochs", cfg.epochs, progress);
   bar.Add(epoch);
   while (epoch < cfg.epochs) {
-    module->train();
-    // (In a group each rank draws its own dropout masks.)
-    torch::manual_seed(DeriveSeed(dist::RankSeed(cfg.seed, group),
-                                  0xBC0u + static_cast<uint64_t>(epoch)));
-    Rng rng(DeriveSeed(cfg.seed, static_cast<uint64_t>(epoch)));
-    BcScores tr;
-    for (const auto& [task, batch] : MakeBatches(train_seqs, cfg.batch, &rng)) {
-      ClearGradients(*module);
-      // In a group each rank takes its share of the batch; the gradient is
-      // the sum over ranks of their losses over the batch's decisions.
-      std::vector<int> pick = batch;
-      if (group) {
-        const auto [b, e] = dist::ShardRange(static_cast<int64_t>(batch.size()), group->rank(), group->size());
-        pick.assign(batch.begin() + b, batch.begin() + e);
-      }
-      const LossSum l = pick.empty() ? LossSum{torch::zeros({}), 0, 0}
-                                     : BatchLoss(model, *module, train, MakeBatch(train, train_seqs, pick), task);
-      const double total = group ? group->Sum(static_cast<double>(l.decisions)) : l.decisions;
-      if (total == 0) continue;
-      if (l.decisions > 0) (l.loss / total).backward();
-      if (group) group->AllReduceGradients(module->parameters());
-      if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(module->parameters(), cfg.grad_clip);
-      opt->step();
-      Accumulate(l, &tr);
-      ++updates;
-    }
-    if (group) {
-      const std::vector<double> s = group->SumDoubles({tr.loss, tr.accuracy, static_cast<double>(tr.decisions)});
-      tr.loss = s[0];
-      tr.accuracy = s[1];
-      tr.decisions = static_cast<int64_t>(s[2]);
-    }
+    const BcScores tr = BcEpoch(model, *module, opt.get(), train, train_seqs, cfg, epoch, group, &updates);
     decisions += tr.decisions;
-    Finish(&tr);
     ++epoch;
     const BcReport v = EvaluateBc(model, *module, val, val_seqs);
     Json h = {{"epoch", epoch}, {"train_loss", tr.loss}, {"train_accuracy", tr.accuracy},

@@ -98,6 +98,16 @@ std::vector<agent::DecisionSequence> BcSequences(BcModel model, const PathFeatur
                                                  int mid_step_points = 0, uint64_t seed = 1,
                                                  bool branch = false);
 
+// One epoch of `module` (a `model`) on `seqs` of `pf`: batches of
+// cfg.batch sequences (one task each for sub-policies) shuffled from
+// (cfg.seed, epoch), one optimizer step each. In a group each rank takes
+// its share of every batch. Returns the epoch's mean loss and accuracy;
+// counts the steps in *updates when given.
+BcScores BcEpoch(BcModel model, torch::nn::Module& module, torch::optim::Optimizer* opt,
+                 const PathFeatures& pf, const std::vector<agent::DecisionSequence>& seqs,
+                 const BcConfig& cfg, int epoch, dist::Group* group = nullptr,
+                 int64_t* updates = nullptr);
+
 // Trains `model` on the train split, keeps the epoch with the lowest val
 // loss in `checkpoint_path` (kind = BcModelName) and resumable state in
 // `<checkpoint_path>.last` every checkpoint_every epochs. The run records

@@ -12,6 +12,7 @@
 #include "nmc/task/subgoal_task.h"
 #include "nmc/train/bc.h"
 #include "nmc/train/cnn_train.h"
+#include "nmc/train/dagger.h"
 #include "nmc/train/rl.h"
 #include "nmc/train/vqa_train.h"
 
@@ -41,6 +42,7 @@ const std::vector<SettingsTable>& AllSettingsTables() {
       Table(nn::PolicyConfigFields(), "nmc train bc --set policy.KEY=V"),
       Table(BcConfigFields(), "nmc train bc --set KEY=V"),
       Table(RlConfigFields(), "nmc train rl --set KEY=V"),
+      Table(DaggerConfigFields(), "nmc train dagger --set KEY=V"),
       Table(task::RewardConfigFields(), "nmc train rl --set rewards.KEY=V"),
       Table(task::CurriculumConfigFields(), "nmc train rl --set curriculum.KEY=V"),
       Table(agent::ExecutorConfigFields(), "nmc eval eqa|subpolicies --set KEY=V"),

@@ -21,7 +21,9 @@ const char* kOld = "src/nmc/train/testdata/settings_daa4d49";
 
 TEST(SettingsTablesTest, OldSettingsFilesLoadAndWriteBackTheSameJson) {
   int checked = 0;
+  const std::set<std::string> newer = {"DaggerConfig"};  // tables added after daa4d49
   for (const SettingsTable& t : AllSettingsTables()) {
+    if (newer.count(t.name)) continue;
     const std::string path = std::string(kOld) + "/" + t.name + ".json";
     ASSERT_TRUE(std::filesystem::exists(path)) << "no old settings file for " << t.name;
     Json old = LoadJsonFile(path);
