@@ -156,11 +156,19 @@ void RegisterTrainCommands(CLI::App* app) {
     cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
     cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
+    auto traces = std::make_shared<std::vector<std::string>>();
+    cmd->add_option("--agent-traces", *traces,
+                    "trace files of agents' own episodes on train/val questions (eval eqa --split "
+                    "train|val): their last frames join the training and validation examples "
+                    "(agent-view VQA, beyond the paper)")
+        ->take_all();
     auto df = std::make_shared<DistFlags>();
     AddDistFlags(cmd, df.get());
     cmd->callback([=] {
       const dist::DistConfig dc = ResolveDist(*df);
-      const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", *out}});
+      std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
+      for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
+      const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -173,11 +181,13 @@ void RegisterTrainCommands(CLI::App* app) {
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
       const train::VqaReport r =
-          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get());
+          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces);
       if (dc.rank != 0) return;
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       PrintReport("val", r);
-      SaveJsonFile(*out + ".json", {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}});
+      Json rep = {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}};
+      if (!traces->empty()) rep["agent_traces"] = *traces;
+      SaveJsonFile(*out + ".json", rep);
       std::printf("trained in %.0f s; wrote %s and %s.json\n", secs, out->c_str(), out->c_str());
     });
   }

@@ -41,6 +41,7 @@
 #include "nmc/env/worlds.h"
 #include "nmc/train/frames.h"
 #include "nmc/train/vqa_train.h"
+#include "nmc/task/trace.h"
 
 namespace nmc::train {
 namespace {
@@ -330,6 +331,67 @@ TEST_F(TrainTest, TrainVqaKeepsTheBestEpochWithVocabulary) {
   cm.config = nn::CnnConfigToJson(cnn->config());
   nn::SaveCheckpoint(dir + "/cnn.ckpt", *cnn, cm);
   ExpectInputError([&] { LoadVqa(dir + "/cnn.ckpt"); }, {"cnn.ckpt", "holds a 'cnn' model, expected 'vqa'"});
+}
+
+// Agent-view VQA examples come from the traces of train (or val) questions
+// only, with the frames the agent answered from and the true answer; a
+// trace file with a test question is refused before any training.
+TEST_F(TrainTest, AgentViewVqaExamplesUseOnlyTheirSplitAndRefuseTestTraces) {
+  const std::string dir = FreshDir("vqa_agent_view");
+  nn::MultitaskCnn cnn = SmallEvalCnn();
+  const env::Worlds worlds(d().houses, d().config.agent, cnn->config().image_size);
+  agent::FeatureExtractor fx(cnn, 1);
+  std::vector<task::Trace> traces;
+  std::map<eqa::Split, int> per_split;
+  for (const eqa::QuestionRecord& r : d().questions) {
+    task::Trace t;
+    t.question_id = r.question.id;
+    t.house = r.question.house;
+    // Two frames only (fewer than five: the first is repeated), from the
+    // start of the expert path, not its end: not the expert's view.
+    t.poses = {r.path.poses[0]};
+    t.answer_poses = {r.path.poses[0], r.path.poses[std::min<int>(1, r.path.size() - 1)]};
+    traces.push_back(t);
+    ++per_split[d().SplitOf(r.question)];
+  }
+  ASSERT_GT(per_split[eqa::Split::kTrain], 0);
+  ASSERT_GT(per_split[eqa::Split::kTest], 0);
+  const VqaExamples ex = AgentViewExamples(d(), traces, eqa::Split::kTrain, 5, &fx, worlds, "t.json");
+  ASSERT_EQ(ex.size(), per_split[eqa::Split::kTrain]);
+  int k = 0;
+  for (const eqa::QuestionRecord& r : d().questions) {
+    if (d().SplitOf(r.question) != eqa::Split::kTrain) continue;
+    EXPECT_EQ(ex.answers[k].item<int64_t>(), d().answers.Id(r.question.answer));
+    const sim::Pose& first = r.path.poses[0];
+    const torch::Tensor f0 = fx.Features({{&worlds.Of(r.question.house), first}});
+    for (int j = 0; j < 4; ++j) EXPECT_TRUE(torch::allclose(ex.features[k][j], f0[0])) << k << " " << j;
+    ++k;
+  }
+  // Concatenated with the expert examples: every row kept, tokens padded.
+  const VqaExamples expert = MakeVqaExamples(d(), eqa::Split::kTrain, 5, &fx, worlds);
+  const VqaExamples both = ConcatExamples(expert, ex);
+  EXPECT_EQ(both.size(), expert.size() + ex.size());
+  EXPECT_TRUE(both.answers.slice(0, expert.size()).equal(ex.answers));
+  // A question the dataset lacks is named.
+  std::vector<task::Trace> bad = {traces[0]};
+  bad[0].question_id = 99999;
+  ExpectInputError([&] { AgentViewExamples(d(), bad, eqa::Split::kTrain, 5, &fx, worlds, "t.json"); },
+                   {"t.json", "question_id"});
+  // TrainVqa refuses traces of test questions, naming the file.
+  task::SaveTraces(dir + "/all.json", traces, d().checksum);
+  VqaTrainConfig c;
+  c.epochs = 1;
+  c.threads = TorchThreads();
+  ExpectInputError([&] { TrainVqa(d(), cnn, c, dir + "/vqa.ckpt", false, false, "", nullptr, {dir + "/all.json"}); },
+                   {"all.json", "test questions"});
+  EXPECT_FALSE(fs::exists(dir + "/vqa.ckpt"));
+  // Train and val traces only: both splits gain examples.
+  std::vector<task::Trace> ok;
+  for (size_t i = 0; i < traces.size(); ++i)
+    if (d().SplitOf(d().questions[i].question) != eqa::Split::kTest) ok.push_back(traces[i]);
+  task::SaveTraces(dir + "/ok.json", ok, d().checksum);
+  const VqaReport r = TrainVqa(d(), cnn, c, dir + "/vqa.ckpt", false, false, "", nullptr, {dir + "/ok.json"});
+  EXPECT_EQ(r.overall.count, 2 * per_split[eqa::Split::kVal]) << "val: expert and agent views";
 }
 
 // TrainVqa resumes from <ckpt>.last at its epoch and carries the history

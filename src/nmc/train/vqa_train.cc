@@ -6,8 +6,11 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
+#include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
 #include "nmc/nn/checkpoint.h"
@@ -62,6 +65,60 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
   return ex;
 }
 
+VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::Trace>& traces,
+                              eqa::Split split, int frames, agent::FeatureExtractor* features,
+                              const env::Worlds& worlds, const std::string& source) {
+  std::map<int, const eqa::QuestionRecord*> by_id;
+  for (const eqa::QuestionRecord& r : data.questions) by_id[r.question.id] = &r;
+  VqaExamples ex;
+  std::vector<agent::PoseQuery> queries;
+  std::vector<std::string> texts;
+  std::vector<int64_t> answers;
+  for (size_t i = 0; i < traces.size(); ++i) {
+    const task::Trace& t = traces[i];
+    const auto it = by_id.find(t.question_id);
+    const std::string at = "traces[" + std::to_string(i) + "]";
+    if (it == by_id.end() || it->second->question.house != t.house)
+      ThrowInputError(source, at + ".question_id",
+                      "question " + std::to_string(t.question_id) + " of house '" + t.house +
+                          "' is not in the dataset");
+    const eqa::QuestionRecord& r = *it->second;
+    if (data.SplitOf(r.question) != split) continue;
+    if (t.answer_poses.empty())
+      ThrowInputError(source, at + ".answer_poses", "is empty: write the traces with a VQA model (eval eqa)");
+    const env::HouseWorld* w = &worlds.Of(r.question.house);
+    const int len = static_cast<int>(t.answer_poses.size());
+    for (int k = 0; k < frames; ++k) queries.push_back({w, t.answer_poses[std::max(0, len - frames + k)]});
+    texts.push_back(r.question.text);
+    ex.types.push_back(r.question.type);
+    answers.push_back(data.answers.Id(r.question.answer));
+  }
+  const int64_t n = static_cast<int64_t>(answers.size());
+  ex.features = n ? features->Features(queries).view({n, frames, -1})
+                  : torch::zeros({0, frames, features->feature_dim()});
+  agent::EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
+  ex.answers = torch::tensor(answers, torch::kLong);
+  return ex;
+}
+
+VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b) {
+  if (b.size() == 0) return a;
+  if (a.size() == 0) return b;
+  VqaExamples ex;
+  ex.features = torch::cat({a.features, b.features});
+  // Pad the shorter token rows with <NULL> (id 0) to the longer width.
+  const int64_t t = std::max(a.tokens.size(1), b.tokens.size(1));
+  auto pad = [t](const torch::Tensor& x) {
+    return x.size(1) == t ? x : torch::cat({x, torch::zeros({x.size(0), t - x.size(1)}, x.options())}, 1);
+  };
+  ex.tokens = torch::cat({pad(a.tokens), pad(b.tokens)});
+  ex.lengths = torch::cat({a.lengths, b.lengths});
+  ex.answers = torch::cat({a.answers, b.answers});
+  ex.types = a.types;
+  ex.types.insert(ex.types.end(), b.types.begin(), b.types.end());
+  return ex;
+}
+
 Json VqaReport::ToJson() const {
   Json j = {{"accuracy", overall.accuracy}, {"mrr", overall.mrr}, {"count", overall.count}};
   for (const auto& [t, s] : per_type)
@@ -109,15 +166,35 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
 
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
-                   bool progress, const std::string& cnn_path, dist::Group* group) {
+                   bool progress, const std::string& cnn_path, dist::Group* group,
+                   const std::vector<std::string>& agent_traces) {
   const bool main = !group || group->main();
   progress = progress && main;
   torch::set_num_threads(cfg.threads);
   torch::manual_seed(cfg.seed);
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
   agent::FeatureExtractor fx(cnn, cfg.threads);
-  const VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
-  const VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
+  VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
+  VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
+  Json trace_records = Json::object();  // recorded by checksum beside the CNN
+  for (size_t i = 0; i < agent_traces.size(); ++i) {
+    const std::string& path = agent_traces[i];
+    std::string dataset;
+    const std::vector<task::Trace> traces = task::LoadTraces(path, &dataset);
+    if (!dataset.empty() && dataset != data.checksum)
+      ThrowInputError(path, "dataset", "the traces ran on dataset " + dataset + ", not this one (" +
+                                           data.checksum + ")");
+    // The answering model must not see the test houses.
+    if (AgentViewExamples(data, traces, eqa::Split::kTest, cfg.frames, &fx, worlds, path).size() > 0)
+      ThrowInputError(path, "traces", "holds episodes of test questions: give traces of the train "
+                                      "and val splits only (eval eqa --split train|val)");
+    train = ConcatExamples(train, AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path));
+    val = ConcatExamples(val, AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path));
+    trace_records["agent_traces_" + std::to_string(i)] = {
+        {"path", path}, {"kind", "nmc-traces"}, {"fnv1a64", HexChecksum(ReadFile(path))}};
+  }
+  if (progress && !agent_traces.empty())
+    std::fprintf(stderr, "vqa: %d train and %d val examples with the agents' views\n", train.size(), val.size());
   nn::VqaConfig mc;
   mc.question.vocab_size = data.vocab.size();
   mc.image_dim = cnn->feature_dim();
@@ -131,7 +208,8 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   int epoch = 0;
   double best_acc = -1;
   Json history = Json::array();
-  const Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
+  Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
+  for (auto it = trace_records.begin(); it != trace_records.end(); ++it) inputs["files"][it.key()] = it.value();
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, "vqa", model.ptr().get());
     CheckSameRun(last, c.state, "train_config", VqaTrainConfigToJson(cfg),

@@ -15,6 +15,7 @@
 #include "nmc/core/settings.h"
 #include "nmc/dist/group.h"
 #include "nmc/env/worlds.h"
+#include "nmc/task/trace.h"
 
 namespace nmc::train {
 
@@ -50,6 +51,19 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split,
                             const env::Worlds& worlds,
                             dist::Group* group = nullptr);
 
+// Agent-view examples (beyond the paper; docs/training.md, "Answering from
+// the agent's own view"): the frames the VQA model saw at the end of
+// agents' own episodes (Trace::answer_poses, the last `frames`, the first
+// repeated when there are fewer), labelled with the question's true
+// answer, for the traces whose question is in `split`. `source` names the
+// traces in errors (a trace of a question not in the dataset, one without
+// answer frames).
+VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::Trace>& traces,
+                              eqa::Split split, int frames, agent::FeatureExtractor* features,
+                              const env::Worlds& worlds, const std::string& source);
+// a's examples followed by b's (same frames and feature size).
+VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b);
+
 struct VqaScores {
   double accuracy = 0;
   double mrr = 0;  // mean reciprocal rank of the true answer
@@ -64,13 +78,17 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex);
 
 // Trains on train, keeps the epoch with the best val accuracy in the
 // checkpoint (kind "vqa"); resumes from a periodic checkpoint when `resume`.
+// `agent_traces` (trace files of `eval eqa` on the train and val splits)
+// add agent-view examples to train and to val (the kept epoch is then the
+// best over both); a trace of a test question is refused, naming its file.
 // The run records its inputs (the dataset; `cnn_path`, when given, by
 // checksum) and settings, and refuses to resume under others
 // (train/run_record.h).
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& config, const std::string& checkpoint_path,
                    bool resume, bool progress, const std::string& cnn_path = "",
-                   dist::Group* group = nullptr);
+                   dist::Group* group = nullptr,
+                   const std::vector<std::string>& agent_traces = {});
 
 }  // namespace nmc::train
 
