@@ -277,6 +277,13 @@ void RegisterPolicyCommands(CLI::App* app) {
       ApplySetOverrides(&cj, *sets);
       const train::DaggerConfig cfg = train::DaggerConfigFromJson(JsonReader(cj, "--set flags"));
       const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--init", *init}}, {{"--out", *out}});
+      // A finished run keeps its report (it would only resume to find it done).
+      const bool finished = !*fresh && std::filesystem::exists(*out) &&
+                            nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
+      if (finished)  // a re-run under other settings or data is refused, not kept
+        train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj),
+                                {"iterations"}, HexChecksum(ReadFile(*data + "/dataset.json")));
+      if (KeepFinishedReport(*out, finished)) return;
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(*out).parent_path().string());
       const train::DaggerReport r =

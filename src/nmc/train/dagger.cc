@@ -41,6 +41,11 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
 DaggerConfig DaggerConfigFromJson(const JsonReader& r) { return DaggerConfigFields().FromJson(r); }
 
+Json DaggerResumeKey(Json config) {
+  for (const char* k : {"threads", "checkpoint_every", "epochs", "policy"}) config["bc"].erase(k);
+  return config;
+}
+
 double DaggerBeta(const DaggerConfig& c, int iteration) {
   NMC_CHECK(iteration >= 0);
   return iteration == 0 ? 1.0 : c.beta * std::pow(c.beta_decay, iteration - 1);
@@ -217,10 +222,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   const std::string kind = agent::PolicyKindName(agent::PolicyKind::kSubPolicies);
   const std::string last = out + ".last";
   const Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}, {"init", init}});
-  // The settings a resume must share (threads may change; BC's epochs and
-  // checkpoint interval are not DAgger's).
-  Json same = DaggerConfigToJson(cfg);
-  for (const char* k : {"threads", "checkpoint_every", "epochs"}) same["bc"].erase(k);
+  const Json same = DaggerResumeKey(DaggerConfigToJson(cfg));
   DaggerReport rep;
   rep.config = DaggerConfigToJson(cfg);
   std::vector<LabelledPath> paths;  // every round's, in order

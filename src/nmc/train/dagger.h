@@ -41,6 +41,11 @@ const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
 DaggerConfig DaggerConfigFromJson(const JsonReader& r);
 
+// The settings of a DaggerConfig's JSON that a resumed run must share:
+// all but the threads, BC's epochs and checkpoint interval (not DAgger's)
+// and the policy sizes (the init checkpoint's).
+Json DaggerResumeKey(Json config);
+
 // The expert mix of round `iteration` (1-based; 0 is BC: 1).
 double DaggerBeta(const DaggerConfig& c, int iteration);
 

@@ -1,0 +1,98 @@
+#!/usr/bin/env bash
+# Beyond the paper (issue 22; docs/training.md, "Beyond the paper"), on top of
+# a finished study (scripts/pipeline.sh PRESET STUDY):
+#   scripts/beyond.sh STUDY [OUT]          (default OUT: STUDY/beyond)
+# 1. DAgger for the sub-policies from the study's BC sub-policies
+#    (nmc train dagger), their success on val (eval subpolicies);
+# 2. the agent-view VQA: the study's fine-tuned agents (NMC (BC+A3C), PACMAN
+#    (BC+REINFORCE)) answer every train and val question from its T-k
+#    spawns; the VQA model is trained again (the study's settings) on the
+#    expert's frames and the frames these episodes ended on;
+# 3. Table 1 on test: the study's rows (copied), NMC (BC+DAgger), and every
+#    row again with the agent-view VQA ("+ agent-view VQA"), with paired
+#    comparisons against the rows they extend.
+# NMC (BC+DAgger+A3C) (the study's RL chain and master RL on the DAgger
+# sub-policies) is not run here yet. Every step resumes; a finished step
+# returns at once. DAGGER_SETS and VQA_EPOCHS override the defaults.
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+study="${1:?usage: scripts/beyond.sh STUDY [OUT]}"
+out="${2:-$study/beyond}"
+nmc="${NMC:-./build/release/apps/nmc/nmc}"
+[ -x "$nmc" ] || { echo "beyond: build first (scripts/bootstrap.sh build)" >&2; exit 2; }
+for f in data/dataset.json cnn.ckpt vqa.ckpt master.ckpt subpolicies.ckpt pacman.ckpt \
+         rl/master.ckpt rl/sub_find-object_bc_s1.ckpt rl/pacman.ckpt eval/table1.json; do
+  [ -e "$study/$f" ] || { echo "beyond: $study/$f is missing: run scripts/pipeline.sh first" >&2; exit 2; }
+done
+mkdir -p "$out"
+step() { echo; echo "=== beyond: $* ==="; }
+t0=$(date +%s)
+data="$study/data"
+common=(--data "$data" --cnn "$study/cnn.ckpt")
+sub_rl="$study/rl/sub_find-object_bc_s1.ckpt"
+vqa_epochs="${VQA_EPOCHS:-200}"
+
+step "DAgger: sub-policies"
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --init "$study/subpolicies.ckpt" --out "$out/dagger_subpolicies.ckpt" \
+  ${DAGGER_SETS:+--set $DAGGER_SETS}
+"$nmc" eval subpolicies "${common[@]}" --subpolicies "$out/dagger_subpolicies.ckpt" --label dagger \
+  --out "$out/eval_subpolicies_dagger.json"
+
+step "agent-view VQA: the fine-tuned agents' own episodes on train and val"
+traces=()
+for split in train val; do
+  for row in "NMC (BC+A3C)" "PACMAN (BC+REINFORCE)"; do
+    slug=$(echo "$row" | tr 'A-Z' 'a-z' | sed 's/[^a-z0-9]\{1,\}/_/g; s/^_//; s/_$//')
+    dir="$out/agent_view_$split"
+    if [ ! -f "$dir/traces_$slug.json" ]; then
+      if [ "$row" = "NMC (BC+A3C)" ]; then
+        agent=(--master "$study/rl/master.ckpt" --subpolicies "$sub_rl" --model nmc)
+      else
+        agent=(--pacman "$study/rl/pacman.ckpt" --model pacman)
+      fi
+      "$nmc" eval eqa "${common[@]}" --vqa "$study/vqa.ckpt" --split "$split" --out "$dir" \
+        "${agent[@]}" --label "$row" > /dev/null
+    fi
+    traces+=("$dir/traces_$slug.json")
+  done
+done
+"$nmc" train vqa "${common[@]}" --out "$out/vqa_agent_view.ckpt" --set "epochs=$vqa_epochs" \
+  --agent-traces "${traces[@]}"
+"$nmc" eval vqa "${common[@]}" --checkpoint "$out/vqa_agent_view.ckpt" \
+  --json "$out/vqa_agent_view_eval.json" > "$out/vqa_agent_view_eval.txt"
+
+step "Table 1 on test: the study's rows, NMC (BC+DAgger), and each with the agent-view VQA"
+mkdir -p "$out/eval"
+cp "$study/eval/table1.json" "$out/eval/table1.json"
+eqa=("${common[@]}" --out "$out/eval")
+"$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --master "$study/master.ckpt" \
+  --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc --label "NMC (BC+DAgger)" > /dev/null
+av=("${eqa[@]}" --vqa "$out/vqa_agent_view.ckpt")
+"$nmc" eval eqa "${av[@]}" --master "$study/master.ckpt" --subpolicies "$study/subpolicies.ckpt" \
+  --model nmc --label "NMC (BC) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --master "$study/master.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt" \
+  --model nmc --label "NMC (BC+DAgger) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --master "$study/rl/master.ckpt" --subpolicies "$sub_rl" \
+  --model nmc --label "NMC (BC+A3C) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --pacman "$study/pacman.ckpt" --model pacman \
+  --label "PACMAN (BC) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --pacman "$study/rl/pacman.ckpt" --model pacman \
+  --label "PACMAN (BC+REINFORCE) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --model random --label "random + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --model oracle --label "oracle + agent-view VQA" | tee "$out/eval/table1.txt"
+
+step "paired comparisons"
+cmp() {  # a, b, file
+  "$nmc" eval compare --table "$out/eval/table1.json" --a "$1" --b "$2" --json "$out/eval/$3.json" \
+    > "$out/eval/$3.txt"
+}
+cmp "NMC (BC+DAgger)" "NMC (BC)" compare_dagger
+cmp "NMC (BC+DAgger) + agent-view VQA" "NMC (BC)" compare_dagger_av
+for row in "NMC (BC)" "NMC (BC+A3C)" "PACMAN (BC)" "PACMAN (BC+REINFORCE)" random oracle; do
+  slug=$(echo "$row" | tr 'A-Z' 'a-z' | sed 's/[^a-z0-9]\{1,\}/_/g; s/^_//; s/_$//')
+  cmp "$row + agent-view VQA" "$row" "compare_av_$slug"
+done
+echo
+echo "beyond: done in $(( $(date +%s) - t0 )) s; Table 1: $out/eval/table1.json"
