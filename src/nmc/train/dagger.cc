@@ -35,7 +35,11 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
                 "round i mixes beta * beta_decay^(i-1)")
           .Bool("sample", &C::sample, "sample the policy's actions in the rollouts (else argmax)")
           .Bool("suitable_room_spawns", &C::suitable_room_spawns,
-                "also roll out from random poses in the subgoal's room, not only the expert's step");
+                "also roll out from random poses in the subgoal's room, not only the expert's step")
+          .Int("episodes_per_round", &C::episodes_per_round, 0, 100000000,
+               "rollouts a round, drawn at random from those spawns; 0: all")
+          .Bool("relabel_expert_paths", &C::relabel_expert_paths,
+                "label the expert paths' states with the relabelling expert too (one teacher)");
   return t;
 }
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
@@ -214,6 +218,29 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   std::vector<agent::DecisionSequence> seqs = BcSequences(BcModel::kSubPolicies, agg, cfg.bc.policy);
   if (seqs.empty()) ThrowInputError("dataset", "train", "has no sub-policy steps to clone");
   task::TargetCache targets;
+  // How often the relabelling expert (IdealAction) agrees with the
+  // planner's own actions on the expert paths (round 0's agreement); with
+  // relabel_expert_paths its labels replace the planner's.
+  double ideal_agreement = 0;
+  {
+    const std::vector<agent::EpisodeSpec> steps =
+        agent::SubgoalEpisodes(data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kExpert);
+    NMC_CHECK(steps.size() == seqs.size());
+    int64_t same = 0, all = 0;
+    for (size_t k = 0; k < steps.size(); ++k) {
+      const agent::EpisodeSpec& sp = steps[k];
+      agent::DecisionSequence& s = seqs[k];
+      NMC_CHECK(agg.records[s.record] == sp.record &&
+                s.poses.front() == sp.record->plan.steps[sp.plan_step].start);
+      for (size_t i = 0; i < s.poses.size(); ++i) {
+        const int ideal = task::IdealAction(*sp.target, sp.record->path.poses[s.poses[i]]);
+        same += ideal == s.targets[i];
+        ++all;
+        if (cfg.relabel_expert_paths) s.targets[i] = ideal;
+      }
+    }
+    ideal_agreement = all ? static_cast<double>(same) / all : 0;
+  }
   const std::vector<agent::EpisodeSpec> val_expert =
       agent::SubgoalEpisodes(data, eqa::Split::kVal, worlds, &targets, task::SpawnMode::kExpert);
   const std::vector<agent::EpisodeSpec> val_suitable = agent::SubgoalEpisodes(
@@ -292,6 +319,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     r0.val = ValidateSubpolicies(loaded(), val_expert, val_suitable, data, &fx, val_ec, &best);
     r0.aggregate = 0;
     for (const agent::DecisionSequence& s : seqs) r0.aggregate += static_cast<int64_t>(s.poses.size());
+    r0.agreement = ideal_agreement;
     r0.seconds = Since(t0);
     rounds.push_back(r0.ToJson());
     save(out);
@@ -312,6 +340,11 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
           data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kSuitableRoom, expert::Task::kAnswer,
           DeriveSeed(cfg.bc.seed, 0xDA600u + static_cast<uint64_t>(r.iteration)));
       specs.insert(specs.end(), more.begin(), more.end());
+    }
+    if (cfg.episodes_per_round > 0 && static_cast<int>(specs.size()) > cfg.episodes_per_round) {
+      Rng rng(DeriveSeed(cfg.bc.seed, 0xDA620u + static_cast<uint64_t>(r.iteration)));
+      rng.Shuffle(&specs);
+      specs.resize(cfg.episodes_per_round);
     }
     agent::ExecutorConfig ec;
     ec.sample = cfg.sample;

@@ -36,6 +36,16 @@ struct DaggerConfig {
   // Roll out from random poses in the room each subgoal is called in too
   // (as `eval subpolicies` does), not only from the expert's step.
   bool suitable_room_spawns = true;
+  // Rollouts a round: a random draw of this many of those episodes (0:
+  // all). Each rolled-out state is kept (features included) for the rest
+  // of the run: the paper preset's 7,000 train questions need a cap.
+  int episodes_per_round = 0;
+  // Label the expert paths' states with the relabelling expert too, so
+  // that the whole aggregate has one teacher: the planner's A* actions and
+  // task::IdealAction's greedy descent agree on only about 60% of the
+  // expert paths' states (small preset; round 0's `agreement`), the rest
+  // being other, about as short ways.
+  bool relabel_expert_paths = false;
 };
 const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
@@ -81,7 +91,9 @@ struct DaggerRound {
   int episodes = 0;
   int64_t env_steps = 0;        // actions and stops of this round's rollouts
   int64_t decisions = 0;        // states labelled this round
-  double agreement = 0;         // fraction of the actions taken that the expert would take
+  // Fraction of the actions taken that the expert would take; round 0: of
+  // the expert paths' actions that task::IdealAction also takes.
+  double agreement = 0;
   int64_t aggregate = 0;        // decisions trained on after this round (expert paths included)
   BcScores train;               // the last retraining epoch
   Json val;                     // success per task and spawn mode on val (greedy)
