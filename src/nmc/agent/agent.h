@@ -66,10 +66,12 @@ struct ExecutorConfig {
   uint64_t seed = 1;             // random agent and sampling
   // DAgger's mixture (train/dagger.h): in a sub-policy episode, each action
   // NMC's sub-policy chooses is replaced, with this probability (drawn from
-  // the episode's stream), by the expert's (task::IdealAction on the
-  // episode's target). Not a setting (set by train dagger only): the
-  // decision hook then sees the action taken, not one the policy drew.
+  // the episode's stream), by the expert's on the episode's target
+  // (task::LookaheadAction, or task::IdealAction with expert_mix_greedy).
+  // Not settings (train dagger sets them): the decision hook then sees the
+  // action taken, not one the policy drew.
   double expert_mix = 0;
+  bool expert_mix_greedy = false;
 };
 const FieldTable<ExecutorConfig>& ExecutorConfigFields();
 Json ExecutorConfigToJson(const ExecutorConfig& c);

@@ -263,7 +263,8 @@ class NmcAgent : public Agent {
       const int i = s[k];
       if ((*choices)[k] < 0 || !r.subgoal_episode(i) || !r.spec(i).target) continue;
       if (r.rng(i).Bernoulli(cfg_.expert_mix))
-        (*choices)[k] = task::IdealAction(*r.spec(i).target, r.pose(i));
+        (*choices)[k] = cfg_.expert_mix_greedy ? task::IdealAction(*r.spec(i).target, r.pose(i))
+                                               : task::LookaheadAction(*r.spec(i).target, r.pose(i));
     }
   }
 

@@ -161,6 +161,17 @@ class SubgoalEpisode {
 // sub-policies.
 int IdealAction(const SubgoalTarget& target, const sim::Pose& pose);
 
+// The relabelling expert of DAgger (train/dagger.h) at `pose`: stop
+// exactly where stopping succeeds; otherwise the first action of the
+// cheapest "turn to heading h, then one forward move" over the headings
+// whose forward move is free, costed as the actions A* counts: turns + 1 +
+// (target distance after the move) / step_m for the forward moves still to
+// come. Ties go to the nearest heading, the current one first. Unlike
+// IdealAction it turns only where turning saves a forward move, as the
+// planner's shortest paths do, and never stops outside the success region
+// (where every forward move is blocked it turns).
+int LookaheadAction(const SubgoalTarget& target, const sim::Pose& pose);
+
 // A uniformly drawn free pose (cell centre, random heading) in room
 // `room`. Requires the room to have a free cell.
 sim::Pose RandomPoseInRoom(const sim::NavMap& nav, int room, Rng* rng);

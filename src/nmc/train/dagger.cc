@@ -39,7 +39,10 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
           .Int("episodes_per_round", &C::episodes_per_round, 0, 100000000,
                "rollouts a round, drawn at random from those spawns; 0: all")
           .Bool("relabel_expert_paths", &C::relabel_expert_paths,
-                "label the expert paths' states with the relabelling expert too (one teacher)");
+                "label the expert paths' states with the relabelling expert too (one teacher)")
+          .String("teacher", &C::teacher, {"lookahead", "greedy"},
+                  "the relabelling expert: lookahead (task::LookaheadAction) or greedy "
+                  "(task::IdealAction)");
   return t;
 }
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
@@ -85,8 +88,12 @@ LabelledPath LabelledPath::FromJson(const JsonReader& r) {
   return p;
 }
 
-LabelledPath LabelSubgoalTrace(const task::SubgoalTarget& target, const task::Trace& tr,
-                               int question) {
+int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose) {
+  return c.teacher == "greedy" ? task::IdealAction(target, pose) : task::LookaheadAction(target, pose);
+}
+
+LabelledPath LabelSubgoalTrace(const DaggerConfig& c, const task::SubgoalTarget& target,
+                               const task::Trace& tr, int question) {
   NMC_CHECK_MSG(tr.subgoal >= 0, "not a sub-policy episode's trace");
   NMC_CHECK(tr.poses.size() == tr.actions.size() + 1);
   LabelledPath p;
@@ -97,7 +104,7 @@ LabelledPath LabelSubgoalTrace(const task::SubgoalTarget& target, const task::Tr
   p.poses = tr.poses;
   for (size_t i = 0; i < tr.poses.size(); ++i) {
     p.prev.push_back(i == 0 ? nn::kStartAction : tr.actions[i - 1]);
-    p.labels.push_back(task::IdealAction(target, tr.poses[i]));
+    p.labels.push_back(TeacherAction(c, target, tr.poses[i]));
   }
   return p;
 }
@@ -222,6 +229,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   // planner's own actions on the expert paths (round 0's agreement); with
   // relabel_expert_paths its labels replace the planner's.
   double ideal_agreement = 0;
+  std::vector<std::vector<int64_t>> confusion(sim::kNumActions, std::vector<int64_t>(sim::kNumActions, 0));
   {
     const std::vector<agent::EpisodeSpec> steps =
         agent::SubgoalEpisodes(data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kExpert);
@@ -233,8 +241,9 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
       NMC_CHECK(agg.records[s.record] == sp.record &&
                 s.poses.front() == sp.record->plan.steps[sp.plan_step].start);
       for (size_t i = 0; i < s.poses.size(); ++i) {
-        const int ideal = task::IdealAction(*sp.target, sp.record->path.poses[s.poses[i]]);
+        const int ideal = TeacherAction(cfg, *sp.target, sp.record->path.poses[s.poses[i]]);
         same += ideal == s.targets[i];
+        ++confusion[s.targets[i]][ideal];
         ++all;
         if (cfg.relabel_expert_paths) s.targets[i] = ideal;
       }
@@ -320,6 +329,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     r0.aggregate = 0;
     for (const agent::DecisionSequence& s : seqs) r0.aggregate += static_cast<int64_t>(s.poses.size());
     r0.agreement = ideal_agreement;
+    r0.val["teacher_vs_planner"] = confusion;  // [planner's action][teacher's]
     r0.seconds = Since(t0);
     rounds.push_back(r0.ToJson());
     save(out);
@@ -349,6 +359,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     agent::ExecutorConfig ec;
     ec.sample = cfg.sample;
     ec.expert_mix = r.beta;
+    ec.expert_mix_greedy = cfg.teacher == "greedy";
     ec.seed = DeriveSeed(cfg.bc.seed, 0xDA610u + static_cast<uint64_t>(r.iteration));
     std::vector<task::Trace> traces;
     {
@@ -361,7 +372,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     int64_t agree = 0, taken = 0;
     for (size_t i = 0; i < specs.size(); ++i) {
       const int q = static_cast<int>(specs[i].record - data.questions.data());
-      LabelledPath p = LabelSubgoalTrace(*specs[i].target, traces[i], q);
+      LabelledPath p = LabelSubgoalTrace(cfg, *specs[i].target, traces[i], q);
       for (size_t k = 0; k < traces[i].actions.size(); ++k) agree += traces[i].actions[k] == p.labels[k];
       taken += static_cast<int64_t>(traces[i].actions.size());
       if (traces[i].stopped) {  // the stop was an action too

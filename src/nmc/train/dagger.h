@@ -4,8 +4,8 @@
 // drifts off them meets states it was never taught. DAgger rolls out the
 // current policy (the expert's action taken instead with probability beta,
 // decaying over iterations), labels every state it visited with the
-// expert's action from there (task::IdealAction on the subgoal's own target,
-// the field the shaped reward measures: stop where stopping succeeds),
+// expert's action from there (on the subgoal's own target, the field the
+// shaped reward measures: stop where stopping succeeds),
 // aggregates these with the expert paths and every earlier iteration's
 // states, and retrains on all of it.
 #ifndef NMC_TRAIN_DAGGER_H_
@@ -46,7 +46,14 @@ struct DaggerConfig {
   // expert paths' states (small preset; round 0's `agreement`), the rest
   // being other, about as short ways.
   bool relabel_expert_paths = false;
+  // The relabelling expert: "lookahead" (task::LookaheadAction: turns only
+  // where that saves a forward move, as the planner's paths do) or
+  // "greedy" (task::IdealAction: the steepest heading, and a stop where no
+  // forward move descends the field, success or not).
+  std::string teacher = "lookahead";
 };
+// The teacher's action at `pose` (DaggerConfig::teacher).
+int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose);
 const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
 DaggerConfig DaggerConfigFromJson(const JsonReader& r);
@@ -72,10 +79,10 @@ struct LabelledPath {
   static LabelledPath FromJson(const JsonReader& r);
 };
 // Relabels a sub-policy episode's trace (Trace::subgoal set) with the
-// expert on `target`: a decision at every pose it visited, the last
-// included (where it stopped, or where its cap ended it).
-LabelledPath LabelSubgoalTrace(const task::SubgoalTarget& target, const task::Trace& trace,
-                               int question);
+// expert on `target` (`config`'s teacher): a decision at every pose it
+// visited, the last included (where it stopped, or where its cap ended it).
+LabelledPath LabelSubgoalTrace(const DaggerConfig& config, const task::SubgoalTarget& target,
+                               const task::Trace& trace, int question);
 
 // The aggregate: `base` (the expert paths' features) with every labelled
 // path appended as a record of its own (its question's tokens), and the

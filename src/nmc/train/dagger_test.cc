@@ -71,7 +71,10 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
       << "the walk must leave the success zone: from " << tr.poses.front().x << "," << tr.poses.front().z
       << " h " << tr.poses.front().heading << " to " << tr.poses.back().x << "," << tr.poses.back().z
       << " h " << tr.poses.back().heading << ", distance " << target->DistanceAt(tr.poses.back().x, tr.poses.back().z);
-  const LabelledPath p = LabelSubgoalTrace(*target, tr, 0);
+  DaggerConfig greedy;
+  greedy.teacher = "greedy";
+  const LabelledPath p = LabelSubgoalTrace(greedy, *target, tr, 0);
+  const LabelledPath l = LabelSubgoalTrace(DaggerConfig(), *target, tr, 0);
   ASSERT_EQ(p.poses.size(), acts.size() + 1);
   EXPECT_EQ(p.task, expert::Task::kFindObject);
   EXPECT_EQ(p.prev[0], nn::kStartAction);
@@ -85,8 +88,12 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
   // only appears where stopping succeeds.
   for (size_t i = 0; i < p.poses.size(); ++i) {
     EXPECT_EQ(p.labels[i], task::IdealAction(*target, p.poses[i]));
-    if (p.labels[i] == sim::kStop) EXPECT_TRUE(target->Success(p.poses[i])) << i;
+    EXPECT_EQ(l.labels[i], task::LookaheadAction(*target, p.poses[i]));
+    if (l.labels[i] == sim::kStop) EXPECT_TRUE(target->Success(p.poses[i])) << i;
   }
+  // The lookahead teacher turns back too, and stops at the fridge.
+  EXPECT_EQ(l.labels[0], sim::kStop);
+  EXPECT_TRUE(l.labels.back() == sim::kTurnLeft || l.labels.back() == sim::kTurnRight) << l.labels.back();
   // JSON round trip (a resumed run reads them back).
   const LabelledPath q = LabelledPath::FromJson(JsonReader(p.ToJson(), "path"));
   EXPECT_EQ(q.poses, p.poses);
