@@ -194,22 +194,29 @@ int LookaheadAction(const SubgoalTarget& target, const sim::Pose& pose) {
   const sim::NavMap& nav = target.nav();
   const double step_m = nav.config().step_m;
   const int n = nav.config().num_headings;
+  const double here = target.DistanceAt(pose.x, pose.z);
   double best = std::numeric_limits<double>::infinity();
-  int best_h = -1;
+  int best_h = -1, open_h = -1;
   for (int k = 0; k < n; ++k) {
     // Headings in order of turning distance from the current one (ties go
     // to the nearest, the current heading first).
     const int h = (pose.heading + (k % 2 ? (k + 1) / 2 : n - k / 2)) % n;
     const sim::StepOutcome out = nav.Step({pose.x, pose.z, h}, sim::kForward);
     if (out.collided) continue;
-    const int turns = std::min(k % 2 ? (k + 1) / 2 : k / 2, n);
-    const double cost = turns + 1 + target.DistanceAt(out.pose.x, out.pose.z) / step_m;
+    if (open_h < 0) open_h = h;
+    const double d = target.DistanceAt(out.pose.x, out.pose.z);
+    if (d >= here - 1e-6) continue;  // only moves that descend the field
+    const int turns = k % 2 ? (k + 1) / 2 : k / 2;
+    const double cost = turns + 1 + d / step_m;
     if (cost < best - 1e-9) {
       best = cost;
       best_h = h;
     }
   }
-  if (best_h < 0) return sim::kTurnLeft;  // boxed in: turn until a way opens
+  // No descending move (a pocket of the field): toward the nearest free
+  // heading; boxed in: turn until a way opens.
+  if (best_h < 0) best_h = open_h;
+  if (best_h < 0) return sim::kTurnLeft;
   if (best_h == pose.heading) return sim::kForward;
   const int right = (best_h - pose.heading + n) % n;  // kTurnRight increments the heading
   return right <= n / 2 ? sim::kTurnRight : sim::kTurnLeft;

@@ -164,12 +164,13 @@ int IdealAction(const SubgoalTarget& target, const sim::Pose& pose);
 // The relabelling expert of DAgger (train/dagger.h) at `pose`: stop
 // exactly where stopping succeeds; otherwise the first action of the
 // cheapest "turn to heading h, then one forward move" over the headings
-// whose forward move is free, costed as the actions A* counts: turns + 1 +
-// (target distance after the move) / step_m for the forward moves still to
-// come. Ties go to the nearest heading, the current one first. Unlike
-// IdealAction it turns only where turning saves a forward move, as the
-// planner's shortest paths do, and never stops outside the success region
-// (where every forward move is blocked it turns).
+// whose forward move is free and descends the target's field, costed as
+// the actions A* counts: turns + 1 + (target distance after the move) /
+// step_m for the forward moves still to come. Ties go to the nearest
+// heading, the current one first. Unlike IdealAction it turns only where
+// turning saves a forward move, as the planner's shortest paths do, and
+// never stops outside the success region: where no move descends it turns
+// toward the nearest free heading (where every move is blocked, left).
 int LookaheadAction(const SubgoalTarget& target, const sim::Pose& pose);
 
 // A uniformly drawn free pose (cell centre, random heading) in room
