@@ -40,9 +40,9 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
                "rollouts a round, drawn at random from those spawns; 0: all")
           .Bool("relabel_expert_paths", &C::relabel_expert_paths,
                 "label the expert paths' states with the relabelling expert too (one teacher)")
-          .String("teacher", &C::teacher, {"lookahead", "greedy"},
-                  "the relabelling expert: lookahead (task::LookaheadAction) or greedy "
-                  "(task::IdealAction)");
+          .String("teacher", &C::teacher, {"greedy", "lookahead"},
+                  "the relabelling expert: greedy (task::IdealAction) or lookahead "
+                  "(task::LookaheadAction)");
   return t;
 }
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
@@ -89,7 +89,7 @@ LabelledPath LabelledPath::FromJson(const JsonReader& r) {
 }
 
 int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose) {
-  return c.teacher == "greedy" ? task::IdealAction(target, pose) : task::LookaheadAction(target, pose);
+  return c.teacher == "lookahead" ? task::LookaheadAction(target, pose) : task::IdealAction(target, pose);
 }
 
 LabelledPath LabelSubgoalTrace(const DaggerConfig& c, const task::SubgoalTarget& target,
@@ -359,7 +359,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     agent::ExecutorConfig ec;
     ec.sample = cfg.sample;
     ec.expert_mix = r.beta;
-    ec.expert_mix_greedy = cfg.teacher == "greedy";
+    ec.expert_mix_greedy = cfg.teacher != "lookahead";
     ec.seed = DeriveSeed(cfg.bc.seed, 0xDA610u + static_cast<uint64_t>(r.iteration));
     std::vector<task::Trace> traces;
     {

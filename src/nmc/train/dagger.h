@@ -46,11 +46,13 @@ struct DaggerConfig {
   // expert paths' states (small preset; round 0's `agreement`), the rest
   // being other, about as short ways.
   bool relabel_expert_paths = false;
-  // The relabelling expert: "lookahead" (task::LookaheadAction: turns only
-  // where that saves a forward move, as the planner's paths do) or
-  // "greedy" (task::IdealAction: the steepest heading, and a stop where no
-  // forward move descends the field, success or not).
-  std::string teacher = "lookahead";
+  // The relabelling expert: "greedy" (task::IdealAction: the steepest
+  // heading, and a stop where no forward move descends the field, success
+  // or not) or "lookahead" (task::LookaheadAction: turns only where that
+  // saves a forward move, never stops outside success). Greedy is the
+  // default: on the small preset's validation after round 1, 20.3% mean
+  // success against lookahead's 14.5% (results/small/beyond/).
+  std::string teacher = "greedy";
 };
 // The teacher's action at `pose` (DaggerConfig::teacher).
 int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose);

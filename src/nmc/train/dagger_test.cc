@@ -71,10 +71,10 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
       << "the walk must leave the success zone: from " << tr.poses.front().x << "," << tr.poses.front().z
       << " h " << tr.poses.front().heading << " to " << tr.poses.back().x << "," << tr.poses.back().z
       << " h " << tr.poses.back().heading << ", distance " << target->DistanceAt(tr.poses.back().x, tr.poses.back().z);
-  DaggerConfig greedy;
-  greedy.teacher = "greedy";
-  const LabelledPath p = LabelSubgoalTrace(greedy, *target, tr, 0);
-  const LabelledPath l = LabelSubgoalTrace(DaggerConfig(), *target, tr, 0);
+  DaggerConfig lookahead;
+  lookahead.teacher = "lookahead";
+  const LabelledPath p = LabelSubgoalTrace(DaggerConfig(), *target, tr, 0);
+  const LabelledPath l = LabelSubgoalTrace(lookahead, *target, tr, 0);
   ASSERT_EQ(p.poses.size(), acts.size() + 1);
   EXPECT_EQ(p.task, expert::Task::kFindObject);
   EXPECT_EQ(p.prev[0], nn::kStartAction);
