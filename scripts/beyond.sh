@@ -11,6 +11,8 @@
 # 3. Table 1 on test: the study's rows (copied), NMC (BC+DAgger), and every
 #    row again with the agent-view VQA ("+ agent-view VQA"), with paired
 #    comparisons against the rows they extend.
+# AV_RATIO=R (default 0: all) caps the agent-view examples at R per expert
+# example (train vqa --agent-view-ratio).
 # NMC (BC+DAgger+A3C) (the study's RL chain and master RL on the DAgger
 # sub-policies) is not run here yet. Every step resumes; a finished step
 # returns at once. DAGGER_SETS and VQA_EPOCHS override the defaults.
@@ -59,7 +61,7 @@ for split in train val; do
   done
 done
 "$nmc" train vqa "${common[@]}" --out "$out/vqa_agent_view.ckpt" --set "epochs=$vqa_epochs" \
-  --agent-traces "${traces[@]}"
+  --agent-view-ratio "${AV_RATIO:-0}" --agent-traces "${traces[@]}"
 "$nmc" eval vqa "${common[@]}" --checkpoint "$out/vqa_agent_view.ckpt" \
   --json "$out/vqa_agent_view_eval.json" > "$out/vqa_agent_view_eval.txt"
 

@@ -162,9 +162,17 @@ void RegisterTrainCommands(CLI::App* app) {
                     "train|val): their last frames join the training and validation examples "
                     "(agent-view VQA, beyond the paper)")
         ->take_all();
+    auto ratio = std::make_shared<double>(0);
+    cmd->add_option("--agent-view-ratio", *ratio,
+                    "at most this many agent-view examples per expert example in each split "
+                    "(a seeded draw); 0: all")
+        ->check(CLI::Range(0.0, 1e6))
+        ->capture_default_str();
     auto df = std::make_shared<DistFlags>();
     AddDistFlags(cmd, df.get());
     cmd->callback([=] {
+      if (*ratio > 0 && traces->empty())
+        ThrowInputError("--agent-view-ratio", std::to_string(*ratio), "needs --agent-traces");
       const dist::DistConfig dc = ResolveDist(*df);
       std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
       for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
@@ -181,12 +189,16 @@ void RegisterTrainCommands(CLI::App* app) {
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const auto t0 = Clock::now();
       const train::VqaReport r =
-          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces);
+          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces,
+                          *ratio);
       if (dc.rank != 0) return;
       const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
       PrintReport("val", r);
       Json rep = {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}};
-      if (!traces->empty()) rep["agent_traces"] = *traces;
+      if (!traces->empty()) {
+        rep["agent_traces"] = *traces;
+        rep["agent_view_ratio"] = *ratio;
+      }
       SaveJsonFile(*out + ".json", rep);
       std::printf("trained in %.0f s; wrote %s and %s.json\n", secs, out->c_str(), out->c_str());
     });

@@ -392,6 +392,14 @@ TEST_F(TrainTest, AgentViewVqaExamplesUseOnlyTheirSplitAndRefuseTestTraces) {
   task::SaveTraces(dir + "/ok.json", ok, d().checksum);
   const VqaReport r = TrainVqa(d(), cnn, c, dir + "/vqa.ckpt", false, false, "", nullptr, {dir + "/ok.json"});
   EXPECT_EQ(r.overall.count, 2 * per_split[eqa::Split::kVal]) << "val: expert and agent views";
+  // At most half an agent-view example per expert one.
+  const VqaReport half = TrainVqa(d(), cnn, c, dir + "/vqa_half.ckpt", false, false, "", nullptr,
+                                  {dir + "/ok.json"}, 0.5);
+  EXPECT_EQ(half.overall.count, per_split[eqa::Split::kVal] + per_split[eqa::Split::kVal] / 2);
+  const VqaExamples sub = SubsetExamples(ex, {2, 0});
+  ASSERT_EQ(sub.size(), 2);
+  EXPECT_TRUE(sub.features[0].equal(ex.features[2]));
+  EXPECT_EQ(sub.answers[1].item<int64_t>(), ex.answers[0].item<int64_t>());
 }
 
 // TrainVqa resumes from <ckpt>.last at its epoch and carries the history

@@ -101,6 +101,17 @@ VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::
   return ex;
 }
 
+VqaExamples SubsetExamples(const VqaExamples& ex, const std::vector<int64_t>& rows) {
+  const torch::Tensor idx = torch::tensor(rows, torch::kLong);
+  VqaExamples out;
+  out.features = ex.features.index_select(0, idx);
+  out.tokens = ex.tokens.index_select(0, idx);
+  out.lengths = ex.lengths.index_select(0, idx);
+  out.answers = ex.answers.index_select(0, idx);
+  for (int64_t r : rows) out.types.push_back(ex.types[r]);
+  return out;
+}
+
 VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b) {
   if (b.size() == 0) return a;
   if (a.size() == 0) return b;
@@ -167,7 +178,7 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
                    bool progress, const std::string& cnn_path, dist::Group* group,
-                   const std::vector<std::string>& agent_traces) {
+                   const std::vector<std::string>& agent_traces, double agent_view_ratio) {
   const bool main = !group || group->main();
   progress = progress && main;
   torch::set_num_threads(cfg.threads);
@@ -177,6 +188,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
   VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
   Json trace_records = Json::object();  // recorded by checksum beside the CNN
+  VqaExamples agent_train, agent_val;
   for (size_t i = 0; i < agent_traces.size(); ++i) {
     const std::string& path = agent_traces[i];
     std::string dataset;
@@ -188,10 +200,29 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     if (AgentViewExamples(data, traces, eqa::Split::kTest, cfg.frames, &fx, worlds, path).size() > 0)
       ThrowInputError(path, "traces", "holds episodes of test questions: give traces of the train "
                                       "and val splits only (eval eqa --split train|val)");
-    train = ConcatExamples(train, AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path));
-    val = ConcatExamples(val, AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path));
+    agent_train = ConcatExamples(agent_train, AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path));
+    agent_val = ConcatExamples(agent_val, AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path));
     trace_records["agent_traces_" + std::to_string(i)] = {
         {"path", path}, {"kind", "nmc-traces"}, {"fnv1a64", HexChecksum(ReadFile(path))}};
+  }
+  // At most agent_view_ratio agent-view examples per expert one (a draw
+  // from the seed); 0: all of them.
+  auto cap = [&](const VqaExamples& agent, int experts, uint64_t salt) {
+    const int keep = static_cast<int>(agent_view_ratio * experts);
+    if (agent_view_ratio <= 0 || agent.size() <= keep) return agent;
+    std::vector<int64_t> idx(agent.size());
+    for (int64_t i = 0; i < agent.size(); ++i) idx[i] = i;
+    Rng rng(DeriveSeed(cfg.seed, salt));
+    rng.Shuffle(&idx);
+    idx.resize(keep);
+    std::sort(idx.begin(), idx.end());
+    return SubsetExamples(agent, idx);
+  };
+  if (!agent_traces.empty()) {
+    train = ConcatExamples(train, cap(agent_train, train.size(), 0xA6E17u));
+    val = ConcatExamples(val, cap(agent_val, val.size(), 0xA6E18u));
+    trace_records["agent_view_ratio"] = {{"path", std::to_string(agent_view_ratio)}, {"kind", "setting"},
+                                         {"fnv1a64", std::to_string(agent_view_ratio)}};
   }
   if (progress && !agent_traces.empty())
     std::fprintf(stderr, "vqa: %d train and %d val examples with the agents' views\n", train.size(), val.size());

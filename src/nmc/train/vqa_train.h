@@ -61,6 +61,8 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split,
 VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::Trace>& traces,
                               eqa::Split split, int frames, agent::FeatureExtractor* features,
                               const env::Worlds& worlds, const std::string& source);
+// The examples `rows` of `ex`, in that order.
+VqaExamples SubsetExamples(const VqaExamples& ex, const std::vector<int64_t>& rows);
 // a's examples followed by b's (same frames and feature size).
 VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b);
 
@@ -81,6 +83,8 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex);
 // `agent_traces` (trace files of `eval eqa` on the train and val splits)
 // add agent-view examples to train and to val (the kept epoch is then the
 // best over both); a trace of a test question is refused, naming its file.
+// `agent_view_ratio` > 0 keeps at most that many agent-view examples per
+// expert example in each split (a draw from config.seed).
 // The run records its inputs (the dataset; `cnn_path`, when given, by
 // checksum) and settings, and refuses to resume under others
 // (train/run_record.h).
@@ -88,7 +92,8 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& config, const std::string& checkpoint_path,
                    bool resume, bool progress, const std::string& cnn_path = "",
                    dist::Group* group = nullptr,
-                   const std::vector<std::string>& agent_traces = {});
+                   const std::vector<std::string>& agent_traces = {},
+                   double agent_view_ratio = 0);
 
 }  // namespace nmc::train
 
