@@ -89,7 +89,9 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
   for (size_t i = 0; i < p.poses.size(); ++i) {
     EXPECT_EQ(p.labels[i], task::IdealAction(*target, p.poses[i]));
     EXPECT_EQ(l.labels[i], task::LookaheadAction(*target, p.poses[i]));
-    if (l.labels[i] == sim::kStop) EXPECT_TRUE(target->Success(p.poses[i])) << i;
+    if (l.labels[i] == sim::kStop) {
+      EXPECT_TRUE(target->Success(p.poses[i])) << i;
+    }
   }
   // The lookahead teacher turns back too, and stops at the fridge.
   EXPECT_EQ(l.labels[0], sim::kStop);
