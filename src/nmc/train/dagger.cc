@@ -151,6 +151,22 @@ Json DaggerRound::ToJson() const {
           {"val", val}, {"seconds", seconds}};
 }
 
+DaggerRound DaggerRound::FromJson(const JsonReader& r) {
+  DaggerRound d;
+  d.iteration = r.Int32("iteration");
+  d.beta = r.Double("beta");
+  d.episodes = r.Int32("episodes");
+  d.env_steps = r.Int("env_steps");
+  d.decisions = r.Int("decisions");
+  d.agreement = r.Double("agreement");
+  d.aggregate = r.Int("aggregate");
+  d.train.loss = r.Double("train_loss");
+  d.train.accuracy = r.Double("train_accuracy");
+  d.val = r.json().at("val");
+  d.seconds = r.Double("seconds");
+  return d;
+}
+
 Json DaggerReport::ToJson() const {
   Json r = Json::array();
   for (const DaggerRound& d : rounds) r.push_back(d.ToJson());
@@ -421,19 +437,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   // The report from the rounds' records (a resumed run's earlier rounds too).
   rep.rounds.clear();
   for (const Json& j : rounds) {
-    const JsonReader jr(j, last + " rounds");
-    DaggerRound d;
-    d.iteration = jr.Int32("iteration");
-    d.beta = jr.Double("beta");
-    d.episodes = jr.Int32("episodes");
-    d.env_steps = jr.Int("env_steps");
-    d.decisions = jr.Int("decisions");
-    d.agreement = jr.Double("agreement");
-    d.aggregate = jr.Int("aggregate");
-    d.train.loss = jr.Double("train_loss");
-    d.train.accuracy = jr.Double("train_accuracy");
-    d.val = j.at("val");
-    d.seconds = jr.Double("seconds");
+    const DaggerRound d = DaggerRound::FromJson(JsonReader(j, last + " rounds"));
     rep.env_steps += d.env_steps;
     rep.rounds.push_back(d);
   }

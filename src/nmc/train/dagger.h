@@ -108,6 +108,7 @@ struct DaggerRound {
   Json val;                     // success per task and spawn mode on val (greedy)
   double seconds = 0;
   Json ToJson() const;
+  static DaggerRound FromJson(const JsonReader& r);  // ToJson's fields back
 };
 struct DaggerReport {
   std::vector<DaggerRound> rounds;  // round 0: the BC policy's validation
