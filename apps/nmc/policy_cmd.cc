@@ -253,8 +253,8 @@ void RegisterPolicyCommands(CLI::App* app) {
   }
   {
     auto* cmd = trn->add_subcommand(
-        "dagger", "DAgger for the sub-policies: roll out, relabel every visited state with the "
-                  "expert, aggregate, retrain (beyond the paper)");
+        "dagger", "DAgger for the sub-policies, the master or PACMAN: roll out, relabel every "
+                  "decision with the expert, aggregate, retrain (beyond the paper)");
     auto data = std::make_shared<std::string>();
     auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
     auto model = std::make_shared<std::string>("subpolicies");
@@ -264,30 +264,42 @@ void RegisterPolicyCommands(CLI::App* app) {
     auto fresh = std::make_shared<bool>(false);
     cmd->add_option("--data", *data, "dataset directory")->required();
     cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
-    cmd->add_option("--model", *model, "subpolicies (the master and PACMAN: not yet)")->capture_default_str();
-    cmd->add_option("--init", *init, "the behaviour-cloned sub-policies to start from")->required();
+    auto subpolicies = std::make_shared<std::string>();
+    cmd->add_option("--model", *model, "subpolicies | master | pacman")->capture_default_str();
+    cmd->add_option("--init", *init, "the behaviour-cloned model to start from")->required();
+    cmd->add_option("--subpolicies", *subpolicies, "master: the sub-policies it runs on");
     cmd->add_option("--out", *out, "checkpoint path")->required();
     cmd->add_option("--set", *sets, "override a setting, e.g. --set iterations=4 beta=0.5 bc.lr=1e-3 "
                     "(nmc settings show DaggerConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
-      if (agent::PolicyKindNames().Parse(*model, "--model", "model") != train::BcModel::kSubPolicies)
-        ThrowInputError("--model", *model, "DAgger is built for the sub-policies only so far");
+      const train::BcModel kind = agent::PolicyKindNames().Parse(*model, "--model", "model");
+      if (kind == train::BcModel::kMaster && subpolicies->empty())
+        ThrowInputError("--subpolicies", "(missing)", "the master's DAgger runs on sub-policies: name them");
+      if (kind != train::BcModel::kMaster && !subpolicies->empty())
+        ThrowInputError("--subpolicies", *subpolicies, "only the master runs on sub-policies");
       Json cj = train::DaggerConfigToJson(train::DaggerConfig());
       ApplySetOverrides(&cj, *sets);
       const train::DaggerConfig cfg = train::DaggerConfigFromJson(JsonReader(cj, "--set flags"));
-      const auto locks = ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--init", *init}}, {{"--out", *out}});
+      std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}, {"--init", *init}};
+      if (!subpolicies->empty()) ins.push_back({"--subpolicies", *subpolicies});
+      const auto locks = ClaimOutputs(ins, {{"--out", *out}});
       // A finished run keeps its report (it would only resume to find it done).
       const bool finished = !*fresh && std::filesystem::exists(*out) &&
                             nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
       if (finished)  // a re-run under other settings or data is refused, not kept
-        train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj),
+        train::CheckFinishedRun(*out + ".last", "train_config",
+                                [&] {
+                                  Json key = train::DaggerResumeKey(cj);
+                                  key["model"] = agent::PolicyKindName(kind);
+                                  return key;
+                                }(),
                                 {"iterations"}, HexChecksum(ReadFile(*data + "/dataset.json")));
       if (KeepFinishedReport(*out, finished)) return;
       const eqa::Dataset d = eqa::LoadDataset(*data);
       MakeDirs(std::filesystem::path(*out).parent_path().string());
       const train::DaggerReport r =
-          train::TrainDagger(d, agent::LoadCnn(*cnn), cfg, *init, *out, !*fresh, true, *cnn);
+          train::TrainDagger(d, agent::LoadCnn(*cnn), cfg, *init, *out, !*fresh, true, *cnn, kind, *subpolicies);
       if (KeepFinishedReport(*out, !r.trained)) return;
       const Json report = r.ToJson();
       SaveJsonFile(*out + ".json", report);

@@ -47,6 +47,8 @@ enum class WarmStart : int {
 const EnumNames<WarmStart>& WarmStartNames();
 const char* WarmStartName(WarmStart w);
 
+struct ExpertQuery;  // below DecisionBatch
+
 struct ExecutorConfig {
   int max_actions = 100;         // per episode (EQA: 100)
   int subgoal_max_actions = 50;  // a sub-policy's cap before the master decides again
@@ -64,14 +66,15 @@ struct ExecutorConfig {
   int top_answers = 5;           // answers (with probabilities) kept in a trace
   task::RewardConfig rewards;    // the task layer's rewards recorded in traces
   uint64_t seed = 1;             // random agent and sampling
-  // DAgger's mixture (train/dagger.h): in a sub-policy episode, each action
-  // NMC's sub-policy chooses is replaced, with this probability (drawn from
-  // the episode's stream), by the expert's on the episode's target
-  // (task::LookaheadAction, or task::IdealAction with expert_mix_greedy).
-  // Not settings (train dagger sets them): the decision hook then sees the
-  // action taken, not one the policy drew.
+  // DAgger's mixture (train/dagger.h): each choice of the policy being
+  // trained is replaced, with probability expert_mix (drawn from the
+  // episode's stream), by expert(query): a sub-policy's in a sub-policy
+  // episode, NMC's master's in an EQA episode (its sub-policies act as they
+  // are), PACMAN's planner's and controller's. Not settings (train dagger
+  // sets them): the decision hook then sees the choice taken, not one the
+  // policy drew. `expert` is called from the thread running the batch.
   double expert_mix = 0;
-  bool expert_mix_greedy = false;
+  std::function<int(const ExpertQuery&)> expert;
 };
 const FieldTable<ExecutorConfig>& ExecutorConfigFields();
 Json ExecutorConfigToJson(const ExecutorConfig& c);
@@ -98,6 +101,15 @@ struct DecisionBatch {
 };
 using DecisionHook = std::function<void(const DecisionBatch&)>;
 
+// A decision ExecutorConfig::expert is asked to take.
+struct ExpertQuery {
+  DecisionBatch::Model model = DecisionBatch::Model::kSubPolicy;
+  const EpisodeSpec* spec = nullptr;
+  int episode = 0;       // index into RunEpisodes' specs
+  sim::Pose pose;        // where the agent is
+  int repeated = -1;     // kController: the action it would repeat
+};
+
 // A batch of running episodes, as agents see it. Episodes are indexed
 // 0..size()-1 within the batch.
 class Rollout {
@@ -107,6 +119,12 @@ class Rollout {
 
   int size() const { return static_cast<int>(eps_.size()); }
   const EpisodeSpec& spec(int i) const { return *eps_[i].spec; }
+  // Episode i's index into RunEpisodes' specs.
+  int spec_index(int i) const { return offset_ + i; }
+  // ExecutorConfig::expert's choice for `model` at episode i's pose instead
+  // of `choice`, with probability expert_mix; `choice` where it is -1 (no
+  // choice) or there is no mixture.
+  int MixExpert(int i, DecisionBatch::Model model, int choice, int repeated = -1);
   const task::Trace& trace(int i) const { return eps_[i].tr; }
   const sim::Pose& pose(int i) const { return eps_[i].tr.poses.back(); }
   bool done(int i) const { return eps_[i].done; }

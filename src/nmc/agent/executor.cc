@@ -211,6 +211,19 @@ std::vector<int> Rollout::Choose(const std::vector<int>& rows, const torch::Tens
   return out;
 }
 
+int Rollout::MixExpert(int i, DecisionBatch::Model model, int choice, int repeated) {
+  if (choice < 0 || cfg_.expert_mix <= 0 || !cfg_.expert) return choice;
+  if (!eps_[i].rng.Bernoulli(cfg_.expert_mix)) return choice;
+  ExpertQuery q;
+  q.model = model;
+  q.spec = eps_[i].spec;
+  q.episode = offset_ + i;
+  q.pose = pose(i);
+  q.repeated = repeated;
+  const int e = cfg_.expert(q);
+  return e < 0 ? choice : e;  // no expert choice from here: the policy's
+}
+
 void Rollout::Emit(DecisionBatch::Model model, expert::Task task, const std::vector<int>& rows,
                    const torch::Tensor& features, const std::vector<int64_t>& prev,
                    const torch::Tensor& argument, const torch::Tensor& hidden_before,

@@ -220,8 +220,10 @@ class NmcAgent : public Agent {
     const RecurrentStep st = StepRecurrent(r, m, &hm_, [&](const auto& feats, const auto& before) {
       return p_.master->Forward(q, feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
     });
-    const std::vector<int> choices =
+    std::vector<int> choices =
         r.Choose(m, st.out.logits.select(1, 0), [&](int) { return cfg_.sample; });
+    for (size_t k = 0; k < m.size(); ++k)  // DAgger's mixture
+      choices[k] = r.MixExpert(m[k], DecisionBatch::Model::kMaster, choices[k]);
     r.Emit(DecisionBatch::Model::kMaster, expert::Task::kAnswer, m, st.features, prev, {},
            st.before, st.out.logits.select(1, 0), st.out.value.select(1, 0), choices);
     for (size_t k = 0; k < m.size(); ++k) {
@@ -250,22 +252,12 @@ class NmcAgent : public Agent {
         s, out.logits.select(1, 0),
         [&](int k) { return r.subgoal_episode(s[k]) ? cfg_.sample : cfg_.sample_subpolicies; },
         [&](int k) { return eps_[s[k]].sub_steps >= cfg_.subgoal_max_actions; });
-    if (cfg_.expert_mix > 0) MixExpert(r, s, &choices);
+    for (size_t k = 0; k < s.size(); ++k)  // DAgger's mixture, in sub-policy episodes
+      if (r.subgoal_episode(s[k]))
+        choices[k] = r.MixExpert(s[k], DecisionBatch::Model::kSubPolicy, choices[k]);
     r.Emit(DecisionBatch::Model::kSubPolicy, task, s, st.features, prev, arg_t, st.before,
            out.logits.select(1, 0), out.value.select(1, 0), choices);
     for (size_t k = 0; k < s.size(); ++k) SubpolicyAct(r, s[k], choices[k]);
-  }
-
-  // DAgger's mixture (ExecutorConfig::expert_mix): in a sub-policy episode
-  // each chosen action is the expert's instead with probability beta.
-  void MixExpert(Rollout& r, const std::vector<int>& s, std::vector<int>* choices) {
-    for (size_t k = 0; k < s.size(); ++k) {
-      const int i = s[k];
-      if ((*choices)[k] < 0 || !r.subgoal_episode(i) || !r.spec(i).target) continue;
-      if (r.rng(i).Bernoulli(cfg_.expert_mix))
-        (*choices)[k] = cfg_.expert_mix_greedy ? task::IdealAction(*r.spec(i).target, r.pose(i))
-                                               : task::LookaheadAction(*r.spec(i).target, r.pose(i));
-    }
   }
 
   PolicyBundle p_;

@@ -40,7 +40,10 @@ class PacmanAgent : public Agent {
       const torch::Tensor feats = r.Features(c);
       const torch::Tensor state = hp_.index_select(0, idx);
       const torch::Tensor logits = p_.pacman->Control(feats, Longs(action), state);
-      const std::vector<int> choices = r.Choose(c, logits, [&](int) { return cfg_.sample; });
+      std::vector<int> choices = r.Choose(c, logits, [&](int) { return cfg_.sample; });
+      for (size_t k = 0; k < c.size(); ++k)  // DAgger's mixture
+        choices[k] = r.MixExpert(c[k], DecisionBatch::Model::kController, choices[k],
+                                 eps_[c[k]].repeat_action);
       r.Emit(DecisionBatch::Model::kController, expert::Task::kAnswer, c, feats, action, {}, state,
              logits, {}, choices);
       for (size_t k = 0; k < c.size(); ++k) {
@@ -62,8 +65,10 @@ class PacmanAgent : public Agent {
     const RecurrentStep st = StepRecurrent(r, pl, &hp_, [&](const auto& feats, const auto& before) {
       return p_.pacman->Plan(q, feats.unsqueeze(1), Longs(prev).unsqueeze(1), before.unsqueeze(0));
     });
-    const std::vector<int> choices =
+    std::vector<int> choices =
         r.Choose(pl, st.out.logits.select(1, 0), [&](int) { return cfg_.sample; });
+    for (size_t k = 0; k < pl.size(); ++k)  // DAgger's mixture
+      choices[k] = r.MixExpert(pl[k], DecisionBatch::Model::kPlanner, choices[k]);
     r.Emit(DecisionBatch::Model::kPlanner, expert::Task::kAnswer, pl, st.features, prev, {},
            st.before, st.out.logits.select(1, 0), st.out.value.select(1, 0), choices);
     for (size_t k = 0; k < pl.size(); ++k) {

@@ -89,11 +89,11 @@ bool BoxFree(const sim::NavMap& nav, const sim::Pose& a, const sim::Pose& b) {
   return true;
 }
 
-// Search with priority g + h (h == 0 gives breadth-first order).
-template <typename Heuristic>
-bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
-            const PlannerConfig& cfg, Heuristic h, ExpertPath* path,
-            const std::function<bool(const sim::Pose&)>& accept = nullptr) {
+// Search with priority g + h (h == 0 gives breadth-first order) to the
+// first expanded pose where at_goal holds.
+template <typename Heuristic, typename GoalTest>
+bool Search(const sim::NavMap& nav, const sim::Pose& start, GoalTest at_goal,
+            const PlannerConfig& cfg, Heuristic h, ExpertPath* path) {
   const StateIndex index(nav, cfg.merge_cell_m);
   // The best-g table is reused across searches on a thread: a stamp per
   // entry says whether it belongs to this search, so nothing is cleared.
@@ -134,7 +134,7 @@ bool Search(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     open.pop();
     const Node node = nodes[idx];
     if (node.g > best(index.Of(node.pose))) continue;  // superseded
-    if (AtGoal(node.pose, goal) && (!accept || accept(node.pose))) {
+    if (at_goal(node.pose)) {
       Unwind(nodes, idx, path);
       return true;
     }
@@ -187,13 +187,29 @@ bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
     const int turns = std::min(dh, nh - dh);
     return static_cast<int>(fwd) + turns;
   };
-  return Search(nav, start, goal, cfg, h, path, accept);
+  return Search(
+      nav, start,
+      [&](const sim::Pose& p) { return AtGoal(p, goal) && (!accept || accept(p)); }, cfg, h, path);
+}
+
+bool PlanToRegion(const sim::NavMap& nav, const sim::Pose& start, const PlannerConfig& cfg,
+                  const std::function<double(double, double)>& distance, double slack_m,
+                  const std::function<bool(const sim::Pose&)>& is_goal, ExpertPath* path) {
+  const double inv_step = 0.97 / nav.config().step_m;
+  auto h = [&](const sim::Pose& p) {
+    const double d = distance(p.x, p.z);
+    if (!std::isfinite(d)) return -1;
+    return static_cast<int>(std::max(0.0, (d - slack_m - nav.grid_cell_m()) * inv_step));
+  };
+  return Search(nav, start, is_goal, cfg, h, path);
 }
 
 bool BreadthFirstPath(const sim::NavMap& nav, const sim::Pose& start,
                       const Goal& goal, const PlannerConfig& cfg,
                       ExpertPath* path) {
-  return Search(nav, start, goal, cfg, [](const sim::Pose&) { return 0; }, path);
+  return Search(
+      nav, start, [&](const sim::Pose& p) { return AtGoal(p, goal); }, cfg,
+      [](const sim::Pose&) { return 0; }, path);
 }
 
 bool ReplayMatches(const sim::NavMap& nav, const ExpertPath& path) {

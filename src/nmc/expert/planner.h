@@ -59,6 +59,17 @@ bool PlanPath(const sim::NavMap& nav, const sim::Pose& start, const Goal& goal,
               const sim::DistanceField* goal_field = nullptr,
               const std::function<bool(const sim::Pose&)>& accept = nullptr);
 
+// A* from `start` to the first pose where `is_goal` holds (a region, such
+// as a sub-policy's success test), the fewest actions up to the merging of
+// nearby states. The heuristic is (distance(x, z) - slack_m - one grid
+// cell) / step_m, scaled by 0.97 and never negative: `distance` (metres;
+// infinite where the goal cannot be reached, and those poses are not
+// searched) must be within slack_m of 0 wherever is_goal can hold, or the
+// path may be longer than the shortest.
+bool PlanToRegion(const sim::NavMap& nav, const sim::Pose& start, const PlannerConfig& config,
+                  const std::function<double(double, double)>& distance, double slack_m,
+                  const std::function<bool(const sim::Pose&)>& is_goal, ExpertPath* path);
+
 // States the last PlanPath or BreadthFirstPath on this thread expanded.
 int LastSearchExpansions();
 

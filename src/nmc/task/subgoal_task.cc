@@ -11,7 +11,7 @@ namespace nmc::task {
 
 namespace {
 // Stands in for "unreachable" so that rewards stay finite.
-constexpr double kFarM = 1000.0;
+constexpr double kFarM = kUnreachedM;
 }  // namespace
 
 const FieldTable<RewardConfig>& RewardConfigFields() {

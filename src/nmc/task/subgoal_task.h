@@ -29,6 +29,8 @@ namespace nmc::task {
 inline constexpr int kSubgoalMaxActions = 50;
 // find-object succeeds within this distance of an instance (paper Table 2).
 inline constexpr double kFindObjectSuccessM = 0.75;
+// SubgoalTarget::DistanceAt where the field does not reach, metres.
+inline constexpr double kUnreachedM = 1000.0;
 // exit-room's shaping target: free cells of the room beyond the door within
 // this distance of the doorway ("just outside the room").
 inline constexpr double kDoorZoneM = 0.5;

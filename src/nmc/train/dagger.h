@@ -1,13 +1,19 @@
-// DAgger (Ross, Gordon and Bagnell 2011) for NMC's sub-policies with our
-// expert, beyond the paper (docs/training.md, "DAgger"): behaviour cloning
-// sees only the states on the expert's own paths, so a cloned policy that
-// drifts off them meets states it was never taught. DAgger rolls out the
-// current policy (the expert's action taken instead with probability beta,
-// decaying over iterations), labels every state it visited with the
-// expert's action from there (on the subgoal's own target, the field the
-// shaped reward measures: stop where stopping succeeds),
+// DAgger (Ross, Gordon and Bagnell 2011) with our expert, beyond the paper
+// (docs/training.md, "DAgger"), for every model: NMC's sub-policies, NMC's
+// master and PACMAN. Behaviour cloning sees only the states on the
+// expert's own paths, so a cloned policy that drifts off them meets states
+// it was never taught. DAgger rolls out the current policy (the expert's
+// choice taken instead with probability beta, decaying over iterations),
+// labels every decision it made with the expert's choice from there,
 // aggregates these with the expert paths and every earlier iteration's
-// states, and retrains on all of it.
+// decisions, and retrains on all of it.
+//  - sub-policies: the expert action toward the subgoal's own target (the
+//    field the shaped reward measures), stop where stopping succeeds;
+//  - master: the first subgoal of the lifted planner path from the agent's
+//    pose to the question's goal (task::MasterExpertSubgoal), its history
+//    its own;
+//  - PACMAN: the planner's action toward the question's goal, and the
+//    controller's continue where that action is the one it would repeat.
 #ifndef NMC_TRAIN_DAGGER_H_
 #define NMC_TRAIN_DAGGER_H_
 
@@ -20,7 +26,10 @@
 #include "nmc/core/settings.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/nn/cnn.h"
+#include "nmc/agent/agent.h"
+#include "nmc/expert/planner.h"
 #include "nmc/task/subgoal_task.h"
+#include "nmc/task/teacher.h"
 #include "nmc/task/trace.h"
 #include "nmc/train/bc.h"
 
@@ -46,16 +55,20 @@ struct DaggerConfig {
   // expert paths' states (small preset; round 0's `agreement`), the rest
   // being other, about as short ways.
   bool relabel_expert_paths = false;
-  // The relabelling expert: "greedy" (task::IdealAction: the steepest
-  // heading, and a stop where no forward move descends the field, success
-  // or not) or "lookahead" (task::LookaheadAction: turns only where that
-  // saves a forward move, never stops outside success). Greedy is the
-  // default: on the small preset's validation after round 1, 20.3% mean
-  // success against lookahead's 14.5% (results/small/beyond/).
+  // The sub-policies' relabelling expert: "greedy" (task::IdealAction: the
+  // steepest heading, and a stop where no forward move descends the field,
+  // success or not), "lookahead" (task::LookaheadAction: turns only where
+  // that saves a forward move, never stops outside success) or "planner"
+  // (A* from the state into the success region, task::PlanToSubgoal; the
+  // master and PACMAN always use the planner). Greedy is the default: on
+  // the small preset's validation after round 1, 20.3% mean success against
+  // lookahead's 14.5% (results/small/beyond/).
   std::string teacher = "greedy";
 };
-// The teacher's action at `pose` (DaggerConfig::teacher).
-int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose);
+// The sub-policy teacher's action at `pose` (DaggerConfig::teacher; the
+// planner from `pose` alone, greedy where it finds no path).
+int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose,
+                  const expert::PlannerConfig& planner = {});
 const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
 DaggerConfig DaggerConfigFromJson(const JsonReader& r);
@@ -68,15 +81,26 @@ Json DaggerResumeKey(Json config);
 // The expert mix of round `iteration` (1-based; 0 is BC: 1).
 double DaggerBeta(const DaggerConfig& c, int iteration);
 
-// One visited sub-policy episode, relabelled: the poses the agent was at
-// (spawn first), the action it took before each (kStartAction first) and
-// the expert's action from each.
+// One visited episode, relabelled: the poses the agent decided at (spawn
+// first) and, per decision, the choice before it (the agent's own: the
+// previous action, subgoal or planner action; kStartAction / kStartSubgoal
+// first) and the expert's choice from there.
+//  - sub-policies: a decision at every pose (`at` empty);
+//  - master and PACMAN: decision i at poses[at[i]], after the expert path's
+//    decisions before the spawn (spawn_index on the record's path: the
+//    warm start's context, DaggerContext); PACMAN's controller decisions
+//    in ctrl_*: at poses[ctrl_at[j]], repeating ctrl_action[j] chosen by
+//    planner decision ctrl_parent[j] (counting the context's), label
+//    kControllerContinue or kControllerStop.
 struct LabelledPath {
   int question = -1;  // index into the dataset's questions
-  expert::Task task = expert::Task::kExitRoom;
+  expert::Task task = expert::Task::kExitRoom;  // sub-policies; else kAnswer
   int argument = 0;
+  int spawn_index = 0;
   std::vector<sim::Pose> poses;
-  std::vector<int> prev, labels;
+  std::vector<int> prev, labels, at;
+  std::vector<int> ctrl_at, ctrl_action, ctrl_parent, ctrl_labels;
+  int decisions() const { return static_cast<int>(labels.size() + ctrl_labels.size()); }
   Json ToJson() const;
   static LabelledPath FromJson(const JsonReader& r);
 };
@@ -84,15 +108,48 @@ struct LabelledPath {
 // expert on `target` (`config`'s teacher): a decision at every pose it
 // visited, the last included (where it stopped, or where its cap ended it).
 LabelledPath LabelSubgoalTrace(const DaggerConfig& config, const task::SubgoalTarget& target,
-                               const task::Trace& trace, int question);
+                               const task::Trace& trace, int question,
+                               const expert::PlannerConfig& planner = {});
+
+// The decisions of the warm start before an EQA spawn that a labelled
+// master or PACMAN path replays as context (agent::WarmStart::
+// kPreviousStep, the default): pose indices on the record's path, the
+// previous choices and the expert's. Master: the plan steps before the
+// spawn's; PACMAN: the planner decisions before the spawn.
+struct DaggerContext {
+  std::vector<int> path_poses, prev, targets;
+};
+DaggerContext ContextOf(BcModel model, const eqa::QuestionRecord& record, int spawn_index,
+                        int max_repeats);
+
+// One EQA episode's decisions of the model being trained, as the rollout
+// took them (the decision hook's rows): the pose index in its trace, the
+// previous choice (controller: the repeated action) and the choice.
+struct TakenDecision {
+  agent::DecisionBatch::Model model = agent::DecisionBatch::Model::kPlanner;
+  int at = 0, prev = 0, choice = 0;
+};
+// Relabels an EQA episode of the master or PACMAN (`model`) with the
+// planner's choices toward `goal`; false (and *out unset) where the
+// planner finds no path from one of its decision poses.
+bool LabelEqaEpisode(BcModel model, const task::QuestionGoal& goal, const task::Trace& trace,
+                     const std::vector<TakenDecision>& decisions, int question, int spawn_index,
+                     int max_repeats, const expert::PlannerConfig& planner, LabelledPath* out);
+
+// The rows a labelled path adds to the aggregate's features, in order: the
+// context's path poses (master, PACMAN), then its own poses.
+std::vector<sim::Pose> FeaturePoses(BcModel model, const eqa::Dataset& data, const LabelledPath& p,
+                                    int max_repeats);
 
 // The aggregate: `base` (the expert paths' features) with every labelled
 // path appended as a record of its own (its question's tokens), and the
-// decision sequences over all of them. `features` [rows, F] are the
-// labelled paths' poses in order.
+// decision sequences over all of them (the context as replayed, untrained
+// decisions). `features` [rows, F] are the labelled paths' FeaturePoses in
+// order.
 void AppendLabelledPaths(const std::vector<LabelledPath>& paths, const torch::Tensor& features,
                          const eqa::Dataset& data, PathFeatures* pf,
-                         std::vector<agent::DecisionSequence>* seqs);
+                         std::vector<agent::DecisionSequence>* seqs,
+                         BcModel model = BcModel::kSubPolicies, int max_repeats = 5);
 
 struct DaggerRound {
   int iteration = 0;
@@ -100,12 +157,13 @@ struct DaggerRound {
   int episodes = 0;
   int64_t env_steps = 0;        // actions and stops of this round's rollouts
   int64_t decisions = 0;        // states labelled this round
-  // Fraction of the actions taken that the expert would take; round 0: of
-  // the expert paths' actions that task::IdealAction also takes.
+  // Fraction of the choices taken that the expert would take; round 0: of
+  // the expert paths' choices that the teacher also makes.
   double agreement = 0;
   int64_t aggregate = 0;        // decisions trained on after this round (expert paths included)
   BcScores train;               // the last retraining epoch
-  Json val;                     // success per task and spawn mode on val (greedy)
+  Json val;                     // sub-policies: success per task and spawn mode on val;
+                                //   master, PACMAN: Table 1's navigation per T-k on val (greedy)
   double seconds = 0;
   Json ToJson() const;
   static DaggerRound FromJson(const JsonReader& r);  // ToJson's fields back
@@ -120,16 +178,22 @@ struct DaggerReport {
   Json ToJson() const;
 };
 
-// DAgger on the sub-policies of `init` (a subpolicies checkpoint, from
-// BC). Writes `out` (kind subpolicies: every executor loads it) with the
-// round whose mean validation success over tasks and spawn modes is best,
-// and `<out>.last` after every round: weights, optimizer, every labelled
-// path so far, the rounds' reports. Resumes from `<out>.last` when
-// `resume`; the run records its inputs (dataset, `cnn_path`, `init` by
-// checksum) and settings and refuses a resume under others.
+// DAgger on `model`, starting from `init` (its BC checkpoint). Writes
+// `out` (that kind: every executor loads it) with the round whose
+// validation score is best (sub-policies: mean success over tasks and spawn
+// modes; master and PACMAN: mean %r_T, ending in the target's room, over
+// the T-k spawns), and `<out>.last` after every round: weights, optimizer,
+// every labelled path so far, the rounds' reports. The master runs on the
+// sub-policies of `subpolicies` (required then). Rollouts: sub-policies
+// from every train sub-policy step (and suitable rooms); master and PACMAN
+// from every train question's T-k spawns, warm-started as evaluation does.
+// Resumes from `<out>.last` when `resume`; the run records its inputs
+// (dataset, `cnn_path`, `init`, `subpolicies` by checksum) and settings and
+// refuses a resume under others.
 DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const DaggerConfig& config,
                          const std::string& init, const std::string& out, bool resume,
-                         bool progress, const std::string& cnn_path = "");
+                         bool progress, const std::string& cnn_path = "",
+                         BcModel model = BcModel::kSubPolicies, const std::string& subpolicies = "");
 
 }  // namespace nmc::train
 

@@ -1,8 +1,11 @@
-// DAgger for the sub-policies (train/dagger.h): the expert's labels from
-// states off its own path, the beta schedule, the aggregate keeping every
-// earlier round's data, and a tiny run on the in-memory corridor that lifts
-// a cloned find-object policy's success from random poses and headings in
-// the corridor (states its expert paths, all walking east, never show).
+// DAgger (train/dagger.h): the expert's labels from states off its own
+// path (a sub-policy after overshooting, the master after a wrong turn,
+// PACMAN's planner and controller facing the wrong way in a corridor), the
+// beta schedule, the aggregate keeping every earlier round's data, a tiny
+// run on the in-memory corridor that lifts a cloned find-object policy's
+// success from random poses and headings in the corridor (states its
+// expert paths, all walking east, never show), and tiny PACMAN and master
+// runs.
 #include "nmc/train/dagger.h"
 
 #include <gtest/gtest.h>
@@ -20,6 +23,9 @@
 #include "nmc/nn/checkpoint.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/sim/agent.h"
+#include "nmc/sim/test_houses.h"
+#include "nmc/task/teacher.h"
+#include "nmc/eqa/build.h"
 
 namespace nmc::train {
 namespace {
@@ -71,10 +77,12 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
       << "the walk must leave the success zone: from " << tr.poses.front().x << "," << tr.poses.front().z
       << " h " << tr.poses.front().heading << " to " << tr.poses.back().x << "," << tr.poses.back().z
       << " h " << tr.poses.back().heading << ", distance " << target->DistanceAt(tr.poses.back().x, tr.poses.back().z);
-  DaggerConfig lookahead;
+  DaggerConfig lookahead, planner;
   lookahead.teacher = "lookahead";
+  planner.teacher = "planner";
   const LabelledPath p = LabelSubgoalTrace(DaggerConfig(), *target, tr, 0);
   const LabelledPath l = LabelSubgoalTrace(lookahead, *target, tr, 0);
+  const LabelledPath a = LabelSubgoalTrace(planner, *target, tr, 0, d.config.planner);
   ASSERT_EQ(p.poses.size(), acts.size() + 1);
   EXPECT_EQ(p.task, expert::Task::kFindObject);
   EXPECT_EQ(p.prev[0], nn::kStartAction);
@@ -96,6 +104,22 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
   // The lookahead teacher turns back too, and stops at the fridge.
   EXPECT_EQ(l.labels[0], sim::kStop);
   EXPECT_TRUE(l.labels.back() == sim::kTurnLeft || l.labels.back() == sim::kTurnRight) << l.labels.back();
+  // So does the planner, and from the last pose its plan, replayed, ends
+  // where stopping succeeds in no more actions than the walk away took
+  // back (turning round costs as much as turning away did).
+  EXPECT_EQ(a.labels[0], sim::kStop);
+  EXPECT_TRUE(a.labels.back() == sim::kTurnLeft || a.labels.back() == sim::kTurnRight) << a.labels.back();
+  for (size_t i = 0; i < a.poses.size(); ++i) {
+    if (a.labels[i] == sim::kStop) {
+      EXPECT_TRUE(target->Success(a.poses[i])) << i;
+    }
+  }
+  expert::ExpertPath back;
+  ASSERT_TRUE(task::PlanToSubgoal(*target, d.config.planner, tr.poses.back(), &back));
+  EXPECT_TRUE(expert::ReplayMatches(target->nav(), back));
+  EXPECT_TRUE(target->Success(back.poses.back()));
+  EXPECT_LE(back.size() - 1, static_cast<int>(acts.size()));
+  EXPECT_EQ(back.actions.front(), a.labels.back());
   // JSON round trip (a resumed run reads them back).
   const LabelledPath q = LabelledPath::FromJson(JsonReader(p.ToJson(), "path"));
   EXPECT_EQ(q.poses, p.poses);
@@ -243,6 +267,196 @@ TEST(DaggerTest, TinyRunLiftsAClonedPolicyFromStatesBcNeverSaw) {
   other.iterations = 4;
   nn::testing::ExpectInputError([&] { TrainDagger(d, cnn, other, dir + "/bc.ckpt", dir + "/dagger.ckpt", true, false); },
                                 {"beta"});
+}
+
+
+// A question about a fridge in TwoRooms' kitchen (room 1), asked from the
+// living room (room 0): the living room has one door, so the plan is
+// exit-room, find-object[refrigerator], answer.
+eqa::Dataset KitchenDataset() {
+  eqa::Dataset d;
+  d.config = eqa::PresetConfig("tiny");
+  sim::House h = sim::testing::TwoRooms();
+  h.objects.push_back(sim::testing::MakeObject("refrigerator", 1, 7.55, 1.5, 3, 0.7, 1.8, 0.7,
+                                               sim::ParseColor("red")));
+  d.houses.push_back(h);
+  d.split_of[h.name] = eqa::Split::kTrain;
+  const std::string text = "what color is the refrigerator?";
+  d.vocab = eqa::Vocabulary::Build({text});
+  d.answers = eqa::AnswerSet::Build({"red"});
+  const env::HouseWorld world(h, d.config.agent);
+  Rng rng(5);
+  eqa::Question q;
+  q.house = h.name;
+  q.type = eqa::QuestionType::kColor;
+  q.text = text;
+  q.answer = "red";
+  q.target_object = 0;
+  q.target_room = 1;
+  eqa::QuestionRecord r;
+  for (int attempt = 0; attempt < 20; ++attempt) {
+    if (!eqa::ComputeExpert(world, q, d.config, &rng, &r)) continue;
+    if (h.RoomAt(r.path.poses[0].x, r.path.poses[0].z) == 0) break;  // spawned in the living room
+  }
+  d.questions.push_back(std::move(r));
+  return d;
+}
+
+TEST(DaggerTest, MasterLabelAfterAWrongTurnIsTheLiftedPlansFirstSubgoal) {
+  const eqa::Dataset d = KitchenDataset();
+  const eqa::QuestionRecord& r = d.questions[0];
+  const sim::House& h = d.houses[0];
+  ASSERT_EQ(h.RoomAt(r.path.poses[0].x, r.path.poses[0].z), 0) << "the expert starts in the living room";
+  ASSERT_EQ(r.plan.Subgoals(),
+            (std::vector<int>{expert::kExitRoomId, expert::FindObjectId(h.objects[0].type), expert::kAnswerId}));
+  const env::HouseWorld world(h, d.config.agent);
+  const task::QuestionGoal goal(world.nav(), r, d.config.target.goal_radius_m);
+  const expert::PlannerConfig& pc = d.config.planner;
+  const int find_fridge = expert::FindObjectId(h.objects[0].type);
+  // On the expert's path: its own plan's subgoals.
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses[0]), expert::kExitRoomId);
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses[r.plan.steps[1].start]), find_fridge);
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses.back()), expert::kAnswerId);
+  // A wrong turn: through the door into the kitchen, then back into the
+  // living room's far corner. Back there the expert says exit-room again;
+  // anywhere in the kitchen, find the fridge.
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, {0.5, 2.5, 0}), expert::kExitRoomId);
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, {4.6, 0.4, 0}), find_fridge);
+  // Labelled as an episode: the master's decisions keep their own history
+  // (prev), and the context is the plan steps before the spawn.
+  task::Trace tr;
+  tr.poses = {r.path.poses[r.plan.steps[1].start], {0.5, 2.5, 0}};
+  tr.actions = {sim::kForward};
+  const std::vector<TakenDecision> taken = {
+      {agent::DecisionBatch::Model::kMaster, 0, expert::kExitRoomId, expert::kAnswerId},
+      {agent::DecisionBatch::Model::kMaster, 1, expert::kAnswerId, find_fridge}};
+  LabelledPath p;
+  const int spawn = r.plan.steps[1].start;
+  ASSERT_TRUE(LabelEqaEpisode(BcModel::kMaster, goal, tr, taken, 0, spawn, 5, pc, &p));
+  EXPECT_EQ(p.labels, (std::vector<int>{find_fridge, expert::kExitRoomId}));
+  EXPECT_EQ(p.prev, (std::vector<int>{expert::kExitRoomId, expert::kAnswerId}));
+  const DaggerContext c = ContextOf(BcModel::kMaster, r, spawn, 5);
+  EXPECT_EQ(c.targets, (std::vector<int>{expert::kExitRoomId})) << "the step before the spawn's";
+  EXPECT_EQ(c.prev, (std::vector<int>{nn::kStartSubgoal}));
+  EXPECT_EQ(FeaturePoses(BcModel::kMaster, d, p, 5).size(), 3u) << "one context pose, two of its own";
+  const LabelledPath q = LabelledPath::FromJson(JsonReader(p.ToJson(), "path"));
+  EXPECT_EQ(q.at, p.at);
+  EXPECT_EQ(q.spawn_index, spawn);
+}
+
+TEST(DaggerTest, PacmanLabelsFacingTheWrongWayInTheCorridor) {
+  const eqa::Dataset d = CorridorDataset(1);
+  const eqa::QuestionRecord& r = d.questions[0];
+  const env::HouseWorld world(d.houses[0], d.config.agent);
+  const task::QuestionGoal goal(world.nav(), r, d.config.target.goal_radius_m);
+  const expert::PlannerConfig& pc = d.config.planner;
+  const int nh = d.config.agent.num_headings;
+  const sim::Pose start = r.path.poses[0];
+  ASSERT_LT(start.x, 5.0) << "the expert walks east down the corridor";
+  const sim::Pose east{start.x, 0.6, sim::NearestHeading(1, 0, nh)};
+  const sim::Pose west{start.x, 0.6, sim::NearestHeading(-1, 0, nh)};
+  // Trace: facing west, two forward moves (away from the fridge), then the
+  // agent's own episode is labelled as PACMAN made its decisions.
+  task::Trace tr;
+  tr.poses.push_back(west);
+  for (int i = 0; i < 2; ++i) {
+    tr.actions.push_back(sim::kForward);
+    tr.poses.push_back(world.nav().Step(tr.poses.back(), sim::kForward).pose);
+  }
+  tr.poses.push_back(east);  // (a jump, to label a pose facing the fridge)
+  tr.actions.push_back(sim::kTurnLeft);
+  using M = agent::DecisionBatch::Model;
+  const std::vector<TakenDecision> taken = {
+      {M::kPlanner, 0, nn::kStartAction, sim::kForward},
+      {M::kController, 1, sim::kForward, nn::kControllerContinue},
+      {M::kController, 2, sim::kForward, nn::kControllerStop},
+      {M::kPlanner, 2, sim::kForward, sim::kTurnLeft},
+      {M::kController, 3, sim::kForward, nn::kControllerStop}};
+  LabelledPath p;
+  ASSERT_TRUE(LabelEqaEpisode(BcModel::kPacman, goal, tr, taken, 0, 0, 5, pc, &p));
+  ASSERT_EQ(p.labels.size(), 2u);
+  EXPECT_TRUE(p.labels[0] == sim::kTurnLeft || p.labels[0] == sim::kTurnRight)
+      << "facing west the planner turns round";
+  EXPECT_EQ(p.prev, (std::vector<int>{nn::kStartAction, sim::kForward}));
+  EXPECT_EQ(p.ctrl_labels[0], nn::kControllerStop) << "walking west: do not repeat forward";
+  EXPECT_EQ(p.ctrl_labels[2], nn::kControllerContinue) << "facing the fridge: go on forward";
+  EXPECT_EQ(p.ctrl_parent, (std::vector<int>{0, 0, 1}));
+  EXPECT_EQ(p.poses.size(), 4u) << "the decisions at trace pose 2 share a row";
+  EXPECT_EQ(p.at, (std::vector<int>{0, 2}));
+  EXPECT_EQ(p.ctrl_at, (std::vector<int>{1, 2, 3}));
+  // On the expert's own path the planner teacher takes the expert's
+  // actions but for ties between equally short paths.
+  task::PlanFollower f([&](const sim::Pose& x, expert::ExpertPath* path) { return goal.Plan(x, pc, path); });
+  int same = 0;
+  for (size_t k = 0; k < r.path.poses.size(); ++k) same += f.Action(r.path.poses[k]) == r.path.actions[k];
+  EXPECT_GE(same, static_cast<int>(0.8 * r.path.poses.size()));
+  EXPECT_LE(f.searches(), static_cast<int64_t>(r.path.poses.size() / 2)) << "the plan is reused along it";
+  // The aggregate: PACMAN's sequence with its context and controller rows.
+  PathFeatures pf;
+  pf.records.push_back(&r);
+  pf.offset.push_back(0);
+  pf.features = torch::zeros({static_cast<int64_t>(r.path.poses.size()), 1});
+  agent::EncodeQuestions(d.vocab, {r.question.text}, &pf.tokens, &pf.lengths);
+  std::vector<agent::DecisionSequence> seqs;
+  p.spawn_index = 12;
+  const DaggerContext c = ContextOf(BcModel::kPacman, r, 12, 5);
+  ASSERT_FALSE(c.targets.empty());
+  const int nc = static_cast<int>(c.targets.size());
+  for (int& parent : p.ctrl_parent) parent += nc;
+  const int64_t rows = static_cast<int64_t>(FeaturePoses(BcModel::kPacman, d, p, 5).size());
+  EXPECT_EQ(rows, nc + 4);
+  AppendLabelledPaths({p}, torch::ones({rows, 1}), d, &pf, &seqs, BcModel::kPacman, 5);
+  ASSERT_EQ(seqs.size(), 1u);
+  EXPECT_EQ(seqs[0].first_trained, nc);
+  EXPECT_EQ(seqs[0].poses.size(), static_cast<size_t>(nc + 2));
+  EXPECT_EQ(seqs[0].pacman.ctrl_pose, (std::vector<int>{nc + 1, nc + 2, nc + 3}));
+  EXPECT_EQ(seqs[0].pacman.ctrl_parent[2], nc + 1);
+}
+
+TEST(DaggerTest, TinyPacmanAndMasterRunsLabelTheirOwnDecisions) {
+  torch::set_num_threads(nn::testing::TorchThreads());
+  torch::manual_seed(4);
+  const eqa::Dataset d = CorridorDataset(6);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  const std::string dir = Scratch("eqa");
+  BcConfig bc;
+  bc.policy = agent::testing::SmallPolicy(cnn->feature_dim());
+  bc.epochs = 3;
+  bc.threads = nn::testing::TorchThreads();
+  bc.checkpoint_every = 1000;
+  for (BcModel m : {BcModel::kPacman, BcModel::kMaster, BcModel::kSubPolicies})
+    TrainBc(d, cnn, m, bc, dir + "/" + agent::PolicyKindName(m) + ".ckpt", false, false);
+  DaggerConfig c;
+  c.bc = bc;
+  c.iterations = 2;
+  c.epochs_per_iteration = 2;
+  for (BcModel m : {BcModel::kPacman, BcModel::kMaster}) {
+    const std::string name = agent::PolicyKindName(m);
+    const std::string out = dir + "/dagger_" + name + ".ckpt";
+    const DaggerReport r = TrainDagger(d, cnn, c, dir + "/" + name + ".ckpt", out, false, false, "", m,
+                                       m == BcModel::kMaster ? dir + "/subpolicies.ckpt" : "");
+    ASSERT_EQ(r.rounds.size(), 3u) << name;
+    EXPECT_GT(r.rounds[0].agreement, 0.5) << name << ": the planner agrees with the expert paths";
+    for (size_t i = 1; i < r.rounds.size(); ++i) {
+      EXPECT_EQ(r.rounds[i].episodes, 18) << name << ": 6 questions x 3 spawns";
+      EXPECT_GT(r.rounds[i].env_steps, 0) << name;
+      EXPECT_GT(r.rounds[i].decisions, 0) << name;
+      EXPECT_GT(r.rounds[i].aggregate, r.rounds[i - 1].aggregate) << name;
+      EXPECT_GE(r.rounds[i].agreement, 0.0);
+      EXPECT_LE(r.rounds[i].agreement, 1.0);
+    }
+    agent::PolicyBundle b;
+    agent::LoadPolicy(out, m, &b);  // the kept round loads as its kind
+    // The labelled paths resume exactly: the same rounds.
+    const DaggerReport again = TrainDagger(d, cnn, c, dir + "/" + name + ".ckpt", out, true, false, "", m,
+                                           m == BcModel::kMaster ? dir + "/subpolicies.ckpt" : "");
+    EXPECT_FALSE(again.trained);
+    EXPECT_EQ(again.rounds.size(), 3u);
+  }
+  // The master needs its sub-policies.
+  nn::testing::ExpectInputError(
+      [&] { TrainDagger(d, cnn, c, dir + "/master.ckpt", dir + "/m2.ckpt", false, false, "", BcModel::kMaster); },
+      {"--subpolicies"});
 }
 
 }  // namespace
