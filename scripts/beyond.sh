@@ -2,20 +2,24 @@
 # Beyond the paper (issue 22; docs/training.md, "Beyond the paper"), on top of
 # a finished study (scripts/pipeline.sh PRESET STUDY):
 #   scripts/beyond.sh STUDY [OUT]          (default OUT: STUDY/beyond)
-# 1. DAgger for the sub-policies from the study's BC sub-policies
-#    (nmc train dagger), their success on val (eval subpolicies);
+# 1. DAgger (nmc train dagger) for the sub-policies from the study's BC
+#    sub-policies (their success on val: eval subpolicies), for PACMAN from
+#    its BC checkpoint, and for the master from its BC checkpoint on the
+#    DAgger sub-policies;
 # 2. the agent-view VQA: the study's fine-tuned agents (NMC (BC+A3C), PACMAN
 #    (BC+REINFORCE)) answer every train and val question from its T-k
 #    spawns; the VQA model is trained again (the study's settings) on the
 #    expert's frames and the frames these episodes ended on;
-# 3. Table 1 on test: the study's rows (copied), NMC (BC+DAgger), and every
-#    row again with the agent-view VQA ("+ agent-view VQA"), with paired
+# 3. Table 1 on test: the study's rows (copied), NMC (BC+DAgger), NMC with
+#    only its sub-policies DAgger-trained, PACMAN (BC+DAgger), and every row
+#    again with the agent-view VQA ("+ agent-view VQA"), with paired
 #    comparisons against the rows they extend.
 # AV_RATIO=R (default 0: all) caps the agent-view examples at R per expert
 # example (train vqa --agent-view-ratio).
-# NMC (BC+DAgger+A3C) (the study's RL chain and master RL on the DAgger
-# sub-policies) is not run here yet. Every step resumes; a finished step
-# returns at once. DAGGER_SETS and VQA_EPOCHS override the defaults.
+# The DAgger+RL rows (the study's RL on the DAgger checkpoints) are not run
+# here yet. Every step resumes; a finished step returns at once.
+# DAGGER_SETS (sub-policies), PACMAN_DAGGER_SETS, MASTER_DAGGER_SETS and
+# VQA_EPOCHS override the defaults.
 set -euo pipefail
 
 cd "$(dirname "$0")/.."
@@ -41,6 +45,15 @@ step "DAgger: sub-policies"
   ${DAGGER_SETS:+--set $DAGGER_SETS}
 "$nmc" eval subpolicies "${common[@]}" --subpolicies "$out/dagger_subpolicies.ckpt" --label dagger \
   --out "$out/eval_subpolicies_dagger.json"
+step "DAgger: PACMAN"
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --model pacman --init "$study/pacman.ckpt" \
+  --out "$out/dagger_pacman.ckpt" ${PACMAN_DAGGER_SETS:+--set $PACMAN_DAGGER_SETS}
+step "DAgger: the master, on the DAgger sub-policies"
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --model master --init "$study/master.ckpt" \
+  --subpolicies "$out/dagger_subpolicies.ckpt" --out "$out/dagger_master.ckpt" \
+  ${MASTER_DAGGER_SETS:+--set $MASTER_DAGGER_SETS}
 
 step "agent-view VQA: the fine-tuned agents' own episodes on train and val"
 traces=()
@@ -70,12 +83,18 @@ mkdir -p "$out/eval"
 cp "$study/eval/table1.json" "$out/eval/table1.json"
 eqa=("${common[@]}" --out "$out/eval")
 "$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --master "$study/master.ckpt" \
+  --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc --label "NMC (BC+DAgger sub-policies)" > /dev/null
+"$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --master "$out/dagger_master.ckpt" \
   --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc --label "NMC (BC+DAgger)" > /dev/null
+"$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --pacman "$out/dagger_pacman.ckpt" --model pacman \
+  --label "PACMAN (BC+DAgger)" > /dev/null
 av=("${eqa[@]}" --vqa "$out/vqa_agent_view.ckpt")
 "$nmc" eval eqa "${av[@]}" --master "$study/master.ckpt" --subpolicies "$study/subpolicies.ckpt" \
   --model nmc --label "NMC (BC) + agent-view VQA" > /dev/null
-"$nmc" eval eqa "${av[@]}" --master "$study/master.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt" \
+"$nmc" eval eqa "${av[@]}" --master "$out/dagger_master.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt" \
   --model nmc --label "NMC (BC+DAgger) + agent-view VQA" > /dev/null
+"$nmc" eval eqa "${av[@]}" --pacman "$out/dagger_pacman.ckpt" --model pacman \
+  --label "PACMAN (BC+DAgger) + agent-view VQA" > /dev/null
 "$nmc" eval eqa "${av[@]}" --master "$study/rl/master.ckpt" --subpolicies "$sub_rl" \
   --model nmc --label "NMC (BC+A3C) + agent-view VQA" > /dev/null
 "$nmc" eval eqa "${av[@]}" --pacman "$study/pacman.ckpt" --model pacman \
@@ -90,8 +109,12 @@ cmp() {  # a, b, file
   "$nmc" eval compare --table "$out/eval/table1.json" --a "$1" --b "$2" --json "$out/eval/$3.json" \
     > "$out/eval/$3.txt"
 }
+cmp "NMC (BC+DAgger sub-policies)" "NMC (BC)" compare_dagger_sub
 cmp "NMC (BC+DAgger)" "NMC (BC)" compare_dagger
+cmp "PACMAN (BC+DAgger)" "PACMAN (BC)" compare_dagger_pacman
+cmp "NMC (BC+DAgger)" "PACMAN (BC+DAgger)" compare_dagger_nmc_pacman
 cmp "NMC (BC+DAgger) + agent-view VQA" "NMC (BC)" compare_dagger_av
+cmp "PACMAN (BC+DAgger) + agent-view VQA" "PACMAN (BC)" compare_dagger_pacman_av
 for row in "NMC (BC)" "NMC (BC+A3C)" "PACMAN (BC)" "PACMAN (BC+REINFORCE)" random oracle; do
   slug=$(echo "$row" | tr 'A-Z' 'a-z' | sed 's/[^a-z0-9]\{1,\}/_/g; s/^_//; s/_$//')
   cmp "$row + agent-view VQA" "$row" "compare_av_$slug"

@@ -153,18 +153,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
       const dist::DistConfig dc = ResolveDist(*df);
       const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
-      train::BcConfig defaults;
-      defaults.policy = nn::PolicyPreset(*preset);
-      // Per model, from the small-preset ablation (docs/training.md, "Model
-      // choices from the ablation"): EQA's batch and question transform for PACMAN, EQA's
-      // image dropout for the master (not for the sub-policies or PACMAN,
-      // where it did not help).
-      if (m == train::BcModel::kPacman) {
-        defaults.batch = 20;
-        defaults.policy.pacman_question_transform = true;
-      }
-      if (m == train::BcModel::kMaster) defaults.policy.image_dropout = 0.5;
-      Json cj = train::BcConfigToJson(defaults);
+      Json cj = train::BcConfigToJson(train::BcModelDefaults(m, nn::PolicyPreset(*preset)));
       ApplySetOverrides(&cj, *sets);
       const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
       const bool finished = !*fresh && std::filesystem::exists(path) &&
@@ -278,7 +267,9 @@ void RegisterPolicyCommands(CLI::App* app) {
         ThrowInputError("--subpolicies", "(missing)", "the master's DAgger runs on sub-policies: name them");
       if (kind != train::BcModel::kMaster && !subpolicies->empty())
         ThrowInputError("--subpolicies", *subpolicies, "only the master runs on sub-policies");
-      Json cj = train::DaggerConfigToJson(train::DaggerConfig());
+      train::DaggerConfig defaults;  // the retraining: BC's per-model defaults (the sizes are init's)
+      defaults.bc = train::BcModelDefaults(kind, defaults.bc.policy);
+      Json cj = train::DaggerConfigToJson(defaults);
       ApplySetOverrides(&cj, *sets);
       const train::DaggerConfig cfg = train::DaggerConfigFromJson(JsonReader(cj, "--set flags"));
       std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}, {"--init", *init}};

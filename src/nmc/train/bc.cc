@@ -50,6 +50,17 @@ const FieldTable<BcConfig>& BcConfigFields() {
   return t;
 }
 Json BcConfigToJson(const BcConfig& c) { return BcConfigFields().ToJson(c); }
+
+BcConfig BcModelDefaults(agent::PolicyKind model, const nn::PolicyConfig& policy) {
+  BcConfig c;
+  c.policy = policy;
+  if (model == BcModel::kPacman) {
+    c.batch = 20;
+    c.policy.pacman_question_transform = true;
+  }
+  if (model == BcModel::kMaster) c.policy.image_dropout = 0.5;
+  return c;
+}
 BcConfig BcConfigFromJson(const JsonReader& r) { return BcConfigFields().FromJson(r); }
 
 nn::PolicyConfig SizedForData(nn::PolicyConfig policy, const eqa::Dataset& data,

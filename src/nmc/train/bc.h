@@ -43,6 +43,12 @@ struct BcConfig {
   bool master_mid_step_branch = false;
 };
 const FieldTable<BcConfig>& BcConfigFields();
+// BcConfig's defaults for `model` on `policy` (nn::PolicyPreset), from the
+// small-preset ablation (docs/training.md, "Model choices from the
+// ablation"): EQA's batch (20) and question transform for PACMAN, EQA's
+// image dropout (0.5) for the master; not for the sub-policies or PACMAN,
+// where it did not help.
+BcConfig BcModelDefaults(agent::PolicyKind model, const nn::PolicyConfig& policy);
 Json BcConfigToJson(const BcConfig& c);
 
 // `policy` with the sizes that follow the data: the CNN's feature size and
