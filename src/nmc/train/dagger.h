@@ -60,10 +60,11 @@ struct DaggerConfig {
   // success or not), "lookahead" (task::LookaheadAction: turns only where
   // that saves a forward move, never stops outside success) or "planner"
   // (A* from the state into the success region, task::PlanToSubgoal; the
-  // master and PACMAN always use the planner). Greedy is the default: on
-  // the small preset's validation after round 1, 20.3% mean success against
-  // lookahead's 14.5% (results/small/beyond/).
-  std::string teacher = "greedy";
+  // master and PACMAN always use the planner). The planner is the default:
+  // on the small preset's validation, mean success after round 1 23.4%
+  // against greedy's 20.3% and lookahead's 14.5%, after round 3 33.6%
+  // against greedy's 20.6% (results/small/beyond/).
+  std::string teacher = "planner";
 };
 // The sub-policy teacher's action at `pose` (DaggerConfig::teacher; the
 // planner from `pose` alone, greedy where it finds no path).

@@ -77,10 +77,11 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
       << "the walk must leave the success zone: from " << tr.poses.front().x << "," << tr.poses.front().z
       << " h " << tr.poses.front().heading << " to " << tr.poses.back().x << "," << tr.poses.back().z
       << " h " << tr.poses.back().heading << ", distance " << target->DistanceAt(tr.poses.back().x, tr.poses.back().z);
-  DaggerConfig lookahead, planner;
+  DaggerConfig greedy, lookahead, planner;
+  greedy.teacher = "greedy";
   lookahead.teacher = "lookahead";
   planner.teacher = "planner";
-  const LabelledPath p = LabelSubgoalTrace(DaggerConfig(), *target, tr, 0);
+  const LabelledPath p = LabelSubgoalTrace(greedy, *target, tr, 0);
   const LabelledPath l = LabelSubgoalTrace(lookahead, *target, tr, 0);
   const LabelledPath a = LabelSubgoalTrace(planner, *target, tr, 0, d.config.planner);
   ASSERT_EQ(p.poses.size(), acts.size() + 1);
