@@ -16,8 +16,15 @@
 #    comparisons against the rows they extend.
 # AV_RATIO=R (default 0: all) caps the agent-view examples at R per expert
 # example (train vqa --agent-view-ratio).
-# The DAgger+RL rows (the study's RL on the DAgger checkpoints) are not run
-# here yet. Every step resumes; a finished step returns at once.
+# 4. the DAgger+RL rows at their paper row's environment-step budget
+#    (pipeline.sh: 3 x RL_STEPS + MASTER_RL_STEPS for NMC's RL and PACMAN's
+#    REINFORCE alike): the 4-round DAgger runs alone use about that much, so
+#    these rows take one DAgger round (dagger1_*: round 1 of the runs
+#    above, rerun) and give RL the rest, split as the paper rows split it
+#    (the sub-policy chain exit-room -> find-room -> find-object, then the
+#    master on them; PACMAN's REINFORCE), RL seed 1 and the study's RL
+#    settings.
+# Every step resumes; a finished step returns at once.
 # DAGGER_SETS (sub-policies), PACMAN_DAGGER_SETS, MASTER_DAGGER_SETS and
 # VQA_EPOCHS override the defaults.
 set -euo pipefail
@@ -31,7 +38,7 @@ for f in data/dataset.json cnn.ckpt vqa.ckpt master.ckpt subpolicies.ckpt pacman
          rl/master.ckpt rl/sub_find-object_bc_s1.ckpt rl/pacman.ckpt eval/table1.json; do
   [ -e "$study/$f" ] || { echo "beyond: $study/$f is missing: run scripts/pipeline.sh first" >&2; exit 2; }
 done
-mkdir -p "$out"
+mkdir -p "$out/rl"
 step() { echo; echo "=== beyond: $* ==="; }
 t0=$(date +%s)
 data="$study/data"
@@ -54,6 +61,41 @@ step "DAgger: the master, on the DAgger sub-policies"
 "$nmc" train dagger "${common[@]}" --model master --init "$study/master.ckpt" \
   --subpolicies "$out/dagger_subpolicies.ckpt" --out "$out/dagger_master.ckpt" \
   ${MASTER_DAGGER_SETS:+--set $MASTER_DAGGER_SETS}
+
+step "DAgger+RL at the paper rows' budget: one DAgger round, RL for the rest"
+rl_steps="${RL_STEPS:-200000}"
+master_rl_steps="${MASTER_RL_STEPS:-150000}"
+budget=$(( 3 * rl_steps + master_rl_steps ))
+steps_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["env_steps"])' "$1.json"; }
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --init "$study/subpolicies.ckpt" --out "$out/dagger1_subpolicies.ckpt" \
+  --set iterations=1 ${DAGGER_SETS:-} > /dev/null
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --model master --init "$study/master.ckpt" \
+  --subpolicies "$out/dagger1_subpolicies.ckpt" --out "$out/dagger1_master.ckpt" \
+  --set iterations=1 ${MASTER_DAGGER_SETS:-} > /dev/null
+# shellcheck disable=SC2086
+"$nmc" train dagger "${common[@]}" --model pacman --init "$study/pacman.ckpt" \
+  --out "$out/dagger1_pacman.ckpt" --set iterations=1 ${PACMAN_DAGGER_SETS:-} > /dev/null
+left=$(( budget - $(steps_of "$out/dagger1_subpolicies.ckpt") - $(steps_of "$out/dagger1_master.ckpt") ))
+sub_left=$(( left * rl_steps / budget ))
+master_left=$(( left - 3 * sub_left ))
+pacman_left=$(( budget - $(steps_of "$out/dagger1_pacman.ckpt") ))
+echo "beyond: NMC RL after DAgger: 3 x $sub_left + $master_left env steps; PACMAN's: $pacman_left"
+chain="$out/dagger1_subpolicies.ckpt"
+for task in exit-room find-room find-object; do
+  "$nmc" train rl "${common[@]}" --model subpolicies --task "$task" --init "$chain" \
+    --out "$out/rl/sub_${task}_dagger.ckpt" --set "env_steps=$sub_left" seed=1 > /dev/null
+  chain="$out/rl/sub_${task}_dagger.ckpt"
+done
+# shellcheck disable=SC2086
+"$nmc" train rl "${common[@]}" --model master --init "$out/dagger1_master.ckpt" --subpolicies "$chain" \
+  --vqa "$study/vqa.ckpt" --out "$out/rl/master_dagger.ckpt" --set "env_steps=$master_left" seed=1 \
+  ${MASTER_SETS:-episodes_per_update=8 lr=1e-4} > /dev/null
+# shellcheck disable=SC2086
+"$nmc" train rl "${common[@]}" --model pacman --init "$out/dagger1_pacman.ckpt" --vqa "$study/vqa.ckpt" \
+  --out "$out/rl/pacman_dagger.ckpt" --set "env_steps=$pacman_left" seed=1 \
+  ${PACMAN_SETS:-pacman_lr=1e-4} > /dev/null
 
 step "agent-view VQA: the fine-tuned agents' own episodes on train and val"
 traces=()
@@ -88,6 +130,10 @@ eqa=("${common[@]}" --out "$out/eval")
   --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc --label "NMC (BC+DAgger)" > /dev/null
 "$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --pacman "$out/dagger_pacman.ckpt" --model pacman \
   --label "PACMAN (BC+DAgger)" > /dev/null
+"$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --master "$out/rl/master_dagger.ckpt" \
+  --subpolicies "$out/rl/sub_find-object_dagger.ckpt" --model nmc --label "NMC (BC+DAgger+A3C)" > /dev/null
+"$nmc" eval eqa "${eqa[@]}" --vqa "$study/vqa.ckpt" --pacman "$out/rl/pacman_dagger.ckpt" --model pacman \
+  --label "PACMAN (BC+DAgger+REINFORCE)" > /dev/null
 av=("${eqa[@]}" --vqa "$out/vqa_agent_view.ckpt")
 "$nmc" eval eqa "${av[@]}" --master "$study/master.ckpt" --subpolicies "$study/subpolicies.ckpt" \
   --model nmc --label "NMC (BC) + agent-view VQA" > /dev/null
@@ -113,6 +159,9 @@ cmp "NMC (BC+DAgger sub-policies)" "NMC (BC)" compare_dagger_sub
 cmp "NMC (BC+DAgger)" "NMC (BC)" compare_dagger
 cmp "PACMAN (BC+DAgger)" "PACMAN (BC)" compare_dagger_pacman
 cmp "NMC (BC+DAgger)" "PACMAN (BC+DAgger)" compare_dagger_nmc_pacman
+cmp "NMC (BC+DAgger+A3C)" "NMC (BC+A3C)" compare_dagger_rl
+cmp "PACMAN (BC+DAgger+REINFORCE)" "PACMAN (BC+REINFORCE)" compare_dagger_rl_pacman
+cmp "NMC (BC+DAgger+A3C)" "PACMAN (BC+DAgger+REINFORCE)" compare_dagger_rl_nmc_pacman
 cmp "NMC (BC+DAgger) + agent-view VQA" "NMC (BC)" compare_dagger_av
 cmp "PACMAN (BC+DAgger) + agent-view VQA" "PACMAN (BC)" compare_dagger_pacman_av
 for row in "NMC (BC)" "NMC (BC+A3C)" "PACMAN (BC)" "PACMAN (BC+REINFORCE)" random oracle; do
