@@ -1,5 +1,6 @@
 #include "nmc/task/teacher.h"
 
+#include <cmath>
 #include <limits>
 
 #include "nmc/core/check.h"
@@ -46,21 +47,34 @@ bool PlanToSubgoal(const SubgoalTarget& target, const expert::PlannerConfig& con
                               [&](const sim::Pose& p) { return target.Success(p); }, path);
 }
 
-QuestionGoal::QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record,
-                           double radius_m)
+QuestionGoal::QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record)
     : nav_(&nav), record_(&record) {
-  NMC_CHECK(!record.path.poses.empty());
-  const sim::Pose& end = record.path.poses.back();
-  goal_.x = end.x;
-  goal_.z = end.z;
-  goal_.heading = end.heading;
-  goal_.radius_m = radius_m;
-  field_ = nav.DistanceTo(expert::GoalCells(nav, goal_));
+  const int o = record.question.target_object;
+  NMC_CHECK(o >= 0 && o < static_cast<int>(nav.house().objects.size()));
+  field_ = nav.ConnMapToObject(o);
+}
+
+bool QuestionGoal::Reached(const sim::Pose& pose) const {
+  const sim::Object& o = nav_->house().objects[record_->question.target_object];
+  if (nav_->house().RoomAt(pose.x, pose.z) != o.room) return false;
+  if (o.Footprint().Distance(pose.x, pose.z) > kFindObjectSuccessM) return false;
+  double dx, dz;
+  sim::HeadingDirection(pose.heading, nav_->config().num_headings, &dx, &dz);
+  const double ox = o.x - pose.x, oz = o.z - pose.z;
+  const double len = std::hypot(ox, oz);
+  if (len < 1e-9) return true;
+  const double cos_half_fov = std::cos(0.5 * nav_->config().fov_deg * M_PI / 180.0);
+  return (dx * ox + dz * oz) / len >= cos_half_fov;
 }
 
 bool QuestionGoal::Plan(const sim::Pose& pose, const expert::PlannerConfig& config,
                         expert::ExpertPath* path) const {
-  return expert::PlanPath(*nav_, pose, goal_, config, path, &field_);
+  auto distance = [this](double x, double z) {
+    const float d = nav_->Lookup(field_, x, z);
+    return std::isfinite(d) ? static_cast<double>(d) : std::numeric_limits<double>::infinity();
+  };
+  return expert::PlanToRegion(*nav_, pose, config, distance, kFindObjectSuccessM,
+                              [this](const sim::Pose& p) { return Reached(p); }, path);
 }
 
 int MasterExpertSubgoal(const QuestionGoal& goal, const expert::PlannerConfig& config,

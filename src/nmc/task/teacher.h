@@ -50,14 +50,19 @@ class PlanFollower {
 bool PlanToSubgoal(const SubgoalTarget& target, const expert::PlannerConfig& config,
                    const sim::Pose& pose, expert::ExpertPath* path);
 
-// Where a question's expert path goes, as a goal any pose can plan to:
-// within radius_m of the path's last pose, at its heading. The dataset's
-// expert also demanded that the object stay in view (a render per pose);
-// the path's last pose passed that test and every goal pose is near it.
+// Where a question can be answered from, as a goal any pose can plan to:
+// within kFindObjectSuccessM of the target object's footprint, in its room
+// (where NMC's find-object succeeds), facing it (the object's centre within
+// half the field of view of the heading; occlusion is not checked). The
+// dataset's expert path ends at one pose that also passed a render test;
+// relabelling needs a region the agent can reach from anywhere and stop in
+// (a 0.3 m disc at the expert's one heading taught PACMAN never to stop).
 class QuestionGoal {
  public:
-  QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record, double radius_m);
-  // A* from `pose` (expert::PlanPath); false if no path is found.
+  QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record);
+  bool Reached(const sim::Pose& pose) const;
+  // A* from `pose` into the region (expert::PlanToRegion on EQA's connMap
+  // to the object); false if no path is found.
   bool Plan(const sim::Pose& pose, const expert::PlannerConfig& config,
             expert::ExpertPath* path) const;
   const sim::NavMap& nav() const { return *nav_; }
@@ -66,13 +71,12 @@ class QuestionGoal {
  private:
   const sim::NavMap* nav_;
   const eqa::QuestionRecord* record_;
-  expert::Goal goal_;
   sim::DistanceField field_;
 };
 
 // The master's expert subgoal at `pose`: the first subgoal of the lifted
 // plan (expert::LiftPath) of the planner's path from there to the
-// question's goal; answer where the path is a stop alone (at the goal); -1
+// question's goal; answer at the goal (the path is a stop alone); -1
 // where no path is found. The lifting sees only the path from `pose`, so
 // exit-room's "came in by one door" rule does not know how the agent
 // entered the room.

@@ -311,7 +311,7 @@ TEST(DaggerTest, MasterLabelAfterAWrongTurnIsTheLiftedPlansFirstSubgoal) {
   ASSERT_EQ(r.plan.Subgoals(),
             (std::vector<int>{expert::kExitRoomId, expert::FindObjectId(h.objects[0].type), expert::kAnswerId}));
   const env::HouseWorld world(h, d.config.agent);
-  const task::QuestionGoal goal(world.nav(), r, d.config.target.goal_radius_m);
+  const task::QuestionGoal goal(world.nav(), r);
   const expert::PlannerConfig& pc = d.config.planner;
   const int find_fridge = expert::FindObjectId(h.objects[0].type);
   // On the expert's path: its own plan's subgoals.
@@ -349,11 +349,16 @@ TEST(DaggerTest, PacmanLabelsFacingTheWrongWayInTheCorridor) {
   const eqa::Dataset d = CorridorDataset(1);
   const eqa::QuestionRecord& r = d.questions[0];
   const env::HouseWorld world(d.houses[0], d.config.agent);
-  const task::QuestionGoal goal(world.nav(), r, d.config.target.goal_radius_m);
+  const task::QuestionGoal goal(world.nav(), r);
   const expert::PlannerConfig& pc = d.config.planner;
   const int nh = d.config.agent.num_headings;
   const sim::Pose start = r.path.poses[0];
   ASSERT_LT(start.x, 5.0) << "the expert walks east down the corridor";
+  // The goal: near the fridge, facing it.
+  const sim::Pose end = r.path.poses.back();
+  EXPECT_TRUE(goal.Reached(end)) << "the expert's path ends where the question can be answered";
+  EXPECT_FALSE(goal.Reached({end.x, end.z, sim::NearestHeading(-1, 0, nh)})) << "facing away";
+  EXPECT_FALSE(goal.Reached({start.x, 0.6, end.heading})) << "too far";
   const sim::Pose east{start.x, 0.6, sim::NearestHeading(1, 0, nh)};
   const sim::Pose west{start.x, 0.6, sim::NearestHeading(-1, 0, nh)};
   // Trace: facing west, two forward moves (away from the fridge), then the
