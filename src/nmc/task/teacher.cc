@@ -47,8 +47,8 @@ bool PlanToSubgoal(const SubgoalTarget& target, const expert::PlannerConfig& con
                               [&](const sim::Pose& p) { return target.Success(p); }, path);
 }
 
-QuestionGoal::QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record)
-    : nav_(&nav), record_(&record) {
+QuestionGoal::QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record, bool facing)
+    : nav_(&nav), record_(&record), facing_(facing) {
   const int o = record.question.target_object;
   NMC_CHECK(o >= 0 && o < static_cast<int>(nav.house().objects.size()));
   field_ = nav.ConnMapToObject(o);
@@ -58,6 +58,7 @@ bool QuestionGoal::Reached(const sim::Pose& pose) const {
   const sim::Object& o = nav_->house().objects[record_->question.target_object];
   if (nav_->house().RoomAt(pose.x, pose.z) != o.room) return false;
   if (o.Footprint().Distance(pose.x, pose.z) > kFindObjectSuccessM) return false;
+  if (!facing_) return true;
   double dx, dz;
   sim::HeadingDirection(pose.heading, nav_->config().num_headings, &dx, &dz);
   const double ox = o.x - pose.x, oz = o.z - pose.z;

@@ -52,14 +52,18 @@ bool PlanToSubgoal(const SubgoalTarget& target, const expert::PlannerConfig& con
 
 // Where a question can be answered from, as a goal any pose can plan to:
 // within kFindObjectSuccessM of the target object's footprint, in its room
-// (where NMC's find-object succeeds), facing it (the object's centre within
-// half the field of view of the heading; occlusion is not checked). The
-// dataset's expert path ends at one pose that also passed a render test;
-// relabelling needs a region the agent can reach from anywhere and stop in
-// (a 0.3 m disc at the expert's one heading taught PACMAN never to stop).
+// (where NMC's find-object succeeds), and with `facing`, facing it (the
+// object's centre within half the field of view of the heading; occlusion
+// is not checked). The dataset's expert path ends at one pose that also
+// passed a render test; relabelling needs a region the agent can reach
+// from anywhere and stop in (a 0.3 m disc at the expert's one heading
+// taught PACMAN never to stop). NMC's master answers after find-object
+// succeeds, which does not ask for a heading, so its goal must not either
+// (with `facing` its answer label never came where find-object stops, and
+// it stopped answering); PACMAN turns itself, and faces the object.
 class QuestionGoal {
  public:
-  QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record);
+  QuestionGoal(const sim::NavMap& nav, const eqa::QuestionRecord& record, bool facing);
   bool Reached(const sim::Pose& pose) const;
   // A* from `pose` into the region (expert::PlanToRegion on EQA's connMap
   // to the object); false if no path is found.
@@ -71,6 +75,7 @@ class QuestionGoal {
  private:
   const sim::NavMap* nav_;
   const eqa::QuestionRecord* record_;
+  bool facing_;
   sim::DistanceField field_;
 };
 

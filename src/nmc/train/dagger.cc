@@ -431,7 +431,7 @@ double PathAgreement(BcModel model, const DaggerConfig& cfg, const PathFeatures&
   const int step = std::max(1, n / kMaxRecords);
   for (int i = 0; i < n; i += step) {
     const eqa::QuestionRecord& r = *agg.records[i];
-    const task::QuestionGoal goal(worlds.Of(r.question.house).nav(), r);
+    const task::QuestionGoal goal(worlds.Of(r.question.house).nav(), r, model == BcModel::kPacman);
     if (model == BcModel::kMaster) {
       for (const expert::PlanStep& st : r.plan.steps) {
         same += task::MasterExpertSubgoal(goal, planner, r.path.poses[st.start]) == st.subgoal;
@@ -524,7 +524,8 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   auto goal_of = [&](const eqa::QuestionRecord* r) -> const task::QuestionGoal& {
     auto& g = goals[r];
     if (!g)
-      g = std::make_unique<task::QuestionGoal>(worlds.Of(r->question.house).nav(), *r);
+      g = std::make_unique<task::QuestionGoal>(worlds.Of(r->question.house).nav(), *r,
+                                               model == BcModel::kPacman);  // see QuestionGoal
     return *g;
   };
 

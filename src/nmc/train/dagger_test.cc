@@ -311,13 +311,19 @@ TEST(DaggerTest, MasterLabelAfterAWrongTurnIsTheLiftedPlansFirstSubgoal) {
   ASSERT_EQ(r.plan.Subgoals(),
             (std::vector<int>{expert::kExitRoomId, expert::FindObjectId(h.objects[0].type), expert::kAnswerId}));
   const env::HouseWorld world(h, d.config.agent);
-  const task::QuestionGoal goal(world.nav(), r);
+  const task::QuestionGoal goal(world.nav(), r, false);
   const expert::PlannerConfig& pc = d.config.planner;
   const int find_fridge = expert::FindObjectId(h.objects[0].type);
   // On the expert's path: its own plan's subgoals.
   EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses[0]), expert::kExitRoomId);
   EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses[r.plan.steps[1].start]), find_fridge);
   EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, r.path.poses.back()), expert::kAnswerId);
+  // Where find-object stops (near the fridge, whichever way it faces), the
+  // master answers; PACMAN's goal also asks to face it.
+  const sim::Pose end = r.path.poses.back();
+  const sim::Pose away{end.x, end.z, (end.heading + d.config.agent.num_headings / 2) % d.config.agent.num_headings};
+  EXPECT_EQ(task::MasterExpertSubgoal(goal, pc, away), expert::kAnswerId);
+  EXPECT_FALSE(task::QuestionGoal(world.nav(), r, true).Reached(away));
   // A wrong turn: through the door into the kitchen, then back into the
   // living room's far corner. Back there the expert says exit-room again;
   // anywhere in the kitchen, find the fridge.
@@ -349,7 +355,7 @@ TEST(DaggerTest, PacmanLabelsFacingTheWrongWayInTheCorridor) {
   const eqa::Dataset d = CorridorDataset(1);
   const eqa::QuestionRecord& r = d.questions[0];
   const env::HouseWorld world(d.houses[0], d.config.agent);
-  const task::QuestionGoal goal(world.nav(), r);
+  const task::QuestionGoal goal(world.nav(), r, true);
   const expert::PlannerConfig& pc = d.config.planner;
   const int nh = d.config.agent.num_headings;
   const sim::Pose start = r.path.poses[0];
