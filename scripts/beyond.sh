@@ -20,10 +20,11 @@
 #    (pipeline.sh: 3 x RL_STEPS + MASTER_RL_STEPS for NMC's RL and PACMAN's
 #    REINFORCE alike): the 4-round DAgger runs alone use about that much, so
 #    these rows take one DAgger round (dagger1_*: round 1 of the runs
-#    above, rerun) and give RL the rest, split as the paper rows split it
-#    (the sub-policy chain exit-room -> find-room -> find-object, then the
-#    master on them; PACMAN's REINFORCE), RL seed 1 and the study's RL
-#    settings.
+#    above, rerun) and give RL the rest of each model's budget (the
+#    sub-policies' round against their three runs, a third each, in the
+#    chain exit-room -> find-room -> find-object; the master's against the
+#    master's run on them; PACMAN's against its REINFORCE), RL seed 1 and
+#    the study's RL settings.
 # Every step resumes; a finished step returns at once.
 # DAGGER_SETS (sub-policies), PACMAN_DAGGER_SETS, MASTER_DAGGER_SETS and
 # VQA_EPOCHS override the defaults.
@@ -77,10 +78,13 @@ steps_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["en
 # shellcheck disable=SC2086
 "$nmc" train dagger "${common[@]}" --model pacman --init "$study/pacman.ckpt" \
   --out "$out/dagger1_pacman.ckpt" --set iterations=1 ${PACMAN_DAGGER_SETS:-} > /dev/null
-left=$(( budget - $(steps_of "$out/dagger1_subpolicies.ckpt") - $(steps_of "$out/dagger1_master.ckpt") ))
-sub_left=$(( left * rl_steps / budget ))
-master_left=$(( left - 3 * sub_left ))
+# Each DAgger round counts against its own model's RL: the sub-policies'
+# against the three sub-policy runs (a third each), the master's against
+# the master's run.
+sub_left=$(( rl_steps - $(steps_of "$out/dagger1_subpolicies.ckpt") / 3 ))
+master_left=$(( master_rl_steps - $(steps_of "$out/dagger1_master.ckpt") ))
 pacman_left=$(( budget - $(steps_of "$out/dagger1_pacman.ckpt") ))
+[ "$master_left" -gt 0 ] || { echo "beyond: the master's DAgger round used its whole RL budget" >&2; exit 2; }
 echo "beyond: NMC RL after DAgger: 3 x $sub_left + $master_left env steps; PACMAN's: $pacman_left"
 chain="$out/dagger1_subpolicies.ckpt"
 for task in exit-room find-room find-object; do
