@@ -9,7 +9,8 @@ labels), the aggregate's size, the last retraining epoch's loss, and the
 greedy validation score: for sub-policies the success per spawn mode and
 task with, in brackets, the share of episodes that stopped in the wrong
 place; for the master and PACMAN the share of episodes ending in the
-target's room (%r_T) per T-k with, in brackets, dT (m). The kept round is
+target's room (%r_T) per T-k with, in brackets, dT (m) and the share of
+episodes the agent ended itself (%stop). The kept round is
 bold.
 """
 import json
@@ -24,7 +25,7 @@ def eqa_table(name, path, r):
     print(f"**{name}** (`{path.split('/')[-1]}`; {r['config'].get('model')}, planner teacher; "
           f"{r['env_steps']:,} env steps in all; kept round {r['kept']})\n")
     print("| round | beta | env steps | agreement | aggregate | train loss | mean %r_T | "
-          + " | ".join(f"{k} %r_T (dT)" for k in ks) + " |")
+          + " | ".join(f"{k} %r_T (dT, %stop)" for k in ks) + " |")
     print("|" + "---|" * (7 + len(ks)))
     for d in r["rounds"]:
         v = d["val"]
@@ -32,7 +33,7 @@ def eqa_table(name, path, r):
         if d["iteration"] == r["kept"]:
             mean = f"**{mean}**"
         loss = "-" if d["iteration"] == 0 else f"{d['train_loss']:.3f}"
-        cells = [f"{v[k]['r_T_pct']:.1f} ({v[k]['dT']:.2f})" for k in ks]
+        cells = [f"{v[k]['r_T_pct']:.1f} ({v[k]['dT']:.2f}, {v[k]['stop_pct']:.0f})" for k in ks]
         print(f"| {d['iteration']} | {d['beta']:.3f} | {d['env_steps']:,} | {d['agreement']:.3f} | "
               f"{d['aggregate']:,} | {loss} | {mean} | " + " | ".join(cells) + " |")
     print()
