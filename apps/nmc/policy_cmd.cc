@@ -279,12 +279,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       const bool finished = !*fresh && std::filesystem::exists(*out) &&
                             nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
       if (finished)  // a re-run under other settings or data is refused, not kept
-        train::CheckFinishedRun(*out + ".last", "train_config",
-                                [&] {
-                                  Json key = train::DaggerResumeKey(cj);
-                                  key["model"] = agent::PolicyKindName(kind);
-                                  return key;
-                                }(),
+        train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj, kind),
                                 {"iterations"}, HexChecksum(ReadFile(*data + "/dataset.json")));
       if (KeepFinishedReport(*out, finished)) return;
       const eqa::Dataset d = eqa::LoadDataset(*data);

@@ -119,8 +119,6 @@ class Rollout {
 
   int size() const { return static_cast<int>(eps_.size()); }
   const EpisodeSpec& spec(int i) const { return *eps_[i].spec; }
-  // Episode i's index into RunEpisodes' specs.
-  int spec_index(int i) const { return offset_ + i; }
   // ExecutorConfig::expert's choice for `model` at episode i's pose instead
   // of `choice`, with probability expert_mix; `choice` where it is -1 (no
   // choice) or there is no mixture.

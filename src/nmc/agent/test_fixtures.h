@@ -58,32 +58,42 @@ inline nn::PolicyConfig SmallPolicy(int64_t image_dim) {
 
 // --- A corridor dataset built in memory ------------------------------------------
 
+// A train-split dataset of house `h` with a red refrigerator (object 0)
+// in room `room` at (x, z), and no questions yet.
+inline eqa::Dataset FridgeDataset(sim::House h, int room, double x, double z) {
+  eqa::Dataset d;
+  d.config = eqa::PresetConfig("tiny");
+  h.objects.push_back(
+      MakeObject("refrigerator", room, x, z, 3, 0.7, 1.8, 0.7, sim::ParseColor("red")));
+  d.houses.push_back(h);
+  d.split_of[h.name] = eqa::Split::kTrain;
+  d.vocab = eqa::Vocabulary::Build({"what color is the refrigerator?"});
+  d.answers = eqa::AnswerSet::Build({"red"});
+  return d;
+}
+
+// "what color is the refrigerator?" about FridgeDataset's fridge.
+inline eqa::Question FridgeQuestion(const eqa::Dataset& d, int id) {
+  eqa::Question q;
+  q.id = id;
+  q.house = d.houses[0].name;
+  q.type = eqa::QuestionType::kColor;
+  q.text = "what color is the refrigerator?";
+  q.answer = "red";
+  q.target_object = 0;
+  q.target_room = d.houses[0].objects[0].room;
+  return q;
+}
+
 // A hallway with a fridge at its east end and `n` questions about it, each
 // with the expert's path from a different far spawn.
 inline eqa::Dataset CorridorDataset(int n) {
-  eqa::Dataset d;
-  d.config = eqa::PresetConfig("tiny");
-  sim::House h = sim::testing::Corridor();
-  h.objects.push_back(
-      MakeObject("refrigerator", 0, 7.55, 0.6, 3, 0.7, 1.8, 0.7, sim::ParseColor("red")));
-  d.houses.push_back(h);
-  d.split_of[h.name] = eqa::Split::kTrain;
-  const std::string text = "what color is the refrigerator?";
-  d.vocab = eqa::Vocabulary::Build({text});
-  d.answers = eqa::AnswerSet::Build({"red"});
-  const env::HouseWorld world(h, d.config.agent);
+  eqa::Dataset d = FridgeDataset(sim::testing::Corridor(), 0, 7.55, 0.6);
+  const env::HouseWorld world(d.houses[0], d.config.agent);
   Rng rng(3);
   for (int i = 0; i < n; ++i) {
-    eqa::Question q;
-    q.id = i;
-    q.house = h.name;
-    q.type = eqa::QuestionType::kColor;
-    q.text = text;
-    q.answer = "red";
-    q.target_object = 0;
-    q.target_room = 0;
     eqa::QuestionRecord r;
-    EXPECT_TRUE(eqa::ComputeExpert(world, q, d.config, &rng, &r));
+    EXPECT_TRUE(eqa::ComputeExpert(world, FridgeQuestion(d, i), d.config, &rng, &r));
     d.questions.push_back(std::move(r));
   }
   return d;

@@ -24,13 +24,6 @@ int PlanFollower::Action(const sim::Pose& pose) {
   return path_.actions[next_++];
 }
 
-bool PlanFollower::PlanFrom(const sim::Pose& pose, expert::ExpertPath* rest) {
-  if (!Locate(pose)) return false;
-  rest->poses.assign(path_.poses.begin() + next_, path_.poses.end());
-  rest->actions.assign(path_.actions.begin() + next_, path_.actions.end());
-  return true;
-}
-
 bool PlanToSubgoal(const SubgoalTarget& target, const expert::PlannerConfig& config,
                    const sim::Pose& pose, expert::ExpertPath* path) {
   double slack_m = 0;

@@ -28,10 +28,6 @@ class PlanFollower {
   // The plan's action at `pose` (stop at the goal); -1 if no plan from it
   // is found.
   int Action(const sim::Pose& pose);
-  // The current plan from `pose` onward (planned anew where `pose` is off
-  // it); false if none is found. Its first action is Action(pose)'s, but
-  // the follower stays at `pose`.
-  bool PlanFrom(const sim::Pose& pose, expert::ExpertPath* rest);
   int64_t searches() const { return searches_; }
 
  private:

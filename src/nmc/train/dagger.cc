@@ -51,8 +51,9 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
 DaggerConfig DaggerConfigFromJson(const JsonReader& r) { return DaggerConfigFields().FromJson(r); }
 
-Json DaggerResumeKey(Json config) {
+Json DaggerResumeKey(Json config, BcModel model) {
   for (const char* k : {"threads", "checkpoint_every", "epochs", "policy"}) config["bc"].erase(k);
+  config["model"] = agent::PolicyKindName(model);
   return config;
 }
 
@@ -114,20 +115,11 @@ LabelledPath LabelledPath::FromJson(const JsonReader& r) {
   return p;
 }
 
-int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose,
-                  const expert::PlannerConfig& planner) {
-  if (c.teacher == "planner") {
-    expert::ExpertPath path;
-    if (task::PlanToSubgoal(target, planner, pose, &path)) return path.actions.front();
-    return task::IdealAction(target, pose);
-  }
-  return c.teacher == "lookahead" ? task::LookaheadAction(target, pose) : task::IdealAction(target, pose);
-}
-
 namespace {
 
-// The sub-policy teacher along one episode's poses: the planner's follows
-// its plan while the agent does (task::PlanFollower).
+// The sub-policy teacher (DaggerConfig::teacher) along one episode's
+// poses: the planner follows its plan while the agent does
+// (task::PlanFollower), and falls back to greedy where it finds no path.
 class SubgoalTeacher {
  public:
   SubgoalTeacher(const DaggerConfig& c, const task::SubgoalTarget& target,
@@ -136,7 +128,8 @@ class SubgoalTeacher {
           return task::PlanToSubgoal(target, planner, p, path);
         }) {}
   int Action(const sim::Pose& pose) {
-    if (c_.teacher != "planner") return TeacherAction(c_, target_, pose);
+    if (c_.teacher == "lookahead") return task::LookaheadAction(target_, pose);
+    if (c_.teacher == "greedy") return task::IdealAction(target_, pose);
     const int a = follower_.Action(pose);
     return a >= 0 ? a : task::IdealAction(target_, pose);
   }
@@ -380,6 +373,15 @@ Json ValidateSubpolicies(const agent::LoadedAgent& a, const std::vector<agent::E
 }
 
 
+// Decisions the aggregate trains on (a master or PACMAN path's replayed
+// context excluded; PACMAN's controller decisions included).
+int64_t TrainedDecisions(const std::vector<agent::DecisionSequence>& seqs) {
+  int64_t n = 0;
+  for (const agent::DecisionSequence& s : seqs)
+    n += static_cast<int64_t>(s.poses.size() - s.first_trained + s.pacman.ctrl_pose.size());
+  return n;
+}
+
 // Table 1's navigation on val EQA episodes (greedy, from every T-k spawn):
 // per T-k the mean dT, %r_T and %stop; the score is the mean %r_T.
 Json ValidateEqa(const agent::LoadedAgent& a, const std::vector<agent::EpisodeSpec>& specs,
@@ -534,8 +536,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   std::vector<std::pair<std::string, std::string>> input_files = {{"cnn", cnn_path}, {"init", init}};
   if (model == BcModel::kMaster) input_files.push_back({"subpolicies", subpolicies});
   const Json inputs = RecordInputs(data.checksum, input_files);
-  Json same = DaggerResumeKey(DaggerConfigToJson(cfg));
-  same["model"] = kind;
+  const Json same = DaggerResumeKey(DaggerConfigToJson(cfg), model);
   DaggerReport rep;
   rep.config = DaggerConfigToJson(cfg);
   rep.config["model"] = kind;
@@ -614,9 +615,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     DaggerRound r0;
     const auto t0 = Clock::now();
     r0.val = validate(&best);
-    r0.aggregate = 0;
-    for (const agent::DecisionSequence& s : seqs)
-      r0.aggregate += static_cast<int64_t>(s.poses.size() - s.first_trained + s.pacman.ctrl_pose.size());
+    r0.aggregate = TrainedDecisions(seqs);
     r0.agreement = ideal_agreement;
     if (sub) r0.val["teacher_vs_planner"] = confusion;  // [planner's action][teacher's]
     r0.seconds = Since(t0);
@@ -745,8 +744,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
     r.agreement = choices ? static_cast<double>(agree) / choices : 0;
     append(begin, paths.size());
     round_end.push_back(static_cast<int64_t>(paths.size()));
-    for (const agent::DecisionSequence& s : seqs)
-      r.aggregate += static_cast<int64_t>(s.poses.size() - s.first_trained + s.pacman.ctrl_pose.size());
+    r.aggregate = TrainedDecisions(seqs);
     // Retrain on the aggregate, from the current weights.
     for (int e = 0; e < cfg.epochs_per_iteration; ++e)
       r.train = BcEpoch(model, module, opt.get(), agg, seqs, cfg.bc, 0x10000 + epoch++);

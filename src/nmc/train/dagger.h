@@ -66,10 +66,6 @@ struct DaggerConfig {
   // against greedy's 20.6% (results/small/beyond/).
   std::string teacher = "planner";
 };
-// The sub-policy teacher's action at `pose` (DaggerConfig::teacher; the
-// planner from `pose` alone, greedy where it finds no path).
-int TeacherAction(const DaggerConfig& c, const task::SubgoalTarget& target, const sim::Pose& pose,
-                  const expert::PlannerConfig& planner = {});
 const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
 DaggerConfig DaggerConfigFromJson(const JsonReader& r);
@@ -77,7 +73,8 @@ DaggerConfig DaggerConfigFromJson(const JsonReader& r);
 // The settings of a DaggerConfig's JSON that a resumed run must share:
 // all but the threads, BC's epochs and checkpoint interval (not DAgger's)
 // and the policy sizes (the init checkpoint's).
-Json DaggerResumeKey(Json config);
+// The key also names the model DAgger trains.
+Json DaggerResumeKey(Json config, BcModel model);
 
 // The expert mix of round `iteration` (1-based; 0 is BC: 1).
 double DaggerBeta(const DaggerConfig& c, int iteration);

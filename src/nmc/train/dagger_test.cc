@@ -275,25 +275,11 @@ TEST(DaggerTest, TinyRunLiftsAClonedPolicyFromStatesBcNeverSaw) {
 // living room (room 0): the living room has one door, so the plan is
 // exit-room, find-object[refrigerator], answer.
 eqa::Dataset KitchenDataset() {
-  eqa::Dataset d;
-  d.config = eqa::PresetConfig("tiny");
-  sim::House h = sim::testing::TwoRooms();
-  h.objects.push_back(sim::testing::MakeObject("refrigerator", 1, 7.55, 1.5, 3, 0.7, 1.8, 0.7,
-                                               sim::ParseColor("red")));
-  d.houses.push_back(h);
-  d.split_of[h.name] = eqa::Split::kTrain;
-  const std::string text = "what color is the refrigerator?";
-  d.vocab = eqa::Vocabulary::Build({text});
-  d.answers = eqa::AnswerSet::Build({"red"});
+  eqa::Dataset d = agent::testing::FridgeDataset(sim::testing::TwoRooms(), 1, 7.55, 1.5);
+  const sim::House& h = d.houses[0];
   const env::HouseWorld world(h, d.config.agent);
   Rng rng(5);
-  eqa::Question q;
-  q.house = h.name;
-  q.type = eqa::QuestionType::kColor;
-  q.text = text;
-  q.answer = "red";
-  q.target_object = 0;
-  q.target_room = 1;
+  const eqa::Question q = agent::testing::FridgeQuestion(d, -1);
   eqa::QuestionRecord r;
   for (int attempt = 0; attempt < 20; ++attempt) {
     if (!eqa::ComputeExpert(world, q, d.config, &rng, &r)) continue;
