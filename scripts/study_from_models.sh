@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# A study folder (the layout scripts/pipeline.sh writes) rebuilt from shipped
+# models, so that work on top of a study (scripts/beyond.sh) needs neither
+# the study's cache nor hours of training again:
+#   scripts/study_from_models.sh OUT [MODELS] [TABLE1]
+# (default MODELS: models/, TABLE1: results/<preset>/eval/table1.json)
+# 1. the dataset, built again from the manifest's preset (the generator is
+#    deterministic) and refused unless its checksum is the manifest's;
+# 2. every shipped checkpoint copied to the name the study gave it (the
+#    manifest's "from": master.ckpt, rl/master.ckpt, ...), its checksum
+#    checked against the manifest's first;
+# 3. the study's Table 1 (TABLE1) as OUT/eval/table1.json, so that new rows
+#    join the study's own.
+# The shipped checkpoints carry no optimizer state (nmc models ship): they
+# serve as inputs and warm starts, not to resume the study's own runs.
+# Resumes: a finished dataset and files already in place are kept.
+set -euo pipefail
+
+cd "$(dirname "$0")/.."
+out="${1:?usage: scripts/study_from_models.sh OUT [MODELS] [TABLE1]}"
+models="${2:-models}"
+nmc="${NMC:-./build/release/apps/nmc/nmc}"
+[ -x "$nmc" ] || { echo "study_from_models: build first (scripts/bootstrap.sh build)" >&2; exit 2; }
+manifest="$models/manifest.json"
+[ -f "$manifest" ] || { echo "study_from_models: $manifest is missing" >&2; exit 2; }
+field() { python3 -c 'import json,sys; m=json.load(open(sys.argv[1])); print(eval("m" + sys.argv[2]))' "$manifest" "$1"; }
+preset=$(field '["dataset"]["preset"]')
+want=$(field '["dataset_checksum"]')
+table1="${3:-results/$preset/eval/table1.json}"
+[ -f "$table1" ] || { echo "study_from_models: $table1 is missing" >&2; exit 2; }
+mkdir -p "$out/eval"
+
+if [ ! -f "$out/data/dataset.json" ]; then
+  rm -rf "$out/data.partial"
+  "$nmc" data build --preset "$preset" --out "$out/data.partial"
+  mv "$out/data.partial" "$out/data"
+fi
+got=$(python3 - "$out/data/dataset.json" <<'EOF2'
+import sys
+h = 1469598103934665603  # nmc's HexChecksum (core/binary_io.cc) of dataset.json
+for b in open(sys.argv[1], "rb").read():
+    h = ((h ^ b) * 0x100000001b3) & 0xffffffffffffffff
+print(f"{h:016x}")
+EOF2
+)
+if [ "$got" != "$want" ]; then
+  echo "study_from_models: $out/data/dataset.json has checksum $got, the models were trained on $want" \
+       "($manifest dataset_checksum): the dataset code has changed since they were shipped" >&2
+  exit 2
+fi
+echo "study_from_models: dataset $out/data ($preset, checksum $got)"
+
+python3 - "$manifest" "$models" "$out" <<'EOF'
+import json, os, shutil, sys
+manifest, models, out = sys.argv[1:]
+m = json.load(open(manifest))
+def fnv(path):  # nmc's HexChecksum (core/binary_io.cc; its own offset basis)
+    h = 1469598103934665603
+    with open(path, "rb") as f:
+        for b in f.read():
+            h = ((h ^ b) * 0x100000001b3) & 0xffffffffffffffff
+    return f"{h:016x}"
+for role, e in sorted(m["models"].items()):
+    src, dst = os.path.join(models, e["file"]), os.path.join(out, e["from"])
+    if os.path.exists(dst) and fnv(dst) == e["fnv1a64"]:
+        continue
+    if fnv(src) != e["fnv1a64"]:
+        sys.exit(f"study_from_models: {src} does not match {manifest} models.{role}.fnv1a64")
+    os.makedirs(os.path.dirname(dst) or ".", exist_ok=True)
+    shutil.copyfile(src, dst + ".partial")
+    os.replace(dst + ".partial", dst)
+    print(f"study_from_models: {role}: {src} -> {dst}")
+EOF
+cp "$table1" "$out/eval/table1.json.partial" && mv "$out/eval/table1.json.partial" "$out/eval/table1.json"
+echo "study_from_models: $out is the study of $(field '["code"]') (Table 1 from $table1)"
