@@ -28,7 +28,11 @@
 #                  the expert's frames and the frames these episodes ended
 #                  on, and once more without the random agent's ("agents
 #                  only"; AV_RANDOM=0 trains only that one); the study's rows
-#                  and the DAgger rows trained so far "+ agent-view VQA".
+#                  and the DAgger rows trained so far "+ agent-view VQA";
+#   select         every agent row so far (not random or oracle) again on
+#                  val (OUT/eval_val), and the best by T-30 + T-50 accuracy
+#                  there in OUT/best.json, with the `nmc models ship` line
+#                  that ships it beside the paper rows.
 # Then the paired comparisons whose two rows are in the table, and
 # OUT/eval/table1.md.
 # Every step resumes; a finished step returns at once. A training step whose
@@ -52,9 +56,9 @@ for f in data/dataset.json cnn.ckpt vqa.ckpt master.ckpt subpolicies.ckpt pacman
          rl/master.ckpt rl/sub_find-object_bc_s1.ckpt rl/pacman.ckpt eval/table1.json; do
   [ -e "$study/$f" ] || { echo "beyond: $study/$f is missing: run scripts/pipeline.sh first" >&2; exit 2; }
 done
-steps="${STEPS:-dagger_sub dagger_pacman dagger_master dagger_rl agent_view}"
+steps="${STEPS:-dagger_sub dagger_pacman dagger_master dagger_rl agent_view select}"
 for s in $steps; do
-  case "$s" in dagger_sub|dagger_pacman|dagger_master|dagger_rl|agent_view) ;;
+  case "$s" in dagger_sub|dagger_pacman|dagger_master|dagger_rl|agent_view|select) ;;
     *) echo "beyond: STEPS: unknown step '$s'" >&2; exit 2 ;; esac
 done
 want() { [[ " $steps " == *" $1 "* ]]; }
@@ -88,8 +92,12 @@ rl() {
 # row LABEL ARGS...: one Table 1 row on test (eval eqa) unless its traces are
 # there; the table's writers take turns.
 [ -f "$out/eval/table1.json" ] || cp "$study/eval/table1.json" "$out/eval/table1.json"
+# Each row's agent (its flags) goes in OUT/eval/rows.tsv for the selection.
 row() {
   local label="$1"; shift
+  grep -q -F "$label"$'\t' "$out/eval/rows.tsv" 2>/dev/null ||
+    flock "$out/eval/.lock" bash -c 'printf "%s" "$1"; shift; printf "\t%s" "$@"; echo' _ "$label" "$@" \
+      >> "$out/eval/rows.tsv"
   [ -f "$out/eval/traces_$(slug "$label").json" ] && { echo "beyond: row '$label' done"; return 0; }
   flock "$out/eval/.lock" "$nmc" eval eqa "${common[@]}" --out "$out/eval" ${threads[@]+"${threads[@]}"} \
     "$@" --label "$label" > /dev/null
@@ -229,6 +237,30 @@ if want agent_view; then
   if [ -f "$out/dagger_pacman.ckpt.json" ]; then
     row "PACMAN (BC+DAgger) + agent-view VQA" "${av[@]}" --pacman "$out/dagger_pacman.ckpt" --model pacman
   fi
+fi
+
+if want select; then
+  step "the best row on validation (T-30 + T-50 accuracy): every agent row on val"
+  mkdir -p "$out/eval_val"
+  {
+    printf '%s\t' "NMC (BC+A3C)" --vqa "$study/vqa.ckpt" --master "$study/rl/master.ckpt" --subpolicies "$sub_rl"
+    echo --model nmc
+    printf '%s\t' "PACMAN (BC+REINFORCE)" --vqa "$study/vqa.ckpt" --pacman "$study/rl/pacman.ckpt"
+    echo --model pacman
+    grep -v -E '^(random|oracle)( |'$'\t'')' "$out/eval/rows.tsv" || true
+  } > "$out/eval_val/candidates.tsv"
+  while IFS=$'\t' read -r -a f; do
+    label="${f[0]}"
+    [ -f "$out/eval_val/traces_$(slug "$label").json" ] && continue
+    "$nmc" eval eqa "${common[@]}" --split val --out "$out/eval_val" ${threads[@]+"${threads[@]}"} \
+      "${f[@]:1}" --label "$label" > /dev/null
+    echo "beyond: val row '$label'"
+  done < "$out/eval_val/candidates.tsv"
+  python3 scripts/best_row.py "$out/eval_val/table1.json" "$out/eval_val/candidates.tsv" "$study" \
+    > "$out/best.json.partial"
+  mv "$out/best.json.partial" "$out/best.json"
+  python3 -c 'import json,sys; b=json.load(open(sys.argv[1])); print("beyond: best on val:", b["label"]); print(b["ship"])' \
+    "$out/best.json"
 fi
 
 step "paired comparisons (those whose rows are in Table 1)"

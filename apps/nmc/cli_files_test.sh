@@ -93,6 +93,38 @@ if ! "$nmc" models ship --study "$tmp/study" --out "$tmp/models" --questions 1 >
 fi
 [ -f "$tmp/models/pacman_rl.ckpt" ] && [ ! -e "$tmp/models.lock" ] ||
   { echo "FAIL: the shipped directory is not whole, or its lock was left"; fails=$((fails + 1)); }
+# The best row on validation ships beside the paper rows, and the demo runs
+# it first under its name; its flags are checked against each other first.
+expect_error "need --best" models ship --study "$tmp/study" --out "$tmp/models_best" --best-agent pacman
+expect_error "--best-agent" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent forward --best-file pacman=pacman.ckpt
+expect_error "'master' is not a model of a pacman row" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent pacman --best-file master=master.ckpt
+expect_error "subpolicies is missing" models ship --study "$tmp/study" --out "$tmp/models_best" --best "NMC (BC)" --best-agent nmc --best-file master=master.ckpt
+expect_error "missing.ckpt" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent pacman --best-file pacman=missing.ckpt
+[ ! -e "$tmp/models_best" ] || { echo "FAIL: a refused models ship left its output"; fails=$((fails + 1)); }
+if ! "$nmc" models ship --study "$tmp/study" --out "$tmp/models_best" --questions 1 --best "PACMAN (BC)" \
+     --best-agent pacman --best-file pacman=pacman.ckpt vqa=vqa.ckpt > "$tmp/ship_best.log" 2>&1; then
+  echo "FAIL: models ship --best: $(tail -c 300 "$tmp/ship_best.log")"; fails=$((fails + 1))
+fi
+python3 - "$tmp/models_best/manifest.json" <<'PY' || fails=$((fails + 1))
+import json, sys
+m = json.load(open(sys.argv[1]))
+agents = list(m["regression"]["agents"])
+ok = (m["best"]["label"] == "PACMAN (BC)" and m["best"]["agent"] == "pacman" and
+      {"best_pacman", "best_vqa"} <= set(m["models"]) and "PACMAN (BC) (best on validation)" in agents)
+if not ok:
+    print(f"FAIL: the best row's manifest: {m.get('best')}, agents {agents}")
+sys.exit(0 if ok else 1)
+PY
+if "$nmc" demo --models "$tmp/models_best" --questions 1 --out "$tmp/demo_best" > /dev/null 2>&1; then
+  python3 - "$tmp/demo_best/index.html" <<'PY' || { echo "FAIL: the demo page does not name the best row first"; fails=$((fails + 1)); }
+import sys
+page = open(sys.argv[1]).read()
+best, paper = page.find("PACMAN (BC) (best on validation)"), page.find("NMC (BC+A3C)")
+sys.exit(0 if 0 <= best < paper else 1)
+PY
+else
+  echo "FAIL: demo on models with a best row"; fails=$((fails + 1))
+fi
 python3 - "$tmp/models/manifest.json" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))

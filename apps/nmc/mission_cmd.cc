@@ -1,9 +1,12 @@
 // nmc demo (the mission with the shipped models), nmc ask, nmc models ship.
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <iterator>
 #include <memory>
+#include <set>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
@@ -287,12 +290,60 @@ void RegisterMissionCommands(CLI::App* app) {
     AddSeedOption(cmd, "--house-seed", &f->house_seed, "regression house");
     cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
     cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+    auto best = std::make_shared<std::string>();
+    auto best_agent = std::make_shared<std::string>();
+    auto best_files = std::make_shared<std::vector<std::string>>();
+    auto best_selection = std::make_shared<std::string>();
+    cmd->add_option("--best", *best,
+                    "also ship this row as the best on validation (its Table 1 label); the demo "
+                    "shows it first");
+    cmd->add_option("--best-agent", *best_agent, "the best row's agent: nmc | pacman");
+    cmd->add_option("--best-file", *best_files,
+                    "ROLE=FILE (FILE inside --study) for each of the best row's models: master and "
+                    "subpolicies (nmc) or pacman, and vqa when it answers with its own")
+        ->take_all();
+    cmd->add_option("--best-selection", *best_selection,
+                    "a JSON file recording how the best row was chosen (its validation scores)");
     cmd->callback([=] {
-      const auto locks = ClaimOutputDir({{"--study", *study}}, {"--out", *out});
+      std::vector<std::pair<std::string, std::string>> files;  // role, file in the study
+      for (const auto& [role, file] : kStudyFiles) files.emplace_back(role, file);
+      Json best_entry;
+      if (best->empty()) {
+        if (!best_agent->empty() || !best_files->empty() || !best_selection->empty())
+          ThrowInputError("--best", "", "--best-agent, --best-file and --best-selection need --best");
+      } else {
+        if (*best_agent != "nmc" && *best_agent != "pacman")
+          ThrowInputError("--best-agent", "", "'" + *best_agent + "': give nmc or pacman");
+        const std::vector<std::string> needed =
+            *best_agent == "nmc" ? std::vector<std::string>{"master", "subpolicies"}
+                                 : std::vector<std::string>{"pacman"};
+        std::set<std::string> given;
+        for (const std::string& bf : *best_files) {
+          const size_t eq = bf.find('=');
+          const std::string role = bf.substr(0, eq);
+          if (eq == std::string::npos || eq + 1 == bf.size())
+            ThrowInputError("--best-file", "", "'" + bf + "': give ROLE=FILE");
+          if (role != "vqa" && std::find(needed.begin(), needed.end(), role) == needed.end())
+            ThrowInputError("--best-file", "", "'" + role + "' is not a model of a " + *best_agent +
+                                                   " row (give " + (needed.size() == 2 ? "master, subpolicies" : "pacman") +
+                                                   " or vqa)");
+          if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
+          files.emplace_back("best_" + role, bf.substr(eq + 1));
+        }
+        for (const std::string& role : needed)
+          if (!given.count(role)) ThrowInputError("--best-file", "", "the best row's " + role + " is missing");
+        best_entry = {{"label", *best}, {"agent", *best_agent}, {"selection", nullptr}};
+        if (!best_selection->empty()) best_entry["selection"] = LoadJsonFile(*best_selection);
+      }
+      std::vector<FileFlag> inputs = {{"--study", *study}};
+      for (size_t i = std::size(kStudyFiles); i < files.size(); ++i)
+        inputs.push_back({"--best-file", *study + "/" + files[i].second});
+      if (!best_selection->empty()) inputs.push_back({"--best-selection", *best_selection});
+      const auto locks = ClaimOutputDir(inputs, {"--out", *out});
       // Every input is read and checked before anything is written; the
       // new directory is built beside the old one and swapped in at the end.
       std::vector<std::string> owned = {"manifest.json"};
-      for (const auto& [role, file] : kStudyFiles) owned.push_back(std::string(role) + ".ckpt");
+      for (const auto& [role, file] : files) owned.push_back(role + ".ckpt");
       StagingDir staged(*out, owned, "--out");
       const std::string dataset_json = *study + "/data/dataset.json";
       const Json ds = LoadJsonFile(dataset_json);
@@ -305,11 +356,11 @@ void RegisterMissionCommands(CLI::App* app) {
       int64_t total = 0;
       Json words;  // the question vocabulary every question reader must share
       std::string words_from;
-      for (const auto& [role, file] : kStudyFiles) {
+      for (const auto& [role, file] : files) {
         const std::string src = *study + "/" + file;
         const std::string original = ReadFile(src);
         const std::string bytes = nn::StripOptimizer(original, src);
-        const std::string name = std::string(role) + ".ckpt";
+        const std::string name = role + ".ckpt";
         const nn::Checkpoint header = nn::ParseCheckpointHeader(bytes, src);
         if (header.kind != "cnn" && header.kind != "subpolicies" && header.config.contains("vocab")) {
           if (words.is_null()) {
@@ -341,8 +392,11 @@ void RegisterMissionCommands(CLI::App* app) {
           for (auto& [key, col] : row.items())
             if (col.is_object()) col.erase("episodes");
         }
+        if (!best->empty() && !t["rows"].contains(*best))
+          ThrowInputError("--best", "", "'" + *best + "' is not a row of " + table_path);
         manifest["table1"] = t;
       }
+      if (!best->empty()) manifest["best"] = best_entry;
       for (const auto& [name, bytes] : shipped) WriteFileAtomic(staged.path() + "/" + name, bytes);
       // Write the manifest without the regression record first so that the
       // models load, then record what they answer.
@@ -356,7 +410,7 @@ void RegisterMissionCommands(CLI::App* app) {
       manifest["regression"]["threads"] = c.threads;
       SaveJsonFile(staged.path() + "/manifest.json", manifest);
       staged.Commit();
-      std::printf("wrote %s: %d models, %.1f MB\n", out->c_str(), 8, total / 1e6);
+      std::printf("wrote %s: %zu models, %.1f MB\n", out->c_str(), shipped.size(), total / 1e6);
     });
   }
 }

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <set>
 
 #include "nmc/core/binary_io.h"
@@ -49,6 +50,15 @@ std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
     a.checkpoints.pacman = m.Path(role);
     out.push_back(a);
   };
+  if (m.manifest.contains("best") && m.manifest["best"].is_object()) {
+    const Json& b = m.manifest["best"];
+    const std::string label = b.at("label").get<std::string>() + " (best on validation)";
+    if (b.at("agent") == "nmc")
+      nmc(label.c_str(), "best_master", "best_subpolicies");
+    else
+      pacman(label.c_str(), "best_pacman");
+    if (m.Has("best_vqa")) out.back().vqa = m.Path("best_vqa");
+  }
   nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
   pacman("PACMAN (BC+REINFORCE)", "pacman_rl");
   if (all) {
@@ -170,12 +180,27 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
     if (s.k == config.k) run->specs.push_back(s);
   agent::FeatureExtractor fx(cnn, config.threads);
   const agent::ExecutorConfig& ec = models.executor;
+  std::map<std::string, agent::VqaBundle> own_vqa;  // the agents' own VQA models, by path
   for (const DemoAgent& a : agents) {
+    agent::VqaBundle* answers = &vqa;
+    std::string answers_path = models.Path("vqa");
+    if (!a.vqa.empty()) {
+      auto it = own_vqa.find(a.vqa);
+      if (it == own_vqa.end()) {
+        it = own_vqa.emplace(a.vqa, agent::LoadVqa(a.vqa)).first;
+        // The questions were drawn for the shipped VQA model's words and answers.
+        if (it->second.vocab.ToJson() != vqa.vocab.ToJson() ||
+            it->second.answers.ToJson() != vqa.answers.ToJson())
+          ThrowInputError(a.vqa, "vocab", "reads other words or answers than " + models.Path("vqa"));
+      }
+      answers = &it->second;
+      answers_path = a.vqa;
+    }
     // Shipped together, so the policies read the VQA model's words.
     agent::LoadOptions load;
-    load.words = {&vqa.vocab, nullptr, models.Path("vqa")};
+    load.words = {&answers->vocab, nullptr, answers_path};
     const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints, load);
-    run->traces.push_back(agent::RunEpisodes(loaded, run->specs, &vqa, &fx, ec, false));
+    run->traces.push_back(agent::RunEpisodes(loaded, run->specs, answers, &fx, ec, false));
     const auto columns = agent::ScoreEqaEpisodes(d, run->specs, run->traces.back());
     run->metrics.push_back(columns.empty() ? std::vector<EpisodeMetrics>{}
                                            : columns.begin()->second.metrics);

@@ -39,9 +39,12 @@ struct DemoAgent {
   std::string label;  // "NMC (BC+A3C)", ...
   std::string agent = "nmc";            // registered agent (agent/registry.h)
   agent::AgentCheckpoints checkpoints;  // the ones it needs
+  std::string vqa;  // its own VQA model (empty: the shipped one)
 };
-// The shipped rows: NMC (BC+A3C) and PACMAN (BC+REINFORCE); with `all`,
-// also NMC (BC), PACMAN (BC) and the oracle (expert path + the same VQA).
+// The shipped rows: the best row on validation when the manifest has one
+// (first, labelled "<row> (best on validation)"), NMC (BC+A3C) and PACMAN
+// (BC+REINFORCE); with `all`, also NMC (BC), PACMAN (BC) and the oracle
+// (expert path + the shipped VQA).
 std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all);
 
 struct DemoConfig {

@@ -1,6 +1,8 @@
 #include "nmc/task/manifest.h"
 
+#include <algorithm>
 #include <filesystem>
+#include <iterator>
 
 #include "nmc/core/binary_io.h"
 #include "nmc/core/file_io.h"
@@ -9,6 +11,8 @@ namespace nmc::task {
 
 std::string ModelRoleKind(const std::string& role) {
   if (role == "cnn" || role == "vqa") return role;
+  if (role == "best_vqa") return "vqa";
+  if (role == "best_pacman") return "pacman";
   for (const char* kind : {"master", "subpolicies"})
     if (role.size() > std::string(kind).size() &&
         role.compare(role.size() - std::string(kind).size(), std::string::npos, kind) == 0)
@@ -21,6 +25,18 @@ std::string ModelRoleKind(const std::string& role) {
 std::string ModelsManifest::Path(const std::string& role) const {
   const JsonReader r(manifest, dir + "/manifest.json");
   return dir + "/" + r.Field("models").Field(role).String("file");
+}
+
+bool ModelsManifest::Has(const std::string& role) const {
+  return manifest.is_object() && manifest.contains("models") && manifest["models"].is_object() &&
+         manifest["models"].contains(role);
+}
+
+std::vector<std::string> ModelsManifest::Roles() const {
+  std::vector<std::string> roles(std::begin(kModelRoles), std::end(kModelRoles));
+  for (const char* role : kBestRoles)
+    if (Has(role)) roles.push_back(role);
+  return roles;
 }
 
 namespace {
@@ -50,6 +66,33 @@ void CheckTableSummary(const JsonReader& t) {
     t.Field("executor").Fail("expected an object (the executor's settings)");
 }
 
+// The best row: its label and agent, and exactly the roles that agent
+// needs (best_vqa optional).
+void CheckBest(const JsonReader& r, const JsonReader& models) {
+  const bool has_best = r.Has("best") && !r.Field("best").json().is_null();
+  std::vector<std::string> needed;
+  if (has_best) {
+    const JsonReader b = r.Field("best");
+    if (!b.json().is_object()) b.Fail("expected an object (the best row on validation) or null");
+    if (b.String("label").empty()) b.Field("label").Fail("must name the row");
+    const std::string agent = b.String("agent");
+    if (agent == "nmc") {
+      needed = {"best_master", "best_subpolicies"};
+    } else if (agent == "pacman") {
+      needed = {"best_pacman"};
+    } else {
+      b.Field("agent").Fail("must be \"nmc\" or \"pacman\", got \"" + agent + "\"");
+    }
+    for (const std::string& role : needed)
+      if (!models.json().contains(role)) models.Fail("has no " + role + ", which best." + agent + " needs");
+    needed.push_back("best_vqa");
+  }
+  for (const char* role : kBestRoles)
+    if (models.json().contains(role) && std::find(needed.begin(), needed.end(), role) == needed.end())
+      models.Field(role).Fail(has_best ? "is not a role of the best row's agent"
+                                       : "belongs to a best row, and the manifest has none");
+}
+
 }  // namespace
 
 ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
@@ -71,13 +114,20 @@ ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
                             "models were trained under the settings models ship recorded");
   const JsonReader models = r.Field("models");
   if (!models.json().is_object()) models.Fail("expected an object of roles");
-  for (const char* role : kModelRoles) {
+  for (const auto& [role, entry] : models.json().items()) {
+    bool known = false;
+    for (const char* k : kModelRoles) known |= role == k;
+    for (const char* k : kBestRoles) known |= role == k;
+    if (!known) models.Field(role).Fail("is not a model role");
+  }
+  CheckBest(r, models);
+  for (const std::string& role : m.Roles()) {
     const JsonReader e = models.Field(role);
     if (!e.json().is_object()) e.Fail("expected an object");
     CheckPlainFileName(e.Field("file"));
     const std::string kind = ModelRoleKind(role);
     if (e.String("kind") != kind)
-      e.Field("kind").Fail("the " + std::string(role) + " role holds a '" + kind +
+      e.Field("kind").Fail("the " + role + " role holds a '" + kind +
                            "' model, not '" + e.String("kind") + "'");
     if (e.Int("bytes") < 0) e.Field("bytes").Fail("must be non-negative");
     if (!IsHex16(e.String("fnv1a64")))
@@ -101,7 +151,7 @@ ModelsManifest LoadModelsManifest(const std::string& dir, bool verify) {
   ModelsManifest m = ParseModelsManifest(LoadJsonFile(path), dir, path);
   if (!verify) return m;
   const JsonReader models = JsonReader(m.manifest, path).Field("models");
-  for (const char* role : kModelRoles) {
+  for (const std::string& role : m.Roles()) {
     const JsonReader e = models.Field(role);
     const std::string file = m.Path(role);
     if (!std::filesystem::is_regular_file(file, ec))

@@ -2,12 +2,15 @@
 // LibTorch so that it is fuzzed (fuzz/manifest_fuzz.cc):
 //   {"format": "nmc-models", "version": 1, "code": ..., "dataset": {config},
 //    "dataset_fnv1a64": ..., "models": {"<role>": {"file", "kind",
-//    "fnv1a64", "bytes", ...}, ...}, "table1": {...}, "regression": {...}}
-// with one entry per role of kModelRoles. `nmc models ship` writes it.
+//    "fnv1a64", "bytes", ...}, ...}, "best": {...}, "table1": {...},
+//    "regression": {...}}
+// with one entry per role of kModelRoles (and the best row's, kBestRoles).
+// `nmc models ship` writes it.
 #ifndef NMC_TASK_MANIFEST_H_
 #define NMC_TASK_MANIFEST_H_
 
 #include <string>
+#include <vector>
 
 #include "nmc/core/json_util.h"
 #include "nmc/eqa/dataset.h"
@@ -18,6 +21,13 @@ namespace nmc::task {
 inline constexpr const char* kModelRoles[] = {
     "cnn",           "vqa",           "nmc_bc_master", "nmc_bc_subpolicies",
     "nmc_rl_master", "nmc_rl_subpolicies", "pacman_bc", "pacman_rl"};
+// The roles of the best row on validation (beyond the paper; optional):
+// the manifest's "best" object {"label", "agent": "nmc" | "pacman",
+// "selection": {...}} names it, and its policies are best_master and
+// best_subpolicies (nmc) or best_pacman, with best_vqa when it answers with
+// a VQA model of its own.
+inline constexpr const char* kBestRoles[] = {"best_master", "best_subpolicies", "best_pacman",
+                                             "best_vqa"};
 // "cnn", "vqa", "master", "subpolicies" or "pacman".
 std::string ModelRoleKind(const std::string& role);
 
@@ -28,13 +38,17 @@ struct ModelsManifest {
   // The file of a role (dir/<file>); throws InputError naming the manifest if
   // the role is absent.
   std::string Path(const std::string& role) const;
+  // kModelRoles, then the best row's roles the manifest holds.
+  std::vector<std::string> Roles() const;
+  bool Has(const std::string& role) const;
 };
 
 // Checks every field of a parsed manifest (`source` names it in errors):
 // format and version, the dataset settings and their recorded checksum,
 // each role's entry (a plain file name inside the directory, the role's
-// checkpoint kind, a size and a 16-digit checksum), the Table 1 summary's
-// rows and the regression record's shape. Throws InputError naming the
+// checkpoint kind, a size and a 16-digit checksum), the best row (its
+// label, its agent and the roles that agent needs; no other roles), the
+// Table 1 summary's rows and the regression record's shape. Throws InputError naming the
 // field; reads no other file.
 ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
                                    const std::string& source);

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
 #include <string>
+#include <vector>
 
 #include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
@@ -39,6 +41,44 @@ TEST(ManifestTest, RolesHaveTheirCheckpointKinds) {
   EXPECT_EQ(ModelRoleKind("nmc_rl_master"), "master");
   EXPECT_EQ(ModelRoleKind("nmc_bc_subpolicies"), "subpolicies");
   EXPECT_EQ(ModelRoleKind("pacman_bc"), "pacman");
+  EXPECT_EQ(ModelRoleKind("best_master"), "master");
+  EXPECT_EQ(ModelRoleKind("best_subpolicies"), "subpolicies");
+  EXPECT_EQ(ModelRoleKind("best_pacman"), "pacman");
+  EXPECT_EQ(ModelRoleKind("best_vqa"), "vqa");
+}
+
+// GoodManifest with a best row of `agent` and these roles.
+Json WithBest(const std::string& agent, const std::vector<std::string>& roles) {
+  Json m = GoodManifest();
+  m["best"] = {{"label", "NMC (BC+DAgger)"}, {"agent", agent}, {"selection", nullptr}};
+  for (const std::string& role : roles)
+    m["models"][role] = {{"file", role + ".ckpt"}, {"kind", ModelRoleKind(role)},
+                         {"fnv1a64", HexChecksum(role)}, {"bytes", 3}};
+  return m;
+}
+
+TEST(ManifestTest, ABestRowNeedsExactlyItsAgentsRoles) {
+  EXPECT_EQ(ParseError(WithBest("nmc", {"best_master", "best_subpolicies"})), "");
+  EXPECT_EQ(ParseError(WithBest("nmc", {"best_master", "best_subpolicies", "best_vqa"})), "");
+  EXPECT_EQ(ParseError(WithBest("pacman", {"best_pacman"})), "");
+  const ModelsManifest m = ParseModelsManifest(WithBest("pacman", {"best_pacman", "best_vqa"}), "models", "m");
+  EXPECT_EQ(m.Roles().size(), std::size(kModelRoles) + 2);
+  EXPECT_TRUE(m.Has("best_vqa"));
+  EXPECT_EQ(m.Path("best_pacman"), "models/best_pacman.ckpt");
+
+  EXPECT_NE(ParseError(WithBest("nmc", {"best_master"})).find("best_subpolicies"), std::string::npos);
+  EXPECT_NE(ParseError(WithBest("pacman", {"best_pacman", "best_master"})).find("models.best_master"),
+            std::string::npos);
+  EXPECT_NE(ParseError(WithBest("forward", {"best_pacman"})).find("best.agent"), std::string::npos);
+  Json m2 = WithBest("pacman", {"best_pacman"});
+  m2["best"]["label"] = "";
+  EXPECT_NE(ParseError(m2).find("best.label"), std::string::npos);
+  m2 = WithBest("pacman", {"best_pacman"});
+  m2.erase("best");  // its models left behind
+  EXPECT_NE(ParseError(m2).find("models.best_pacman"), std::string::npos);
+  m2 = GoodManifest();
+  m2["models"]["extra"] = m2["models"]["vqa"];
+  EXPECT_NE(ParseError(m2).find("models.extra"), std::string::npos);
 }
 
 TEST(ManifestTest, AGoodManifestParsesAndNamesItsFiles) {

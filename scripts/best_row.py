@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""The best agent row on validation, by T-30 + T-50 accuracy (issue 22: the
+shipped models and the demo move to it), as scripts/beyond.sh's `select`
+step chooses it:
+
+    scripts/best_row.py VAL_TABLE1_JSON CANDIDATES_TSV STUDY > best.json
+
+CANDIDATES_TSV has one row a line: its label, then the `nmc eval eqa` flags
+that ran it, tab-separated. The output names the row, its agent and model
+files (relative to STUDY, as `nmc models ship --best-file` takes them),
+every candidate's validation accuracies with the episode count, and the
+`nmc models ship` line that ships it. Ties go to the earlier candidate (the
+paper rows come first)."""
+import json
+import os
+import shlex
+import sys
+
+PAPER_ROWS = ("NMC (BC+A3C)", "PACMAN (BC+REINFORCE)")  # shipped as nmc_rl_* and pacman_rl
+FLAG_ROLES = {"--master": "master", "--subpolicies": "subpolicies", "--pacman": "pacman", "--vqa": "vqa"}
+
+
+def fail(msg):
+    sys.exit(f"best_row: {msg}")
+
+
+def main(argv):
+    if len(argv) != 4:
+        fail("usage: scripts/best_row.py VAL_TABLE1_JSON CANDIDATES_TSV STUDY")
+    table_path, cand_path, study = argv[1:]
+    table = json.load(open(table_path))
+    if table.get("split", "val") != "val":
+        fail(f"{table_path} is Table 1 on {table['split']}, not val: the choice is made on validation")
+    rows = table["rows"]
+    scores, cands = {}, []
+    for n, line in enumerate(open(cand_path), 1):
+        f = line.rstrip("\n").split("\t")
+        if not f[0]:
+            continue
+        label, flags = f[0], f[1:]
+        if label not in rows:
+            fail(f"{cand_path}:{n}: '{label}' is not a row of {table_path} (run it on val first)")
+        acc = {k: rows[label][k]["accuracy"] for k in ("T-30", "T-50")}
+        scores[label] = {**acc, "sum": acc["T-30"] + acc["T-50"], "questions": rows[label]["T-30"]["count"]}
+        cands.append((label, flags))
+    if not cands:
+        fail(f"{cand_path} has no candidate")
+    best_label, best_flags = max(cands, key=lambda c: (scores[c[0]]["sum"], -cands.index(c)))
+    files, agent = {}, None
+    for i, flag in enumerate(best_flags):
+        if flag == "--model":
+            agent = best_flags[i + 1]
+        elif flag in FLAG_ROLES:
+            rel = os.path.relpath(best_flags[i + 1], study)
+            if rel.startswith(".."):
+                fail(f"{best_flags[i + 1]} is not inside the study {study} (models ship takes it from there)")
+            if not (flag == "--vqa" and rel == "vqa.ckpt"):  # the study's own: shipped as "vqa"
+                files[FLAG_ROLES[flag]] = rel
+    if agent not in ("nmc", "pacman"):
+        fail(f"'{best_label}' runs agent {agent}, not nmc or pacman")
+    ship = ["nmc", "models", "ship", "--study", study]
+    if best_label not in PAPER_ROWS:  # those are shipped anyway
+        ship += ["--best", best_label, "--best-agent", agent, "--best-file"]
+        ship += [f"{r}={p}" for r, p in sorted(files.items())]
+    out = {"label": best_label, "agent": agent, "files": files,
+           "chosen_by": "T-30 + T-50 accuracy on val (scripts/best_row.py)",
+           "validation": scores, "ship": " ".join(shlex.quote(a) for a in ship)}
+    json.dump(out, sys.stdout, indent=1)
+    print()
+
+
+if __name__ == "__main__":
+    main(sys.argv)
