@@ -36,8 +36,8 @@
 # Then the paired comparisons whose two rows are in the table, and
 # OUT/eval/table1.md.
 # Every step resumes; a finished step returns at once. A training step whose
-# report (CKPT.json) is in OUT, and a row whose traces are in OUT/eval, are
-# skipped, so that a study's finished parts carried in git
+# report (CKPT.json) is in OUT, and a row already in OUT/eval/table1.json,
+# are skipped, so that a study's finished parts carried in git
 # (results/paper/beyond/) need not run again on a fresh machine. Two
 # invocations with disjoint STEPS may run at once (THREADS=1 each on two
 # cores): Table 1's writers take turns (flock).
@@ -89,16 +89,20 @@ rl() {
   [ -f "$ckpt.json" ] && { echo "beyond: $ckpt done"; return 0; }
   "$nmc" train rl "${common[@]}" --out "$ckpt" "$@" > /dev/null
 }
-# row LABEL ARGS...: one Table 1 row on test (eval eqa) unless its traces are
-# there; the table's writers take turns.
+# row LABEL ARGS...: one Table 1 row on test (eval eqa) unless it is in the
+# table already; the table's writers take turns.
 [ -f "$out/eval/table1.json" ] || cp "$study/eval/table1.json" "$out/eval/table1.json"
+have_row() {  # LABEL [TABLE1_JSON, default OUT/eval/table1.json]
+  local t="${2:-$out/eval/table1.json}"
+  [ -f "$t" ] && python3 -c 'import json,sys; sys.exit(sys.argv[2] not in json.load(open(sys.argv[1]))["rows"])' "$t" "$1"
+}
 # Each row's agent (its flags) goes in OUT/eval/rows.tsv for the selection.
 row() {
   local label="$1"; shift
   grep -q -F "$label"$'\t' "$out/eval/rows.tsv" 2>/dev/null ||
     flock "$out/eval/.lock" bash -c 'printf "%s" "$1"; shift; printf "\t%s" "$@"; echo' _ "$label" "$@" \
       >> "$out/eval/rows.tsv"
-  [ -f "$out/eval/traces_$(slug "$label").json" ] && { echo "beyond: row '$label' done"; return 0; }
+  have_row "$label" && { echo "beyond: row '$label' done"; return 0; }
   flock "$out/eval/.lock" "$nmc" eval eqa "${common[@]}" --out "$out/eval" ${threads[@]+"${threads[@]}"} \
     "$@" --label "$label" > /dev/null
   echo "beyond: row '$label'"
@@ -183,7 +187,10 @@ if want agent_view; then
     dir="$out/agent_view_$split"
     for agent_row in "NMC (BC+A3C)" "PACMAN (BC+REINFORCE)" random; do
       s=$(slug "$agent_row")
-      if [ ! -f "$dir/traces_$s.json" ]; then
+      # (not needed once the models they train are there: beyond_carry.sh
+      # carries the models, not these traces)
+      if [ ! -f "$dir/traces_$s.json" ] && { [ ! -f "$out/vqa_agent_view.ckpt.json" ] ||
+           { [ "${AV_RANDOM:-1}" = 1 ] && [ ! -f "$out/vqa_agent_view_agents_only.ckpt.json" ]; }; }; then
         case "$agent_row" in
           "NMC (BC+A3C)") agent=(--master "$study/rl/master.ckpt" --subpolicies "$sub_rl" --model nmc) ;;
           random) agent=(--model random) ;;
@@ -251,7 +258,7 @@ if want select; then
   } > "$out/eval_val/candidates.tsv"
   while IFS=$'\t' read -r -a f; do
     label="${f[0]}"
-    [ -f "$out/eval_val/traces_$(slug "$label").json" ] && continue
+    have_row "$label" "$out/eval_val/table1.json" && continue
     "$nmc" eval eqa "${common[@]}" --split val --out "$out/eval_val" ${threads[@]+"${threads[@]}"} \
       "${f[@]:1}" --label "$label" > /dev/null
     echo "beyond: val row '$label'"
@@ -264,8 +271,6 @@ if want select; then
 fi
 
 step "paired comparisons (those whose rows are in Table 1)"
-have_row() { python3 -c 'import json,sys; sys.exit(sys.argv[2] not in json.load(open(sys.argv[1]))["rows"])' \
-               "$out/eval/table1.json" "$1"; }
 cmp() {  # a, b, file
   have_row "$1" && have_row "$2" || return 0
   flock "$out/eval/.lock" "$nmc" eval compare --table "$out/eval/table1.json" --a "$1" --b "$2" \
