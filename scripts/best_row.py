@@ -7,8 +7,9 @@ step chooses it:
 
 CANDIDATES_TSV has one row a line: its label, then the `nmc eval eqa` flags
 that ran it, tab-separated. The output names the row, its agent and model
-files (relative to STUDY, as `nmc models ship --best-file` takes them),
-every candidate's validation accuracies with the episode count, and the
+files (relative to STUDY, else absolute, as `nmc models ship --best-file`
+takes them),
+every candidate's validation accuracies with the question count, and the
 `nmc models ship` line that ships it. Ties go to the earlier candidate (the
 paper rows come first)."""
 import json
@@ -52,15 +53,16 @@ def main(argv):
             agent = best_flags[i + 1]
         elif flag in FLAG_ROLES:
             rel = os.path.relpath(best_flags[i + 1], study)
-            if rel.startswith(".."):
-                fail(f"{best_flags[i + 1]} is not inside the study {study} (models ship takes it from there)")
+            if rel.startswith(".."):  # outside the study: models ship takes it as it is
+                rel = os.path.abspath(best_flags[i + 1])
             if not (flag == "--vqa" and rel == "vqa.ckpt"):  # the study's own: shipped as "vqa"
                 files[FLAG_ROLES[flag]] = rel
     if agent not in ("nmc", "pacman"):
         fail(f"'{best_label}' runs agent {agent}, not nmc or pacman")
     ship = ["nmc", "models", "ship", "--study", study]
     if best_label not in PAPER_ROWS:  # those are shipped anyway
-        ship += ["--best", best_label, "--best-agent", agent, "--best-file"]
+        test_table = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(table_path))), "eval", "table1.json")
+        ship += ["--table", test_table, "--best", best_label, "--best-agent", agent, "--best-file"]
         ship += [f"{r}={p}" for r, p in sorted(files.items())]
     out = {"label": best_label, "agent": agent, "files": files,
            "chosen_by": "T-30 + T-50 accuracy on val (scripts/best_row.py)",

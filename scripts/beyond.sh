@@ -96,12 +96,12 @@ have_row() {  # LABEL [TABLE1_JSON, default OUT/eval/table1.json]
   local t="${2:-$out/eval/table1.json}"
   [ -f "$t" ] && python3 -c 'import json,sys; sys.exit(sys.argv[2] not in json.load(open(sys.argv[1]))["rows"])' "$t" "$1"
 }
+tsv() { local IFS=$'\t'; echo "$*"; }  # one tab-separated line
 # Each row's agent (its flags) goes in OUT/eval/rows.tsv for the selection.
 row() {
   local label="$1"; shift
   grep -q -F "$label"$'\t' "$out/eval/rows.tsv" 2>/dev/null ||
-    flock "$out/eval/.lock" bash -c 'printf "%s" "$1"; shift; printf "\t%s" "$@"; echo' _ "$label" "$@" \
-      >> "$out/eval/rows.tsv"
+    (exec 8>> "$out/eval/.lock"; flock 8; tsv "$label" "$@" >> "$out/eval/rows.tsv")
   have_row "$label" && { echo "beyond: row '$label' done"; return 0; }
   flock "$out/eval/.lock" "$nmc" eval eqa "${common[@]}" --out "$out/eval" ${threads[@]+"${threads[@]}"} \
     "$@" --label "$label" > /dev/null
@@ -250,10 +250,9 @@ if want select; then
   step "the best row on validation (T-30 + T-50 accuracy): every agent row on val"
   mkdir -p "$out/eval_val"
   {
-    printf '%s\t' "NMC (BC+A3C)" --vqa "$study/vqa.ckpt" --master "$study/rl/master.ckpt" --subpolicies "$sub_rl"
-    echo --model nmc
-    printf '%s\t' "PACMAN (BC+REINFORCE)" --vqa "$study/vqa.ckpt" --pacman "$study/rl/pacman.ckpt"
-    echo --model pacman
+    tsv "NMC (BC+A3C)" --vqa "$study/vqa.ckpt" --master "$study/rl/master.ckpt" --subpolicies "$sub_rl" \
+      --model nmc
+    tsv "PACMAN (BC+REINFORCE)" --vqa "$study/vqa.ckpt" --pacman "$study/rl/pacman.ckpt" --model pacman
     grep -v -E '^(random|oracle)( |'$'\t'')' "$out/eval/rows.tsv" || true
   } > "$out/eval_val/candidates.tsv"
   while IFS=$'\t' read -r -a f; do

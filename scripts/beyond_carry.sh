@@ -8,7 +8,9 @@
 #   scripts/beyond_carry.sh restore DEST OUT
 # save copies only finished runs (a checkpoint with its report); restore
 # puts them back where beyond.sh wrote them. Neither touches a run in
-# flight: a checkpoint without its report stays behind.
+# flight: a checkpoint without its report stays behind. The rows' flags
+# (eval/rows.tsv) name this machine's paths, so they stay too: beyond.sh
+# writes them again as it skips the rows.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:?usage: scripts/beyond_carry.sh save OUT DEST | restore DEST OUT}"
@@ -26,7 +28,7 @@ case "$mode" in
         python3 scripts/slim_checkpoint.py "$from/$ck" "$to/ckpt/$ck" > /dev/null
       fi
     done
-    for f in eval/table1.json eval/rows.tsv eval/table1.md eval_val/table1.json eval_val/candidates.tsv \
+    for f in eval/table1.json eval/table1.md eval_val/table1.json \
              best.json eval_subpolicies_dagger.json vqa_agent_view_eval.json vqa_agent_view_eval.txt \
              vqa_agent_view_agents_only_eval.json vqa_agent_view_agents_only_eval.txt; do
       [ -f "$from/$f" ] && cp "$from/$f" "$to/$f"
@@ -41,7 +43,7 @@ case "$mode" in
       mkdir -p "$(dirname "$to/$ck")"
       [ -f "$to/$rep" ] || { cp "$from/ckpt/$ck" "$to/$ck"; cp "$from/ckpt/$rep" "$to/$rep"; }
     done
-    for f in eval/table1.json eval/rows.tsv eval_val/table1.json eval_subpolicies_dagger.json \
+    for f in eval/table1.json eval_val/table1.json eval_subpolicies_dagger.json \
              vqa_agent_view_eval.json vqa_agent_view_agents_only_eval.json; do
       if [ -f "$from/$f" ] && [ ! -f "$to/$f" ]; then mkdir -p "$(dirname "$to/$f")"; cp "$from/$f" "$to/$f"; fi
     done

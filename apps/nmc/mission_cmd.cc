@@ -294,12 +294,16 @@ void RegisterMissionCommands(CLI::App* app) {
     auto best_agent = std::make_shared<std::string>();
     auto best_files = std::make_shared<std::vector<std::string>>();
     auto best_selection = std::make_shared<std::string>();
+    auto table = std::make_shared<std::string>();
+    cmd->add_option("--table", *table,
+                    "the Table 1 to ship a summary of (default: STUDY/eval/table1.json; "
+                    "scripts/beyond.sh's holds the best row)");
     cmd->add_option("--best", *best,
                     "also ship this row as the best on validation (its Table 1 label); the demo "
                     "shows it first");
     cmd->add_option("--best-agent", *best_agent, "the best row's agent: nmc | pacman");
     cmd->add_option("--best-file", *best_files,
-                    "ROLE=FILE (FILE inside --study) for each of the best row's models: master and "
+                    "ROLE=FILE (FILE absolute or inside --study) for each of the best row's models: master and "
                     "subpolicies (nmc) or pacman, and vqa when it answers with its own")
         ->take_all();
     cmd->add_option("--best-selection", *best_selection,
@@ -328,17 +332,22 @@ void RegisterMissionCommands(CLI::App* app) {
                                                    " row (give " + (needed.size() == 2 ? "master, subpolicies" : "pacman") +
                                                    " or vqa)");
           if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
-          files.emplace_back("best_" + role, bf.substr(eq + 1));
+          const std::string file = bf.substr(eq + 1);  // absolute, or inside --study
+          files.emplace_back("best_" + role, file);
         }
         for (const std::string& role : needed)
           if (!given.count(role)) ThrowInputError("--best-file", "", "the best row's " + role + " is missing");
         best_entry = {{"label", *best}, {"agent", *best_agent}, {"selection", nullptr}};
         if (!best_selection->empty()) best_entry["selection"] = LoadJsonFile(*best_selection);
       }
+      auto in_study = [&](const std::string& file) {  // a study file: absolute, or inside --study
+        return fs::path(file).is_absolute() ? file : *study + "/" + file;
+      };
       std::vector<FileFlag> inputs = {{"--study", *study}};
       for (size_t i = std::size(kStudyFiles); i < files.size(); ++i)
-        inputs.push_back({"--best-file", *study + "/" + files[i].second});
+        inputs.push_back({"--best-file", in_study(files[i].second)});
       if (!best_selection->empty()) inputs.push_back({"--best-selection", *best_selection});
+      inputs.push_back({"--table", *table});
       const auto locks = ClaimOutputDir(inputs, {"--out", *out});
       // Every input is read and checked before anything is written; the
       // new directory is built beside the old one and swapped in at the end.
@@ -357,7 +366,7 @@ void RegisterMissionCommands(CLI::App* app) {
       Json words;  // the question vocabulary every question reader must share
       std::string words_from;
       for (const auto& [role, file] : files) {
-        const std::string src = *study + "/" + file;
+        const std::string src = in_study(file);
         const std::string original = ReadFile(src);
         const std::string bytes = nn::StripOptimizer(original, src);
         const std::string name = role + ".ckpt";
@@ -382,7 +391,8 @@ void RegisterMissionCommands(CLI::App* app) {
         total += static_cast<int64_t>(bytes.size());
       }
       // Table 1 means and intervals (not the per-episode values).
-      const std::string table_path = *study + "/eval/table1.json";
+      const std::string table_path = table->empty() ? *study + "/eval/table1.json" : *table;
+      if (!table->empty() && !fs::exists(table_path)) ThrowInputError("--table", "", table_path + " not found");
       if (fs::exists(table_path)) {
         Json t = LoadJsonFile(table_path);
         const JsonReader rows = JsonReader(t, table_path).Field("rows");
