@@ -39,6 +39,16 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
   no_table.erase("table1");
   no_table.erase("dataset_fnv1a64");
   nmc::fuzz::WriteSeed(seeds, "manifest_old.json", no_table.dump());
+  nmc::Json best = SeedManifest();  // a best row on validation with its own VQA model
+  best["best"] = {{"label", "PACMAN (BC+DAgger)"}, {"agent", "pacman"}, {"selection", nullptr}};
+  for (const char* role : {"best_pacman", "best_vqa"}) {
+    const std::string bytes = ModelBytes(role);
+    best["models"][role] = {{"file", std::string(role) + ".ckpt"},
+                            {"kind", nmc::task::ModelRoleKind(role)},
+                            {"fnv1a64", nmc::HexChecksum(bytes)},
+                            {"bytes", bytes.size()}};
+  }
+  nmc::fuzz::WriteSeed(seeds, "manifest_best.json", best.dump(1));
   std::exit(0);
 }
 
@@ -48,13 +58,15 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     nmc::MakeDirs(d);
     for (const char* role : nmc::task::kModelRoles)
       nmc::WriteFileAtomic(d + "/" + role + ".ckpt", ModelBytes(role));
+    for (const char* role : nmc::task::kBestRoles)
+      nmc::WriteFileAtomic(d + "/" + role + ".ckpt", ModelBytes(role));
     return d;
   }();
   nmc::fuzz::ExpectOnlyInputErrors([&] {
     nmc::WriteFileAtomic(dir + "/manifest.json",
                          std::string(reinterpret_cast<const char*>(data), size));
     const nmc::task::ModelsManifest m = nmc::task::LoadModelsManifest(dir, true);
-    for (const char* role : nmc::task::kModelRoles) m.Path(role);
+    for (const std::string& role : m.Roles()) m.Path(role);
   });
   return 0;
 }
