@@ -35,14 +35,8 @@ if [ ! -f "$out/data/dataset.json" ]; then
   "$nmc" data build --preset "$preset" --out "$out/data.partial"
   mv "$out/data.partial" "$out/data"
 fi
-got=$(python3 - "$out/data/dataset.json" <<'EOF2'
-import sys
-h = 1469598103934665603  # nmc's HexChecksum (core/binary_io.cc) of dataset.json
-for b in open(sys.argv[1], "rb").read():
-    h = ((h ^ b) * 0x100000001b3) & 0xffffffffffffffff
-print(f"{h:016x}")
-EOF2
-)
+got=$(python3 -c 'import sys; sys.path.insert(0, "scripts"); from slim_checkpoint import fnv
+print("%016x" % fnv(open(sys.argv[1], "rb").read()))' "$out/data/dataset.json")  # nmc's HexChecksum
 if [ "$got" != "$want" ]; then
   echo "study_from_models: $out/data/dataset.json has checksum $got, the models were trained on $want" \
        "($manifest dataset_checksum): the dataset code has changed since they were shipped" >&2
@@ -52,14 +46,12 @@ echo "study_from_models: dataset $out/data ($preset, checksum $got)"
 
 python3 - "$manifest" "$models" "$out" <<'EOF'
 import json, os, shutil, sys
+sys.path.insert(0, "scripts")
+from slim_checkpoint import fnv as fnv_bytes  # nmc's HexChecksum
 manifest, models, out = sys.argv[1:]
 m = json.load(open(manifest))
-def fnv(path):  # nmc's HexChecksum (core/binary_io.cc; its own offset basis)
-    h = 1469598103934665603
-    with open(path, "rb") as f:
-        for b in f.read():
-            h = ((h ^ b) * 0x100000001b3) & 0xffffffffffffffff
-    return f"{h:016x}"
+def fnv(path):
+    return f"{fnv_bytes(open(path, 'rb').read()):016x}"
 for role, e in sorted(m["models"].items()):
     src, dst = os.path.join(models, e["file"]), os.path.join(out, e["from"])
     if os.path.exists(dst) and fnv(dst) == e["fnv1a64"]:
