@@ -63,5 +63,20 @@ for role, e in sorted(m["models"].items()):
     os.replace(dst + ".partial", dst)
     print(f"study_from_models: {role}: {src} -> {dst}")
 EOF
-cp "$table1" "$out/eval/table1.json.partial" && mv "$out/eval/table1.json.partial" "$out/eval/table1.json"
+# Rows written before tables recorded their dataset and split get the
+# manifest's dataset checksum (models ship read it from the study's
+# dataset.json, which the rebuilt one matches) and the table's split, so
+# that `nmc eval eqa` adds rows to it.
+python3 - "$table1" "$want" "$out/eval/table1.json" <<'EOF'
+import json, os, sys
+src, dataset, dst = sys.argv[1:]
+t = json.load(open(src))
+for row in t["rows"].values():
+    row.setdefault("dataset", dataset)
+    row.setdefault("split", t["split"])
+    if row["dataset"] != dataset:
+        sys.exit(f"study_from_models: {src}: a row from dataset {row['dataset']}, not the models' {dataset}")
+json.dump(t, open(dst + ".partial", "w"))
+os.replace(dst + ".partial", dst)
+EOF
 echo "study_from_models: $out is the study of $(field '["code"]') (Table 1 from $table1)"
