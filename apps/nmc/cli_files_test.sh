@@ -125,6 +125,15 @@ PY
 else
   echo "FAIL: demo on models with a best row"; fails=$((fails + 1))
 fi
+# Shipping again without --best into that folder drops the old best row's
+# files (they are the command's own, not a user's) rather than refusing it.
+if "$nmc" models ship --study "$tmp/study" --out "$tmp/models_best" --questions 1 > "$tmp/ship_again.log" 2>&1; then
+  ls "$tmp/models_best" | grep -q '^best_' &&
+    { echo "FAIL: a ship without --best kept an earlier best row's files"; fails=$((fails + 1)); }
+else
+  echo "FAIL: models ship over an earlier ship with a best row: $(tail -c 300 "$tmp/ship_again.log")"
+  fails=$((fails + 1))
+fi
 python3 - "$tmp/models/manifest.json" <<'PY'
 import json, sys
 m = json.load(open(sys.argv[1]))

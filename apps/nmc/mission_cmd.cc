@@ -316,11 +316,8 @@ void RegisterMissionCommands(CLI::App* app) {
         if (!best_agent->empty() || !best_files->empty() || !best_selection->empty())
           ThrowInputError("--best", "", "--best-agent, --best-file and --best-selection need --best");
       } else {
-        if (*best_agent != "nmc" && *best_agent != "pacman")
-          ThrowInputError("--best-agent", "", "'" + *best_agent + "': give nmc or pacman");
-        const std::vector<std::string> needed =
-            *best_agent == "nmc" ? std::vector<std::string>{"master", "subpolicies"}
-                                 : std::vector<std::string>{"pacman"};
+        const std::vector<std::string> needed = task::BestPolicyRoles(*best_agent);
+        if (needed.empty()) ThrowInputError("--best-agent", "", "'" + *best_agent + "': give nmc or pacman");
         std::set<std::string> given;
         for (const std::string& bf : *best_files) {
           const size_t eq = bf.find('=');
@@ -329,7 +326,7 @@ void RegisterMissionCommands(CLI::App* app) {
             ThrowInputError("--best-file", "", "'" + bf + "': give ROLE=FILE");
           if (role != "vqa" && std::find(needed.begin(), needed.end(), role) == needed.end())
             ThrowInputError("--best-file", "", "'" + role + "' is not a model of a " + *best_agent +
-                                                   " row (give " + (needed.size() == 2 ? "master, subpolicies" : "pacman") +
+                                                   " row (give " + (needed.size() == 2 ? needed[0] + ", " + needed[1] : needed[0]) +
                                                    " or vqa)");
           if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
           const std::string file = bf.substr(eq + 1);  // absolute, or inside --study
@@ -351,8 +348,11 @@ void RegisterMissionCommands(CLI::App* app) {
       const auto locks = ClaimOutputDir(inputs, {"--out", *out});
       // Every input is read and checked before anything is written; the
       // new directory is built beside the old one and swapped in at the end.
+      // Every best-row file is owned, shipped or not: a ship without --best
+      // drops an earlier ship's best_*.ckpt rather than refusing the folder.
       std::vector<std::string> owned = {"manifest.json"};
-      for (const auto& [role, file] : files) owned.push_back(role + ".ckpt");
+      for (const auto& [role, file] : kStudyFiles) owned.push_back(std::string(role) + ".ckpt");
+      for (const char* role : task::kBestRoles) owned.push_back(std::string(role) + ".ckpt");
       StagingDir staged(*out, owned, "--out");
       const std::string dataset_json = *study + "/data/dataset.json";
       const Json ds = LoadJsonFile(dataset_json);

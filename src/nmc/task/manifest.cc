@@ -76,13 +76,8 @@ void CheckBest(const JsonReader& r, const JsonReader& models) {
     if (!b.json().is_object()) b.Fail("expected an object (the best row on validation) or null");
     if (b.String("label").empty()) b.Field("label").Fail("must name the row");
     const std::string agent = b.String("agent");
-    if (agent == "nmc") {
-      needed = {"best_master", "best_subpolicies"};
-    } else if (agent == "pacman") {
-      needed = {"best_pacman"};
-    } else {
-      b.Field("agent").Fail("must be \"nmc\" or \"pacman\", got \"" + agent + "\"");
-    }
+    for (const std::string& role : BestPolicyRoles(agent)) needed.push_back("best_" + role);
+    if (needed.empty()) b.Field("agent").Fail("must be \"nmc\" or \"pacman\", got \"" + agent + "\"");
     for (const std::string& role : needed)
       if (!models.json().contains(role)) models.Fail("has no " + role + ", which best." + agent + " needs");
     needed.push_back("best_vqa");
@@ -94,6 +89,12 @@ void CheckBest(const JsonReader& r, const JsonReader& models) {
 }
 
 }  // namespace
+
+std::vector<std::string> BestPolicyRoles(const std::string& agent) {
+  if (agent == "nmc") return {"master", "subpolicies"};
+  if (agent == "pacman") return {"pacman"};
+  return {};
+}
 
 ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
                                    const std::string& source) {

@@ -28,6 +28,10 @@ inline constexpr const char* kModelRoles[] = {
 // a VQA model of its own.
 inline constexpr const char* kBestRoles[] = {"best_master", "best_subpolicies", "best_pacman",
                                              "best_vqa"};
+// The policy models a best row's agent needs, without the "best_" prefix:
+// {"master", "subpolicies"} for "nmc", {"pacman"} for "pacman" (best_vqa is
+// optional for both); empty for any other agent.
+std::vector<std::string> BestPolicyRoles(const std::string& agent);
 // "cnn", "vqa", "master", "subpolicies" or "pacman".
 std::string ModelRoleKind(const std::string& role);
 
