@@ -20,7 +20,14 @@
 #                  find-room -> find-object; the master's against the
 #                  master's run on them; PACMAN's against its REINFORCE), RL
 #                  seed 1 and the study's RL settings: NMC (BC+DAgger+A3C),
-#                  PACMAN (BC+DAgger+REINFORCE);
+#                  PACMAN (BC+DAgger+REINFORCE); then RL seeds 2..RL_SEEDS
+#                  (default 3) of the master and PACMAN, as the paper rows'
+#                  ("... seed 2"), and both "+ agent-view VQA" once that is
+#                  trained;
+#   dagger_master_answer  the master's DAgger (MASTER_DAGGER_SETS) with
+#                  answer_after_find_object: after a find-object call that
+#                  stopped in the target's room the label is answer, not the
+#                  planner's find-object again: NMC (BC+DAgger, answer label);
 #   agent_view     the agent-view VQA: the study's fine-tuned agents (NMC
 #                  (BC+A3C), PACMAN (BC+REINFORCE)) and the random agent
 #                  answer every train and val question from its T-k spawns;
@@ -56,9 +63,9 @@ for f in data/dataset.json cnn.ckpt vqa.ckpt master.ckpt subpolicies.ckpt pacman
          rl/master.ckpt rl/sub_find-object_bc_s1.ckpt rl/pacman.ckpt eval/table1.json; do
   [ -e "$study/$f" ] || { echo "beyond: $study/$f is missing: run scripts/pipeline.sh first" >&2; exit 2; }
 done
-steps="${STEPS:-dagger_sub dagger_pacman dagger_master dagger_rl agent_view select}"
+steps="${STEPS:-dagger_sub dagger_pacman dagger_master dagger_rl dagger_master_answer agent_view select}"
 for s in $steps; do
-  case "$s" in dagger_sub|dagger_pacman|dagger_master|dagger_rl|agent_view|select) ;;
+  case "$s" in dagger_sub|dagger_pacman|dagger_master|dagger_rl|dagger_master_answer|agent_view|select) ;;
     *) echo "beyond: STEPS: unknown step '$s'" >&2; exit 2 ;; esac
 done
 want() { [[ " $steps " == *" $1 "* ]]; }
@@ -174,6 +181,42 @@ if want dagger_rl; then
     --subpolicies "$out/rl/sub_find-object_dagger.ckpt" --model nmc
   row "PACMAN (BC+DAgger+REINFORCE)" --vqa "$study/vqa.ckpt" --pacman "$out/rl/pacman_dagger.ckpt" \
     --model pacman
+  # RL seeds 2..RL_SEEDS, as the paper rows' (pipeline.sh): the master's
+  # and PACMAN's RL again from the same DAgger round, the master on seed
+  # 1's sub-policies.
+  for seed in $(seq 2 "${RL_SEEDS:-3}"); do
+    rl "$out/rl/master_dagger_s$seed.ckpt" --model master --init "$out/dagger1_master.ckpt" \
+      --subpolicies "$chain" --vqa "$study/vqa.ckpt" --set "env_steps=$master_left" "seed=$seed" \
+      "${master_sets[@]}" ${rl_threads[@]+"${rl_threads[@]}"}
+    rl "$out/rl/pacman_dagger_s$seed.ckpt" --model pacman --init "$out/dagger1_pacman.ckpt" \
+      --vqa "$study/vqa.ckpt" --set "env_steps=$pacman_left" "seed=$seed" "${pacman_sets[@]}" \
+      ${rl_threads[@]+"${rl_threads[@]}"}
+    row "NMC (BC+DAgger+A3C) seed $seed" --vqa "$study/vqa.ckpt" --master "$out/rl/master_dagger_s$seed.ckpt" \
+      --subpolicies "$chain" --model nmc
+    row "PACMAN (BC+DAgger+REINFORCE) seed $seed" --vqa "$study/vqa.ckpt" \
+      --pacman "$out/rl/pacman_dagger_s$seed.ckpt" --model pacman
+  done
+  # With the agent-view VQA too, once it is trained (agent_view).
+  if [ -f "$out/vqa_agent_view.ckpt.json" ]; then
+    row "NMC (BC+DAgger+A3C) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
+      --master "$out/rl/master_dagger.ckpt" --subpolicies "$chain" --model nmc
+    row "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
+      --pacman "$out/rl/pacman_dagger.ckpt" --model pacman
+  fi
+fi
+if want dagger_master_answer; then
+  step "DAgger: the master, labelled answer after find-object in the target's room"
+  [ -f "$out/dagger_subpolicies.ckpt.json" ] ||
+    { echo "beyond: dagger_master_answer needs dagger_sub first" >&2; exit 2; }
+  dagger "$out/dagger_master_answer.ckpt" answer_after_find_object=true \
+    ${master_dagger_sets[@]+"${master_dagger_sets[@]}"} -- \
+    --model master --init "$study/master.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt"
+  row "NMC (BC+DAgger, answer label)" --vqa "$study/vqa.ckpt" --master "$out/dagger_master_answer.ckpt" \
+    --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
+  if [ -f "$out/vqa_agent_view.ckpt.json" ]; then
+    row "NMC (BC+DAgger, answer label) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
+      --master "$out/dagger_master_answer.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
+  fi
 fi
 if want agent_view; then
   step "agent-view VQA: the fine-tuned agents' (and the random agent's) own episodes on train and val"
@@ -244,6 +287,18 @@ if want agent_view; then
   if [ -f "$out/dagger_pacman.ckpt.json" ]; then
     row "PACMAN (BC+DAgger) + agent-view VQA" "${av[@]}" --pacman "$out/dagger_pacman.ckpt" --model pacman
   fi
+  if [ -f "$out/rl/master_dagger.ckpt.json" ]; then
+    row "NMC (BC+DAgger+A3C) + agent-view VQA" "${av[@]}" --master "$out/rl/master_dagger.ckpt" \
+      --subpolicies "$out/rl/sub_find-object_dagger.ckpt" --model nmc
+  fi
+  if [ -f "$out/rl/pacman_dagger.ckpt.json" ]; then
+    row "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" "${av[@]}" --pacman "$out/rl/pacman_dagger.ckpt" \
+      --model pacman
+  fi
+  if [ -f "$out/dagger_master_answer.ckpt.json" ]; then
+    row "NMC (BC+DAgger, answer label) + agent-view VQA" "${av[@]}" --master "$out/dagger_master_answer.ckpt" \
+      --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
+  fi
 fi
 
 if want select; then
@@ -282,6 +337,9 @@ cmp "NMC (BC+DAgger)" "PACMAN (BC+DAgger)" compare_dagger_nmc_pacman
 cmp "NMC (BC+DAgger+A3C)" "NMC (BC+A3C)" compare_dagger_rl
 cmp "PACMAN (BC+DAgger+REINFORCE)" "PACMAN (BC+REINFORCE)" compare_dagger_rl_pacman
 cmp "NMC (BC+DAgger+A3C)" "PACMAN (BC+DAgger+REINFORCE)" compare_dagger_rl_nmc_pacman
+cmp "NMC (BC+DAgger, answer label)" "NMC (BC+DAgger)" compare_dagger_answer_label
+cmp "NMC (BC+DAgger+A3C) + agent-view VQA" "NMC (BC+A3C)" compare_dagger_rl_av
+cmp "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" "PACMAN (BC+REINFORCE)" compare_dagger_rl_pacman_av
 cmp "NMC (BC+DAgger) + agent-view VQA" "NMC (BC)" compare_dagger_av
 cmp "PACMAN (BC+DAgger) + agent-view VQA" "PACMAN (BC)" compare_dagger_pacman_av
 for r in "NMC (BC)" "NMC (BC+A3C)" "PACMAN (BC)" "PACMAN (BC+REINFORCE)" random oracle; do

@@ -45,7 +45,10 @@ const FieldTable<DaggerConfig>& DaggerConfigFields() {
           .String("teacher", &C::teacher, {"greedy", "lookahead", "planner"},
                   "the sub-policies' relabelling expert: greedy (task::IdealAction), lookahead "
                   "(task::LookaheadAction) or planner (A* into the success region; the master "
-                  "and PACMAN always use the planner)");
+                  "and PACMAN always use the planner)")
+          .Bool("answer_after_find_object", &C::answer_after_find_object,
+                "the master's label after a find-object call for the question's object that "
+                "stopped in the target's room: answer, whatever its success (else the planner's)");
   return t;
 }
 Json DaggerConfigToJson(const DaggerConfig& c) { return DaggerConfigFields().ToJson(c); }
@@ -197,8 +200,12 @@ DaggerContext ContextOf(BcModel model, const eqa::QuestionRecord& r, int s, int 
 
 bool LabelEqaEpisode(BcModel model, const task::QuestionGoal& goal, const task::Trace& tr,
                      const std::vector<TakenDecision>& decisions, int question, int spawn_index,
-                     int max_repeats, const expert::PlannerConfig& planner, LabelledPath* out) {
+                     int max_repeats, const expert::PlannerConfig& planner, LabelledPath* out,
+                     bool answer_after_find_object) {
   NMC_CHECK(model != BcModel::kSubPolicies);
+  const sim::House& house = goal.nav().house();
+  const eqa::Question& question_rec = goal.record().question;
+  const int find_target = expert::FindObjectId(house.objects.at(question_rec.target_object).type);
   LabelledPath p;
   p.question = question;
   p.task = expert::Task::kAnswer;
@@ -218,7 +225,9 @@ bool LabelEqaEpisode(BcModel model, const task::QuestionGoal& goal, const task::
     const int row = static_cast<int>(p.poses.size()) - 1;
     using M = agent::DecisionBatch::Model;
     if (d.model == M::kMaster) {
-      const int label = task::MasterExpertSubgoal(goal, planner, pose);
+      const bool answer = answer_after_find_object && d.prev == find_target &&
+                          house.RoomAt(pose.x, pose.z) == question_rec.target_room;
+      const int label = answer ? expert::kAnswerId : task::MasterExpertSubgoal(goal, planner, pose);
       if (label < 0) return false;
       p.at.push_back(row);
       p.prev.push_back(d.prev);
@@ -712,7 +721,8 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
           ok[i] = 1;
         } else {
           ok[i] = LabelEqaEpisode(model, *goals.at(specs[i].record), traces[i], taken[i], q,
-                                  specs[i].spawn_index, max_repeats, planner, &labelled[i]);
+                                  specs[i].spawn_index, max_repeats, planner, &labelled[i],
+                                  cfg.answer_after_find_object);
         }
       });
     }

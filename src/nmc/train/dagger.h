@@ -65,6 +65,13 @@ struct DaggerConfig {
   // against greedy's 20.3% and lookahead's 14.5%, after round 3 33.6%
   // against greedy's 20.6% (results/small/beyond/).
   std::string teacher = "planner";
+  // The master's label at a decision right after a find-object call for the
+  // question's object that stopped in the target's room: answer, whatever
+  // the call's success, as on BC's lifted plans (where find-object always
+  // ends in answer). Off, the planner's label from the stop is taken:
+  // find-object again wherever the stop missed the object, which made the
+  // master answer less each round (results/paper/beyond/).
+  bool answer_after_find_object = false;
 };
 const FieldTable<DaggerConfig>& DaggerConfigFields();
 Json DaggerConfigToJson(const DaggerConfig& c);
@@ -130,9 +137,11 @@ struct TakenDecision {
 // Relabels an EQA episode of the master or PACMAN (`model`) with the
 // planner's choices toward `goal`; false (and *out unset) where the
 // planner finds no path from one of its decision poses.
+// `answer_after_find_object`: DaggerConfig's (the master's label).
 bool LabelEqaEpisode(BcModel model, const task::QuestionGoal& goal, const task::Trace& trace,
                      const std::vector<TakenDecision>& decisions, int question, int spawn_index,
-                     int max_repeats, const expert::PlannerConfig& planner, LabelledPath* out);
+                     int max_repeats, const expert::PlannerConfig& planner, LabelledPath* out,
+                     bool answer_after_find_object = false);
 
 // The rows a labelled path adds to the aggregate's features, in order: the
 // context's path poses (master, PACMAN), then its own poses.

@@ -335,6 +335,22 @@ TEST(DaggerTest, MasterLabelAfterAWrongTurnIsTheLiftedPlansFirstSubgoal) {
   const LabelledPath q = LabelledPath::FromJson(JsonReader(p.ToJson(), "path"));
   EXPECT_EQ(q.at, p.at);
   EXPECT_EQ(q.spawn_index, spawn);
+  // A find-object[fridge] call that stopped in the kitchen, off the fridge:
+  // the planner says find the fridge again; answer_after_find_object says
+  // answer, but only after find-object and only in the target's room.
+  task::Trace miss;
+  miss.poses = {{4.6, 0.4, 0}, {4.6, 0.4, 0}, {0.5, 2.5, 0}};
+  miss.actions = {sim::kTurnLeft, sim::kForward};
+  ASSERT_EQ(h.RoomAt(4.6, 0.4), r.question.target_room);
+  ASSERT_NE(h.RoomAt(0.5, 2.5), r.question.target_room);
+  const std::vector<TakenDecision> after = {
+      {agent::DecisionBatch::Model::kMaster, 0, find_fridge, expert::kAnswerId},
+      {agent::DecisionBatch::Model::kMaster, 1, expert::kExitRoomId, find_fridge},
+      {agent::DecisionBatch::Model::kMaster, 2, find_fridge, expert::kAnswerId}};
+  ASSERT_TRUE(LabelEqaEpisode(BcModel::kMaster, goal, miss, after, 0, spawn, 5, pc, &p));
+  EXPECT_EQ(p.labels, (std::vector<int>{find_fridge, find_fridge, expert::kExitRoomId}));
+  ASSERT_TRUE(LabelEqaEpisode(BcModel::kMaster, goal, miss, after, 0, spawn, 5, pc, &p, true));
+  EXPECT_EQ(p.labels, (std::vector<int>{expert::kAnswerId, find_fridge, expert::kExitRoomId}));
 }
 
 TEST(DaggerTest, PacmanLabelsFacingTheWrongWayInTheCorridor) {
