@@ -337,6 +337,10 @@ cmp "NMC (BC+DAgger)" "PACMAN (BC+DAgger)" compare_dagger_nmc_pacman
 cmp "NMC (BC+DAgger+A3C)" "NMC (BC+A3C)" compare_dagger_rl
 cmp "PACMAN (BC+DAgger+REINFORCE)" "PACMAN (BC+REINFORCE)" compare_dagger_rl_pacman
 cmp "NMC (BC+DAgger+A3C)" "PACMAN (BC+DAgger+REINFORCE)" compare_dagger_rl_nmc_pacman
+for seed in $(seq 2 "${RL_SEEDS:-3}"); do  # the same RL seed on both sides
+  cmp "NMC (BC+DAgger+A3C) seed $seed" "NMC (BC+A3C) seed $seed" "compare_dagger_rl_s$seed"
+  cmp "PACMAN (BC+DAgger+REINFORCE) seed $seed" "PACMAN (BC+REINFORCE) seed $seed" "compare_dagger_rl_pacman_s$seed"
+done
 cmp "NMC (BC+DAgger, answer label)" "NMC (BC+DAgger)" compare_dagger_answer_label
 cmp "NMC (BC+DAgger+A3C) + agent-view VQA" "NMC (BC+A3C)" compare_dagger_rl_av
 cmp "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" "PACMAN (BC+REINFORCE)" compare_dagger_rl_pacman_av

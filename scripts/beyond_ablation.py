@@ -38,6 +38,20 @@ ADDITIONS = [
      ["dagger_subpolicies.ckpt.json", "dagger_master.ckpt.json", "vqa_agent_view.ckpt.json"]),
     ("DAgger and agent-view VQA together (PACMAN)", "compare_dagger_pacman_av",
      ["dagger_pacman.ckpt.json", "vqa_agent_view.ckpt.json"]),
+    ("the master's answer label after find-object (NMC (BC+DAgger))", "compare_dagger_answer_label",
+     ["dagger_master_answer.ckpt.json"]),
+    ("DAgger, then RL, and agent-view VQA (NMC)", "compare_dagger_rl_av",
+     ["dagger1_subpolicies.ckpt.json", "dagger1_master.ckpt.json", "rl/sub_exit-room_dagger.ckpt.json",
+      "rl/sub_find-room_dagger.ckpt.json", "rl/sub_find-object_dagger.ckpt.json", "rl/master_dagger.ckpt.json",
+      "vqa_agent_view.ckpt.json"]),
+    ("DAgger, then REINFORCE, and agent-view VQA (PACMAN)", "compare_dagger_rl_pacman_av",
+     ["dagger1_pacman.ckpt.json", "rl/pacman_dagger.ckpt.json", "vqa_agent_view.ckpt.json"]),
+]
+# The RL rows over their RL seeds: (addition, comparison file of seed 1; seed
+# k's is <file>_s<k>, the same RL seed on both sides).
+SEEDED = [
+    ("DAgger, then RL (NMC, equal budget)", "compare_dagger_rl"),
+    ("DAgger, then REINFORCE (PACMAN, equal budget)", "compare_dagger_rl_pacman"),
 ]
 
 
@@ -70,6 +84,37 @@ def main(argv):
         print(f"| {name} | {c['a']} | {c['b']} | {cell(col['T-10']['accuracy'])} | "
               f"{cell(col['T-30']['accuracy'])} | {cell(col['T-50']['accuracy'])} | "
               f"{cell(col['T-50']['dT'], 2)} | {col['T-50']['pairs']} | {minutes(out, reports)} |")
+    seeded(out)
+
+
+def seeded(out):
+    """Each RL seed's paired difference, and their mean: the spread across
+    seeds is the RL run's own noise, which one seed's interval leaves out."""
+    rows = []
+    for name, comp in SEEDED:
+        per_seed = []
+        for seed in range(1, 10):
+            p = os.path.join(out, "eval", comp + ("" if seed == 1 else f"_s{seed}") + ".json")
+            if os.path.exists(p):
+                per_seed.append((seed, json.load(open(p))))
+        if len(per_seed) > 1:
+            rows.append((name, per_seed))
+    if not rows:
+        return
+    print()
+    print("Over RL seeds (each seed's paired accuracy difference against the paper row's run of that seed; "
+          "the master's seeds share seed 1's sub-policies on both sides, as the paper rows do):")
+    print()
+    print("| addition | seed | row | against | accuracy T-10 | T-30 | T-50 |")
+    print("|---|---|---|---|---|---|---|")
+    for name, per_seed in rows:
+        for seed, c in per_seed:
+            col = c["columns"]
+            print(f"| {name} | {seed} | {c['a']} | {c['b']} | {cell(col['T-10']['accuracy'])} | "
+                  f"{cell(col['T-30']['accuracy'])} | {cell(col['T-50']['accuracy'])} |")
+        means = [sum(c["columns"][t]["accuracy"]["mean"] for _, c in per_seed) / len(per_seed)
+                 for t in ("T-10", "T-30", "T-50")]
+        print(f"| {name} | mean of {len(per_seed)} | | | {means[0]:+.1f} | {means[1]:+.1f} | {means[2]:+.1f} |")
 
 
 if __name__ == "__main__":

@@ -101,8 +101,13 @@ expect_error "'master' is not a model of a pacman row" models ship --study "$tmp
 expect_error "subpolicies is missing" models ship --study "$tmp/study" --out "$tmp/models_best" --best "NMC (BC)" --best-agent nmc --best-file master=master.ckpt
 expect_error "missing.ckpt" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent pacman --best-file pacman=missing.ckpt
 [ ! -e "$tmp/models_best" ] || { echo "FAIL: a refused models ship left its output"; fails=$((fails + 1)); }
+cat > "$tmp/selection.json" <<'JSON'
+{"chosen_by": "T-30 + T-50 accuracy on val",
+ "validation": {"PACMAN (BC)": {"T-30": 41.25, "T-50": 33.75, "questions": 80}, "NMC (BC)": {"T-30": 1, "T-50": 2}}}
+JSON
 if ! "$nmc" models ship --study "$tmp/study" --out "$tmp/models_best" --questions 1 --best "PACMAN (BC)" \
-     --best-agent pacman --best-file pacman=pacman.ckpt vqa=vqa.ckpt > "$tmp/ship_best.log" 2>&1; then
+     --best-agent pacman --best-file pacman=pacman.ckpt vqa=vqa.ckpt --best-selection "$tmp/selection.json" \
+     > "$tmp/ship_best.log" 2>&1; then
   echo "FAIL: models ship --best: $(tail -c 300 "$tmp/ship_best.log")"; fails=$((fails + 1))
 fi
 python3 - "$tmp/models_best/manifest.json" <<'PY' || fails=$((fails + 1))
@@ -116,11 +121,12 @@ if not ok:
 sys.exit(0 if ok else 1)
 PY
 if "$nmc" demo --models "$tmp/models_best" --questions 1 --out "$tmp/demo_best" > /dev/null 2>&1; then
-  python3 - "$tmp/demo_best/index.html" <<'PY' || { echo "FAIL: the demo page does not name the best row first"; fails=$((fails + 1)); }
+  python3 - "$tmp/demo_best/index.html" <<'PY' || { echo "FAIL: the demo page does not name the best row first, with its validation scores"; fails=$((fails + 1)); }
 import sys
 page = open(sys.argv[1]).read()
 best, paper = page.find("PACMAN (BC) (best on validation)"), page.find("NMC (BC+A3C)")
-sys.exit(0 if 0 <= best < paper else 1)
+scores = "among 2 rows: T-30 41.2%, T-50 33.8% on 80 validation questions" in page  # its selection
+sys.exit(0 if 0 <= best < paper and scores else 1)
 PY
 else
   echo "FAIL: demo on models with a best row"; fails=$((fails + 1))

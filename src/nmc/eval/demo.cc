@@ -33,6 +33,33 @@ ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
   return m;
 }
 
+namespace {
+
+// The best row's validation scores in words, from the manifest's
+// best.selection as scripts/best_row.py writes it ({"chosen_by",
+// "validation": {row: {"T-30", "T-50", "questions"}}}); fields of another
+// shape are left out (the selection is a record, not checked).
+std::string SelectionNote(const Json& best) {
+  std::string note = "the best of the shipped study's rows on validation";
+  const Json* sel = best.contains("selection") ? &best["selection"] : nullptr;
+  if (!sel || !sel->is_object()) return note;
+  if (sel->contains("chosen_by") && (*sel)["chosen_by"].is_string())
+    note += ", chosen by " + (*sel)["chosen_by"].get<std::string>();
+  const Json& v = sel->contains("validation") ? (*sel)["validation"] : Json();
+  const std::string label = best.at("label").get<std::string>();
+  if (!v.is_object() || !v.contains(label) || !v[label].is_object()) return note;
+  const Json& r = v[label];
+  auto pct = [&](const char* k) {
+    return r.contains(k) && r[k].is_number() ? Fixed(r[k].get<double>(), 1) + "%" : std::string("?");
+  };
+  note += ", among " + std::to_string(v.size()) + " rows: T-30 " + pct("T-30") + ", T-50 " + pct("T-50");
+  if (r.contains("questions") && r["questions"].is_number_integer())
+    note += " on " + std::to_string(r["questions"].get<int64_t>()) + " validation questions";
+  return note;
+}
+
+}  // namespace
+
 std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
   std::vector<DemoAgent> out;
   auto nmc = [&](const char* label, const char* master, const char* sub) {
@@ -58,6 +85,7 @@ std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
     else
       pacman(label.c_str(), "best_pacman");
     if (m.Has("best_vqa")) out.back().vqa = m.Path("best_vqa");
+    out.back().note = SelectionNote(b);
   }
   nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
   pacman("PACMAN (BC+REINFORCE)", "pacman_rl");
@@ -305,6 +333,8 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
        std::to_string(run.specs.size()) + (run.specs.size() == 1 ? " question; " : " questions; ") +
        Fixed(run.seconds, 1) +
        " s in all (house, questions, models and every agent's episodes).</p>";
+  for (const DemoAgent& a : run.agents)
+    if (!a.note.empty()) h += "<p><b>" + HtmlEscape(a.label) + "</b>: " + HtmlEscape(a.note) + ".</p>";
   h += "<img src=\"house.png\" alt=\"house map\" style=\"max-width:600px\">";
   // Summary table.
   h += "<h2>Answers</h2><table id=\"answers\"><tr><th>#</th><th>question</th><th>truth</th>";

@@ -40,6 +40,9 @@ struct DemoAgent {
   std::string agent = "nmc";            // registered agent (agent/registry.h)
   agent::AgentCheckpoints checkpoints;  // the ones it needs
   std::string vqa;  // its own VQA model (empty: the shipped one)
+  // How the row was chosen, for the page (the best row: its validation
+  // scores, from the manifest's best.selection); empty for the others.
+  std::string note;
 };
 // The shipped rows: the best row on validation when the manifest has one
 // (first, labelled "<row> (best on validation)"), NMC (BC+A3C) and PACMAN
