@@ -118,6 +118,31 @@ rl_steps="${RL_STEPS:-200000}"
 master_rl_steps="${MASTER_RL_STEPS:-150000}"
 budget=$(( 3 * rl_steps + master_rl_steps ))
 steps_of() { python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["env_steps"])' "$1.json"; }
+# The DAgger rows trained so far "+ agent-view VQA", once that model is
+# trained (agent_view); called by every part that trains either.
+dagger_av_rows() {
+  [ -f "$out/vqa_agent_view.ckpt.json" ] || return 0
+  local av=(--vqa "$out/vqa_agent_view.ckpt")
+  if [ -f "$out/dagger_master.ckpt.json" ]; then
+    row "NMC (BC+DAgger) + agent-view VQA" "${av[@]}" --master "$out/dagger_master.ckpt" \
+      --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
+  fi
+  if [ -f "$out/dagger_pacman.ckpt.json" ]; then
+    row "PACMAN (BC+DAgger) + agent-view VQA" "${av[@]}" --pacman "$out/dagger_pacman.ckpt" --model pacman
+  fi
+  if [ -f "$out/rl/master_dagger.ckpt.json" ]; then
+    row "NMC (BC+DAgger+A3C) + agent-view VQA" "${av[@]}" --master "$out/rl/master_dagger.ckpt" \
+      --subpolicies "$out/rl/sub_find-object_dagger.ckpt" --model nmc
+  fi
+  if [ -f "$out/rl/pacman_dagger.ckpt.json" ]; then
+    row "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" "${av[@]}" --pacman "$out/rl/pacman_dagger.ckpt" \
+      --model pacman
+  fi
+  if [ -f "$out/dagger_master_answer.ckpt.json" ]; then
+    row "NMC (BC+DAgger, answer label) + agent-view VQA" "${av[@]}" --master "$out/dagger_master_answer.ckpt" \
+      --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
+  fi
+}
 read -r -a dagger_sets <<< "${DAGGER_SETS:-}"
 read -r -a pacman_dagger_sets <<< "${PACMAN_DAGGER_SETS:-}"
 read -r -a master_dagger_sets <<< "${MASTER_DAGGER_SETS:-}"
@@ -196,13 +221,7 @@ if want dagger_rl; then
     row "PACMAN (BC+DAgger+REINFORCE) seed $seed" --vqa "$study/vqa.ckpt" \
       --pacman "$out/rl/pacman_dagger_s$seed.ckpt" --model pacman
   done
-  # With the agent-view VQA too, once it is trained (agent_view).
-  if [ -f "$out/vqa_agent_view.ckpt.json" ]; then
-    row "NMC (BC+DAgger+A3C) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
-      --master "$out/rl/master_dagger.ckpt" --subpolicies "$chain" --model nmc
-    row "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
-      --pacman "$out/rl/pacman_dagger.ckpt" --model pacman
-  fi
+  dagger_av_rows
 fi
 if want dagger_master_answer; then
   step "DAgger: the master, labelled answer after find-object in the target's room"
@@ -213,10 +232,7 @@ if want dagger_master_answer; then
     --model master --init "$study/master.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt"
   row "NMC (BC+DAgger, answer label)" --vqa "$study/vqa.ckpt" --master "$out/dagger_master_answer.ckpt" \
     --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
-  if [ -f "$out/vqa_agent_view.ckpt.json" ]; then
-    row "NMC (BC+DAgger, answer label) + agent-view VQA" --vqa "$out/vqa_agent_view.ckpt" \
-      --master "$out/dagger_master_answer.ckpt" --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
-  fi
+  dagger_av_rows
 fi
 if want agent_view; then
   step "agent-view VQA: the fine-tuned agents' (and the random agent's) own episodes on train and val"
@@ -279,26 +295,7 @@ if want agent_view; then
   row "PACMAN (BC+REINFORCE) + agent-view VQA" "${av[@]}" --pacman "$study/rl/pacman.ckpt" --model pacman
   row "random + agent-view VQA" "${av[@]}" --model random
   row "oracle + agent-view VQA" "${av[@]}" --model oracle
-  # The DAgger rows trained so far, with it too.
-  if [ -f "$out/dagger_master.ckpt.json" ]; then
-    row "NMC (BC+DAgger) + agent-view VQA" "${av[@]}" --master "$out/dagger_master.ckpt" \
-      --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
-  fi
-  if [ -f "$out/dagger_pacman.ckpt.json" ]; then
-    row "PACMAN (BC+DAgger) + agent-view VQA" "${av[@]}" --pacman "$out/dagger_pacman.ckpt" --model pacman
-  fi
-  if [ -f "$out/rl/master_dagger.ckpt.json" ]; then
-    row "NMC (BC+DAgger+A3C) + agent-view VQA" "${av[@]}" --master "$out/rl/master_dagger.ckpt" \
-      --subpolicies "$out/rl/sub_find-object_dagger.ckpt" --model nmc
-  fi
-  if [ -f "$out/rl/pacman_dagger.ckpt.json" ]; then
-    row "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA" "${av[@]}" --pacman "$out/rl/pacman_dagger.ckpt" \
-      --model pacman
-  fi
-  if [ -f "$out/dagger_master_answer.ckpt.json" ]; then
-    row "NMC (BC+DAgger, answer label) + agent-view VQA" "${av[@]}" --master "$out/dagger_master_answer.ckpt" \
-      --subpolicies "$out/dagger_subpolicies.ckpt" --model nmc
-  fi
+  dagger_av_rows
 fi
 
 if want select; then

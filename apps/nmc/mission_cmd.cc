@@ -318,6 +318,8 @@ void RegisterMissionCommands(CLI::App* app) {
       } else {
         const std::vector<std::string> needed = task::BestPolicyRoles(*best_agent);
         if (needed.empty()) ThrowInputError("--best-agent", "", "'" + *best_agent + "': give nmc or pacman");
+        std::string needed_names;  // "master, subpolicies"
+        for (const std::string& n : needed) needed_names += (needed_names.empty() ? "" : ", ") + n;
         std::set<std::string> given;
         for (const std::string& bf : *best_files) {
           const size_t eq = bf.find('=');
@@ -326,8 +328,7 @@ void RegisterMissionCommands(CLI::App* app) {
             ThrowInputError("--best-file", "", "'" + bf + "': give ROLE=FILE");
           if (role != "vqa" && std::find(needed.begin(), needed.end(), role) == needed.end())
             ThrowInputError("--best-file", "", "'" + role + "' is not a model of a " + *best_agent +
-                                                   " row (give " + (needed.size() == 2 ? needed[0] + ", " + needed[1] : needed[0]) +
-                                                   " or vqa)");
+                                                   " row (give " + needed_names + " or vqa)");
           if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
           const std::string file = bf.substr(eq + 1);  // absolute, or inside --study
           files.emplace_back("best_" + role, file);
