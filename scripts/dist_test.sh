@@ -7,7 +7,10 @@
 #      episode for episode (Table 1 and every trace);
 #   3. a rank of a 2-rank RL run killed mid-run: the other stops within 60 s
 #      naming it, nmc launch exits non-zero, and a relaunch resumes from the
-#      last checkpoint on every rank and finishes.
+#      last checkpoint on every rank and finishes;
+#   4. a frozen rank is named by the others;
+#   5. ranks with other settings stop before the first collective, naming
+#      the field.
 #   scripts/dist_test.sh [NMC]      work in $DIST_WORK (default: a temp dir)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -168,4 +171,26 @@ grep -q "rank 1 stopped answering (no heartbeat for 5 s)" "$work/rl_frozen.log" 
   { tail -5 "$work/rl_frozen.log"; fail "rank 0 did not name the frozen rank 1"; }
 [ $((t1 - t0)) -le 60 ] || fail "the group took $((t1 - t0)) s to stop after a rank froze"
 log "frozen rank 1: rank 0 named it and nmc launch exited $rc after $((t1 - t0)) s"
+# 5. Ranks started with other settings or inputs: each stops before the
+#    first collective, naming the field and the rank (Gloo would abort on
+#    the other sizes).
+port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+mismatch=(train bc --data "$data" --cnn "$work/cnn.ckpt" --model master --set epochs=1 threads=1)
+for r in 0 1; do
+  hidden=$([ $r -eq 0 ] && echo 64 || echo 96)
+  WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$port NMC_DIST_TIMEOUT_S=60 \
+    "$nmc" "${mismatch[@]}" policy.hidden=$hidden --out "$work/mismatch/master.ckpt" \
+    > "$work/mismatch_$r.log" 2>&1 &
+done
+for r in 0 1; do
+  rc=0
+  wait -n || rc=$?
+  [ $rc -eq 2 ] || { cat "$work"/mismatch_*.log | tail -10; fail "a rank with other settings exited $rc, not 2"; }
+done
+for r in 0 1; do
+  grep -q "field '--set policy.hidden'" "$work/mismatch_$r.log" ||
+    { tail -5 "$work/mismatch_$r.log"; fail "rank $r did not name the differing setting"; }
+done
+[ ! -e "$work/mismatch/master.ckpt" ] || fail "a refused group wrote its output"
+log "ranks with other settings: both stopped naming '--set policy.hidden'"
 log "all passed"

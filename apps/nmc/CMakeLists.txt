@@ -3,7 +3,8 @@ target_link_libraries(nmc PRIVATE nmc::lib nmc::nn CLI11::CLI11)
 target_include_directories(nmc PRIVATE ${PROJECT_SOURCE_DIR})
 # A build tree's nmc finds the shipped models of its source tree from any
 # folder; an installed one finds <prefix>/share/nmc/models (ResolveModelsDir).
-target_compile_definitions(nmc PRIVATE NMC_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models")
+target_compile_definitions(nmc PRIVATE NMC_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
+                                       NMC_VERSION="${PROJECT_VERSION}")
 install(TARGETS nmc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/nmc/models)
 
@@ -13,6 +14,9 @@ if(NMC_BUILD_TESTS)
   set_tests_properties(cli.flags PROPERTIES LABELS unit)
   add_test(NAME cli.files COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_files_test.sh $<TARGET_FILE:nmc> ${PROJECT_SOURCE_DIR})
   set_tests_properties(cli.files PROPERTIES LABELS unit)
+  # The shipped models on unseen houses, and the ceiling table on them.
+  add_test(NAME cli.shipped COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_shipped_test.sh $<TARGET_FILE:nmc> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(cli.shipped PROPERTIES LABELS integration)
   # cmake --install into a temporary prefix; the installed demo run from
   # another folder finds the installed models.
   add_test(NAME install.demo COMMAND ${PROJECT_SOURCE_DIR}/scripts/install_test.sh ${CMAKE_BINARY_DIR})

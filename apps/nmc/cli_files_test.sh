@@ -27,6 +27,11 @@ expect_error "same file as --cnn" train vqa --data "$tmp/none" --cnn "$tmp/x.ckp
 expect_error "same file as --init" train rl --model subpolicies --task exit-room --data "$tmp/none" --init "$tmp/x.ckpt" --out "$tmp/x.ckpt"
 expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --vqa "$tmp/x.ckpt.json" --out "$tmp/x.ckpt"
 echo "{}" > "$tmp/x.ckpt.json"
+# an output onto a file an input checkpoint comes with (its report, its .last)
+expect_error "same file as --cnn" train dagger --model subpolicies --data "$tmp/none" --cnn "$tmp/x.ckpt" --init "$tmp/i.ckpt" --out "$tmp/x.ckpt.json"
+echo "last" > "$tmp/x.ckpt.last"
+expect_error "same file as --init" train dagger --model subpolicies --data "$tmp/none" --cnn "$tmp/c.ckpt" --init "$tmp/x.ckpt" --out "$tmp/x.ckpt.last"
+rm -f "$tmp/x.ckpt.last"
 expect_error "same file as --vqa" train rl --model pacman --data "$tmp/none" --vqa "$tmp/x.ckpt.json" --out "$tmp/x.ckpt"
 expect_error "same file as --data" train cnn --data "$tmp/x.ckpt" --out "$tmp/x.ckpt"
 # The same for the evaluators, the drawing commands and the report.
@@ -194,6 +199,23 @@ unchanged "$tmp/cnn.ckpt" "$csum"
 expect_error "train_config.lr" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 lr=0.5
 expect_error "inputs.dataset" train cnn --data "$tmp/data2" --out "$tmp/cnn.ckpt" --set steps=3 batch=4
 unchanged "$tmp/cnn.ckpt" "$csum"
+
+# A FIFO (or any file that is not a regular file) given as an input is
+# refused at once by the shared reader, not read for ever.
+mkfifo "$tmp/fifo"
+mkdir -p "$tmp/fifo_data" && ln -s ../fifo "$tmp/fifo_data/dataset.json"
+for args in "house map --house $tmp/fifo --out $tmp/fifo_map.png" \
+            "data build --config $tmp/fifo --out $tmp/fifo_built" \
+            "eval eqa --data $tmp/fifo_data --model random --out $tmp/fifo_eval" \
+            "ask what_color --data $tmp/data --cnn $tmp/fifo --question-id 0"; do
+  # shellcheck disable=SC2086
+  out=$(OMP_WAIT_POLICY=PASSIVE timeout 60 "$nmc" $args 2>&1); rc=$?
+  if [ $rc -ne 2 ] || ! grep -q "not a regular file" <<<"$out"; then
+    echo "FAIL: nmc $args with a FIFO (exit $rc): $(head -c 300 <<<"$out")"; fails=$((fails + 1))
+  fi
+done
+[ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] ||
+  { echo "FAIL: a refused FIFO input left an output"; fails=$((fails + 1)); }
 
 # Seeds: refused, not wrapped, by every command that takes one.
 for seed in -1 18446744073709551616 99999999999999999999999 1e3 " 7"; do

@@ -14,6 +14,8 @@ fails=0
 expect_error "demo"
 expect_error "rl" train
 "$nmc" --help > /dev/null 2>&1 || { echo "FAIL: nmc --help exits non-zero"; fails=$((fails + 1)); }
+grep -qE '^nmc [0-9]+\.[0-9]+\.[0-9]+$' <<<"$("$nmc" --version 2>&1)" ||
+  { echo "FAIL: nmc --version: $("$nmc" --version 2>&1 | head -c 200)"; fails=$((fails + 1)); }
 # house
 expect_error "--size" house render --size 0
 expect_error "--size" house render --size 100000
@@ -81,8 +83,8 @@ expect_error "dataset.json" models ship --study "$tmp/none" --out "$tmp/models"
 expect_error "table1.json" eval compare --table "$tmp/none/table1.json" --a x --b y
 # groups of ranks (docs/distributed.md): checked before any work or join
 expect_error "rank" train bc --data "$tmp/none" --model master --world-size 2 --rank 2 --out "$tmp/b.ckpt"
-expect_error "master_port" train rl --data "$tmp/none" --model master --world-size 2 --master-port 0 --out "$tmp/r.ckpt"
-expect_error "world_size" eval eqa --data "$tmp/none" --model random --world-size 0 --out "$tmp/e"
+expect_error "--master-port" train rl --data "$tmp/none" --model master --world-size 2 --master-port 0 --out "$tmp/r.ckpt"
+expect_error "--world-size" eval eqa --data "$tmp/none" --model random --world-size 0 --out "$tmp/e"
 WORLD_SIZE=two expect_error "WORLD_SIZE" train cnn --data "$tmp/none" --out "$tmp/c.ckpt"
 NMC_DIST_SILENT_S=1 WORLD_SIZE=2 expect_error "silent_s" train vqa --data "$tmp/none" --out "$tmp/v.ckpt"
 expect_error "command" launch -n 2
@@ -90,6 +92,17 @@ expect_error "--master-port" launch -n 2 --nodes 2 -- train bc
 expect_error "--node-rank" launch -n 2 --nodes 2 --node-rank 2 --master-port 29500 -- train bc
 expect_error "--ranks" launch -n 0 -- train bc
 expect_error "group of 2 or more" bench allreduce
+WORLD_SIZE=2 expect_error "runs in one process" train dagger --data "$tmp/none" --init "$tmp/i.ckpt" --out "$tmp/d.ckpt"
+# group flags: every given value is checked, -1 included; launch's port and grace too
+expect_error "--world-size" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --world-size 100000000
+expect_error "--world-size" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --world-size -1
+expect_error "--rank" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --rank -1
+expect_error "--master-port" eval eqa --data "$tmp/none" --model random --master-port -1
+expect_error "--master-port" launch -n 2 --master-port 70000 -- train bc
+expect_error "--grace" launch -n 2 --grace nan -- train bc
+expect_error "--question-id" ask "what color is the sofa?" --data "$tmp/none" --question-id -1
+expect_error "--question" episode render --traces "$tmp/none.json" --data "$tmp/none" --question -1
+expect_error "--out" eval eqa --data "$tmp/none" --model random --out ""
 
 left=$(find "$tmp" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }

@@ -113,11 +113,16 @@ namespace {
 constexpr const char* kCheckpointSiblings[] = {"", ".json", ".last", ".history.json", ".eval.json"};
 
 // The files an input stands for: a dataset directory its files (and its
-// houses/ folder), anything else itself.
+// houses/ folder), anything else itself and the files a checkpoint comes
+// with (its report, resume state, history).
 std::vector<std::string> FilesOfInput(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_directory(path, ec) || !fs::exists(fs::path(path) / "dataset.json", ec)) return {path};
+  if (!fs::is_directory(path, ec) || !fs::exists(fs::path(path) / "dataset.json", ec)) {
+    std::vector<std::string> files;
+    for (const char* suffix : kCheckpointSiblings) files.push_back(path + suffix);
+    return files;
+  }
   std::vector<std::string> files = {path};
   for (const char* f : {"dataset.json", "questions.json", "plans.json", "vocab.json", "paths.bin"})
     files.push_back((fs::path(path) / f).string());

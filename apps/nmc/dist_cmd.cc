@@ -6,43 +6,109 @@
 
 #include <torch/torch.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <set>
 #include <thread>
 #include <vector>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "apps/nmc/dist_flags.h"
+#include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
+#include "nmc/core/file_io.h"
 #include "nmc/nn/policy.h"
 
 namespace nmc::app {
 
 void AddDistFlags(CLI::App* cmd, DistFlags* f) {
   const char* g = "Group (docs/distributed.md; default: torchrun's environment variables)";
-  cmd->add_option("--world-size", f->world_size, "ranks in the group (WORLD_SIZE)")->group(g);
-  cmd->add_option("--rank", f->rank, "this process's rank (RANK)")->group(g);
+  f->world_size_flag = cmd->add_option("--world-size", f->world_size, "ranks in the group (WORLD_SIZE)")
+                           ->group(g)
+                           ->check(CLI::Range(1, dist::kMaxWorldSize));
+  f->rank_flag = cmd->add_option("--rank", f->rank, "this process's rank (RANK)")
+                     ->group(g)
+                     ->check(CLI::Range(0, dist::kMaxWorldSize - 1));
   cmd->add_option("--master-addr", f->master_addr, "rank 0's host (MASTER_ADDR)")->group(g);
-  cmd->add_option("--master-port", f->master_port, "rank 0's TCP port (MASTER_PORT)")->group(g);
+  f->master_port_flag = cmd->add_option("--master-port", f->master_port, "rank 0's TCP port (MASTER_PORT)")
+                            ->group(g)
+                            ->check(CLI::Range(1, 65535));
 }
 
 dist::DistConfig ResolveDist(const DistFlags& f) {
   dist::DistConfig c = dist::DistConfigFromEnv();
-  if (f.world_size != -1) c.world_size = f.world_size;
-  if (f.rank != -1) c.rank = f.rank;
+  auto given = [](const CLI::Option* o) { return o && o->count() > 0; };
+  if (given(f.world_size_flag)) c.world_size = f.world_size;
+  if (given(f.rank_flag)) c.rank = f.rank;
   if (!f.master_addr.empty()) c.master_addr = f.master_addr;
-  if (f.master_port != -1) c.master_port = f.master_port;
+  if (given(f.master_port_flag)) c.master_port = f.master_port;
   dist::CheckDistConfig(c, "--world-size / --rank / --master-addr / --master-port (or WORLD_SIZE, RANK, "
                            "MASTER_ADDR, MASTER_PORT)");
   return c;
 }
 
+namespace {
+std::vector<std::string>& CommandLine() {
+  static std::vector<std::string> args;
+  return args;
+}
+}  // namespace
+
+void SetCommandLine(int argc, char** argv) {
+  CommandLine().assign(argv + (argc > 0 ? 1 : 0), argv + argc);
+}
+
+std::map<std::string, std::string> CommandAgreement(const std::vector<std::string>& args) {
+  static const std::set<std::string> kGroupFlags = {"--world-size", "--rank", "--master-addr",
+                                                    "--master-port"};
+  auto is_flag = [](const std::string& a) {
+    return a.size() > 1 && a[0] == '-' && !std::isdigit(static_cast<unsigned char>(a[1])) && a[1] != '.';
+  };
+  std::map<std::string, std::string> out;
+  auto add = [&](const std::string& k, const std::string& v) {
+    std::string& slot = out[k];
+    slot += (slot.empty() ? "" : " ") + v;
+  };
+  std::string flag;  // the flag whose values follow; empty: command words
+  for (const std::string& a : args) {
+    std::string value = a;
+    if (is_flag(a)) {
+      const size_t eq = a.find('=');
+      flag = a.substr(0, eq);
+      if (eq == std::string::npos) {
+        if (!kGroupFlags.count(flag)) out.emplace(flag, "");
+        continue;
+      }
+      value = a.substr(eq + 1);
+    }
+    if (kGroupFlags.count(flag)) continue;
+    if (flag.empty()) {
+      add("command", value);
+      continue;
+    }
+    if (flag == "--set" && value.find('=') != std::string::npos) {
+      add("--set " + value.substr(0, value.find('=')), value.substr(value.find('=') + 1));
+      continue;
+    }
+    add(flag, value);
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(value, ec))
+      out["checksum of " + flag + " " + value] = HexChecksum(ReadFile(value));
+    else if (std::filesystem::is_regular_file(value + "/dataset.json", ec))
+      out["checksum of " + flag + " " + value + "/dataset.json"] = HexChecksum(ReadFile(value + "/dataset.json"));
+  }
+  return out;
+}
+
 std::unique_ptr<dist::Group> JoinGroup(const dist::DistConfig& c) {
   if (!c.grouped()) return nullptr;
-  return std::make_unique<dist::Group>(c);
+  dist::DistConfig with = c;
+  with.agreement = CommandAgreement(CommandLine());
+  return std::make_unique<dist::Group>(with);
 }
 
 std::vector<OutputLock> ClaimOutputsOnRankZero(const dist::DistConfig& c, const std::vector<FileFlag>& inputs,
@@ -189,9 +255,17 @@ void RegisterDistCommands(CLI::App* app) {
     cmd->add_option("--nodes", f->nodes, "hosts in the group (one launch on each)")->capture_default_str()->check(CLI::Range(1, 4096));
     cmd->add_option("--node-rank", f->node_rank, "this host's index in [0, --nodes)")->capture_default_str();
     cmd->add_option("--master-addr", f->master_addr, "rank 0's host")->capture_default_str();
-    cmd->add_option("--master-port", f->master_port, "rank 0's port (default: a free loopback port)");
+    cmd->add_option("--master-port", f->master_port, "rank 0's port (default: a free loopback port)")
+        ->check(CLI::Range(1, 65535));
     cmd->add_option("--grace", f->grace_s, "seconds the other ranks get to stop after one fails")
-        ->capture_default_str()->check(CLI::Range(0.0, 86400.0));
+        ->capture_default_str()
+        ->check(CLI::Validator(
+            [](std::string& s) {  // CLI::Range lets NaN through
+              double v = 0;
+              return CLI::detail::lexical_cast(s, v) && v >= 0 && v <= 86400 ? std::string()
+                                                                             : "expected a number of seconds in [0, 86400]";
+            },
+            "SECONDS in [0, 86400]"));
     cmd->add_option("command", f->command, "-- then the nmc command (or a program) to run on each rank")
         ->required();
     cmd->prefix_command(false);

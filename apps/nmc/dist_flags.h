@@ -5,6 +5,7 @@
 #define NMC_APPS_NMC_DIST_FLAGS_H_
 
 #include <CLI/CLI.hpp>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -15,11 +16,16 @@
 
 namespace nmc::app {
 
+// A flag not given keeps the environment's value (else the default); any
+// given value, -1 included, is checked.
 struct DistFlags {
-  int world_size = -1;  // -1: not given (the environment's, else 1)
-  int rank = -1;
+  int world_size = 1;
+  int rank = 0;
   std::string master_addr;
-  int master_port = -1;
+  int master_port = 29500;
+  CLI::Option* world_size_flag = nullptr;  // set by AddDistFlags: given or not
+  CLI::Option* rank_flag = nullptr;
+  CLI::Option* master_port_flag = nullptr;
 };
 
 void AddDistFlags(CLI::App* cmd, DistFlags* f);
@@ -27,8 +33,18 @@ void AddDistFlags(CLI::App* cmd, DistFlags* f);
 // The environment's settings with the flags given on top, checked.
 dist::DistConfig ResolveDist(const DistFlags& f);
 
+// The process's command line, recorded by main() for JoinGroup.
+void SetCommandLine(int argc, char** argv);
+// What the ranks of a group must agree on (dist::DistConfig::agreement),
+// from the command line: the command words, each flag's values (each --set
+// key on its own), and the checksum of every flag value that names a
+// regular file (or a directory's dataset.json). The group flags, which
+// differ by rank, are left out.
+std::map<std::string, std::string> CommandAgreement(const std::vector<std::string>& args);
+
 // Joins the group when it has more than one rank; nullptr for a single
-// process (every command then runs exactly as without a group).
+// process (every command then runs exactly as without a group). The ranks
+// first agree on CommandAgreement of the recorded command line.
 std::unique_ptr<dist::Group> JoinGroup(const dist::DistConfig& c);
 
 // In a group rank 0 owns the outputs (it alone writes them): ClaimOutputs

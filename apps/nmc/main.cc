@@ -9,6 +9,7 @@
 #include <string>
 
 #include "apps/nmc/commands.h"
+#include "apps/nmc/dist_flags.h"
 #include "nmc/core/check.h"
 
 namespace {
@@ -31,12 +32,14 @@ void PreferPassiveOpenMpThreads(char** argv) {
 
 int main(int argc, char** argv) {
   PreferPassiveOpenMpThreads(argv);
+  nmc::app::SetCommandLine(argc, argv);
   // Past a file-size limit (ulimit -f) a write then fails with EFBIG, which
   // WriteFileAtomic reports, instead of the signal killing the process
   // with a half-written temporary behind.
   std::signal(SIGXFSZ, SIG_IGN);
   CLI::App app{"nmc: Neural Modular Control for Embodied Question Answering"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "nmc " NMC_VERSION);
   nmc::app::RegisterHouseCommands(&app);
   nmc::app::RegisterMissionCommands(&app);
   nmc::app::RegisterBenchCommands(&app);

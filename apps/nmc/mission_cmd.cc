@@ -103,7 +103,7 @@ void RunVqaAsk(const VqaAskFlags& f, std::string text) {
   const eqa::Dataset d = eqa::LoadDataset(f.data);
   torch::set_num_threads(2);
   nn::MultitaskCnn c = agent::LoadCnn(f.cnn);
-  agent::VqaBundle b = agent::LoadVqa(f.vqa, {&d.vocab, &d.answers, f.data + "/dataset.json"});
+  agent::VqaBundle b = agent::LoadVqa(f.vqa, agent::WordsOf(d, f.data + "/dataset.json"));
   const int frames = b.model->config().frames;
   std::vector<sim::Pose> seq;
   std::string house_name = f.house;
@@ -218,7 +218,8 @@ void RegisterMissionCommands(CLI::App* app) {
     cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
     cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str();
     cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str();
-    cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path");
+    cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path")
+        ->check(CLI::NonNegativeNumber);
     cmd->add_option("--house", v->house, "with --data: house name (with --poses)");
     cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)");
     cmd->add_option("--top", v->top, "with --data: answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
@@ -408,6 +409,16 @@ void RegisterMissionCommands(CLI::App* app) {
         manifest["table1"] = t;
       }
       if (!best->empty()) manifest["best"] = best_entry;
+      // The question-only baseline on the study's test split (nmc eval vqa's
+      // report), shown beside the demo's scores.
+      if (fs::exists(*study + "/vqa_eval.json")) {
+        const Json v = LoadJsonFile(*study + "/vqa_eval.json");
+        const JsonReader r(v, *study + "/vqa_eval.json");
+        manifest["baselines"] = {
+            {"split", "test"},
+            {"question_only_pct", 100 * r.Field("test").Double("question_only_baseline")},
+            {"source", "vqa_eval.json"}};
+      }
       for (const auto& [name, bytes] : shipped) WriteFileAtomic(staged.path() + "/" + name, bytes);
       // Write the manifest without the regression record first so that the
       // models load, then record what they answer.

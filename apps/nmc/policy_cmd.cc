@@ -262,6 +262,10 @@ void RegisterPolicyCommands(CLI::App* app) {
                     "(nmc settings show DaggerConfig)")->take_all();
     cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
     cmd->callback([=] {
+      // Under nmc launch every rank would run the whole DAgger on its own.
+      if (dist::DistConfigFromEnv().grouped())
+        ThrowInputError("WORLD_SIZE", "train dagger",
+                        "runs in one process (it does not join a group): run it without nmc launch");
       const train::BcModel kind = agent::PolicyKindNames().Parse(*model, "--model", "model");
       if (kind == train::BcModel::kMaster && subpolicies->empty())
         ThrowInputError("--subpolicies", "(missing)", "the master's DAgger runs on sub-policies: name them");
@@ -428,18 +432,25 @@ void RegisterPolicyCommands(CLI::App* app) {
       for (const std::string& m : *models) agent::FindAgent(m, "--model");
       if (!label->empty() && models->size() != 1)
         ThrowInputError("--label", "label", "names one row: give exactly one --model with it");
+      if (out->empty()) ThrowInputError("--out", "", "is empty: name the table's directory");
       ApplyModelsDir(f.get());
-      const agent::ExecutorConfig ec = ExecutorFromFlags(*f);
+      agent::ExecutorConfig ec = ExecutorFromFlags(*f);
       const dist::DistConfig dc = ResolveDist(*df);
       const auto locks = dc.rank == 0 ? ClaimOutputDir({{"--data", f->data}}, {"--out", *out})
                                       : std::vector<OutputLock>{};
       const std::unique_ptr<dist::Group> group = JoinGroup(dc);
       const eqa::Dataset d = eqa::LoadDataset(f->data);
+      ec.expert_planner = d.config.planner;
       // The table this run adds to is read and checked before any episode.
       const std::string table_path = *out + "/table1.json";
       Json table = task::LoadTableToMerge(table_path, d.checksum, *split);
+      {
+        std::vector<std::string> names;
+        for (const std::string& m : *models) names.push_back(label->empty() ? m : *label);
+        eval::CheckRowLabels(table, names, table_path, label->empty() ? "--model" : "--label");
+      }
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
-      const agent::DatasetWords words{&d.vocab, &d.answers, f->data + "/dataset.json"};
+      const agent::DatasetWords words = agent::WordsOf(d, f->data + "/dataset.json", &sp);
       agent::VqaBundle vqa = agent::LoadVqa(f->vqa, words);
       agent::LoadOptions load;
       load.without_subpolicies = ec.ideal_subpolicies;
@@ -485,10 +496,13 @@ void RegisterPolicyCommands(CLI::App* app) {
           ckpts[agent::PolicyKindName(k)] =
               ideal ? Json("ideal (task::IdealAction)")
                     : nn::CheckpointRecord(CheckpointsFromFlags(*f).Of(k));
+          if (k == agent::PolicyKind::kMaster && ec.expert_master && a.name == "nmc")
+            ckpts["master_choices"] = "expert (task::MasterExpertSubgoal): the master's choices replaced";
         }
         ckpts["vqa"] = nn::CheckpointRecord(f->vqa);
         row["checkpoints"] = ckpts;
         row["warm_start"] = agent::WarmStartName(ec.warm_start);
+        row["executor"] = agent::ExecutorConfigToJson(ec);  // rows of one table may differ
         table["rows"][name] = row;
         task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces, d.checksum);
         std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
@@ -551,7 +565,8 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--traces", *traces, "traces file (nmc eval eqa writes them)")->required();
     cmd->add_option("--data", *data, "dataset directory (for the house)")->required();
     cmd->add_option("--index", *index, "which trace of the file")->capture_default_str()->check(CLI::NonNegativeNumber);
-    cmd->add_option("--question", *question, "pick by question id instead (with --k)");
+    CLI::Option* question_flag = cmd->add_option("--question", *question, "pick by question id instead (with --k)")
+                                     ->check(CLI::NonNegativeNumber);
     cmd->add_option("--k", *k, "with --question: the T-k spawn (10, 30, 50)")->check(CLI::IsMember({10, 30, 50}));
     cmd->add_option("--frame-size", *size, "first-person frame side in pixels")->capture_default_str()->check(CLI::Range(8, 1024));
     cmd->add_option("--out", *out, "output directory")->capture_default_str();
@@ -561,7 +576,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       std::string recorded;
       const std::vector<task::Trace> all = task::LoadTraces(*traces, &recorded);
       const task::Trace* t = nullptr;
-      if (*question >= 0) {
+      if (question_flag->count() > 0) {
         for (const task::Trace& c : all)
           if (c.question_id == *question && (*k < 0 || c.k == *k)) t = &c;
         if (!t) ThrowInputError(*traces, "question", "no trace of question " + std::to_string(*question));

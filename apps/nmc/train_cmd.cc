@@ -219,12 +219,12 @@ void RegisterTrainCommands(CLI::App* app) {
       const eqa::Dataset d = eqa::LoadDataset(*data);
       torch::set_num_threads(2);
       nn::MultitaskCnn c = agent::LoadCnn(*cnn);
-      agent::VqaBundle b = agent::LoadVqa(*ckpt, {&d.vocab, &d.answers, *data + "/dataset.json"});
+      agent::VqaBundle b = agent::LoadVqa(*ckpt, agent::WordsOf(d, *data + "/dataset.json"));
       const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
       agent::FeatureExtractor fx(c);
       Json out;
       for (eqa::Split s : {eqa::Split::kVal, eqa::Split::kTest}) {
-        const train::VqaExamples ex = train::MakeVqaExamples(d, s, b.model->config().frames, &fx, worlds);
+        const train::VqaExamples ex = train::MakeVqaExamples(d, s, b.model->config().frames, &fx, worlds, nullptr, &b);
         const train::VqaReport r = train::EvaluateVqa(b.model, ex);
         PrintReport(eqa::SplitName(s), r);
         out[eqa::SplitName(s)] = r.ToJson();

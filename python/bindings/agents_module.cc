@@ -12,6 +12,7 @@
 #include "nmc/agent/models.h"
 #include "nmc/agent/registry.h"
 #include "nmc/env/worlds.h"
+#include "nmc/eval/demo.h"
 #include "nmc/nn/checkpoint.h"
 #include "python/bindings/common.h"
 
@@ -35,11 +36,12 @@ Json RunAgent(const std::string& data_dir, const std::string& model, const std::
   Json ej = agent::ExecutorConfigToJson(agent::ExecutorConfig());
   if (!executor.is_object()) ThrowInputError("executor", executor.dump(), "expected a dict");
   for (auto it = executor.begin(); it != executor.end(); ++it) ej[it.key()] = it.value();
-  const agent::ExecutorConfig ec = agent::ExecutorConfigFromJson(JsonReader(ej, "executor"));
+  agent::ExecutorConfig ec = agent::ExecutorConfigFromJson(JsonReader(ej, "executor"));
   torch::set_num_threads(threads);
   const eqa::Dataset d = eqa::LoadDataset(data_dir);
+  ec.expert_planner = d.config.planner;
   nn::MultitaskCnn cnn = agent::LoadCnn(cnn_path);
-  const agent::DatasetWords words{&d.vocab, &d.answers, data_dir + "/dataset.json"};
+  const agent::DatasetWords words = agent::WordsOf(d, data_dir + "/dataset.json", &sp);
   agent::VqaBundle vqa = agent::LoadVqa(vqa_path, words);
   agent::AgentCheckpoints ckpts;
   ckpts.master = master_path;
@@ -73,6 +75,21 @@ Json RunAgent(const std::string& data_dir, const std::string& model, const std::
   return out;
 }
 
+// A shipped row of a models directory (eval::ShippedRow) as the files
+// nmc.agents.run takes: {"label", "agent", "cnn", "vqa", "master",
+// "subpolicies", "pacman"} (a policy the row does not need is "").
+Json ShippedFiles(const std::string& models_dir, const std::string& row) {
+  const eval::ShippedModels m = eval::LoadShippedModels(models_dir);
+  const eval::DemoAgent a = eval::ShippedRow(m, row);
+  return {{"label", a.label},
+          {"agent", a.agent},
+          {"cnn", m.Path("cnn")},
+          {"vqa", a.vqa.empty() ? m.Path("vqa") : a.vqa},
+          {"master", a.checkpoints.master},
+          {"subpolicies", a.checkpoints.subpolicies},
+          {"pacman", a.checkpoints.pacman}};
+}
+
 }  // namespace
 
 }  // namespace nmc::python
@@ -99,6 +116,9 @@ PYBIND11_MODULE(_agents, m) {
   }, py::arg("data"), py::arg("model"), py::arg("cnn"), py::arg("vqa"), py::arg("master"),
      py::arg("subpolicies"), py::arg("pacman"), py::arg("split"), py::arg("question_ids"),
      py::arg("ks"), py::arg("executor"), py::arg("threads"));
+  m.def("shipped", [](const std::string& models_dir, const std::string& row) {
+    return FromJson(nmc::python::ShippedFiles(models_dir, row));
+  }, py::arg("models_dir"), py::arg("row"));
   // The registered agents (agent/registry.h): what nmc.agents.run accepts.
   m.def("agents", [] {
     nmc::Json out = nmc::Json::array();

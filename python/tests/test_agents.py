@@ -3,6 +3,7 @@ trained for a few steps by the nmc binary: traces come back as dicts, the
 same as `nmc eval eqa` writes, deterministically."""
 
 import json
+import os
 import subprocess
 import sys
 
@@ -69,3 +70,37 @@ def test_agent_bad_input(tiny_dir, models_dir, tmp_path):
         nmc.agents.run(tiny_dir, "oracle", models_dir=models_dir, ks=[20])
     with pytest.raises(ValueError, match="warm_start|executor"):
         nmc.agents.run(tiny_dir, "nmc", models_dir=models_dir, executor={"warm_start": "hot"})
+
+
+SHIPPED = os.path.join(os.path.dirname(__file__), "..", "..", "models")
+
+
+@pytest.fixture(scope="session")
+def unseen_dir(tmp_path_factory):
+    """A dataset of houses the shipped models never saw (generator seeds far
+    from every preset's), with its own, smaller vocabulary."""
+    d = tmp_path_factory.mktemp("unseen") / "data"
+    nmc.Dataset.build(str(d), "tiny", {"train_houses": 1, "val_houses": 1, "test_houses": 2,
+                                       "max_questions_per_house": 3, "num_threads": 2,
+                                       "first_seed": 7770001})
+    return str(d)
+
+
+def test_shipped_rows_run_on_houses_they_never_saw(unseen_dir):
+    import nmc.agents
+
+    data = nmc.Dataset.load(unseen_dir)
+    q = data.questions("test")[0]
+    for row in ("best", "nmc", "pacman"):
+        files = nmc.agents.shipped(SHIPPED, row)
+        assert os.path.isfile(files["cnn"]) and files["label"]
+        traces = nmc.agents.run(unseen_dir, row, models_dir=SHIPPED, question_ids=[q["id"]],
+                                ks=[10])
+        assert len(traces) == 1 and traces[0]["truth"] == q["answer"], row
+        assert traces[0]["agent"] == files["agent"]
+    # The best row answers with its own VQA model.
+    assert nmc.agents.shipped(SHIPPED, "best")["vqa"].endswith("best_vqa.ckpt")
+    with pytest.raises(ValueError, match="expected best, nmc, pacman"):
+        nmc.agents.shipped(SHIPPED, "wizard")
+    with pytest.raises(ValueError, match="manifest.json"):
+        nmc.agents.run(unseen_dir, "best", models_dir=str(os.path.dirname(unseen_dir)))

@@ -62,6 +62,14 @@ struct ExecutorConfig {
   // subgoal's target from the room it is called in) instead of the learnt
   // ones: the paper's "perfect sub-policies", for tests and ablations.
   bool ideal_subpolicies = false;
+  // NMC's master is replaced by the expert master, DAgger's master label
+  // (task::MasterExpertSubgoal: the first subgoal of the lifted planner path
+  // from the agent's pose to the question's goal; answer where no path is
+  // found). It plans on the house's map: a ceiling, not an agent.
+  bool expert_master = false;
+  // The planner the expert master plans with: the dataset's
+  // (DatasetConfig::planner). Not a setting: the commands set it.
+  expert::PlannerConfig expert_planner;
   int batch = 64;                // episodes stepped together
   int top_answers = 5;           // answers (with probabilities) kept in a trace
   task::RewardConfig rewards;    // the task layer's rewards recorded in traces

@@ -262,10 +262,11 @@ TEST(AgentRegistryTest, UnknownAgentsAndMissingCheckpointsNameTheFlag) {
   ExpectInputError([&] { LoadAgent("nmc", AgentCheckpoints(), sub_only); }, {"--subpolicies"});
 }
 
-// Each question reader keeps its own checkpoint's vocabulary: loading the
-// sub-policies after the master used to replace the master's words with
-// theirs. A reader trained on another dataset is refused, naming both.
-TEST(AgentRegistryTest, PoliciesKeepTheirOwnVocabularyAndOtherDatasetsAreRefused) {
+// Each question reader keeps its own checkpoint's vocabulary, not the
+// sub-policies' (loaded after the master). It reads any dataset whose
+// questions use only words it knows, and a question with another word is
+// refused, naming the word, the question and the dataset.
+TEST(AgentRegistryTest, PoliciesKeepTheirOwnVocabularyAndRefuseOnlyUnknownWords) {
   const std::string dir = nmc::testing::FreshDir("agent", "vocab");
   const eqa::Vocabulary a = eqa::Vocabulary::Build({"what color is the sofa?"});
   const eqa::Vocabulary b = eqa::Vocabulary::Build({"where is the fruit bowl located?"});
@@ -284,12 +285,28 @@ TEST(AgentRegistryTest, PoliciesKeepTheirOwnVocabularyAndOtherDatasetsAreRefused
   ckpts.subpolicies = dir + "/sub.ckpt";
   const LoadedAgent nmc = LoadAgent("nmc", ckpts);
   EXPECT_EQ(nmc.policies.vocab.ToJson(), a.ToJson());
+  // A dataset with other token ids (its own vocabulary has more words) but
+  // only known words in its questions.
+  eqa::Question known;
+  known.id = 7;
+  known.text = "What color is the sofa?";
+  known.answer = "red";
+  eqa::Question unknown = known;
+  unknown.id = 8;
+  unknown.text = "where is the fruit bowl located?";
   LoadOptions same;
-  same.words = {&a, nullptr, "data A"};
+  same.words = {{&known}, "data A"};
   EXPECT_NO_THROW(LoadAgent("nmc", ckpts, same));
   LoadOptions other;
-  other.words = {&b, nullptr, "data B"};
-  ExpectInputError([&] { LoadAgent("nmc", ckpts, other); }, {"master.ckpt", "data B", "vocab"});
+  other.words = {{&known, &unknown}, "data B"};
+  ExpectInputError([&] { LoadAgent("nmc", ckpts, other); },
+                   {"master.ckpt", "data B", "vocab", "'where'", "question 8"});
+  // Answers are matched by name: an answer outside the set is refused.
+  const eqa::AnswerSet answers = eqa::AnswerSet::Build({"blue", "red"});
+  EXPECT_NO_THROW(CheckWords("vqa.ckpt", a, &answers, same.words));
+  known.answer = "green";
+  ExpectInputError([&] { CheckWords("vqa.ckpt", a, &answers, same.words); },
+                   {"vqa.ckpt", "answers", "'green'", "question 7", "data A"});
 }
 
 }  // namespace

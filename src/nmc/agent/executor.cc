@@ -34,6 +34,9 @@ const FieldTable<ExecutorConfig>& ExecutorConfigFields() {
                 "sample the sub-policies under NMC's master too")
           .Bool("ideal_subpolicies", &C::ideal_subpolicies,
                 "NMC's master on ideal (expert) sub-policies: the paper's perfect sub-policies")
+          .Bool("expert_master", &C::expert_master,
+                "NMC's master replaced by the expert master (DAgger's label: the lifted planner "
+                "path from the agent's pose; uses the map: a ceiling)")
           .Int("batch", &C::batch, 1, 4096, "episodes stepped together")
           .Int("top_answers", &C::top_answers, 1, 100000,
                "answers (with probabilities) kept in a trace")

@@ -40,19 +40,30 @@ VqaBundle LoadVqa(const std::string& path) {
   return b;
 }
 
+DatasetWords WordsOf(const eqa::Dataset& d, const std::string& source, const eqa::Split* split) {
+  DatasetWords w;
+  w.source = source;
+  for (const eqa::QuestionRecord& r : d.questions)
+    if (!split || d.SplitOf(r.question) == *split) w.questions.push_back(&r.question);
+  return w;
+}
+
 void CheckWords(const std::string& checkpoint, const eqa::Vocabulary& vocab,
                 const eqa::AnswerSet* answers, const DatasetWords& words) {
-  if (words.vocab && vocab.ToJson() != words.vocab->ToJson())
-    ThrowInputError(checkpoint, "vocab",
-                    "reads a question vocabulary of " + std::to_string(vocab.size()) +
-                        " tokens that differs from the one of " + words.source + " (" +
-                        std::to_string(words.vocab->size()) +
-                        " tokens): it was trained on another dataset");
-  if (answers && words.answers && answers->ToJson() != words.answers->ToJson())
-    ThrowInputError(checkpoint, "answers",
-                    "has " + std::to_string(answers->size()) + " answers that differ from the " +
-                        std::to_string(words.answers->size()) + " of " + words.source +
-                        ": it was trained on another dataset");
+  for (const eqa::Question* qp : words.questions) {
+    const eqa::Question& q = *qp;
+    const std::string which =
+        "question " + std::to_string(q.id) + " (\"" + q.text + "\") of " + words.source;
+    for (const std::string& w : eqa::Tokenize(q.text))
+      if (vocab.Id(w) == eqa::Vocabulary::kUnk)
+        ThrowInputError(checkpoint, "vocab",
+                        "does not know the word '" + w + "' of " + which + " (its vocabulary has " +
+                            std::to_string(vocab.size()) + " tokens)");
+    if (answers && answers->Id(q.answer) < 0)
+      ThrowInputError(checkpoint, "answers",
+                      "cannot give the answer '" + q.answer + "' of " + which + " (it knows " +
+                          std::to_string(answers->size()) + " answers)");
+  }
 }
 
 VqaBundle LoadVqa(const std::string& path, const DatasetWords& words) {

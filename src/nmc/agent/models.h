@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "nmc/core/settings.h"
+#include "nmc/eqa/dataset.h"
 #include "nmc/eqa/vocab.h"
 #include "nmc/nn/cnn.h"
 #include "nmc/nn/policy.h"
@@ -35,15 +36,20 @@ struct VqaBundle {
 };
 VqaBundle LoadVqa(const std::string& checkpoint_path);
 
-// The question vocabulary and answers a dataset's models must share.
+// The questions a model is about to read: every question of a dataset
+// (or of the episodes run), named by `source` in errors.
 struct DatasetWords {
-  const eqa::Vocabulary* vocab = nullptr;   // null: not checked
-  const eqa::AnswerSet* answers = nullptr;  // null: not checked
-  std::string source;                       // named in errors: "data/tiny/dataset.json"
+  std::vector<const eqa::Question*> questions;  // empty: nothing checked
+  std::string source;  // named in errors: "data/tiny/dataset.json"
 };
-// Throws InputError naming `checkpoint` and `words.source` unless the
-// model's vocabulary (and answers, when both are given) equal the
-// dataset's: a model trained on another dataset reads other token ids.
+// The questions of `d` (of `split` only when it is given).
+DatasetWords WordsOf(const eqa::Dataset& d, const std::string& source,
+                     const eqa::Split* split = nullptr);
+// A model encodes questions with its own vocabulary and answers by name,
+// so it runs on any dataset whose questions it can read. Throws InputError
+// naming `checkpoint`, the word and the question when a question holds a
+// word `vocab` does not know, or (when `answers` is given) when its answer
+// is not one `answers` can give.
 void CheckWords(const std::string& checkpoint, const eqa::Vocabulary& vocab,
                 const eqa::AnswerSet* answers, const DatasetWords& words);
 // LoadVqa, checked against `words`.

@@ -8,6 +8,7 @@
 #include "nmc/core/check.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/task/subgoal_task.h"
+#include "nmc/task/teacher.h"
 
 namespace nmc::agent {
 namespace {
@@ -97,7 +98,19 @@ class NmcAgent : public Agent {
     int prev_action = nn::kStartAction;
     int master_steps = 0;
     std::shared_ptr<const task::SubgoalTarget> ideal;  // ideal sub-policy's target (or null)
+    std::shared_ptr<const task::QuestionGoal> goal;    // the expert master's goal (or null)
   };
+
+  // The expert master's subgoal for EQA episode `i` where it stands
+  // (ExecutorConfig::expert_master); answer where the planner finds no path.
+  int ExpertMasterChoice(Rollout& r, int i) {
+    State& e = eps_[i];
+    if (!e.goal)
+      e.goal = std::make_shared<task::QuestionGoal>(r.spec(i).world->nav(), *r.spec(i).record,
+                                                    /*facing=*/false);
+    const int s = task::MasterExpertSubgoal(*e.goal, cfg_.expert_planner, r.pose(i));
+    return s < 0 ? expert::kAnswerId : s;
+  }
 
   // The master's question encodings (and a zero state) for EQA episodes
   // `rows` of `r`, allocated on first use.
@@ -222,8 +235,10 @@ class NmcAgent : public Agent {
     });
     std::vector<int> choices =
         r.Choose(m, st.out.logits.select(1, 0), [&](int) { return cfg_.sample; });
-    for (size_t k = 0; k < m.size(); ++k)  // DAgger's mixture
+    for (size_t k = 0; k < m.size(); ++k) {  // DAgger's mixture, or the expert master
       choices[k] = r.MixExpert(m[k], DecisionBatch::Model::kMaster, choices[k]);
+      if (cfg_.expert_master) choices[k] = ExpertMasterChoice(r, m[k]);
+    }
     r.Emit(DecisionBatch::Model::kMaster, expert::Task::kAnswer, m, st.features, prev, {},
            st.before, st.out.logits.select(1, 0), st.out.value.select(1, 0), choices);
     for (size_t k = 0; k < m.size(); ++k) {

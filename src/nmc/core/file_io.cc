@@ -20,6 +20,12 @@
 namespace nmc {
 
 std::string ReadFile(const std::string& path) {
+  // A FIFO or device would block the open (or never end): every input is a
+  // regular file, checked before it is opened.
+  struct stat st;
+  if (::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    ThrowInputError(path, "", S_ISDIR(st.st_mode) ? "is a directory, not a regular file"
+                                                  : "is not a regular file (a FIFO, socket or device)");
   std::ifstream in(path, std::ios::binary);
   if (!in) ThrowInputError(path, "", "cannot open for reading");
   std::ostringstream os;

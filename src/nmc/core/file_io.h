@@ -8,7 +8,8 @@
 namespace nmc {
 
 // Returns the bytes of `path`. Throws InputError naming the path if it cannot
-// be read.
+// be read or is not a regular file (a FIFO would block for ever). Every
+// input file of the project is read through here.
 std::string ReadFile(const std::string& path);
 
 // Writes `data` to `path` atomically: to "<path>.tmp.<pid>" first, flushed,

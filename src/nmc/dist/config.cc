@@ -57,8 +57,9 @@ DistConfig DistConfigFromEnv() {
 }
 
 void CheckDistConfig(const DistConfig& c, const std::string& source) {
-  if (c.world_size < 1)
-    ThrowInputError(source, "world_size", std::to_string(c.world_size) + " is not at least 1");
+  if (c.world_size < 1 || c.world_size > kMaxWorldSize)
+    ThrowInputError(source, "world_size",
+                    std::to_string(c.world_size) + " is outside [1, " + std::to_string(kMaxWorldSize) + "]");
   if (c.rank < 0 || c.rank >= c.world_size)
     ThrowInputError(source, "rank",
                     std::to_string(c.rank) + " is outside [0, " + std::to_string(c.world_size) + ")");

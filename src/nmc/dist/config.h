@@ -5,6 +5,7 @@
 #define NMC_DIST_CONFIG_H_
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 
@@ -22,6 +23,12 @@ struct DistConfig {
   // long stopped answering (frozen, or its host is gone): the others exit,
   // naming it. A rank that dies is named at once (its connections close).
   double silent_s = 30;
+  // What every rank must agree on before the first collective (the
+  // command's arguments and settings, its inputs' checksums), by field:
+  // Group's constructor compares the ranks' through the store and throws
+  // InputError naming the first field and rank that differ (a rank with
+  // other sizes would otherwise abort inside Gloo).
+  std::map<std::string, std::string> agreement;
   bool grouped() const { return world_size > 1; }
 };
 
@@ -31,7 +38,12 @@ struct DistConfig {
 // A malformed value is an input error naming the variable.
 DistConfig DistConfigFromEnv();
 
-// Rank inside [0, world_size), port in [1, 65535], timeout > 0; `source`
+// The most ranks a group may have: launch's most ranks a host (1024) times
+// its most hosts (4096).
+inline constexpr int kMaxWorldSize = 1024 * 4096;
+
+// World size in [1, kMaxWorldSize], rank inside [0, world_size), port in
+// [1, 65535], timeout > 0; `source`
 // names where the values came from in the error.
 void CheckDistConfig(const DistConfig& c, const std::string& source);
 

@@ -12,6 +12,8 @@
 #include <sstream>
 #include <thread>
 
+#include "nmc/core/check.h"
+
 namespace nmc::dist {
 
 namespace {
@@ -25,6 +27,45 @@ constexpr Ms kBeatWatch{2500};  // a rank whose heartbeat did not move in this l
 std::vector<uint8_t> Bytes(const std::string& s) { return {s.begin(), s.end()}; }
 
 std::string BeatKey(int r) { return "nmc/beat/" + std::to_string(r); }
+std::string AgreeKey(int r) { return "nmc/agree/" + std::to_string(r); }
+
+// agreement as "field\tvalue" lines (fields hold no tab or newline: they
+// are flags and setting names), and back.
+std::string EncodeAgreement(const std::map<std::string, std::string>& a) {
+  std::string s;
+  for (const auto& [k, v] : a) s += k + "\t" + v + "\n";
+  return s;
+}
+std::map<std::string, std::string> DecodeAgreement(const std::string& s) {
+  std::map<std::string, std::string> a;
+  std::istringstream in(s);
+  std::string line;
+  while (std::getline(in, line)) {
+    const size_t tab = line.find('\t');
+    if (tab != std::string::npos) a[line.substr(0, tab)] = line.substr(tab + 1);
+  }
+  return a;
+}
+
+// Throws InputError naming the first field where rank `other`'s agreement
+// differs from this rank's.
+void CheckAgreement(const DistConfig& c, int other, const std::map<std::string, std::string>& theirs) {
+  const auto& mine = c.agreement;
+  auto value = [](const std::map<std::string, std::string>& m, const std::string& k) {
+    const auto it = m.find(k);
+    return it == m.end() ? std::string("(not given)") : "'" + it->second + "'";
+  };
+  std::map<std::string, bool> fields;
+  for (const auto& kv : mine) fields[kv.first] = true;
+  for (const auto& kv : theirs) fields[kv.first] = true;
+  for (const auto& [k, unused] : fields) {
+    if (value(mine, k) == value(theirs, k)) continue;
+    ThrowInputError("rank " + std::to_string(other) + " of " + std::to_string(c.world_size), k,
+                    "is " + value(theirs, k) + " there and " + value(mine, k) + " on rank " +
+                        std::to_string(c.rank) +
+                        ": every rank must run the same command, settings and input files");
+  }
+}
 
 }  // namespace
 
@@ -163,6 +204,7 @@ Group::Group(const DistConfig& c) : impl_(std::make_unique<Impl>()) {
       opts->devices.push_back(c10d::ProcessGroupGloo::createDefaultDevice());
     opts->threads = 1;
     g.pg = c10::make_intrusive<c10d::ProcessGroupGloo>(g.store, c.rank, c.world_size, opts);
+    g.store->set(AgreeKey(c.rank), Bytes(EncodeAgreement(c.agreement)));
   } catch (const std::exception& e) {
     throw DistError("rank " + std::to_string(c.rank) + " of " + std::to_string(c.world_size) +
                     ": could not join the group at " + c.master_addr + ":" +
@@ -171,6 +213,18 @@ Group::Group(const DistConfig& c) : impl_(std::make_unique<Impl>()) {
   }
   g.beat = std::thread([&g] { g.Beat(); });
   try {
+    // Through the store, before any collective: every rank compares every
+    // other rank's agreement with its own, so each stops with the message.
+    for (int r = 0; r < c.world_size; ++r) {
+      if (r == c.rank) continue;
+      std::vector<uint8_t> b;
+      try {
+        b = g.store->get(AgreeKey(r));
+      } catch (const std::exception& e) {
+        g.Fail("the settings check", e.what());
+      }
+      CheckAgreement(c, r, DecodeAgreement(std::string(b.begin(), b.end())));
+    }
     Barrier();
   } catch (...) {
     {

@@ -484,6 +484,19 @@ TEST(TypedQuestionTest, MatchesTheTemplatesThroughSynonymsAndForms) {
   EXPECT_FALSE(q.matched);
   EXPECT_EQ(q.nearest.size(), 3u);
   EXPECT_FALSE(ParseTypedQuestion("what color is the zeppelin?").matched);
+  // A misspelt word is nearest its own word, not any other one-word change.
+  q = ParseTypedQuestion("what color is the sofaa?");
+  ASSERT_FALSE(q.matched);
+  ASSERT_FALSE(q.nearest.empty());
+  EXPECT_EQ(q.nearest.front(), "what color is the sofa?");
+  q = ParseTypedQuestion("where is the refrigeratr");
+  ASSERT_FALSE(q.nearest.empty());
+  EXPECT_EQ(q.nearest.front(), "what room is the refrigerator located in?");
+  // Common names for the catalogue's objects.
+  EXPECT_EQ(ParseTypedQuestion("what color is the tv?").text, "what color is the tv stand?");
+  EXPECT_EQ(ParseTypedQuestion("where is the television").text, "what room is the tv stand located in?");
+  EXPECT_EQ(ParseTypedQuestion("what color is the tv stand?").text, "what color is the tv stand?");
+  EXPECT_EQ(ParseTypedQuestion("what color is the bunk bed?").text, "what color is the bunker bed?");
 }
 
 TEST(TypedQuestionTest, ResolvesInTheHouseOrSaysWhyNot) {

@@ -32,7 +32,12 @@ const std::vector<std::pair<std::string, std::string>>& Replacements() {
       {"livingroom", "living room"},   {"study", "office"},
       {"hall", "hallway"},             {"corridor", "hallway"},
       {"laundry", "laundry room"},     {"dining", "dining room"},
-      {"television stand", "tv stand"},
+      {"television stand", "tv stand"},  {"television", "tv stand"},
+      {"tv", "tv stand"},               {"aquarium", "fish tank"},
+      {"coffee maker", "coffee machine"}, {"hoover", "vacuum cleaner"},
+      {"vacuum", "vacuum cleaner"},     {"tumble dryer", "dryer"},
+      {"washing", "washer"},            {"bunk bed", "bunker bed"},
+      {"dishes", "plates"},             {"sofa bed", "sofa"},
   };
   return r;
 }
@@ -122,16 +127,29 @@ const std::vector<Form>& AllForms() {
   return forms;
 }
 
-int WordDistance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
-  std::vector<int> prev(b.size() + 1), cur(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<int>(j);
+// Levenshtein distance between two sequences, with `sub(x, y)` the cost of
+// replacing x by y (insertions and deletions cost 1).
+template <typename Seq, typename Sub>
+double EditDistance(const Seq& a, const Seq& b, Sub sub) {
+  std::vector<double> prev(b.size() + 1), cur(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) prev[j] = static_cast<double>(j);
   for (size_t i = 1; i <= a.size(); ++i) {
-    cur[0] = static_cast<int>(i);
+    cur[0] = static_cast<double>(i);
     for (size_t j = 1; j <= b.size(); ++j)
-      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, prev[j - 1] + sub(a[i - 1], b[j - 1])});
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+// Words apart, where a misspelt word ("sofaa") costs the share of its
+// letters that differ, so that it is nearer its own word than any other.
+double WordDistance(const std::vector<std::string>& a, const std::vector<std::string>& b) {
+  return EditDistance(a, b, [](const std::string& x, const std::string& y) {
+    if (x == y) return 0.0;
+    const double letters = EditDistance(x, y, [](char p, char q) { return p == q ? 0.0 : 1.0; });
+    return std::min(1.0, letters / static_cast<double>(std::max(x.size(), y.size())));
+  });
 }
 
 std::string Plural(const std::string& obj) { return obj == "plates" ? obj : obj + "s"; }
@@ -148,7 +166,7 @@ TypedQuestion ParseTypedQuestion(const std::string& typed) {
   TypedQuestion q;
   q.typed = typed;
   const std::vector<std::string> words = Normalise(Tokenize(typed), &q.replaced);
-  std::vector<std::pair<int, const Form*>> scored;
+  std::vector<std::pair<double, const Form*>> scored;
   for (const Form& f : AllForms()) {
     if (f.words == words) {
       q.matched = true;

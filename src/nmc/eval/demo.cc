@@ -12,6 +12,7 @@
 #include "nmc/core/image.h"
 #include "nmc/core/rng.h"
 #include "nmc/eqa/build.h"
+#include "nmc/eqa/questions.h"
 #include "nmc/eqa/typed_question.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/expert/lifting.h"
@@ -30,6 +31,12 @@ ShippedModels LoadShippedModels(const std::string& dir, bool verify) {
   if (t.is_object() && t.contains("executor"))
     m.executor = agent::ExecutorConfigFromJson(
         JsonReader(t["executor"], dir + "/manifest.json", "table1.executor"));
+  if (m.manifest.contains("baselines")) {
+    const JsonReader b(m.manifest["baselines"], dir + "/manifest.json", "baselines");
+    m.question_only_pct = b.Double("question_only_pct");
+    if (!(m.question_only_pct >= 0 && m.question_only_pct <= 100))
+      b.Field("question_only_pct").Fail("expected a percentage in [0, 100]");
+  }
   return m;
 }
 
@@ -60,38 +67,60 @@ std::string SelectionNote(const Json& best) {
 
 }  // namespace
 
-std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
-  std::vector<DemoAgent> out;
-  auto nmc = [&](const char* label, const char* master, const char* sub) {
-    DemoAgent a;
+DemoAgent ShippedRow(const ShippedModels& m, const std::string& row) {
+  DemoAgent a;
+  auto nmc = [&](const std::string& label, const char* master, const char* sub) {
     a.label = label;
     a.agent = "nmc";
     a.checkpoints.master = m.Path(master);
     a.checkpoints.subpolicies = m.Path(sub);
-    out.push_back(a);
   };
-  auto pacman = [&](const char* label, const char* role) {
-    DemoAgent a;
+  auto pacman = [&](const std::string& label, const char* role) {
     a.label = label;
     a.agent = "pacman";
     a.checkpoints.pacman = m.Path(role);
-    out.push_back(a);
   };
-  if (m.manifest.contains("best") && m.manifest["best"].is_object()) {
+  if (row == "best") {
+    if (!m.manifest.contains("best") || !m.manifest["best"].is_object())
+      ThrowInputError(m.dir + "/manifest.json", "best",
+                      "holds no best row (nmc models ship --best); the rows it holds: nmc, pacman, "
+                      "nmc_bc, pacman_bc");
     const Json& b = m.manifest["best"];
     const std::string label = b.at("label").get<std::string>() + " (best on validation)";
     if (b.at("agent") == "nmc")
-      nmc(label.c_str(), "best_master", "best_subpolicies");
+      nmc(label, "best_master", "best_subpolicies");
     else
-      pacman(label.c_str(), "best_pacman");
-    if (m.Has("best_vqa")) out.back().vqa = m.Path("best_vqa");
-    out.back().note = SelectionNote(b);
-  }
-  nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
-  pacman("PACMAN (BC+REINFORCE)", "pacman_rl");
-  if (all) {
+      pacman(label, "best_pacman");
+    if (m.Has("best_vqa")) a.vqa = m.Path("best_vqa");
+    a.note = SelectionNote(b);
+  } else if (row == "nmc") {
+    nmc("NMC (BC+A3C)", "nmc_rl_master", "nmc_rl_subpolicies");
+  } else if (row == "pacman") {
+    pacman("PACMAN (BC+REINFORCE)", "pacman_rl");
+  } else if (row == "nmc_bc") {
     nmc("NMC (BC)", "nmc_bc_master", "nmc_bc_subpolicies");
+  } else if (row == "pacman_bc") {
     pacman("PACMAN (BC)", "pacman_bc");
+  } else {
+    ThrowInputError("shipped row", row, "expected best, nmc, pacman, nmc_bc or pacman_bc");
+  }
+  const std::string table_label =
+      row == "best" ? m.manifest["best"].at("label").get<std::string>() : a.label;
+  const Json& t = m.manifest.contains("table1") ? m.manifest["table1"] : Json();
+  if (t.is_object() && t.contains("rows") && t["rows"].is_object() && t["rows"].contains(table_label))
+    a.expected = t["rows"][table_label];
+  return a;
+}
+
+std::vector<DemoAgent> ShippedAgents(const ShippedModels& m, bool all) {
+  std::vector<DemoAgent> out;
+  if (m.manifest.contains("best") && m.manifest["best"].is_object())
+    out.push_back(ShippedRow(m, "best"));
+  out.push_back(ShippedRow(m, "nmc"));
+  out.push_back(ShippedRow(m, "pacman"));
+  if (all) {
+    out.push_back(ShippedRow(m, "nmc_bc"));
+    out.push_back(ShippedRow(m, "pacman_bc"));
     DemoAgent o;
     o.label = "oracle";
     o.agent = "oracle";
@@ -159,6 +188,7 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   torch::set_num_threads(config.threads);
   auto run = std::make_unique<DemoRun>();
   run->agents = agents;
+  run->question_only_pct = models.question_only_pct;
   eqa::Dataset& d = run->data;
   d.config = models.dataset;
   d.houses = {sim::GenerateHouse(config.house_seed, models.dataset.generator)};
@@ -210,23 +240,19 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
   const agent::ExecutorConfig& ec = models.executor;
   std::map<std::string, agent::VqaBundle> own_vqa;  // the agents' own VQA models, by path
   for (const DemoAgent& a : agents) {
+    // The house's questions were kept for the shipped VQA model's words and
+    // answers; every other model must read them too. A typed question may
+    // hold words no model knows: they read as <UNK>, and the page says so.
+    agent::DatasetWords words;
+    if (config.question.empty()) words = agent::WordsOf(d, "the demo house's questions");
     agent::VqaBundle* answers = &vqa;
-    std::string answers_path = models.Path("vqa");
     if (!a.vqa.empty()) {
       auto it = own_vqa.find(a.vqa);
-      if (it == own_vqa.end()) {
-        it = own_vqa.emplace(a.vqa, agent::LoadVqa(a.vqa)).first;
-        // The questions were drawn for the shipped VQA model's words and answers.
-        if (it->second.vocab.ToJson() != vqa.vocab.ToJson() ||
-            it->second.answers.ToJson() != vqa.answers.ToJson())
-          ThrowInputError(a.vqa, "vocab", "reads other words or answers than " + models.Path("vqa"));
-      }
+      if (it == own_vqa.end()) it = own_vqa.emplace(a.vqa, agent::LoadVqa(a.vqa, words)).first;
       answers = &it->second;
-      answers_path = a.vqa;
     }
-    // Shipped together, so the policies read the VQA model's words.
     agent::LoadOptions load;
-    load.words = {&answers->vocab, nullptr, answers_path};
+    load.words = words;
     const agent::LoadedAgent loaded = agent::LoadAgent(a.agent, a.checkpoints, load);
     run->traces.push_back(agent::RunEpisodes(loaded, run->specs, answers, &fx, ec, false));
     const auto columns = agent::ScoreEqaEpisodes(d, run->specs, run->traces.back());
@@ -259,7 +285,7 @@ constexpr const char* kPageStyle =
     "table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:4px 8px;"
     "text-align:left}th{background:#eee}.ok{color:#186a18;font-weight:bold}"
     ".bad{color:#a01818;font-weight:bold}img{max-width:100%;border:1px solid #ccc}"
-    ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1 1 420px;max-width:600px}"
+    ".agents{display:flex;gap:1em;flex-wrap:wrap}.agent{flex:1 1 820px;max-width:820px}"
     ".flag{background:#fde8c8;border-radius:3px;padding:0 4px;font-size:90%}"
     "section{border-top:2px solid #ddd;margin-top:2em}";
 
@@ -287,10 +313,12 @@ std::vector<std::string> EpisodeFlags(const Trace& t, const EpisodeMetrics& m, b
     still = moved ? 0 : still + 1;
     longest = std::max(longest, still);
   }
-  if (longest >= kStuckActions)
+  const bool right = has_target && t.answer == t.truth;
+  if (longest >= kStuckActions && !right)
     flags.push_back("stuck (" + std::to_string(longest) + " actions without moving)");
   if (!t.stopped) flags.push_back("hit the action cap");
-  if (has_target && t.stopped && !m.reached_room) flags.push_back("answered away from the target");
+  if (has_target && !m.reached_room && (right || t.stopped))
+    flags.push_back(right ? "lucky: right from outside the target's room" : "answered away from the target");
   return flags;
 }
 
@@ -303,6 +331,45 @@ std::string FlagsHtml(const std::vector<std::string>& flags) {
 }
 
 }  // namespace
+
+namespace {
+
+// What a shipped row scored on the study's test split at T-k, for the score
+// cell; empty when the manifest's Table 1 has no such row.
+std::string ExpectedHtml(const DemoAgent& a, int k, double question_only_pct) {
+  const std::string key = "T-" + std::to_string(k);
+  if (!a.expected.is_object() || !a.expected.contains(key) || !a.expected[key].is_object()) return "";
+  const Json& col = a.expected[key];
+  if (!col.contains("accuracy") || !col["accuracy"].is_number()) return "";
+  std::string s = "<br><small>expected on test at " + key + ": " + Fixed(col["accuracy"].get<double>(), 1) + "%";
+  if (col.contains("ci95") && col["ci95"].is_object() && col["ci95"].contains("accuracy")) {
+    const Json& ci = col["ci95"]["accuracy"];
+    if (ci.is_object() && ci.contains("lo") && ci.contains("hi") && ci["lo"].is_number() && ci["hi"].is_number())
+      s += " [" + Fixed(ci["lo"].get<double>(), 1) + ", " + Fixed(ci["hi"].get<double>(), 1) + "]";
+  }
+  if (question_only_pct >= 0) s += "; question-only " + Fixed(question_only_pct, 1) + "%";
+  return s + "</small>";
+}
+
+}  // namespace
+
+std::vector<std::string> SharedNavigationNotes(const std::vector<DemoAgent>& agents) {
+  std::vector<std::string> notes;
+  auto sum = [](const std::string& path) { return path.empty() ? std::string() : HexChecksum(ReadFile(path)); };
+  std::vector<std::string> policies;
+  for (const DemoAgent& a : agents)
+    policies.push_back(a.agent + ":" + sum(a.checkpoints.master) + "," + sum(a.checkpoints.subpolicies) +
+                       "," + sum(a.checkpoints.pacman));
+  for (size_t i = 0; i < agents.size(); ++i)
+    for (size_t j = 0; j < i; ++j)
+      if (agents[i].agent != "oracle" && policies[i] == policies[j]) {
+        notes.push_back(agents[i].label + " navigates with the same policies as " + agents[j].label +
+                        " (the same files): it walks the same paths, and only its VQA model, which "
+                        "answers, differs.");
+        break;
+      }
+  return notes;
+}
 
 std::vector<std::string> DemoPageEntries() { return {"index.html", "house.png", "episodes"}; }
 
@@ -345,12 +412,12 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
     const eqa::Question& q = run.specs[i].record->question;
     h += "<tr><td><a href=\"#q" + std::to_string(i) + "\">" + std::to_string(i + 1) +
          "</a></td><td>" + HtmlEscape(q.text) + "</td><td>" +
-         (q.answer.empty() ? "<i>unknown</i>" : HtmlEscape(q.answer)) + "</td>";
+         (q.answer.empty() ? "<i>unknown</i>" : HtmlEscape(eqa::Spoken(q.answer))) + "</td>";
     for (size_t a = 0; a < run.agents.size(); ++a) {
       const Trace& t = run.traces[a][i];
       const bool ok = !q.answer.empty() && t.answer == q.answer;
       h += "<td><span class=\"" + std::string(q.answer.empty() ? "" : ok ? "ok" : "bad") + "\">" +
-           HtmlEscape(t.answer) + (q.answer.empty() ? "" : ok ? " (right)" : " (wrong)") +
+           HtmlEscape(eqa::Spoken(t.answer)) + (q.answer.empty() ? "" : ok ? " (right)" : " (wrong)") +
            "</span>" + (q.answer.empty() ? "" : " d<sub>T</sub> " + Fixed(run.metrics[a][i].dT, 2)) +
            FlagsHtml(EpisodeFlags(t, run.metrics[a][i], !q.answer.empty())) + "</td>";
     }
@@ -367,9 +434,16 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
       right += run.traces[a][i].answer == truth;
     }
     h += "<th>" + HtmlEscape(run.agents[a].label) + ": " + std::to_string(right) + "/" +
-         std::to_string(scored) + " right</th>";
+         std::to_string(scored) + " right" + ExpectedHtml(run.agents[a], config.k, run.question_only_pct) +
+         "</th>";
   }
   h += "</tr></table>";
+  h += "<p><small>A handful of questions says little: the expected accuracy is the row's on the "
+       "shipped study's test split (T-" + std::to_string(config.k) + ", 95% interval), with the "
+       "question-only baseline (the most common answer to the question's text on the training "
+       "split) beside it.</small></p>";
+  for (const std::string& n : SharedNavigationNotes(run.agents))
+    h += "<p><small>" + HtmlEscape(n) + "</small></p>";
   if (!run.unknown_words.empty()) {
     h += "<p class=\"bad\">Words outside the models' vocabulary (read as &lt;UNK&gt;): ";
     for (const std::string& w : run.unknown_words) h += HtmlEscape(w) + " ";
@@ -381,7 +455,7 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
     const bool typed = r.question.answer.empty();  // no ground truth, no target
     h += "<section id=\"q" + std::to_string(i) + "\"><h2>" + std::to_string(i + 1) + ". " +
          HtmlEscape(r.question.text) + "</h2><p>Ground truth: <b>" +
-         (r.question.answer.empty() ? "unknown (a typed question)" : HtmlEscape(r.question.answer)) +
+         (r.question.answer.empty() ? "unknown (a typed question)" : HtmlEscape(eqa::Spoken(r.question.answer))) +
          "</b>" + (typed ? std::string("; no target (not one of the house's questions)")
                          : "; start d<sub>0</sub> " + Fixed(SpawnD0(r, config.k), 2) +
                                " m from the target") +
@@ -398,7 +472,7 @@ void WriteDemoPage(const DemoRun& run, const DemoConfig& config, const std::stri
                                                     HtmlEscape(expert::SubgoalName(s.subgoal));
       const bool right = t.answer == r.question.answer;
       h += "<div class=\"agent\"><h3>" + HtmlEscape(run.agents[a].label) + ": <span class=\"" +
-           (typed ? "" : right ? "ok" : "bad") + "\">" + HtmlEscape(t.answer) +
+           (typed ? "" : right ? "ok" : "bad") + "\">" + HtmlEscape(eqa::Spoken(t.answer)) +
            (typed ? "" : right ? " (right)" : " (wrong)") + "</span>" +
            FlagsHtml(EpisodeFlags(t, m, !typed)) + "</h3><p>" + std::to_string(t.actions.size()) +
            " actions, " + (t.stopped ? "stopped" : "ran out of actions") +

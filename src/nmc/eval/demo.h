@@ -28,6 +28,9 @@ using task::kModelRoles;
 // Table 1 was measured under (the demo runs the agents under them).
 struct ShippedModels : task::ModelsManifest {
   agent::ExecutorConfig executor;
+  // The question-only baseline's accuracy (percent) on the study's test
+  // split (the manifest's baselines.question_only_pct); -1 if not recorded.
+  double question_only_pct = -1;
 };
 // Reads `dir`/manifest.json, checking every field before any model is
 // loaded; with `verify`, checks every file's size and checksum (InputError
@@ -43,7 +46,16 @@ struct DemoAgent {
   // How the row was chosen, for the page (the best row: its validation
   // scores, from the manifest's best.selection); empty for the others.
   std::string note;
+  // Its Table 1 row in the manifest (means and intervals by "T-k"), to
+  // show what to expect beside the page's score; null if the table has none.
+  Json expected;
 };
+// A shipped row by name: "best" (the best row on validation, labelled
+// "<row> (best on validation)", with its own VQA model when it has one;
+// InputError if the manifest holds none), "nmc" (NMC (BC+A3C)), "pacman"
+// (PACMAN (BC+REINFORCE)), "nmc_bc" or "pacman_bc"; InputError naming any
+// other name.
+DemoAgent ShippedRow(const ShippedModels& m, const std::string& row);
 // The shipped rows: the best row on validation when the manifest has one
 // (first, labelled "<row> (best on validation)"), NMC (BC+A3C) and PACMAN
 // (BC+REINFORCE); with `all`, also NMC (BC), PACMAN (BC) and the oracle
@@ -74,6 +86,7 @@ struct DemoRun {
   std::vector<std::string> unknown_words;  // of a typed question
   std::vector<std::string> notes;    // how a typed question was read, what it cannot give
   bool typed_has_truth = false;      // a typed question resolved in the house
+  double question_only_pct = -1;     // ShippedModels::question_only_pct
   double seconds = 0;
 };
 
@@ -89,12 +102,19 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
 Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 
 // What went wrong in an episode, in words, for the demo page: "stuck"
-// (the position did not change over the last kStuckActions actions or
-// more), "hit the action cap" (it never stopped) and "answered away from the
-// target" (it stopped outside the target's room). Empty for a typed
-// question without a target.
+// (the position did not change over kStuckActions actions or more in a
+// row), "hit the action cap" (it never stopped) and "answered away from the
+// target" (it stopped outside the target's room). A right answer is not
+// flagged stuck, and one given outside the target's room is flagged
+// "lucky: right from outside the target's room". Empty for a typed question
+// without a target.
 inline constexpr int kStuckActions = 20;
 std::vector<std::string> EpisodeFlags(const Trace& t, const EpisodeMetrics& m, bool has_target);
+
+// A note for each agent that navigates with the same policy files (by
+// checksum) as one before it in `agents`: "<label> navigates with the same
+// policies as <other> ...".
+std::vector<std::string> SharedNavigationNotes(const std::vector<DemoAgent>& agents);
 
 // Writes `out_dir`/index.html with house.png and, per question and agent,
 // episodes/q<i>_<row>/{map,strip}.png: the question, each agent's answer

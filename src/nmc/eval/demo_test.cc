@@ -48,6 +48,11 @@ TEST(ShippedModelsTest, ReproduceTheirRecordedAnswersAndTheDemoPageNamesEveryQue
       EXPECT_TRUE(fs::exists(e + "/strip.png")) << e;
     }
   EXPECT_TRUE(fs::exists(dir + "/house.png"));
+  // What to expect stands beside each score, with the question-only
+  // baseline, and the best row says it navigates as NMC (BC+A3C).
+  EXPECT_NE(page.find("expected on test at T-" + std::to_string(c.k)), std::string::npos);
+  EXPECT_NE(page.find("question-only 28.1%"), std::string::npos);
+  EXPECT_NE(page.find("navigates with the same policies as NMC (BC+A3C)"), std::string::npos);
 }
 
 TEST(ShippedModelsTest, ADamagedModelFileIsRefusedNamingIt) {

@@ -58,20 +58,34 @@ const eqa::QuestionRecord& QuestionOfTrace(const eqa::Dataset& d, const std::str
                   "is not a question of the dataset: the traces ran on another dataset");
 }
 
+std::vector<int> SubgoalColours(const Trace& t, std::vector<std::string>* labels) {
+  std::vector<int> colour;
+  labels->clear();
+  for (const SubgoalSpan& s : t.subgoals) {
+    const std::string name = expert::SubgoalName(s.subgoal);
+    const auto it = std::find(labels->begin(), labels->end(), name);
+    colour.push_back(static_cast<int>(it - labels->begin()));
+    if (it == labels->end()) labels->push_back(name);
+  }
+  return colour;
+}
+
 void RenderEpisode(const Trace& t, const sim::House& house, const sim::AgentConfig& agent_in,
                    const std::string& out_dir, const EpisodeRenderOptions& o) {
   NMC_CHECK(house.name == t.house);
   MakeDirs(o.write_frames ? out_dir + "/frames" : out_dir);
-  // The map: one colour per subgoal span, legend in span order.
+  // The map: one colour per subgoal (a subgoal called twice keeps its
+  // colour), the legend naming each once, in the order they were first
+  // called.
   render::MapOptions mo;
   mo.pixels_per_m = o.pixels_per_m;
   mo.num_headings = agent_in.num_headings;
   mo.markers = o.markers;
+  const std::vector<int> colour_of_span = SubgoalColours(t, &mo.segment_labels);
   for (size_t i = 0; i < t.poses.size(); ++i) {
     const int span = i == 0 ? SpanAt(t, 0) : SpanAt(t, static_cast<int>(i) - 1);
-    mo.path.push_back({t.poses[i].x, t.poses[i].z, t.poses[i].heading, span});
+    mo.path.push_back({t.poses[i].x, t.poses[i].z, t.poses[i].heading, span < 0 ? -1 : colour_of_span[span]});
   }
-  for (const SubgoalSpan& s : t.subgoals) mo.segment_labels.push_back(expert::SubgoalName(s.subgoal));
   const Image plan = render::RenderTopDownMap(house, mo);
   // The question and the answer under the map, wrapped to its width.
   const std::vector<std::string> q_lines = WrapText("Q: " + t.question, 2, plan.width - 8);

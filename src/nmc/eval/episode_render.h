@@ -51,6 +51,11 @@ std::string SubgoalAt(const Trace& trace, int action_index);
 const eqa::QuestionRecord& QuestionOfTrace(const eqa::Dataset& d, const std::string& recorded,
                                            const Trace& t, const std::string& source);
 
+// The map colour of each of the trace's subgoal spans: one per distinct
+// subgoal (a subgoal called twice keeps its colour), numbered in the order
+// first called; `labels` gets their names, each once, for the legend.
+std::vector<int> SubgoalColours(const Trace& t, std::vector<std::string>* labels);
+
 void RenderEpisode(const Trace& trace, const sim::House& house, const sim::AgentConfig& agent,
                    const std::string& out_dir, const EpisodeRenderOptions& options = {});
 

@@ -77,6 +77,23 @@ std::string Scratch(const std::string& name) {
 
 // --- PACMAN split ----------------------------------------------------------
 
+// Row labels give traces file names: two labels of one name are refused
+// before any episode runs, as are names that are empty or too long.
+TEST(RowLabelsTest, LabelsThatShareATracesFileAreRefused) {
+  EXPECT_EQ(RowSlug("Run A+B"), RowSlug("run a b"));
+  Json table = {{"rows", {{"Run A+B", Json::object()}, {"nmc", Json::object()}}}};
+  EXPECT_NO_THROW(CheckRowLabels(table, {"Run A+B"}, "t/table1.json", "--label"));  // a rerun
+  EXPECT_NO_THROW(CheckRowLabels(table, {"PACMAN (BC)"}, "t/table1.json", "--label"));
+  ExpectInputError([&] { CheckRowLabels(table, {"run a b"}, "t/table1.json", "--label"); },
+                   {"--label", "run a b", "Run A+B", "traces_run_a_b.json", "t/table1.json"});
+  ExpectInputError([&] { CheckRowLabels(table, {"NMC"}, "t/table1.json", "--label"); }, {"'nmc'"});
+  ExpectInputError([&] { CheckRowLabels(Json::object(), {"pacman", "pacman"}, "t", "--model"); },
+                   {"--model", "two rows"});
+  ExpectInputError([&] { CheckRowLabels(Json::object(), {"+++"}, "t", "--label"); }, {"empty file name"});
+  ExpectInputError([&] { CheckRowLabels(Json::object(), {std::string(300, 'a')}, "t", "--label"); },
+                   {"too long"});
+}
+
 TEST(PacmanSplitTest, KnownSequence) {
   // fwd x7 (5 + 2), left, right x2, stop.
   const std::vector<int> a = {0, 0, 0, 0, 0, 0, 0, 1, 2, 2, 3};
@@ -390,6 +407,17 @@ TEST_F(ExecutorTest, SubgoalCallsRecordEachCallAndHowItEnded) {
   const Trace answered = RunNmc(cfg);
   EXPECT_TRUE(calls(answered).empty());
   EXPECT_STREQ(agent::EpisodeEnd(answered, cfg), "answer");
+  // The expert master (DAgger's label from the agent's pose) replaces the
+  // rigged master's exit-room: on the ideal sub-policies it finds the
+  // fridge and answers.
+  Rig(*bundle_.master, "policy", expert::kExitRoomId);
+  cfg.expert_master = true;
+  const Trace by_expert = RunNmc(cfg);
+  EXPECT_STREQ(agent::EpisodeEnd(by_expert, cfg), "answer");
+  const auto e = agent::SubgoalCalls(Spec(), by_expert, cfg, &targets);
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(e.back().task, expert::Task::kFindObject);
+  EXPECT_EQ(e.back().end, agent::CallEnd::kSuccess);
 }
 
 TEST_F(ExecutorTest, OracleReplaysTheExpertPath) {
@@ -937,6 +965,8 @@ TEST(DemoTest, EpisodeFlagsSayWhatWentWrong) {
   for (int i = 0; i < 25; ++i) t.poses.push_back({1, 1, i % 40});  // turning in place
   t.poses.push_back({1.5, 1, 0});
   t.stopped = false;
+  t.answer = "red";
+  t.truth = "blue";
   EpisodeMetrics m;
   m.reached_room = false;
   const std::vector<std::string> f = EpisodeFlags(t, m, true);
@@ -945,11 +975,28 @@ TEST(DemoTest, EpisodeFlagsSayWhatWentWrong) {
   EXPECT_EQ(f[1], "hit the action cap");
   t.stopped = true;
   EXPECT_EQ(EpisodeFlags(t, m, true).back(), "answered away from the target");
+  // A right answer is not stuck; from outside the target's room it is lucky.
+  t.truth = "red";
+  EXPECT_EQ(EpisodeFlags(t, m, true), (std::vector<std::string>{"lucky: right from outside the target's room"}));
   m.reached_room = true;
+  EXPECT_TRUE(EpisodeFlags(t, m, true).empty());
+  t.truth = "blue";
   t.poses.resize(5);
   EXPECT_TRUE(EpisodeFlags(t, m, true).empty());
   m.reached_room = false;
   EXPECT_TRUE(EpisodeFlags(t, m, false).empty());  // a typed question: no target
+}
+
+// The map legend names each subgoal once, and a subgoal called again keeps
+// its colour.
+TEST(DemoTest, MapLegendNamesEachSubgoalOnce) {
+  Trace t;
+  const int exit_room = expert::kExitRoomId;
+  const int answer = expert::kAnswerId;
+  t.subgoals = {{exit_room, 0, 3}, {answer, 3, 3}, {exit_room, 3, 6}};
+  std::vector<std::string> labels;
+  EXPECT_EQ(SubgoalColours(t, &labels), (std::vector<int>{0, 1, 0}));
+  EXPECT_EQ(labels, (std::vector<std::string>{expert::SubgoalName(exit_room), expert::SubgoalName(answer)}));
 }
 
 // Labels wrap instead of running off the image.

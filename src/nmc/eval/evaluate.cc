@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
+#include <map>
+#include <set>
 
 #include "nmc/core/check.h"
 #include "nmc/core/rng.h"
@@ -94,6 +96,31 @@ std::string RowSlug(const std::string& label) {
     else if (!slug.empty() && slug.back() != '_') slug += '_';
   while (!slug.empty() && slug.back() == '_') slug.pop_back();
   return slug;
+}
+
+void CheckRowLabels(const Json& table, const std::vector<std::string>& labels,
+                    const std::string& table_path, const std::string& flag) {
+  std::map<std::string, std::string> owner;  // slug -> label
+  if (table.contains("rows") && table["rows"].is_object())
+    for (auto it = table["rows"].begin(); it != table["rows"].end(); ++it)
+      owner.emplace(RowSlug(it.key()), it.key());
+  std::set<std::string> seen;
+  for (const std::string& label : labels) {
+    const std::string slug = RowSlug(label);
+    if (slug.empty())
+      ThrowInputError(flag, label, "gives an empty file name: use letters or digits");
+    if (slug.size() > kMaxRowSlug)
+      ThrowInputError(flag, label.substr(0, 40) + "...",
+                      "is too long for a file name (" + std::to_string(slug.size()) + " characters; at most " +
+                          std::to_string(kMaxRowSlug) + ")");
+    if (!seen.insert(slug).second)
+      ThrowInputError(flag, label, "two rows of this run would write traces_" + slug + ".json");
+    const auto it = owner.find(slug);
+    if (it != owner.end() && it->second != label)
+      ThrowInputError(flag, label,
+                      "would write traces_" + slug + ".json, which row '" + it->second + "' of " +
+                          table_path + " writes: choose a label that differs in letters or digits");
+  }
 }
 
 std::string FormatTable(const std::map<std::string, std::map<int, MetricMeans>>& rows) {

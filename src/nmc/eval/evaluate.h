@@ -59,6 +59,14 @@ FreeMasterScores EvaluateFreeMaster(const eqa::Dataset& data, eqa::Split split,
 
 // A file name for a Table 1 row: "NMC (BC+A3C)" -> "nmc_bc_a3c".
 std::string RowSlug(const std::string& label);
+// Checks the labels of the rows a run adds to `table` (Table 1 JSON, read
+// from `table_path`) before any episode: each must give a non-empty file
+// name (RowSlug) of at most kMaxRowSlug characters, and no two rows, new or
+// already in the table, may share one ("Run A+B" and "run a b" would write
+// one traces file). Throws InputError naming `flag` and both labels.
+inline constexpr size_t kMaxRowSlug = 200;
+void CheckRowLabels(const Json& table, const std::vector<std::string>& labels,
+                    const std::string& table_path, const std::string& flag);
 
 // Table 1 as text: one row per agent, columns d0, dT, d_delta, d_min, %r_T,
 // %r_e, %stop, accuracy and MRR at T-10 / T-30 / T-50.

@@ -477,6 +477,15 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   const nn::PolicyConfig init_policy = sub ? bundle.subpolicies->config()
                                      : model == BcModel::kMaster ? bundle.master->config()
                                                                  : bundle.pacman->config();
+  // The retraining encodes questions with the dataset's token ids, so a
+  // question reader must have been trained on the same vocabulary.
+  if (!sub && bundle.vocab.ToJson() != data.vocab.ToJson())
+    ThrowInputError(init, "vocab",
+                    "reads a question vocabulary of " + std::to_string(bundle.vocab.size()) +
+                        " tokens that differs from the dataset's (--data, " +
+                        std::to_string(data.vocab.size()) +
+                        " tokens): DAgger retrains it on the dataset's token ids, so it needs "
+                        "the dataset it was trained on");
   // The retraining's sizes are the init's: they must agree with the data.
   if (init_policy.image_dim != cnn->feature_dim())
     ThrowInputError(init, "image_dim", "the policy reads " + std::to_string(init_policy.image_dim) +

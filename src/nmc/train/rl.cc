@@ -384,7 +384,7 @@ class Trainer {
     const nn::PolicyConfig scratch = SizedForData(nn::PolicyConfig(), data, cnn);
     agent::AgentCheckpoints ckpt;
     agent::LoadOptions load;
-    const agent::DatasetWords words{&data.vocab, &data.answers, "the dataset (--data)"};
+    const agent::DatasetWords words = agent::WordsOf(data, "the dataset (--data)");
     load.words = words;
     // An input the run does not use would still be recorded as if it had.
     if (model != RlModel::kMaster && !in.subpolicies.empty())

@@ -39,7 +39,9 @@ VqaTrainConfig VqaTrainConfigFromJson(const JsonReader& r) {
 
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int frames,
                             agent::FeatureExtractor* features, const env::Worlds& worlds,
-                            dist::Group* group) {
+                            dist::Group* group, const agent::VqaBundle* words) {
+  const eqa::Vocabulary& vocab = words ? words->vocab : data.vocab;
+  const eqa::AnswerSet& answer_set = words ? words->answers : data.answers;
   std::vector<const eqa::QuestionRecord*> recs;
   for (const eqa::QuestionRecord& r : data.questions)
     if (data.SplitOf(r.question) == split) recs.push_back(&r);
@@ -59,9 +61,13 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
   }
   ex.features = n ? dist::FeaturesOver(group, features, queries).view({n, frames, -1})
                   : torch::zeros({0, frames, features->feature_dim()});
-  agent::EncodeQuestions(data.vocab, texts, &ex.tokens, &ex.lengths);
+  agent::EncodeQuestions(vocab, texts, &ex.tokens, &ex.lengths);
   ex.answers = torch::zeros({n}, torch::kLong);
-  for (int i = 0; i < n; ++i) ex.answers[i] = data.answers.Id(recs[i]->question.answer);
+  for (int i = 0; i < n; ++i) {
+    const int id = answer_set.Id(recs[i]->question.answer);
+    NMC_CHECK_MSG(id >= 0, "answer '" << recs[i]->question.answer << "' outside the answer set");
+    ex.answers[i] = id;
+  }
   return ex;
 }
 

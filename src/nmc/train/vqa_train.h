@@ -45,11 +45,14 @@ struct VqaExamples {
 
 // Examples of the questions of `split`, with the last `frames` poses of
 // each expert path encoded by `features` (in a group each rank encodes its
-// share of the frames and every rank gets all of them).
+// share of the frames and every rank gets all of them). Questions and
+// answers are encoded with `words` (a model's own, to evaluate it on
+// another dataset; agent::CheckWords first), the dataset's when null.
 VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split,
                             int frames, agent::FeatureExtractor* features,
                             const env::Worlds& worlds,
-                            dist::Group* group = nullptr);
+                            dist::Group* group = nullptr,
+                            const agent::VqaBundle* words = nullptr);
 
 // Agent-view examples (beyond the paper; docs/training.md, "Answering from
 // the agent's own view"): the frames the VQA model saw at the end of

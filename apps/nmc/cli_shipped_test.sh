@@ -1,0 +1,67 @@
+#!/usr/bin/env bash
+# The shipped models on houses they never saw (ctest: cli.shipped): a tiny
+# dataset from generator seeds far from every preset's, with its own smaller
+# vocabulary, evaluated with `nmc eval eqa --models`; and the ceiling table
+# (scripts/ceiling.sh) on it, whose expert master on ideal sub-policies must
+# end nearly every episode in the target's room.
+#   apps/nmc/cli_shipped_test.sh path/to/nmc SOURCE_DIR
+set -uo pipefail
+nmc="$1"
+src="$2"
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fails=0
+. "$(dirname "$0")/cli_test_lib.sh"
+export OMP_WAIT_POLICY=PASSIVE
+
+"$nmc" data build --preset tiny --set first_seed=7770001 test_houses=2 --out "$tmp/data" > /dev/null 2>&1 ||
+  { echo "FAIL: data build"; exit 1; }
+if ! out=$("$nmc" eval eqa --data "$tmp/data" --models "$src/models" --model nmc --model pacman \
+             --split test --out "$tmp/eval" 2>&1); then
+  echo "FAIL: eval eqa --models on unseen houses: $(tail -c 400 <<<"$out")"; fails=$((fails + 1))
+fi
+python3 - "$tmp/eval/table1.json" <<'PY' || fails=$((fails + 1))
+import json, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+assert set(rows) == {"nmc", "pacman"}, f"FAIL: rows {sorted(rows)}"
+for name, r in rows.items():
+    assert r["T-10"]["count"] > 0, f"FAIL: {name} ran no T-10 episode"
+PY
+
+# A question with a word the models do not know is refused, naming the word.
+cp -r "$tmp/data" "$tmp/data_word"
+python3 - "$tmp/data_word" "$src/scripts" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+sys.path.insert(0, sys.argv[2])
+from slim_checkpoint import fnv  # nmc's checksum
+q = json.load(open(os.path.join(d, "questions.json")))
+for house in q["houses"].values():
+    for e in house:
+        e["text"] = "wot " + e["text"]
+data = (json.dumps(q, indent=1) + "\n").encode()
+open(os.path.join(d, "questions.json"), "wb").write(data)
+meta = json.load(open(os.path.join(d, "dataset.json")))
+meta["checksums"]["questions.json"] = "%016x" % fnv(data)
+json.dump(meta, open(os.path.join(d, "dataset.json"), "w"))
+PY
+expect_error "wot" eval eqa --data "$tmp/data_word" --models "$src/models" --model nmc --split train --out "$tmp/eval_word"
+
+SPLIT=test NMC="$nmc" bash "$src/scripts/ceiling.sh" "$tmp/data" "$tmp/ceiling" "$src/models" > "$tmp/ceiling.log" 2>&1 ||
+  { echo "FAIL: scripts/ceiling.sh: $(tail -c 400 "$tmp/ceiling.log")"; fails=$((fails + 1)); }
+python3 - "$tmp/ceiling/table1.json" "$tmp/ceiling/ceiling.md" <<'PY' || fails=$((fails + 1))
+import json, sys
+rows = json.load(open(sys.argv[1]))["rows"]
+assert len(rows) == 5, f"FAIL: ceiling rows {sorted(rows)}"
+best = rows["expert master [map], ideal sub-policies [map]"]
+for k in ("T-10", "T-30", "T-50"):
+    assert best[k]["r_T"] >= 75, f"FAIL: expert master on ideal sub-policies: %r_T {best[k]['r_T']} at {k}"
+assert rows["NMC (BC+A3C), 300 actions"]["executor"]["max_actions"] == 300
+md = open(sys.argv[2]).read()
+assert "answers inside it" in md and "expert master [map]" in md, "FAIL: ceiling.md"
+PY
+if [ "$fails" -gt 0 ]; then
+  echo "$fails check(s) failed"
+  exit 1
+fi
+echo "all shipped-model checks passed"
