@@ -38,7 +38,7 @@ from slim_checkpoint import fnv  # nmc's checksum
 q = json.load(open(os.path.join(d, "questions.json")))
 for house in q["houses"].values():
     for e in house:
-        e["text"] = "wot " + e["text"]
+        e["question"] = "wot " + e["question"]
 data = (json.dumps(q, indent=1) + "\n").encode()
 open(os.path.join(d, "questions.json"), "wb").write(data)
 meta = json.load(open(os.path.join(d, "dataset.json")))
