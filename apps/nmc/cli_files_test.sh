@@ -217,6 +217,13 @@ done
 [ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] ||
   { echo "FAIL: a refused FIFO input left an output"; fails=$((fails + 1)); }
 
+# eval master never writes into a shipped models directory.
+mkdir -p "$tmp/models_copy" && cp "$src/models/"* "$tmp/models_copy/"
+expect_error "inside the models directory" eval master --data "$tmp/data" --models "$tmp/models_copy" --json "$tmp/models_copy/m.json"
+[ ! -e "$tmp/models_copy/m.json" ] && [ ! -e "$tmp/models_copy/m.json.lock" ] ||
+  { echo "FAIL: eval master wrote into the models directory"; fails=$((fails + 1)); }
+rm -rf "$tmp/models_copy"
+
 # Seeds: refused, not wrapped, by every command that takes one.
 for seed in -1 18446744073709551616 99999999999999999999999 1e3 " 7"; do
   expect_error "--house-seed" demo --house-seed "$seed" --out "$tmp/demo"

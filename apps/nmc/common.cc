@@ -113,14 +113,15 @@ namespace {
 constexpr const char* kCheckpointSiblings[] = {"", ".json", ".last", ".history.json", ".eval.json"};
 
 // The files an input stands for: a dataset directory its files (and its
-// houses/ folder), anything else itself and the files a checkpoint comes
-// with (its report, resume state, history).
+// houses/ folder), anything else itself and the files its training run
+// wrote beside it (report, resume state, history; not .eval.json, which
+// `eval master` writes for its input).
 std::vector<std::string> FilesOfInput(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::is_directory(path, ec) || !fs::exists(fs::path(path) / "dataset.json", ec)) {
     std::vector<std::string> files;
-    for (const char* suffix : kCheckpointSiblings) files.push_back(path + suffix);
+    for (const char* suffix : {"", ".json", ".last", ".history.json"}) files.push_back(path + suffix);
     return files;
   }
   std::vector<std::string> files = {path};

@@ -380,11 +380,27 @@ void RegisterPolicyCommands(CLI::App* app) {
     auto f = std::make_shared<EvalFlags>();
     auto split = std::make_shared<std::string>("val");
     AddEvalFlags(cmd, f.get(), false, true, false, false);
+    auto json = std::make_shared<std::string>();
     cmd->add_option("--split", *split, "train | val | test")->capture_default_str();
+    cmd->add_option("--json", *json,
+                    "report (default: <master>.eval.json beside the master; with --models, "
+                    "out/<master file>.eval.json, never inside the models directory)");
     cmd->callback([=] {
       torch::set_num_threads(f->threads);
       const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
+      const bool from_models = !f->models.empty() && f->given.at("master")->count() == 0;
       ApplyModelsDir(f.get());
+      const std::string report_path =
+          !json->empty() ? *json
+          : from_models  ? "out/" + std::filesystem::path(f->master).filename().string() + ".eval.json"
+                         : f->master + ".eval.json";
+      std::vector<FileFlag> inputs = {{"--data", f->data}, {"--cnn", f->cnn}, {"--master", f->master}};
+      if (!f->models.empty()) inputs.push_back({"--models", f->models});
+      if (!f->models.empty() &&
+          std::filesystem::weakly_canonical(std::filesystem::absolute(report_path)).parent_path() ==
+              std::filesystem::weakly_canonical(std::filesystem::absolute(f->models)))
+        ThrowInputError("--json", report_path, "is inside the models directory --models " + f->models);
+      const auto locks = ClaimOutputs(inputs, {{"--json", report_path}});
       const eqa::Dataset d = eqa::LoadDataset(f->data);
       nn::MultitaskCnn cnn = agent::LoadCnn(f->cnn);
       agent::PolicyBundle policies;
@@ -402,7 +418,8 @@ void RegisterPolicyCommands(CLI::App* app) {
                                         {"multiset_iou", fm.multiset_iou},
                                         {"questions", fm.questions}}}};
       std::printf("%s\n", j.dump(2).c_str());
-      SaveJsonFile(f->master + ".eval.json", j);
+      MakeDirs(std::filesystem::path(report_path).parent_path().string());
+      SaveJsonFile(report_path, j);
     });
   }
   {

@@ -129,6 +129,7 @@ class TaskEnv:
         """Starts an episode. ``seed`` reseeds the environment's stream;
         ``options`` may pick the episode: ``{"episode": i}`` or, for
         dataset tasks, ``{"question_id": q, "k": 30}`` (``k`` EQA only)."""
+        self._check_open("reset")
         if seed is not None:
             seed = _seed(seed)
             self._env.seed(seed)
@@ -168,6 +169,7 @@ class TaskEnv:
     def step(self, action):
         """Applies ``action``; returns (obs, reward, terminated, truncated,
         info) with the keys of the module's documentation."""
+        self._check_open("step")
         obs, reward, terminated, truncated, info = self._env.step(action)
         self._last = obs
         self._return += reward
@@ -188,7 +190,14 @@ class TaskEnv:
         return self._last["rgb"]
 
     def close(self):
-        pass
+        """Releases the environment (its renderer and house); reset and
+        step then raise. Closing twice is allowed."""
+        self._env = None
+        self._last = None
+
+    def _check_open(self, what):
+        if self._env is None:
+            raise ValueError(f"{what}: the environment is closed")
 
     def __repr__(self):
         return (f"<nmc TaskEnv {self.task_set.task}: {self.num_episodes} episodes, "
@@ -264,6 +273,8 @@ class VectorEnv:
     def reset(self, seed=None, options=None):
         if options:
             raise ValueError("options: a VectorEnv draws its episodes from its seed")
+        if self._vec is None:
+            raise ValueError("reset: the environment is closed")
         seed = _entropy_seed() if seed is None else _seed(seed)
         self.action_space.seed(seed)
         obs, _, _, _, info = self._vec.reset(seed)
@@ -279,6 +290,8 @@ class VectorEnv:
         reward float64, terminated bool, truncated bool, info): arrays with
         the keys of the module's documentation, and the episode statistics
         ``info["episode"]`` with the mask ``info["_episode"]``."""
+        if self._vec is None:
+            raise ValueError("step: the environment is closed")
         if not hasattr(self, "_ended"):
             raise ValueError("step: call reset first")
         obs, reward, terminated, truncated, info = self._vec.step(actions)
@@ -304,7 +317,9 @@ class VectorEnv:
         return self.task_set.episode_info(int(episode))
 
     def close(self):
-        pass
+        """Releases the environments and their threads; reset and step then
+        raise. Closing twice is allowed."""
+        self._vec = None
 
     def __len__(self):
         return self.num_envs

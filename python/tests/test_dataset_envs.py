@@ -378,3 +378,19 @@ def test_to_gymnasium_says_what_is_missing():
     except ImportError:
         with pytest.raises(ImportError, match="pip install gymnasium"):
             nmc.spaces.to_gymnasium(nmc.spaces.Discrete(3))
+
+
+def test_a_closed_env_refuses_to_reset_or_step(tiny):
+    env = nmc.make("exit-room", tiny)
+    env.reset(seed=0)
+    env.close()
+    env.close()  # twice is allowed
+    with pytest.raises(ValueError, match="closed"):
+        env.step(0)
+    with pytest.raises(ValueError, match="closed"):
+        env.reset(seed=0)
+    vec = nmc.make_vec("exit-room", tiny, num_envs=2, num_threads=1)
+    vec.reset(seed=0)
+    vec.close()
+    with pytest.raises(ValueError, match="closed"):
+        vec.step(np.zeros(2, np.int64))

@@ -213,6 +213,15 @@ TEST(TraceTest, JsonRoundTripAndDamage) {
     SaveJsonFile(dir + "/bad3.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
     ExpectInputError([&] { LoadTraces(dir + "/bad3.json"); }, {"bad3.json", "subgoals"});
   }
+  // The spawn label and the collision indices are range-checked too.
+  j = t.ToJson();
+  j["k"] = -1;
+  SaveJsonFile(dir + "/bad4.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+  ExpectInputError([&] { LoadTraces(dir + "/bad4.json"); }, {"bad4.json", "k"});
+  j = t.ToJson();
+  j["collisions"] = {static_cast<int>(t.actions.size())};
+  SaveJsonFile(dir + "/bad5.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+  ExpectInputError([&] { LoadTraces(dir + "/bad5.json"); }, {"bad5.json", "collisions"});
   // The dataset a file records comes back; QuestionOfTrace checks it.
   std::string recorded;
   SaveTraces(dir + "/d.json", {t}, "abc123");

@@ -65,7 +65,7 @@ Trace Trace::FromJson(const JsonReader& r) {
   t.house = r.String("house");
   t.question = r.String("question");
   t.truth = r.String("truth");
-  t.k = r.Int32("k");
+  t.k = r.Field("k").GetIntIn(0, 100000);
   t.spawn_index = r.Int32("spawn_index");
   t.subgoal = r.Field("subgoal").GetIntIn(-1, expert::kNumSubgoals - 1);
   t.poses = PosesFromJson(r.Field("poses"));
@@ -102,6 +102,9 @@ Trace Trace::FromJson(const JsonReader& r) {
     if (a < 0 || a > 2) r.Field("actions").Fail("expected 0 (forward), 1 (left) or 2 (right)");
   for (const SubgoalSpan& s : t.subgoals)
     if (s.end > static_cast<int>(t.actions.size())) r.Field("subgoals").Fail("span past the last action");
+  for (int c : t.collisions)
+    if (c < 0 || c >= static_cast<int>(t.actions.size()))
+      r.Field("collisions").Fail("an action index outside [0, " + std::to_string(t.actions.size()) + ")");
   return t;
 }
 
