@@ -15,6 +15,10 @@ holds a PROVENANCE.json is checked:
   knows which figures predate which change (summary.md serves where there
   is no README.md).
 
+- "not_reproduced" (optional): the rows a rerun of the same commands does
+  not give to the digit; the README.md must then have a line starting
+  "> Not reproduced:" that names each of them and says why.
+
 Also fails when a results directory with a README.md has no PROVENANCE.json
 (results/regression/ is the refactoring guard's record and is exempt).
 Without git (an exported tree) or in a shallow clone the ancestry check is
@@ -80,6 +84,14 @@ def main(argv):
             if not any(l.startswith("> Older than the code:") for l in text.splitlines()):
                 problems.append(f"{rel}: PROVENANCE.json says it is not current, and README.md has no "
                                 "'> Older than the code:' line (README.md or summary.md) saying why")
+        rows = p.get("not_reproduced", [])
+        if rows:
+            text = open(os.path.join(d, "README.md")).read() if os.path.exists(os.path.join(d, "README.md")) else ""
+            lines = [l for l in text.splitlines() if l.startswith("> Not reproduced:")]
+            for row in rows:
+                if not any(row in l for l in lines):
+                    problems.append(f"{rel}: PROVENANCE.json lists '{row}' as not reproduced, and README.md "
+                                    "has no '> Not reproduced:' line naming it")
     for p in problems:
         print(f"check_results: {p}", file=sys.stderr)
     if problems:

@@ -105,6 +105,8 @@ expect_error "--best-agent" models ship --study "$tmp/study" --out "$tmp/models_
 expect_error "'master' is not a model of a pacman row" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent pacman --best-file master=master.ckpt
 expect_error "subpolicies is missing" models ship --study "$tmp/study" --out "$tmp/models_best" --best "NMC (BC)" --best-agent nmc --best-file master=master.ckpt
 expect_error "missing.ckpt" models ship --study "$tmp/study" --out "$tmp/models_best" --best "PACMAN (BC)" --best-agent pacman --best-file pacman=missing.ckpt
+echo '{"rows": {"PACMAN (BC)": {"agent": "pacman"}}}' > "$tmp/pacman_table.json"
+expect_error "was run by agent" models ship --study "$tmp/study" --out "$tmp/models_best" --table "$tmp/pacman_table.json" --best "PACMAN (BC)" --best-agent nmc --best-file master=master.ckpt subpolicies=subpolicies.ckpt
 [ ! -e "$tmp/models_best" ] || { echo "FAIL: a refused models ship left its output"; fails=$((fails + 1)); }
 cat > "$tmp/selection.json" <<'JSON'
 {"chosen_by": "T-30 + T-50 accuracy on val",

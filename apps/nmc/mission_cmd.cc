@@ -406,6 +406,10 @@ void RegisterMissionCommands(CLI::App* app) {
         }
         if (!best->empty() && !t["rows"].contains(*best))
           ThrowInputError("--best", "", "'" + *best + "' is not a row of " + table_path);
+        if (!best->empty() && t["rows"][*best].contains("agent") && t["rows"][*best]["agent"] != *best_agent)
+          ThrowInputError("--best-agent", *best_agent,
+                          "row '" + *best + "' of " + table_path + " was run by agent " +
+                              t["rows"][*best]["agent"].dump() + ", not this one");
         manifest["table1"] = t;
       }
       if (!best->empty()) manifest["best"] = best_entry;

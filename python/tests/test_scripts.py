@@ -151,3 +151,17 @@ def test_check_results_refuses_unknown_commits_and_silent_old_results(tmp_path):
     assert "results/a/PROVENANCE.json: commit 0123456789" in out.stderr
     assert "results/b: PROVENANCE.json says it is not current" in out.stderr
     assert "results/c: no PROVENANCE.json" in out.stderr
+
+
+def test_check_results_needs_the_readme_to_name_rows_not_reproduced(tmp_path):
+    head = _git_repo(tmp_path)
+    d = tmp_path / "results" / "a"
+    d.mkdir(parents=True)
+    (d / "PROVENANCE.json").write_text(json.dumps(
+        {"commit": head, "current": True, "not_reproduced": ["PACMAN (BC)", "PACMAN (BC+REINFORCE)"]}))
+    (d / "README.md").write_text("# a\n\n> Not reproduced: PACMAN (BC), because ...\n")
+    out = _check(tmp_path)
+    assert out.returncode != 0 and "'PACMAN (BC+REINFORCE)'" in out.stderr
+    (d / "README.md").write_text("# a\n\n> Not reproduced: PACMAN (BC) and PACMAN (BC+REINFORCE): ...\n")
+    out = _check(tmp_path)
+    assert out.returncode == 0, out.stderr
