@@ -383,12 +383,18 @@ void RegisterMissionCommands(CLI::App* app) {
                                 ": the study's checkpoints come from different datasets");
           }
         }
-        manifest["models"][role] = {{"file", name},
+        // A role whose checkpoint is byte for byte one already shipped (the
+        // best row's master is NMC (BC+A3C)'s) names that file.
+        std::string shared;
+        for (const auto& [other, other_bytes] : shipped)
+          if (other_bytes == bytes) shared = other;
+        manifest["models"][role] = {{"file", shared.empty() ? name : shared},
                                     {"kind", header.kind},
                                     {"from", file},
                                     {"from_fnv1a64", HexChecksum(original)},
                                     {"fnv1a64", HexChecksum(bytes)},
                                     {"bytes", bytes.size()}};
+        if (!shared.empty()) continue;
         shipped.emplace_back(name, bytes);
         total += static_cast<int64_t>(bytes.size());
       }

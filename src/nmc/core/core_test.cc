@@ -183,6 +183,12 @@ TEST(FileIoTest, StagingDirSwapsInWholeOrLeavesTheOldOne) {
   int entries = 0;
   for (const auto& e : fs::directory_iterator(dir)) entries += e.exists();
   EXPECT_EQ(entries, 1);  // no .tmp or .old directory left
+  // A killed run's staging folder is removed by the next run on the same
+  // output (pid 2^22 + 1 is above Linux's pid limit, so never alive).
+  fs::create_directories(models + ".tmp.4194305/episodes");
+  testing::WriteBytes(models + ".tmp.4194305/episodes/x", "half");
+  { StagingDir staged(models, {"old", "new"}, "--out"); }
+  EXPECT_FALSE(fs::exists(models + ".tmp.4194305"));
 }
 
 // Drawing clips to the image before any pixel coordinate becomes an int: a

@@ -56,7 +56,7 @@ void RemoveOrphanedTemporaries(const std::filesystem::path& p) {
     if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos) continue;
     const long pid = std::strtol(pid_text.c_str(), nullptr, 10);
     if (pid == getpid()) continue;
-    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove(it->path(), ec);
+    if (pid > 0 && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH) fs::remove_all(it->path(), ec);
   }
 }
 
@@ -135,6 +135,9 @@ StagingDir::StagingDir(const std::string& dir, const std::vector<std::string>& o
                             "whole, so give an empty one or one this command wrote");
     }
   }
+  // A killed run's staging folder (<dir>.tmp.<dead pid>) goes, as a killed
+  // writer's temporary file does.
+  RemoveOrphanedTemporaries(fs::path(dir_));
   tmp_ = dir_ + ".tmp." + std::to_string(getpid());
   std::filesystem::remove_all(tmp_, ec);
   MakeDirs(tmp_);

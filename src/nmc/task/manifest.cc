@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <iterator>
 
 #include "nmc/core/binary_io.h"
@@ -133,6 +134,17 @@ ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
     if (e.Int("bytes") < 0) e.Field("bytes").Fail("must be non-negative");
     if (!IsHex16(e.String("fnv1a64")))
       e.Field("fnv1a64").Fail("must be 16 lower-case hex digits (an FNV-1a checksum)");
+  }
+  // Roles may share a file (the best row's master is often NMC (BC+A3C)'s):
+  // then they must record the same bytes.
+  std::map<std::string, std::string> owner;  // file -> first role naming it
+  for (const std::string& role : m.Roles()) {
+    const JsonReader e = models.Field(role);
+    const auto [it, fresh] = owner.emplace(e.String("file"), role);
+    if (fresh) continue;
+    const JsonReader first = models.Field(it->second);
+    if (e.String("fnv1a64") != first.String("fnv1a64") || e.Int("bytes") != first.Int("bytes"))
+      e.Field("file").Fail("names the file of role " + it->second + " with another size or checksum");
   }
   if (r.Has("table1") && !r.Field("table1").json().is_null()) CheckTableSummary(r.Field("table1"));
   if (r.Has("regression")) {

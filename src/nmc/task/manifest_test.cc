@@ -81,6 +81,17 @@ TEST(ManifestTest, ABestRowNeedsExactlyItsAgentsRoles) {
   EXPECT_NE(ParseError(m2).find("models.extra"), std::string::npos);
 }
 
+// Roles with the same bytes share one file; a role naming another's file
+// with other bytes is refused.
+TEST(ManifestTest, RolesWithTheSameBytesShareAFile) {
+  Json m = WithBest("nmc", {"best_master", "best_subpolicies"});
+  m["models"]["best_master"] = m["models"]["nmc_rl_master"];
+  EXPECT_EQ(ParseError(m), "");
+  EXPECT_EQ(ParseModelsManifest(m, "models", "m").Path("best_master"), "models/nmc_rl_master.ckpt");
+  m["models"]["best_master"]["fnv1a64"] = HexChecksum("other");
+  EXPECT_NE(ParseError(m).find("names the file of role"), std::string::npos) << ParseError(m);
+}
+
 TEST(ManifestTest, AGoodManifestParsesAndNamesItsFiles) {
   EXPECT_EQ(ParseError(GoodManifest()), "");
   const ModelsManifest m = ParseModelsManifest(GoodManifest(), "models", "m.json");
