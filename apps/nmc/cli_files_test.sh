@@ -201,6 +201,14 @@ unchanged "$tmp/cnn.ckpt" "$csum"
 expect_error "train_config.lr" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 lr=0.5
 expect_error "inputs.dataset" train cnn --data "$tmp/data2" --out "$tmp/cnn.ckpt" --set steps=3 batch=4
 unchanged "$tmp/cnn.ckpt" "$csum"
+# A finished run whose resume state was deleted is not trained again
+# silently: whether it finished can no longer be told.
+"$nmc" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1 > /dev/null 2>&1 ||
+  { echo "FAIL: train bc"; fails=$((fails + 1)); }
+psum=$(md5sum < "$tmp/pac.ckpt")
+rm -f "$tmp/pac.ckpt.last"
+expect_error "pac.ckpt.last" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1
+unchanged "$tmp/pac.ckpt" "$psum"
 
 # A FIFO (or any file that is not a regular file) given as an input is
 # refused at once by the shared reader, not read for ever.

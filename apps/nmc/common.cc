@@ -219,6 +219,16 @@ bool KeepFinishedReport(const std::string& checkpoint, bool finished) {
   return true;
 }
 
+void RefuseLostResumeState(const std::string& checkpoint, const std::string& state, bool fresh) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fresh || fs::exists(state, ec) || !fs::exists(checkpoint, ec) || !fs::exists(checkpoint + ".json", ec))
+    return;
+  ThrowInputError(state, "", "is missing while " + checkpoint + " and its report are there: whether that "
+                                 "run finished cannot be told; --fresh trains it again (replacing it), or "
+                                 "give another --out");
+}
+
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings) {
   if (!path.empty()) return sim::LoadHouse(path);

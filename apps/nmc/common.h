@@ -75,6 +75,11 @@ std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, cons
 // the caller then keeps that report of the run that did the work instead
 // of overwriting it with a no-op's timing.
 bool KeepFinishedReport(const std::string& checkpoint, bool finished);
+// Unless `fresh`: throws InputError naming `state` (the run's resume state,
+// "<checkpoint>.last") when it is gone while `checkpoint` and its report
+// (<checkpoint>.json) are there, since whether that run finished can then
+// not be told and a re-run would silently train it again.
+void RefuseLostResumeState(const std::string& checkpoint, const std::string& state, bool fresh);
 
 // The shipped models directory: `given` when not empty, else the first of
 // ./models, <binary>/../share/nmc/models (an installed nmc) and the

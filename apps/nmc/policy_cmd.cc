@@ -156,6 +156,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       Json cj = train::BcConfigToJson(train::BcModelDefaults(m, nn::PolicyPreset(*preset)));
       ApplySetOverrides(&cj, *sets);
       const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
+      RefuseLostResumeState(path, path + ".last", *fresh);
       const bool finished = !*fresh && std::filesystem::exists(path) &&
                             nn::CheckpointReached(path + ".last", "epoch", cfg.epochs);
       if (finished)  // a re-run under other settings or data is refused, not kept
@@ -280,6 +281,7 @@ void RegisterPolicyCommands(CLI::App* app) {
       if (!subpolicies->empty()) ins.push_back({"--subpolicies", *subpolicies});
       const auto locks = ClaimOutputs(ins, {{"--out", *out}});
       // A finished run keeps its report (it would only resume to find it done).
+      RefuseLostResumeState(*out, *out + ".last", *fresh);
       const bool finished = !*fresh && std::filesystem::exists(*out) &&
                             nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
       if (finished)  // a re-run under other settings or data is refused, not kept

@@ -180,6 +180,7 @@ void RegisterTrainCommands(CLI::App* app) {
       const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
       const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
       const eqa::Dataset d = eqa::LoadDataset(*data);
+      RefuseLostResumeState(*out, *out + ".last", *fresh);
       const bool finished = !*fresh && std::filesystem::exists(*out) &&
                             nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
       if (finished)  // a re-run under other settings or data is refused, not kept
