@@ -92,6 +92,7 @@ expect_error "--master-port" launch -n 2 --nodes 2 -- train bc
 expect_error "--node-rank" launch -n 2 --nodes 2 --node-rank 2 --master-port 29500 -- train bc
 expect_error "--ranks" launch -n 0 -- train bc
 expect_error "group of 2 or more" bench allreduce
+expect_error "bc.policy.hidden" train dagger --data "$tmp/none" --init "$tmp/i.ckpt" --out "$tmp/d.ckpt" --set bc.policy.hidden=512
 WORLD_SIZE=2 expect_error "runs in one process" train dagger --data "$tmp/none" --init "$tmp/i.ckpt" --out "$tmp/d.ckpt"
 # group flags: every given value is checked, -1 included; launch's port and grace too
 expect_error "--world-size" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --world-size 100000000

@@ -274,6 +274,13 @@ void RegisterPolicyCommands(CLI::App* app) {
         ThrowInputError("--subpolicies", *subpolicies, "only the master runs on sub-policies");
       train::DaggerConfig defaults;  // the retraining: BC's per-model defaults (the sizes are init's)
       defaults.bc = train::BcModelDefaults(kind, defaults.bc.policy);
+      // The retrained model is the init's, architecture and all: a
+      // bc.policy setting would be ignored, so it is refused.
+      for (const std::string& s : *sets)
+        if (s.rfind("bc.policy.", 0) == 0)
+          ThrowInputError("--set", s.substr(0, s.find('=')),
+                          "DAgger retrains the --init model as it is: its policy settings come from "
+                          "the checkpoint, not from --set");
       Json cj = train::DaggerConfigToJson(defaults);
       ApplySetOverrides(&cj, *sets);
       const train::DaggerConfig cfg = train::DaggerConfigFromJson(JsonReader(cj, "--set flags"));
