@@ -121,7 +121,8 @@ std::vector<std::string> FilesOfInput(const std::string& path) {
   std::error_code ec;
   if (!fs::is_directory(path, ec) || !fs::exists(fs::path(path) / "dataset.json", ec)) {
     std::vector<std::string> files;
-    for (const char* suffix : {"", ".json", ".last", ".history.json"}) files.push_back(path + suffix);
+    for (const char* suffix : kCheckpointSiblings)
+      if (std::strcmp(suffix, ".eval.json") != 0) files.push_back(path + suffix);
     return files;
   }
   std::vector<std::string> files = {path};

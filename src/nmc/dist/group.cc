@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
 
@@ -55,10 +56,10 @@ void CheckAgreement(const DistConfig& c, int other, const std::map<std::string, 
     const auto it = m.find(k);
     return it == m.end() ? std::string("(not given)") : "'" + it->second + "'";
   };
-  std::map<std::string, bool> fields;
-  for (const auto& kv : mine) fields[kv.first] = true;
-  for (const auto& kv : theirs) fields[kv.first] = true;
-  for (const auto& [k, unused] : fields) {
+  std::set<std::string> fields;
+  for (const auto& kv : mine) fields.insert(kv.first);
+  for (const auto& kv : theirs) fields.insert(kv.first);
+  for (const std::string& k : fields) {
     if (value(mine, k) == value(theirs, k)) continue;
     ThrowInputError("rank " + std::to_string(other) + " of " + std::to_string(c.world_size), k,
                     "is " + value(theirs, k) + " there and " + value(mine, k) + " on rank " +

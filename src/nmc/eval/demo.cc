@@ -355,11 +355,12 @@ std::string ExpectedHtml(const DemoAgent& a, int k, double question_only_pct) {
 
 std::vector<std::string> SharedNavigationNotes(const std::vector<DemoAgent>& agents) {
   std::vector<std::string> notes;
-  auto sum = [](const std::string& path) { return path.empty() ? std::string() : HexChecksum(ReadFile(path)); };
+  // models ship gives checkpoints of the same bytes one file, which the
+  // manifest reader checks, so the same policies are the same paths.
   std::vector<std::string> policies;
   for (const DemoAgent& a : agents)
-    policies.push_back(a.agent + ":" + sum(a.checkpoints.master) + "," + sum(a.checkpoints.subpolicies) +
-                       "," + sum(a.checkpoints.pacman));
+    policies.push_back(a.agent + ":" + a.checkpoints.master + "," + a.checkpoints.subpolicies + "," +
+                       a.checkpoints.pacman);
   for (size_t i = 0; i < agents.size(); ++i)
     for (size_t j = 0; j < i; ++j)
       if (agents[i].agent != "oracle" && policies[i] == policies[j]) {

@@ -111,9 +111,9 @@ Json DemoRecord(const DemoRun& run, const DemoConfig& config);
 inline constexpr int kStuckActions = 20;
 std::vector<std::string> EpisodeFlags(const Trace& t, const EpisodeMetrics& m, bool has_target);
 
-// A note for each agent that navigates with the same policy files (by
-// checksum) as one before it in `agents`: "<label> navigates with the same
-// policies as <other> ...".
+// A note for each agent that navigates with the same policy files as one
+// before it in `agents` (models ship gives equal checkpoints one file):
+// "<label> navigates with the same policies as <other> ...".
 std::vector<std::string> SharedNavigationNotes(const std::vector<DemoAgent>& agents);
 
 // Writes `out_dir`/index.html with house.png and, per question and agent,
