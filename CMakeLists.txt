@@ -24,6 +24,7 @@ find_package(embree 3 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)  # gzip sidecars of per-episode data (core/gzip.h)
 # LibTorch for every neural network (src/nmc/nn, src/nmc/train); found here so
 # that its imported targets are visible to the apps too.
 find_package(Torch REQUIRED)

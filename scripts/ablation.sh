@@ -77,16 +77,18 @@ for v in base drop:policy.image_dropout=0.5; do
 done
 # PACMAN's rows in one table, and each variant paired against the baseline.
 python3 - "$o" <<'PY'
-import json, sys
+import sys
+sys.path.insert(0, "scripts")
+import table1_io
 o = sys.argv[1]
 table = None
 for k in ("base", "drop", "qtr"):
-    t = json.load(open(f"{o}/eqa_{k}/table1.json"))
+    t = table1_io.load(f"{o}/eqa_{k}/table1.json")
     if table is None:
         table = t
     else:
         table["rows"].update(t["rows"])
-json.dump(table, open(f"{o}/pacman_table1.json", "w"), indent=1)
+table1_io.save(f"{o}/pacman_table1.json", table)
 PY
 for v in drop qtr; do
   t "compare_$v" "$n" eval compare --table "$o/pacman_table1.json" --a "PACMAN (BC) $v" \

@@ -10,8 +10,9 @@ end within 1 m and 2 m of the target (dT), each with its episode count and a
 95% Wilson interval. The oracle row (the expert's path and the same VQA) is
 the ceiling the answering model reaches from the expert's last frames.
 """
-import json
 import sys
+
+import table1_io
 
 from wilson import wilson_cell
 
@@ -29,8 +30,7 @@ def main(argv):
         sys.exit("usage: answer_gap.py TABLE1_JSON [ROW ...]")
     path = argv[1]
     try:
-        with open(path) as f:
-            table = json.load(f)
+        table = table1_io.load(path)
         rows = table["rows"]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"answer_gap.py: {path}: not a Table 1 file ({e})")

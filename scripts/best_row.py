@@ -17,6 +17,8 @@ import os
 import shlex
 import sys
 
+import table1_io
+
 PAPER_ROWS = ("NMC (BC+A3C)", "PACMAN (BC+REINFORCE)")  # shipped as nmc_rl_* and pacman_rl
 FLAG_ROLES = {"--master": "master", "--subpolicies": "subpolicies", "--pacman": "pacman", "--vqa": "vqa"}
 
@@ -29,7 +31,7 @@ def main(argv):
     if len(argv) != 4:
         fail("usage: scripts/best_row.py VAL_TABLE1_JSON CANDIDATES_TSV STUDY")
     table_path, cand_path, study = argv[1:]
-    table = json.load(open(table_path))
+    table = table1_io.load(table_path)
     if table.get("split", "val") != "val":
         fail(f"{table_path} is Table 1 on {table['split']}, not val: the choice is made on validation")
     rows = table["rows"]

@@ -98,7 +98,7 @@ rl() {
 }
 # row LABEL ARGS...: one Table 1 row on test (eval eqa) unless it is in the
 # table already; the table's writers take turns.
-[ -f "$out/eval/table1.json" ] || cp "$study/eval/table1.json" "$out/eval/table1.json"
+[ -f "$out/eval/table1.json" ] || python3 scripts/table1_io.py copy "$study/eval/table1.json" "$out/eval/table1.json"
 have_row() {  # LABEL [TABLE1_JSON, default OUT/eval/table1.json]
   local t="${2:-$out/eval/table1.json}"
   [ -f "$t" ] && python3 -c 'import json,sys; sys.exit(sys.argv[2] not in json.load(open(sys.argv[1]))["rows"])' "$t" "$1"

@@ -10,7 +10,9 @@
 # puts them back where beyond.sh wrote them. Neither touches a run in
 # flight: a checkpoint without its report stays behind. The rows' flags
 # (eval/rows.tsv) name this machine's paths, so they stay too: beyond.sh
-# writes them again as it skips the rows.
+# writes them again as it skips the rows. A DEST that keeps its checkpoints
+# in git history (ckpt/ARCHIVED.json, scripts/ckpt_archive.py) is restored
+# from there.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode="${1:?usage: scripts/beyond_carry.sh save OUT DEST | restore DEST OUT}"
@@ -28,7 +30,10 @@ case "$mode" in
         python3 scripts/slim_checkpoint.py "$from/$ck" "$to/ckpt/$ck" > /dev/null
       fi
     done
-    for f in eval/table1.json eval/table1.md eval_val/table1.json \
+    for f in eval/table1.json eval_val/table1.json; do
+      [ -f "$from/$f" ] && python3 scripts/table1_io.py copy "$from/$f" "$to/$f"
+    done
+    for f in eval/table1.md \
              best.json eval_subpolicies_dagger.json vqa_agent_view_eval.json vqa_agent_view_eval.txt \
              vqa_agent_view_agents_only_eval.json vqa_agent_view_agents_only_eval.txt; do
       [ -f "$from/$f" ] && cp "$from/$f" "$to/$f"
@@ -41,10 +46,17 @@ case "$mode" in
     (cd "$from/ckpt" && find . -name '*.ckpt.json') | while read -r rep; do
       ck="${rep%.json}"
       mkdir -p "$(dirname "$to/$ck")"
-      [ -f "$to/$rep" ] || { cp "$from/ckpt/$ck" "$to/$ck"; cp "$from/ckpt/$rep" "$to/$rep"; }
+      if [ ! -f "$to/$rep" ]; then
+        # A checkpoint kept in git history (ckpt/ARCHIVED.json) comes from there.
+        if [ -f "$from/ckpt/$ck" ]; then cp "$from/ckpt/$ck" "$to/$ck"; fi
+        cp "$from/ckpt/$rep" "$to/$rep"
+      fi
     done
-    for f in eval/table1.json eval_val/table1.json eval_subpolicies_dagger.json \
-             vqa_agent_view_eval.json vqa_agent_view_agents_only_eval.json; do
+    [ ! -f "$from/ckpt/ARCHIVED.json" ] || python3 scripts/ckpt_archive.py restore "$from/ckpt" "$to"
+    for f in eval/table1.json eval_val/table1.json; do
+      if [ -f "$from/$f" ] && [ ! -f "$to/$f" ]; then python3 scripts/table1_io.py copy "$from/$f" "$to/$f"; fi
+    done
+    for f in eval_subpolicies_dagger.json vqa_agent_view_eval.json vqa_agent_view_agents_only_eval.json; do
       if [ -f "$from/$f" ] && [ ! -f "$to/$f" ]; then mkdir -p "$(dirname "$to/$f")"; cp "$from/$f" "$to/$f"; fi
     done
     echo "beyond_carry: $from -> $to"

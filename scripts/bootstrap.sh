@@ -17,6 +17,7 @@ cd "$(dirname "$0")/.."
 # slower).
 PACKAGES=(
   g++ cmake ninja-build pkg-config
+  zlib1g-dev  # gzip sidecars of per-episode data (src/nmc/core/gzip.h)
   libembree-dev nlohmann-json3-dev libcli11-dev libstb-dev
   libtorch-dev libopenblas0-openmp
   libgloo-dev  # Gloo's headers, which c10d's ProcessGroupGloo.hpp includes (nmc launch, groups)

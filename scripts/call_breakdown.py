@@ -18,8 +18,9 @@ row at one spawn distance this prints:
 Rates carry 95% Wilson intervals and counts.
 """
 import argparse
-import json
 import sys
+
+import table1_io
 
 from wilson import wilson_cell
 
@@ -48,8 +49,7 @@ def main():
     ap.add_argument("--k", type=int, default=50, help="spawn distance T-k (default 50)")
     a = ap.parse_args()
     try:
-        with open(a.table) as f:
-            rows = json.load(f)["rows"]
+        rows = table1_io.load(a.table)["rows"]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"call_breakdown.py: {a.table}: not a Table 1 file ({e})")
     names = a.rows or list(rows)

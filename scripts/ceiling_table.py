@@ -14,9 +14,9 @@ target's room, answered inside it. A second table gives 95% Wilson intervals
 of accuracy and %r_T with the episode counts.
 """
 import argparse
-import gzip
-import json
 import sys
+
+import table1_io
 
 from wilson import wilson_cell
 
@@ -39,8 +39,7 @@ def main():
     ap.add_argument("rows", nargs="*")
     a = ap.parse_args()
     try:
-        with (gzip.open(a.table, "rt") if a.table.endswith(".gz") else open(a.table)) as f:
-            t = json.load(f)
+        t = table1_io.load(a.table)
         rows = t["rows"]
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"ceiling_table.py: {a.table}: not a Table 1 file ({e})")

@@ -19,6 +19,11 @@ holds a PROVENANCE.json is checked:
   not give to the digit; the README.md must then have a line starting
   "> Not reproduced:" that names each of them and says why.
 
+Every Table 1 under results/ (table1*.json) must read whole with its
+per-episode sidecar (scripts/table1_io.py), and every checkpoint archive
+(ckpt/ARCHIVED.json, scripts/ckpt_archive.py) must name a commit of this
+history that holds each file it lists (skipped in a shallow clone).
+
 Also fails when a results directory with a README.md has no PROVENANCE.json
 (results/regression/ is the refactoring guard's record and is exempt).
 Without git (an exported tree) or in a shallow clone the ancestry check is
@@ -28,6 +33,9 @@ import json
 import os
 import subprocess
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import table1_io  # noqa: E402
 
 
 def git(repo, *args):
@@ -92,11 +100,29 @@ def main(argv):
                 if not any(row in l for l in lines):
                     problems.append(f"{rel}: PROVENANCE.json lists '{row}' as not reproduced, and README.md "
                                     "has no '> Not reproduced:' line naming it")
+    tables = archives = 0
+    for root, _, names in os.walk(results):
+        for n in sorted(names):
+            path = os.path.join(root, n)
+            rel = os.path.relpath(path, repo)
+            if n.startswith("table1") and n.endswith(".json") or n == "pacman_table1.json":
+                try:
+                    table1_io.load(path)
+                    tables += 1
+                except (OSError, ValueError, KeyError) as e:
+                    problems.append(f"{rel}: does not read with its episodes: {e}")
+            elif n == "ARCHIVED.json" and have_git:
+                r = subprocess.run([sys.executable, os.path.join(repo, "scripts", "ckpt_archive.py"), "check", root],
+                                   capture_output=True, text=True, cwd=repo)
+                archives += 1
+                if r.returncode != 0:
+                    problems.append(f"{rel}: {r.stderr.strip()}")
     for p in problems:
         print(f"check_results: {p}", file=sys.stderr)
     if problems:
         sys.exit(1)
-    print(f"check_results: {checked} committed results, each from an ancestor of HEAD or saying why not")
+    print(f"check_results: {checked} committed results, each from an ancestor of HEAD or saying why not; "
+          f"{tables} tables read whole, {archives} checkpoint archives found in history")
 
 
 if __name__ == "__main__":

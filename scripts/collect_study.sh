@@ -34,7 +34,8 @@ done
 cp "$study/vqa_eval.json" "$study/vqa_eval.txt" "$tmp/"
 cp "$study/master.ckpt.eval.json" "$tmp/master_eval.json"
 cp "$study"/eval_subpolicies*.json "$tmp/"
-cp "$study"/eval/table1.json "$study"/eval/table1.txt "$study"/eval/compare.* "$tmp/eval/"
+cp "$study"/eval/table1.txt "$study"/eval/compare.* "$tmp/eval/"
+python3 scripts/table1_io.py copy "$study/eval/table1.json" "$tmp/eval/table1.json"  # with its episodes sidecar
 cp "$study"/rl/*.ckpt.json "$study"/rl/*.history.json "$tmp/rl/"
 cp "$study"/fig3/* "$tmp/fig3/"
 if [ -n "$log" ]; then

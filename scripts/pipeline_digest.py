@@ -14,8 +14,9 @@ What is digested, for every file under DIR:
     dumped canonically;
   * everything else (PNG plots, HTML, text tables) is not compared: plots
     and pages embed timings and versions.
-Table 1's episodes (eval/table1.json) and every trace file are JSON, so
-they are compared exactly.
+Table 1's episodes (eval/table1.json with its sidecar, read as one
+document through table1_io.py; the sidecar is not digested on its own) and
+every trace file are JSON, so they are compared exactly.
 """
 
 import hashlib
@@ -26,6 +27,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import crashcheck  # noqa: E402  (the checkpoint parser)
+import table1_io  # noqa: E402  (Table 1's summary and episodes sidecar)
 
 # fnv1a64: a checkpoint file's checksum, which covers its header's timings
 # (the tensors are compared through the checkpoint itself).
@@ -50,8 +52,13 @@ def digest_file(path, root):
         data = f.read()
     if name.endswith(".ckpt") or name.endswith(".ckpt.last"):
         return "tensors:" + crashcheck.tensor_digest(data)
+    if name.endswith(".episodes.json.gz"):
+        return None  # digested with its table
     if name.endswith(".json"):
-        doc = strip_timings(json.loads(data), root)
+        doc = json.loads(data)
+        if isinstance(doc, dict) and table1_io.POINTER in doc:
+            doc = table1_io.load(path)
+        doc = strip_timings(doc, root)
         text = json.dumps(doc, sort_keys=True, separators=(",", ":"))
         return "json:" + hashlib.sha256(text.encode()).hexdigest()[:16]
     return None

@@ -68,15 +68,16 @@ EOF
 # dataset.json, which the rebuilt one matches) and the table's split, so
 # that `nmc eval eqa` adds rows to it.
 python3 - "$table1" "$want" "$out/eval/table1.json" <<'EOF'
-import json, os, sys
+import sys
+sys.path.insert(0, "scripts")
+import table1_io
 src, dataset, dst = sys.argv[1:]
-t = json.load(open(src))
+t = table1_io.load(src)
 for row in t["rows"].values():
     row.setdefault("dataset", dataset)
     row.setdefault("split", t["split"])
     if row["dataset"] != dataset:
         sys.exit(f"study_from_models: {src}: a row from dataset {row['dataset']}, not the models' {dataset}")
-json.dump(t, open(dst + ".partial", "w"))
-os.replace(dst + ".partial", dst)
+table1_io.save(dst, t)  # each file atomically, the sidecar first
 EOF
 echo "study_from_models: $out is the study of $(field '["code"]') (Table 1 from $table1)"

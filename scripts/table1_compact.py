@@ -2,12 +2,13 @@
 """Table 1 as one Markdown line per row, T-10 / T-30 / T-50 in each cell
 (no intervals: scripts/table1_markdown.py gives them):
     scripts/table1_compact.py TABLE1_JSON [ROW ...]"""
-import json
 import sys
+
+import table1_io
 
 
 def main(argv):
-    t = json.load(open(argv[1]))
+    t = table1_io.load(argv[1])
     rows = argv[2:] or list(t["rows"])
     print("| agent | dT | d_min | %r_T | %stop | accuracy |")
     print("|---|---|---|---|---|---|")

@@ -1,8 +1,9 @@
 #!/usr/bin/env python3
 """Table 1 with its bootstrap intervals as Markdown, from a table1.json that
 `nmc eval eqa` wrote:  scripts/table1_markdown.py OUT/eval/table1.json"""
-import json
 import sys
+
+import table1_io
 
 
 def cell(col, metric, digits):
@@ -16,7 +17,7 @@ def cell(col, metric, digits):
 
 
 def main():
-    table = json.load(open(sys.argv[1]))
+    table = table1_io.load(sys.argv[1])
     ks = ("T-10", "T-30", "T-50")
     print("| agent | T-k | d0 | dT | d_delta | %r_T | %stop | accuracy |")
     print("|---|---|---|---|---|---|---|---|")

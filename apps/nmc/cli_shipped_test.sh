@@ -20,12 +20,15 @@ if ! out=$("$nmc" eval eqa --data "$tmp/data" --models "$src/models" --model nmc
              --split test --out "$tmp/eval" 2>&1); then
   echo "FAIL: eval eqa --models on unseen houses: $(tail -c 400 <<<"$out")"; fails=$((fails + 1))
 fi
-python3 - "$tmp/eval/table1.json" <<'PY' || fails=$((fails + 1))
-import json, sys
-rows = json.load(open(sys.argv[1]))["rows"]
+python3 - "$tmp/eval/table1.json" "$src/scripts" <<'PY' || fails=$((fails + 1))
+import sys
+sys.path.insert(0, sys.argv[2])
+import table1_io
+rows = table1_io.load(sys.argv[1])["rows"]  # the summary with its episodes sidecar
 assert set(rows) == {"nmc", "pacman"}, f"FAIL: rows {sorted(rows)}"
 for name, r in rows.items():
     assert r["T-10"]["count"] > 0, f"FAIL: {name} ran no T-10 episode"
+    assert len(r["T-10"]["episodes"]["question"]) == r["T-10"]["count"], f"FAIL: {name}: episodes"
 PY
 
 # A question with a word the models do not know is refused, naming the word.

@@ -14,6 +14,7 @@
 #include "nmc/core/file_io.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/demo.h"
+#include "nmc/task/table1.h"
 #include "nmc/eval/report.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/agent/features.h"
@@ -402,14 +403,10 @@ void RegisterMissionCommands(CLI::App* app) {
       const std::string table_path = table->empty() ? *study + "/eval/table1.json" : *table;
       if (!table->empty() && !fs::exists(table_path)) ThrowInputError("--table", "", table_path + " not found");
       if (fs::exists(table_path)) {
-        Json t = LoadJsonFile(table_path);
+        Json t = task::Table1Summary(task::LoadTable1(table_path));
         const JsonReader rows = JsonReader(t, table_path).Field("rows");
-        if (!rows.json().is_object()) rows.Fail("expected an object of rows");
-        for (auto& [label, row] : t["rows"].items()) {
+        for (auto& [label, row] : t["rows"].items())
           if (!row.is_object()) rows.Field(label).Fail("expected an object");
-          for (auto& [key, col] : row.items())
-            if (col.is_object()) col.erase("episodes");
-        }
         if (!best->empty() && !t["rows"].contains(*best))
           ThrowInputError("--best", "", "'" + *best + "' is not a row of " + table_path);
         if (!best->empty() && t["rows"][*best].contains("agent") && t["rows"][*best]["agent"] != *best_agent)

@@ -24,6 +24,7 @@
 #include "nmc/agent/registry.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/checkpoint.h"
+#include "nmc/task/table1.h"
 #include "nmc/train/bc.h"
 #include "nmc/train/dagger.h"
 #include "nmc/train/rl.h"
@@ -495,46 +496,14 @@ void RegisterPolicyCommands(CLI::App* app) {
             group ? dist::RunEpisodesSharded(*group, a, specs, &fx, ec, true) : agent::RunEpisodes(a, specs, &vqa, &fx, ec, true);
         if (group && !group->main()) continue;  // rank 0 answers, scores and writes
         if (group) agent::AnswerEpisodes(specs, vqa, &fx, ec.top_answers, &traces);
-        const double secs = Since(t0);
-        const auto columns = agent::ScoreEqaEpisodes(d, specs, traces);
-        const auto calls = agent::EpisodeCallColumns(specs, traces, ec);  // same order
         const std::string name = label->empty() ? a.name : *label;
-        Json row;
-        for (const auto& [kk, c] : columns) {
-          const task::MetricMeans m = task::Average(c.metrics);
-          rows[name][kk] = m;
-          Json col = m.ToJson();
-          col["ci95"] = task::MetricIntervals(c);  // bootstrap over questions
-          col["episodes"] = task::EpisodeColumnToJson(c);
-          col["episodes"]["calls"] = calls.at(kk);  // subgoal calls, ends, answers
-          row["T-" + std::to_string(kk)] = col;
-        }
-        row["agent"] = a.name;
-        row["episodes"] = specs.size();
-        row["data"] = f->data;  // rows of other runs merged into the table keep theirs
-        row["dataset"] = d.checksum;
-        row["split"] = *split;
-        row["seconds"] = secs;
-        // The checkpoints the row came from, with checksums.
-        Json ckpts = {{"cnn", nn::CheckpointRecord(f->cnn)}};
-        for (agent::PolicyKind k : agent::FindAgent(a.name, "--model").needs) {
-          const bool ideal = k == agent::PolicyKind::kSubPolicies && ec.ideal_subpolicies;
-          ckpts[agent::PolicyKindName(k)] =
-              ideal ? Json("ideal (task::IdealAction)")
-                    : nn::CheckpointRecord(CheckpointsFromFlags(*f).Of(k));
-          if (k == agent::PolicyKind::kMaster && ec.expert_master && a.name == "nmc")
-            ckpts["master_choices"] = "expert (task::MasterExpertSubgoal): the master's choices replaced";
-        }
-        ckpts["vqa"] = nn::CheckpointRecord(f->vqa);
-        row["checkpoints"] = ckpts;
-        row["warm_start"] = agent::WarmStartName(ec.warm_start);
-        row["executor"] = agent::ExecutorConfigToJson(ec);  // rows of one table may differ
-        table["rows"][name] = row;
+        const eval::Table1RowSource source{f->data, *split, f->cnn, f->vqa, CheckpointsFromFlags(*f), Since(t0)};
+        table["rows"][name] = eval::MakeTable1Row(d, specs, traces, a.name, ec, source, &rows[name]);
         task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces, d.checksum);
-        std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), secs);
+        std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), source.seconds);
       }
       if (group && !group->main()) return;
-      SaveJsonFile(table_path, table);
+      task::SaveTable1(table_path, table);
       // Every row of the table, this run's and earlier runs'.
       for (auto it = table["rows"].begin(); it != table["rows"].end(); ++it)
         if (!rows.count(it.key()))
@@ -556,7 +525,7 @@ void RegisterPolicyCommands(CLI::App* app) {
     cmd->add_option("--json", *json, "also write the comparison here");
     cmd->callback([=] {
       const auto locks = ClaimOutputs({{"--table", *table}}, {{"--json", *json}});
-      const Json t = LoadJsonFile(*table);
+      const Json t = task::LoadTable1(*table);
       const JsonReader rows = JsonReader(t, *table).Field("rows");
       for (const std::string* l : {a.get(), b.get()})
         if (!rows.Has(*l)) ThrowInputError(*table, "rows", "has no row '" + *l + "'");

@@ -165,3 +165,71 @@ def test_check_results_needs_the_readme_to_name_rows_not_reproduced(tmp_path):
     (d / "README.md").write_text("# a\n\n> Not reproduced: PACMAN (BC) and PACMAN (BC+REINFORCE): ...\n")
     out = _check(tmp_path)
     assert out.returncode == 0, out.stderr
+
+
+sys.path.insert(0, os.path.join(ROOT, "scripts"))
+import table1_io  # noqa: E402
+
+CKPT_ARCHIVE = os.path.join(ROOT, "scripts", "ckpt_archive.py")
+
+
+def _episode_table():
+    col = {"accuracy": 50.0, "count": 2,
+           "episodes": {"question": [3, 7], "dT": [1.25, 0.5], "calls": {"end": ["answer", "cap"]}}}
+    return {"split": "test", "rows": {"NMC": {"agent": "nmc", "T-10": dict(col), "T-50": dict(col)},
+                                      "random": {"agent": "random", "T-10": dict(col)}}}
+
+
+def test_table1_io_round_trip_keeps_every_episode_in_the_sidecar(tmp_path):
+    path = str(tmp_path / "table1.json")
+    table1_io.save(path, _episode_table())
+    summary = json.load(open(path))
+    assert "episodes" not in summary["rows"]["NMC"]["T-10"]
+    assert summary["episodes_file"]["path"] == "table1.episodes.json.gz"
+    assert table1_io.load(path) == _episode_table()
+    # A copy carries the sidecar; a summary without it is refused naming it.
+    copy = str(tmp_path / "b" / "table1.json")
+    assert subprocess.run([sys.executable, os.path.join(ROOT, "scripts", "table1_io.py"), "copy", path, copy]).returncode == 0
+    assert table1_io.load(copy) == _episode_table()
+    os.remove(str(tmp_path / "b" / "table1.episodes.json.gz"))
+    try:
+        table1_io.load(copy)
+        raise AssertionError("a missing sidecar was not refused")
+    except table1_io.TableError as e:
+        assert "table1.episodes.json.gz" in str(e)
+
+
+def test_check_results_refuses_a_table_without_its_sidecar(tmp_path):
+    head = _git_repo(tmp_path)
+    _result(tmp_path, "a", head, True)
+    table1_io.save(str(tmp_path / "results" / "a" / "table1.json"), _episode_table())
+    assert _check(tmp_path).returncode == 0
+    os.remove(str(tmp_path / "results" / "a" / "table1.episodes.json.gz"))
+    out = _check(tmp_path)
+    assert out.returncode != 0 and "results/a/table1.json: does not read" in out.stderr
+
+
+def test_ckpt_archive_restores_the_committed_bytes_and_refuses_other_ones(tmp_path):
+    _git_repo(tmp_path)
+    d = tmp_path / "results" / "s" / "ckpt"
+    (d / "rl").mkdir(parents=True)
+    (d / "a.ckpt").write_bytes(b"A" * 100)
+    (d / "rl" / "b.ckpt").write_bytes(b"B" * 50)
+    (d / "a.ckpt.json").write_text("{}")
+
+    def run(*args):
+        return subprocess.run([sys.executable, CKPT_ARCHIVE, *args], capture_output=True, text=True,
+                              cwd=str(tmp_path))
+    subprocess.run(["git", "-C", str(tmp_path), "add", "-A"], check=True)
+    subprocess.run(["git", "-C", str(tmp_path), "commit", "-qm", "ckpts"], check=True)
+    assert run("archive", "results/s/ckpt").returncode == 0
+    assert not (d / "a.ckpt").exists() and (d / "a.ckpt.json").exists()
+    assert run("check", "results/s/ckpt").returncode == 0
+    out = tmp_path / "restored"
+    assert run("restore", "results/s/ckpt", str(out)).returncode == 0
+    assert (out / "a.ckpt").read_bytes() == b"A" * 100 and (out / "rl" / "b.ckpt").read_bytes() == b"B" * 50
+    index = json.loads((d / "ARCHIVED.json").read_text())
+    index["files"]["a.ckpt"]["sha256"] = "0" * 64
+    (d / "ARCHIVED.json").write_text(json.dumps(index))
+    r = run("check", "results/s/ckpt")
+    assert r.returncode != 0 and "other bytes" in r.stderr

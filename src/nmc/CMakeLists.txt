@@ -19,7 +19,7 @@ add_library(nmc_lib STATIC ${NMC_SOURCES})
 set_target_properties(nmc_lib PROPERTIES OUTPUT_NAME nmc)
 target_include_directories(nmc_lib PUBLIC ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(nmc_lib PUBLIC nlohmann_json::nlohmann_json embree
-                      Threads::Threads PRIVATE PkgConfig::STB)
+                      Threads::Threads ZLIB::ZLIB PRIVATE PkgConfig::STB)
 
 if(NMC_BUILD_TESTS)
   # One test binary; ctest labels split it into fast unit tests and the

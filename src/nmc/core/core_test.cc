@@ -32,14 +32,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string ErrorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 TEST(JsonUtilTest, IntegersThatWouldWrapAreRefusedNamingTheField) {
   const Json j = ParseJson(R"({"max_actions": 4294967297, "seed": -1, "big": 18446744073709551615,

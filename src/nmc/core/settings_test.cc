@@ -2,6 +2,7 @@
 // errors that name the source and the field, sections, checks and the
 // listings derived from one table.
 #include "nmc/core/settings.h"
+#include "nmc/core/test_files.h"
 
 #include <gtest/gtest.h>
 
@@ -59,16 +60,7 @@ const FieldTable<Outer>& OuterFields() {
   return t;
 }
 
-// The message of the InputError `f` throws ("" if none).
-template <typename F>
-std::string ErrorOf(F f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "";
-}
+using testing::ErrorOf;
 
 Outer Read(const std::string& text) {
   const Json j = ParseJson(text, "f.json");

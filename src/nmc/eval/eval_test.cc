@@ -30,6 +30,7 @@
 #include "nmc/agent/calls.h"
 #include "nmc/agent/executor.h"
 #include "nmc/task/metrics.h"
+#include "nmc/task/table1.h"
 #include "nmc/agent/test_fixtures.h"
 #include "nmc/task/trace.h"
 #include "nmc/expert/lifting.h"

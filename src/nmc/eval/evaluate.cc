@@ -8,8 +8,11 @@
 
 #include "nmc/core/check.h"
 #include "nmc/core/rng.h"
+#include "nmc/agent/calls.h"
 #include "nmc/agent/decompose.h"
+#include "nmc/agent/registry.h"
 #include "nmc/expert/lifting.h"
+#include "nmc/nn/checkpoint.h"
 
 namespace nmc::eval {
 
@@ -121,6 +124,43 @@ void CheckRowLabels(const Json& table, const std::vector<std::string>& labels,
                       "would write traces_" + slug + ".json, which row '" + it->second + "' of " +
                           table_path + " writes: choose a label that differs in letters or digits");
   }
+}
+
+Json MakeTable1Row(const eqa::Dataset& data, const std::vector<EpisodeSpec>& specs,
+                   const std::vector<Trace>& traces, const std::string& agent,
+                   const agent::ExecutorConfig& ec, const Table1RowSource& source,
+                   std::map<int, task::MetricMeans>* means) {
+  const auto columns = agent::ScoreEqaEpisodes(data, specs, traces);
+  const auto calls = agent::EpisodeCallColumns(specs, traces, ec);  // same order
+  Json row;
+  for (const auto& [kk, c] : columns) {
+    const task::MetricMeans m = task::Average(c.metrics);
+    if (means) (*means)[kk] = m;
+    Json col = m.ToJson();
+    col["ci95"] = task::MetricIntervals(c);  // bootstrap over questions
+    col["episodes"] = task::EpisodeColumnToJson(c);
+    col["episodes"]["calls"] = calls.at(kk);  // subgoal calls, ends, answers
+    row["T-" + std::to_string(kk)] = col;
+  }
+  row["agent"] = agent;
+  row["episodes"] = specs.size();
+  row["data"] = source.data;  // rows of other runs merged into a table keep theirs
+  row["dataset"] = data.checksum;
+  row["split"] = source.split;
+  row["seconds"] = source.seconds;
+  Json ckpts = {{"cnn", nn::CheckpointRecord(source.cnn)}};
+  for (agent::PolicyKind k : agent::FindAgent(agent, "--model").needs) {
+    const bool ideal = k == agent::PolicyKind::kSubPolicies && ec.ideal_subpolicies;
+    ckpts[agent::PolicyKindName(k)] =
+        ideal ? Json("ideal (task::IdealAction)") : nn::CheckpointRecord(source.policies.Of(k));
+    if (k == agent::PolicyKind::kMaster && ec.expert_master && agent == "nmc")
+      ckpts["master_choices"] = "expert (task::MasterExpertSubgoal): the master's choices replaced";
+  }
+  ckpts["vqa"] = nn::CheckpointRecord(source.vqa);
+  row["checkpoints"] = ckpts;
+  row["warm_start"] = agent::WarmStartName(ec.warm_start);
+  row["executor"] = agent::ExecutorConfigToJson(ec);  // rows of one table may differ
+  return row;
 }
 
 std::string FormatTable(const std::map<std::string, std::map<int, MetricMeans>>& rows) {

@@ -68,6 +68,26 @@ inline constexpr size_t kMaxRowSlug = 200;
 void CheckRowLabels(const Json& table, const std::vector<std::string>& labels,
                     const std::string& table_path, const std::string& flag);
 
+// The checkpoints and data of one Table 1 row.
+struct Table1RowSource {
+  std::string data;      // the dataset directory (--data)
+  std::string split;     // "train" | "val" | "test"
+  std::string cnn, vqa;  // checkpoint files
+  agent::AgentCheckpoints policies;
+  double seconds = 0;    // the run's wall time
+};
+// One row of Table 1 (task/table1.h) from an agent's episodes on `specs`
+// (traces in the same order, answered): per T-k the means, their
+// bootstrap intervals over questions ("ci95") and the per-episode columns
+// with the subgoal calls ("episodes"); the agent, dataset checksum, split,
+// warm start, executor settings and every checkpoint with its checksum (an
+// ideal part or an expert master named as such). `means` receives the
+// row's means per T-k.
+Json MakeTable1Row(const eqa::Dataset& data, const std::vector<EpisodeSpec>& specs,
+                   const std::vector<Trace>& traces, const std::string& agent,
+                   const agent::ExecutorConfig& ec, const Table1RowSource& source,
+                   std::map<int, task::MetricMeans>* means);
+
 // Table 1 as text: one row per agent, columns d0, dT, d_delta, d_min, %r_T,
 // %r_e, %stop, accuracy and MRR at T-10 / T-30 / T-50.
 std::string FormatTable(const std::map<std::string, std::map<int, task::MetricMeans>>& rows);

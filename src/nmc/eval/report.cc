@@ -17,6 +17,7 @@
 #include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/task/metrics.h"
+#include "nmc/task/table1.h"
 #include "nmc/task/trace.h"
 
 namespace nmc::eval {
@@ -382,7 +383,7 @@ int WriteStudyReport(const std::string& study, const std::string& out_dir, const
   const std::string table_path = study + "/eval/table1.json";
   if (!fs::exists(table_path))
     ThrowInputError(table_path, "table1", "not found: STUDY_DIR must be a scripts/pipeline.sh output");
-  const Json table = LoadJsonFile(table_path);
+  const Json table = task::LoadTable1(table_path);
   if (!table.contains("rows") || !table.at("rows").is_object())
     ThrowInputError(table_path, "rows", "missing: not a table nmc eval eqa wrote");
   MakeDirs(out_dir);

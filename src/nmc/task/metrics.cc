@@ -229,29 +229,6 @@ double SequenceIou(const std::vector<int>& a, const std::vector<int>& b) {
   return uni == 0 ? 1.0 : static_cast<double>(inter) / uni;
 }
 
-Json LoadTableToMerge(const std::string& path, const std::string& dataset,
-                      const std::string& split) {
-  if (!std::filesystem::exists(path)) return Json::object();
-  Json table = LoadJsonFile(path);
-  const JsonReader t(table, path);
-  if (!table.is_object()) t.Fail("expected a Table 1 object");
-  if (!t.Has("rows")) return table;
-  const JsonReader rows = t.Field("rows");
-  if (!rows.json().is_object()) rows.Fail("expected an object of rows");
-  for (auto it = rows.json().begin(); it != rows.json().end(); ++it) {
-    const JsonReader row = rows.Field(it.key());
-    MetricRowFromJson(row);  // readable, or fails naming the row
-    const std::string had = row.Has("dataset") ? row.String("dataset") : "";
-    const std::string had_split = row.Has("split") ? row.String("split") : "";
-    if (had != dataset || had_split != split)
-      row.Fail("comes from " + (had.empty() ? std::string("an unrecorded dataset") : "dataset " + had) +
-               ", split " + (had_split.empty() ? std::string("unrecorded") : had_split) +
-               "; this run is on dataset " + dataset + ", split " + split +
-               ": give another output directory");
-  }
-  return table;
-}
-
 void CheckComparable(const JsonReader& a, const JsonReader& b) {
   for (const char* key : {"dataset", "split"}) {
     const std::string va = a.Has(key) ? a.String(key) : "";

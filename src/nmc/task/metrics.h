@@ -65,17 +65,7 @@ Json MetricIntervals(const EpisodeColumn& c, uint64_t seed = 1);
 // episode, or the rows record other datasets or splits (CheckComparable).
 Json PairedComparison(const JsonReader& a, const JsonReader& b, uint64_t seed = 1);
 
-// Table 1 files merge rows across runs; each row records the dataset
-// (eqa::Dataset::checksum, key "dataset") and the split its episodes came
-// from, and rows of other datasets or splits never meet in one table or
-// one comparison.
-//
-// The table at `path` to add rows of a run on `dataset` / `split` to (an
-// empty table when the file does not exist), read and checked before the
-// run: "rows" an object of rows, each with readable T-k columns and this
-// dataset and split. Throws InputError naming the path and the row.
-Json LoadTableToMerge(const std::string& path, const std::string& dataset,
-                      const std::string& split);
+// Table 1's files and the rows they merge: task/table1.h.
 // Throws InputError naming `a` and `b` unless the two rows record the same
 // dataset and split (rows of older tables that record neither pass).
 void CheckComparable(const JsonReader& a, const JsonReader& b);
