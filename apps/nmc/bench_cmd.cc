@@ -52,90 +52,88 @@ double Rate(double seconds, Fn fn) {
   return calls / elapsed;
 }
 
-}  // namespace
 
-void RegisterBenchCommands(CLI::App* app) {
-  CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
-  bench->require_subcommand(1);
-  RegisterFeatureBench(bench);
-  {
-    auto* cmd = bench->add_subcommand(
-        "memory", "resident memory, descriptors and threads across many resets and loads (JSON)");
-    auto c = std::make_shared<eval::SoakConfig>();
-    c->scratch_dir = "out/soak";
-    cmd->add_option("--resets", c->resets, "environment resets")->capture_default_str()->check(CLI::Range(1, 10000000));
-    cmd->add_option("--house-loads", c->house_loads, "house loads")->capture_default_str()->check(CLI::Range(1, 10000000));
-    cmd->add_option("--checkpoint-loads", c->checkpoint_loads, "CNN checkpoint loads")->capture_default_str()->check(CLI::Range(1, 10000000));
-    cmd->add_option("--scratch", c->scratch_dir, "directory for the saved house and checkpoint")->capture_default_str();
-    cmd->callback([=] {
-      torch::set_num_threads(1);
-      const Resources start = CurrentResources();
-      Json phases = Json::array();
-      for (const eval::SoakPhase& p : eval::RunSoak(*c)) phases.push_back(p.ToJson());
-      const Resources end = CurrentResources();
-      Json out = {{"machine", {{"cpu", CpuModel()}, {"hardware_threads", HardwareThreads()}}},
-                  {"phases", phases},
-                  {"open_fds_start_end", {start.open_fds, end.open_fds}},
-                  {"threads_start_end", {start.threads, end.threads}}};
-      std::printf("%s\n", out.dump(2).c_str());
-    });
-  }
-  {
-    auto* cmd = bench->add_subcommand(
-        "paths", "shortest action counts from far spawns to objects (house-size tuning)");
-    auto flags = std::make_shared<SettingsFlags>();
-    auto houses = std::make_shared<int>(30);
-    auto first = std::make_shared<uint64_t>(1);
-    cmd->add_option("--houses", *houses, "houses to sample")->capture_default_str()->check(CLI::Range(1, 100000));
-    AddSeedOption(cmd, "--seed", first.get(), "first house seed");
-    AddSettingsFlags(cmd, flags.get());
-    cmd->callback([=] {
-      const Settings s = ResolveSettings(*flags);
-      std::vector<int> lengths;
-      std::vector<double> geo;
-      std::vector<double> rooms, areas;
-      for (int k = 0; k < *houses; ++k) {
-        const sim::House h = sim::GenerateHouse(*first + k, s.generator);
-        const sim::NavMap nav(h, s.agent);
-        rooms.push_back(h.rooms.size());
-        areas.push_back(h.Bounds().Area());
-        Rng rng(DeriveSeed(*first + k, 99));
-        for (int q = 0; q < 3 && !h.objects.empty(); ++q) {
-          const sim::Object& o = h.objects[rng.UniformInt(0, static_cast<int>(h.objects.size()) - 1)];
-          const std::vector<int> near = nav.CellsNear(o.Footprint(), 0.5);
-          if (near.empty()) continue;
-          // The expert's own pieces: a spawn among the farthest 5% and the
-          // A* planner, towards a pose facing the object from its nearest
-          // free cell.
-          const sim::DistanceField f = nav.DistanceTo(near);
-          const sim::Pose start = expert::DrawSpawn(nav, f, expert::TargetConfig(), &rng);
-          expert::Goal goal;
-          nav.CellCenter(near[0] % nav.grid_nx(), near[0] / nav.grid_nx(), &goal.x, &goal.z);
-          goal.heading = sim::NearestHeading(o.x - goal.x, o.z - goal.z, s.agent.num_headings);
-          expert::ExpertPath path;
-          if (expert::PlanPath(nav, start, goal, expert::PlannerConfig(), &path)) {
-            lengths.push_back(path.size());  // includes the final stop
-            geo.push_back(nav.Lookup(f, start.x, start.z));
-          }
+void RegisterBenchMemory(CLI::App* bench) {
+  auto* cmd = bench->add_subcommand(
+      "memory", "resident memory, descriptors and threads across many resets and loads (JSON)");
+  auto c = std::make_shared<eval::SoakConfig>();
+  c->scratch_dir = "out/soak";
+  cmd->add_option("--resets", c->resets, "environment resets")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--house-loads", c->house_loads, "house loads")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--checkpoint-loads", c->checkpoint_loads, "CNN checkpoint loads")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--scratch", c->scratch_dir, "directory for the saved house and checkpoint")->capture_default_str();
+  cmd->callback([=] {
+    torch::set_num_threads(1);
+    const Resources start = CurrentResources();
+    Json phases = Json::array();
+    for (const eval::SoakPhase& p : eval::RunSoak(*c)) phases.push_back(p.ToJson());
+    const Resources end = CurrentResources();
+    Json out = {{"machine", {{"cpu", CpuModel()}, {"hardware_threads", HardwareThreads()}}},
+                {"phases", phases},
+                {"open_fds_start_end", {start.open_fds, end.open_fds}},
+                {"threads_start_end", {start.threads, end.threads}}};
+    std::printf("%s\n", out.dump(2).c_str());
+  });
+}
+
+void RegisterBenchPaths(CLI::App* bench) {
+  auto* cmd = bench->add_subcommand(
+      "paths", "shortest action counts from far spawns to objects (house-size tuning)");
+  auto flags = std::make_shared<SettingsFlags>();
+  auto houses = std::make_shared<int>(30);
+  auto first = std::make_shared<uint64_t>(1);
+  cmd->add_option("--houses", *houses, "houses to sample")->capture_default_str()->check(CLI::Range(1, 100000));
+  AddSeedOption(cmd, "--seed", first.get(), "first house seed");
+  AddSettingsFlags(cmd, flags.get());
+  cmd->callback([=] {
+    const Settings s = ResolveSettings(*flags);
+    std::vector<int> lengths;
+    std::vector<double> geo;
+    std::vector<double> rooms, areas;
+    for (int k = 0; k < *houses; ++k) {
+      const sim::House h = sim::GenerateHouse(*first + k, s.generator);
+      const sim::NavMap nav(h, s.agent);
+      rooms.push_back(h.rooms.size());
+      areas.push_back(h.Bounds().Area());
+      Rng rng(DeriveSeed(*first + k, 99));
+      for (int q = 0; q < 3 && !h.objects.empty(); ++q) {
+        const sim::Object& o = h.objects[rng.UniformInt(0, static_cast<int>(h.objects.size()) - 1)];
+        const std::vector<int> near = nav.CellsNear(o.Footprint(), 0.5);
+        if (near.empty()) continue;
+        // The expert's own pieces: a spawn among the farthest 5% and the
+        // A* planner, towards a pose facing the object from its nearest
+        // free cell.
+        const sim::DistanceField f = nav.DistanceTo(near);
+        const sim::Pose start = expert::DrawSpawn(nav, f, expert::TargetConfig(), &rng);
+        expert::Goal goal;
+        nav.CellCenter(near[0] % nav.grid_nx(), near[0] / nav.grid_nx(), &goal.x, &goal.z);
+        goal.heading = sim::NearestHeading(o.x - goal.x, o.z - goal.z, s.agent.num_headings);
+        expert::ExpertPath path;
+        if (expert::PlanPath(nav, start, goal, expert::PlannerConfig(), &path)) {
+          lengths.push_back(path.size());  // includes the final stop
+          geo.push_back(nav.Lookup(f, start.x, start.z));
         }
       }
-      std::sort(lengths.begin(), lengths.end());
-      std::sort(geo.begin(), geo.end());
-      auto pct = [](const auto& v, double p) { return v.empty() ? 0.0 : static_cast<double>(v[static_cast<size_t>(p * (v.size() - 1))]); };
-      int ge50 = 0;
-      for (int l : lengths) ge50 += l >= 50;
-      double mean_rooms = 0, mean_area = 0;
-      for (double r : rooms) mean_rooms += r / rooms.size();
-      for (double a : areas) mean_area += a / areas.size();
-      Json out = {{"paths", lengths.size()},
-                  {"actions_min", pct(lengths, 0)}, {"actions_median", pct(lengths, 0.5)},
-                  {"actions_max", pct(lengths, 1)},
-                  {"share_at_least_50", lengths.empty() ? 0.0 : double(ge50) / lengths.size()},
-                  {"geodesic_m_median", pct(geo, 0.5)},
-                  {"mean_rooms", mean_rooms}, {"mean_bounds_area_m2", mean_area}};
-      std::printf("%s\n", out.dump(2).c_str());
-    });
-  }
+    }
+    std::sort(lengths.begin(), lengths.end());
+    std::sort(geo.begin(), geo.end());
+    auto pct = [](const auto& v, double p) { return v.empty() ? 0.0 : static_cast<double>(v[static_cast<size_t>(p * (v.size() - 1))]); };
+    int ge50 = 0;
+    for (int l : lengths) ge50 += l >= 50;
+    double mean_rooms = 0, mean_area = 0;
+    for (double r : rooms) mean_rooms += r / rooms.size();
+    for (double a : areas) mean_area += a / areas.size();
+    Json out = {{"paths", lengths.size()},
+                {"actions_min", pct(lengths, 0)}, {"actions_median", pct(lengths, 0.5)},
+                {"actions_max", pct(lengths, 1)},
+                {"share_at_least_50", lengths.empty() ? 0.0 : double(ge50) / lengths.size()},
+                {"geodesic_m_median", pct(geo, 0.5)},
+                {"mean_rooms", mean_rooms}, {"mean_bounds_area_m2", mean_area}};
+    std::printf("%s\n", out.dump(2).c_str());
+  });
+}
+
+void RegisterBenchRender(CLI::App* bench) {
   auto* cmd = bench->add_subcommand(
       "render", "frames/s per core at 64x64, 120x90, 224x224; raw Embree rays/s; env steps/s");
   auto flags = std::make_shared<SettingsFlags>();
@@ -204,6 +202,17 @@ void RegisterBenchCommands(CLI::App* app) {
                         {"steps_per_s", batch_rate * *batch}};
     std::printf("%s\n", out.dump(2).c_str());
   });
+}
+
+}  // namespace
+
+void RegisterBenchCommands(CLI::App* app) {
+  CLI::App* bench = app->add_subcommand("bench", "benchmarks that print JSON");
+  bench->require_subcommand(1);
+  RegisterFeatureBench(bench);
+  RegisterBenchMemory(bench);
+  RegisterBenchPaths(bench);
+  RegisterBenchRender(bench);
 }
 
 }  // namespace nmc::app

@@ -126,117 +126,125 @@ int RunTour(const HouseFlags& hf, const std::string& out_dir, int steps_max,
   return 0;
 }
 
+
+void RegisterHouseGenerate(CLI::App* house) {
+  auto* cmd = house->add_subcommand("generate", "generate a house and write its JSON");
+  auto f = std::make_shared<HouseFlags>();
+  auto out = std::make_shared<std::string>();
+  auto count = std::make_shared<int>(1);
+  AddSeedOption(cmd, "--seed", &f->seed, "generator seed (first seed with --count)");
+  cmd->add_option("--out", *out, "output JSON file (with --count: a directory)")->required();
+  cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str()->check(CLI::Range(1, 1000000));
+  AddSettingsFlags(cmd, &f->settings);
+  cmd->callback([f, out, count] {
+    if (f->seed > UINT64_MAX - static_cast<uint64_t>(*count - 1))
+      ThrowInputError("--seed", std::to_string(f->seed),
+                      "seed + count - 1 exceeds 18446744073709551615");
+    const FileFlag config{"--config", f->settings.config_path};
+    const auto locks = *count <= 1 ? ClaimOutputs({config}, {{"--out", *out}})
+                                   : ClaimOutputDir({config}, {"--out", *out});
+    const Settings s = ResolveSettings(f->settings);
+    if (*count <= 1) {
+      const sim::House h = sim::GenerateHouse(f->seed, s.generator);
+      sim::SaveHouse(*out, h);
+      PrintHouseSummary(h);
+      std::printf("wrote %s\n", out->c_str());
+      return;
+    }
+    MakeDirs(*out);
+    ProgressBar bar("generating", *count);
+    for (int i = 0; i < *count; ++i) {
+      const uint64_t seed = f->seed + static_cast<uint64_t>(i);
+      sim::SaveHouse(*out + "/house_" + std::to_string(seed) + ".json",
+                     sim::GenerateHouse(seed, s.generator));
+      bar.Add();
+    }
+    bar.Finish();
+    std::printf("wrote %d houses to %s\n", *count, out->c_str());
+  });
+}
+
+void RegisterHouseRender(CLI::App* house) {
+  auto* cmd = house->add_subcommand("render", "render the first-person view at a pose");
+  auto f = std::make_shared<HouseFlags>();
+  auto out = std::make_shared<std::string>("out/render");
+  auto pose = std::make_shared<std::vector<double>>();
+  auto size = std::make_shared<int>(0);
+  AddHouseFlags(cmd, f.get());
+  cmd->add_option("--pose", *pose, "x z heading (default: middle of the largest room)")->expected(3);
+  cmd->add_option("--size", *size, "image side in pixels (default: agent.image_size)")->check(CLI::Range(8, 1024));
+  cmd->add_option("--out", *out, "output prefix: writes <out>_rgb.png, _depth, _semantic, _instance")->capture_default_str();
+  cmd->callback([f, out, pose, size] {
+    std::vector<FileFlag> outs;
+    for (const char* kind : {"rgb", "depth", "semantic", "instance"})
+      outs.push_back({"--out", *out + "_" + kind + ".png"});
+    const auto locks = ClaimOutputs(HouseInputs(*f), outs);
+    Settings s = ResolveSettings(f->settings);
+    if (*size > 0) s.agent.image_size = *size;
+    env::HouseWorld world(HouseFromFlags(f->house_path, f->seed, s), s.agent);
+    sim::Pose p = TourStart(world.nav());
+    if (!pose->empty()) {
+      p = {(*pose)[0], (*pose)[1], static_cast<int>(std::lround((*pose)[2]))};
+    }
+    env::Env e(std::shared_ptr<const env::HouseWorld>(&world, [](const env::HouseWorld*) {}));
+    e.Reset(p);
+    SaveFrame(e.Observe(), *out);
+    std::printf("pose (%.2f, %.2f) heading %d in %s\nwrote %s_{rgb,depth,semantic,instance}.png\n",
+                p.x, p.z, p.heading,
+                world.house().RoomAt(p.x, p.z) >= 0
+                    ? sim::RoomTypeName(world.house().rooms[world.house().RoomAt(p.x, p.z)].type)
+                    : "?",
+                out->c_str());
+  });
+}
+
+void RegisterHouseMap(CLI::App* house) {
+  auto* cmd = house->add_subcommand("map", "draw the top-down map of a house");
+  auto f = std::make_shared<HouseFlags>();
+  auto out = std::make_shared<std::string>("out/map.png");
+  auto labels = std::make_shared<bool>(false);
+  auto ppm = std::make_shared<double>(40);
+  AddHouseFlags(cmd, f.get());
+  cmd->add_option("--out", *out, "output PNG")->capture_default_str();
+  cmd->add_flag("--object-labels", *labels, "write object names on the map");
+  cmd->add_option("--pixels-per-m", *ppm, "scale")->capture_default_str()->check(CLI::Range(1.0, 400.0));
+  cmd->callback([f, out, labels, ppm] {
+    const auto locks = ClaimOutputs(HouseInputs(*f), {{"--out", *out}});
+    const Settings s = ResolveSettings(f->settings);
+    const sim::House h = HouseFromFlags(f->house_path, f->seed, s);
+    render::MapOptions mo;
+    mo.label_objects = *labels;
+    mo.pixels_per_m = *ppm;
+    SavePng(*out, render::RenderTopDownMap(h, mo));
+    std::printf("wrote %s\n", out->c_str());
+  });
+}
+
+void RegisterHouseTour(CLI::App* house) {
+  auto* cmd = house->add_subcommand("tour", "walk through every room; write frames and the map");
+  auto f = std::make_shared<HouseFlags>();
+  auto out = std::make_shared<std::string>("out/tour");
+  auto steps = std::make_shared<int>(400);
+  auto every = std::make_shared<int>(4);
+  AddHouseFlags(cmd, f.get());
+  cmd->add_option("--out", *out, "output directory")->capture_default_str();
+  cmd->add_option("--steps", *steps, "maximum number of actions")->capture_default_str()->check(CLI::Range(1, 1000000));
+  cmd->add_option("--every", *every, "keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
+  cmd->callback([f, out, steps, every] {
+    const auto locks = ClaimOutputDir(HouseInputs(*f), {"--out", *out});
+    RunTour(*f, *out, *steps, *every, true);
+  });
+}
+
 }  // namespace
 
 void RegisterHouseCommands(CLI::App* app) {
   CLI::App* house = app->add_subcommand("house", "generate, render and map houses");
   house->require_subcommand(1);
-
-  {
-    auto* cmd = house->add_subcommand("generate", "generate a house and write its JSON");
-    auto f = std::make_shared<HouseFlags>();
-    auto out = std::make_shared<std::string>();
-    auto count = std::make_shared<int>(1);
-    AddSeedOption(cmd, "--seed", &f->seed, "generator seed (first seed with --count)");
-    cmd->add_option("--out", *out, "output JSON file (with --count: a directory)")->required();
-    cmd->add_option("--count", *count, "number of houses (seeds seed..seed+count-1)")->capture_default_str()->check(CLI::Range(1, 1000000));
-    AddSettingsFlags(cmd, &f->settings);
-    cmd->callback([f, out, count] {
-      if (f->seed > UINT64_MAX - static_cast<uint64_t>(*count - 1))
-        ThrowInputError("--seed", std::to_string(f->seed),
-                        "seed + count - 1 exceeds 18446744073709551615");
-      const FileFlag config{"--config", f->settings.config_path};
-      const auto locks = *count <= 1 ? ClaimOutputs({config}, {{"--out", *out}})
-                                     : ClaimOutputDir({config}, {"--out", *out});
-      const Settings s = ResolveSettings(f->settings);
-      if (*count <= 1) {
-        const sim::House h = sim::GenerateHouse(f->seed, s.generator);
-        sim::SaveHouse(*out, h);
-        PrintHouseSummary(h);
-        std::printf("wrote %s\n", out->c_str());
-        return;
-      }
-      MakeDirs(*out);
-      ProgressBar bar("generating", *count);
-      for (int i = 0; i < *count; ++i) {
-        const uint64_t seed = f->seed + static_cast<uint64_t>(i);
-        sim::SaveHouse(*out + "/house_" + std::to_string(seed) + ".json",
-                       sim::GenerateHouse(seed, s.generator));
-        bar.Add();
-      }
-      bar.Finish();
-      std::printf("wrote %d houses to %s\n", *count, out->c_str());
-    });
-  }
-  {
-    auto* cmd = house->add_subcommand("render", "render the first-person view at a pose");
-    auto f = std::make_shared<HouseFlags>();
-    auto out = std::make_shared<std::string>("out/render");
-    auto pose = std::make_shared<std::vector<double>>();
-    auto size = std::make_shared<int>(0);
-    AddHouseFlags(cmd, f.get());
-    cmd->add_option("--pose", *pose, "x z heading (default: middle of the largest room)")->expected(3);
-    cmd->add_option("--size", *size, "image side in pixels (default: agent.image_size)")->check(CLI::Range(8, 1024));
-    cmd->add_option("--out", *out, "output prefix: writes <out>_rgb.png, _depth, _semantic, _instance")->capture_default_str();
-    cmd->callback([f, out, pose, size] {
-      std::vector<FileFlag> outs;
-      for (const char* kind : {"rgb", "depth", "semantic", "instance"})
-        outs.push_back({"--out", *out + "_" + kind + ".png"});
-      const auto locks = ClaimOutputs(HouseInputs(*f), outs);
-      Settings s = ResolveSettings(f->settings);
-      if (*size > 0) s.agent.image_size = *size;
-      env::HouseWorld world(HouseFromFlags(f->house_path, f->seed, s), s.agent);
-      sim::Pose p = TourStart(world.nav());
-      if (!pose->empty()) {
-        p = {(*pose)[0], (*pose)[1], static_cast<int>(std::lround((*pose)[2]))};
-      }
-      env::Env e(std::shared_ptr<const env::HouseWorld>(&world, [](const env::HouseWorld*) {}));
-      e.Reset(p);
-      SaveFrame(e.Observe(), *out);
-      std::printf("pose (%.2f, %.2f) heading %d in %s\nwrote %s_{rgb,depth,semantic,instance}.png\n",
-                  p.x, p.z, p.heading,
-                  world.house().RoomAt(p.x, p.z) >= 0
-                      ? sim::RoomTypeName(world.house().rooms[world.house().RoomAt(p.x, p.z)].type)
-                      : "?",
-                  out->c_str());
-    });
-  }
-  {
-    auto* cmd = house->add_subcommand("map", "draw the top-down map of a house");
-    auto f = std::make_shared<HouseFlags>();
-    auto out = std::make_shared<std::string>("out/map.png");
-    auto labels = std::make_shared<bool>(false);
-    auto ppm = std::make_shared<double>(40);
-    AddHouseFlags(cmd, f.get());
-    cmd->add_option("--out", *out, "output PNG")->capture_default_str();
-    cmd->add_flag("--object-labels", *labels, "write object names on the map");
-    cmd->add_option("--pixels-per-m", *ppm, "scale")->capture_default_str()->check(CLI::Range(1.0, 400.0));
-    cmd->callback([f, out, labels, ppm] {
-      const auto locks = ClaimOutputs(HouseInputs(*f), {{"--out", *out}});
-      const Settings s = ResolveSettings(f->settings);
-      const sim::House h = HouseFromFlags(f->house_path, f->seed, s);
-      render::MapOptions mo;
-      mo.label_objects = *labels;
-      mo.pixels_per_m = *ppm;
-      SavePng(*out, render::RenderTopDownMap(h, mo));
-      std::printf("wrote %s\n", out->c_str());
-    });
-  }
-  {
-    auto* cmd = house->add_subcommand("tour", "walk through every room; write frames and the map");
-    auto f = std::make_shared<HouseFlags>();
-    auto out = std::make_shared<std::string>("out/tour");
-    auto steps = std::make_shared<int>(400);
-    auto every = std::make_shared<int>(4);
-    AddHouseFlags(cmd, f.get());
-    cmd->add_option("--out", *out, "output directory")->capture_default_str();
-    cmd->add_option("--steps", *steps, "maximum number of actions")->capture_default_str()->check(CLI::Range(1, 1000000));
-    cmd->add_option("--every", *every, "keep every n-th frame")->capture_default_str()->check(CLI::PositiveNumber);
-    cmd->callback([f, out, steps, every] {
-      const auto locks = ClaimOutputDir(HouseInputs(*f), {"--out", *out});
-      RunTour(*f, *out, *steps, *every, true);
-    });
-  }
+  RegisterHouseGenerate(house);
+  RegisterHouseRender(house);
+  RegisterHouseMap(house);
+  RegisterHouseTour(house);
 }
 
 }  // namespace nmc::app

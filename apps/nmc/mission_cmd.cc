@@ -169,279 +169,275 @@ const std::pair<const char*, const char*> kStudyFiles[] = {
     {"pacman_rl", "rl/pacman.ckpt"},
 };
 
+
+void RegisterDemo(CLI::App* app) {
+  auto* cmd = app->add_subcommand(
+      "demo",
+      "the main job: a house the models never saw, EQA questions, NMC and PACMAN with the "
+      "shipped models from T-30 spawns, and out/demo/index.html");
+  auto f = std::make_shared<MissionFlags>();
+  auto out = std::make_shared<std::string>("out/demo");
+  auto all = std::make_shared<bool>(false);
+  AddMissionFlags(cmd, f.get());
+  cmd->add_option("--questions", f->questions, "questions to ask")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 50));
+  cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
+  cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
+  cmd->callback([=] {
+    const std::string models = ResolveModelsDir(f->models, "--models");
+    const auto locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
+    StagingDir page(*out, eval::DemoPageEntries(), "--out");  // checked before the agents run
+    const eval::ShippedModels m = eval::LoadShippedModels(models);
+    const eval::DemoConfig c = ConfigOf(*f);
+    const auto run = eval::RunDemo(m, eval::ShippedAgents(m, *all), c);
+    PrintRun(*run);
+    eval::WriteDemoPage(*run, c, page.path());
+    page.Commit();
+    std::printf("agents ran in %.1f s; wrote %s/index.html\n", run->seconds, out->c_str());
+  });
+}
+
+void RegisterAsk(CLI::App* app) {
+  auto* cmd = app->add_subcommand(
+      "ask",
+      "ask a question: the shipped agents navigate a generated house from a spawn and answer "
+      "(or, with --data, the VQA model alone on an expert path or given poses)");
+  auto f = std::make_shared<MissionFlags>();
+  auto v = std::make_shared<VqaAskFlags>();
+  auto question = std::make_shared<std::string>();
+  auto agent = std::make_shared<std::string>("both");
+  auto out = std::make_shared<std::string>();
+  cmd->add_option("question", *question, "the question, e.g. \"what color is the sofa?\"");
+  cmd->add_option("--question", *question, "the same as the positional argument");
+  AddMissionFlags(cmd, f.get());
+  cmd->add_option("--agent", *agent, "nmc | pacman | both")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"nmc", "pacman", "both"}));
+  cmd->add_option("--out", *out, "also write a page (index.html) here");
+  cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
+  cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str();
+  cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str();
+  cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--house", v->house, "with --data: house name (with --poses)");
+  cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)");
+  cmd->add_option("--top", v->top, "with --data: answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
+  cmd->callback([=] {
+    if (!v->data.empty()) return RunVqaAsk(*v, *question);
+    if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
+    const std::string models = ResolveModelsDir(f->models, "--models");
+    std::vector<OutputLock> locks;
+    std::unique_ptr<StagingDir> page;  // checked before the agents run
+    if (!out->empty()) {
+      locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
+      page = std::make_unique<StagingDir>(*out, eval::DemoPageEntries(), "--out");
+    }
+    const eval::ShippedModels m = eval::LoadShippedModels(models);
+    eval::DemoConfig c = ConfigOf(*f);
+    c.question = *question;
+    c.progress = true;
+    std::vector<eval::DemoAgent> agents;
+    for (const eval::DemoAgent& a : eval::ShippedAgents(m, false))
+      if (*agent == "both" || (*agent == "nmc") == (a.agent == "nmc"))
+        agents.push_back(a);
+    const auto run = eval::RunDemo(m, agents, c);
+    for (const std::string& w : run->unknown_words)
+      std::fprintf(stderr, "warning: '%s' is not in the models' vocabulary; read as <UNK>\n",
+                   w.c_str());
+    for (const std::string& n : run->notes) std::fprintf(stderr, "note: %s\n", n.c_str());
+    PrintRun(*run);
+    if (page) {
+      eval::WriteDemoPage(*run, c, page->path());
+      page->Commit();
+      std::printf("wrote %s/index.html\n", out->c_str());
+    }
+  });
+}
+
+void RegisterReport(CLI::App* app) {
+  auto* cmd = app->add_subcommand(
+      "report", "one static HTML page over a study (scripts/pipeline.sh output): dataset, Table 1 "
+                "with intervals beside the paper's, Fig. 3, sub-policies, VQA, timings, gallery");
+  auto study = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("out/report");
+  auto opts = std::make_shared<eval::ReportOptions>();
+  cmd->add_option("study", *study, "study directory")->required();
+  cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
+  cmd->add_option("--title", opts->title, "page title")->capture_default_str();
+  cmd->add_option("--gallery", opts->gallery_per_kind, "successes and failures per agent")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 50));
+  cmd->callback([=] {
+    const auto locks = ClaimOutputDir({{"study", *study}}, {"--out", *out});
+    StagingDir page(*out, eval::ReportPageEntries(), "--out");  // whole or not at all
+    const int images = eval::WriteStudyReport(*study, page.path(), *opts);
+    page.Commit();
+    std::printf("wrote %s/index.html (%d images)\n", out->c_str(), images);
+  });
+}
+
+// The best row's --best-file ROLE=FILE flags as ("best_<role>", FILE):
+// each role the agent needs (task::BestPolicyRoles) once, and vqa at most
+// once. Throws InputError naming the flag otherwise.
+std::vector<std::pair<std::string, std::string>> BestRowFiles(const std::string& agent,
+                                                              const std::vector<std::string>& flags) {
+  const std::vector<std::string> needed = task::BestPolicyRoles(agent);
+  if (needed.empty()) ThrowInputError("--best-agent", "", "'" + agent + "': give nmc or pacman");
+  std::string needed_names;  // "master, subpolicies"
+  for (const std::string& n : needed) needed_names += (needed_names.empty() ? "" : ", ") + n;
+  std::vector<std::pair<std::string, std::string>> files;
+  std::set<std::string> given;
+  for (const std::string& bf : flags) {
+    const size_t eq = bf.find('=');
+    const std::string role = bf.substr(0, eq);
+    if (eq == std::string::npos || eq + 1 == bf.size())
+      ThrowInputError("--best-file", "", "'" + bf + "': give ROLE=FILE");
+    if (role != "vqa" && std::find(needed.begin(), needed.end(), role) == needed.end())
+      ThrowInputError("--best-file", "", "'" + role + "' is not a model of a " + agent +
+                                             " row (give " + needed_names + " or vqa)");
+    if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
+    files.emplace_back("best_" + role, bf.substr(eq + 1));  // absolute, or inside --study
+  }
+  for (const std::string& role : needed)
+    if (!given.count(role)) ThrowInputError("--best-file", "", "the best row's " + role + " is missing");
+  return files;
+}
+
+// The question vocabulary of a study's checkpoints: every question reader
+// (VQA, master, PACMAN) must share one.
+class QuestionVocabulary {
+ public:
+  void Check(const nn::Checkpoint& header, const std::string& src) {
+    if (header.kind == "cnn" || header.kind == "subpolicies" || !header.config.contains("vocab")) return;
+    if (words_.is_null()) {
+      words_ = header.config["vocab"];
+      from_ = src;
+    } else if (header.config["vocab"] != words_) {
+      ThrowInputError(src, "vocab",
+                      "reads another question vocabulary than " + from_ +
+                          ": the study's checkpoints come from different datasets");
+    }
+  }
+
+ private:
+  Json words_;
+  std::string from_;
+};
+
+void RegisterModelsShip(CLI::App* app) {
+  CLI::App* models = app->add_subcommand("models", "ship trained models");
+  models->require_subcommand(1);
+  auto* cmd = models->add_subcommand(
+      "ship", "copy a study's models without optimizer state, with manifest.json (checksums, "
+              "dataset config, code version, Table 1, regression answers)");
+  auto study = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("models");
+  auto code = std::make_shared<std::string>("unknown");
+  auto f = std::make_shared<MissionFlags>();
+  cmd->add_option("--study", *study, "a scripts/pipeline.sh output directory")->required();
+  cmd->add_option("--out", *out, "models directory")->capture_default_str();
+  cmd->add_option("--code", *code, "code version that trained them (git commit)")->capture_default_str();
+  AddSeedOption(cmd, "--house-seed", &f->house_seed, "regression house");
+  cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
+  cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+  auto best = std::make_shared<std::string>();
+  auto best_agent = std::make_shared<std::string>();
+  auto best_files = std::make_shared<std::vector<std::string>>();
+  auto best_selection = std::make_shared<std::string>();
+  auto table = std::make_shared<std::string>();
+  cmd->add_option("--table", *table,
+                  "the Table 1 to ship a summary of (default: STUDY/eval/table1.json; "
+                  "scripts/beyond.sh's holds the best row)");
+  cmd->add_option("--best", *best,
+                  "also ship this row as the best on validation (its Table 1 label); the demo "
+                  "shows it first");
+  cmd->add_option("--best-agent", *best_agent, "the best row's agent: nmc | pacman");
+  cmd->add_option("--best-file", *best_files,
+                  "ROLE=FILE (FILE absolute or inside --study) for each of the best row's models: master and "
+                  "subpolicies (nmc) or pacman, and vqa when it answers with its own")
+      ->take_all();
+  cmd->add_option("--best-selection", *best_selection,
+                  "a JSON file recording how the best row was chosen (its validation scores)");
+  cmd->callback([=] {
+    std::vector<std::pair<std::string, std::string>> files;  // role, file in the study
+    for (const auto& [role, file] : kStudyFiles) files.emplace_back(role, file);
+    Json selection;  // how the best row was chosen, read before anything is written
+    if (best->empty()) {
+      if (!best_agent->empty() || !best_files->empty() || !best_selection->empty())
+        ThrowInputError("--best", "", "--best-agent, --best-file and --best-selection need --best");
+    } else {
+      for (auto& rf : BestRowFiles(*best_agent, *best_files)) files.push_back(rf);
+      if (!best_selection->empty()) selection = LoadJsonFile(*best_selection);
+    }
+    auto in_study = [&](const std::string& file) {  // a study file: absolute, or inside --study
+      return fs::path(file).is_absolute() ? file : *study + "/" + file;
+    };
+    std::vector<FileFlag> inputs = {{"--study", *study}};
+    for (size_t i = std::size(kStudyFiles); i < files.size(); ++i)
+      inputs.push_back({"--best-file", in_study(files[i].second)});
+    if (!best_selection->empty()) inputs.push_back({"--best-selection", *best_selection});
+    inputs.push_back({"--table", *table});
+    const auto locks = ClaimOutputDir(inputs, {"--out", *out});
+    // Every input is read and checked before anything is written; the
+    // new directory is built beside the old one and swapped in at the end.
+    // Every best-row file is owned, shipped or not: a ship without --best
+    // drops an earlier ship's best_*.ckpt rather than refusing the folder.
+    std::vector<std::string> owned = {"manifest.json"};
+    for (const auto& [role, file] : kStudyFiles) owned.push_back(std::string(role) + ".ckpt");
+    for (const char* role : task::kBestRoles) owned.push_back(std::string(role) + ".ckpt");
+    StagingDir staged(*out, owned, "--out");
+    const std::string dataset_json = *study + "/data/dataset.json";
+    task::ModelsManifestWriter manifest(*code, *study, ReadFile(dataset_json), LoadJsonFile(dataset_json),
+                                        dataset_json);
+    std::vector<std::pair<std::string, std::string>> to_write;  // name, bytes
+    QuestionVocabulary words;  // every question reader must share one
+    for (const auto& [role, file] : files) {
+      const std::string src = in_study(file);
+      const std::string original = ReadFile(src);
+      const std::string bytes = nn::StripOptimizer(original, src);
+      const nn::Checkpoint header = nn::ParseCheckpointHeader(bytes, src);
+      words.Check(header, src);
+      const std::string name = manifest.AddModel(role, header.kind, file, original, bytes);
+      if (!name.empty()) to_write.emplace_back(name, bytes);
+    }
+    // Table 1 means and intervals (not the per-episode values).
+    const std::string table_path = table->empty() ? *study + "/eval/table1.json" : *table;
+    if (!table->empty() && !fs::exists(table_path)) ThrowInputError("--table", "", table_path + " not found");
+    if (fs::exists(table_path))
+      manifest.SetTable1(task::Table1Summary(task::LoadTable1(table_path)), table_path, *best, *best_agent);
+    if (!best->empty()) manifest.SetBest(*best, *best_agent, selection);
+    // The question-only baseline on the study's test split (nmc eval vqa's
+    // report), shown beside the demo's scores.
+    if (fs::exists(*study + "/vqa_eval.json")) {
+      const Json v = LoadJsonFile(*study + "/vqa_eval.json");
+      const JsonReader r(v, *study + "/vqa_eval.json");
+      manifest.SetQuestionOnlyBaseline(100 * r.Field("test").Double("question_only_baseline"), "vqa_eval.json");
+    }
+    for (const auto& [name, bytes] : to_write) WriteFileAtomic(staged.path() + "/" + name, bytes);
+    // The manifest without the regression record first, so that the models
+    // load; then what they answer.
+    manifest.Save(staged.path());
+    const eval::ShippedModels m = eval::LoadShippedModels(staged.path());
+    const eval::DemoConfig c = ConfigOf(*f);
+    const auto run = eval::RunDemo(m, eval::ShippedAgents(m, true), c);
+    PrintRun(*run);
+    Json record = eval::DemoRecord(*run, c);
+    record["threads"] = c.threads;
+    manifest.SetRegression(record);
+    manifest.Save(staged.path());
+    staged.Commit();
+    std::printf("wrote %s: %zu models, %.1f MB\n", out->c_str(), to_write.size(), manifest.shipped_bytes() / 1e6);
+  });
+}
+
 }  // namespace
 
 void RegisterMissionCommands(CLI::App* app) {
-  {
-    auto* cmd = app->add_subcommand(
-        "demo",
-        "the main job: a house the models never saw, EQA questions, NMC and PACMAN with the "
-        "shipped models from T-30 spawns, and out/demo/index.html");
-    auto f = std::make_shared<MissionFlags>();
-    auto out = std::make_shared<std::string>("out/demo");
-    auto all = std::make_shared<bool>(false);
-    AddMissionFlags(cmd, f.get());
-    cmd->add_option("--questions", f->questions, "questions to ask")
-        ->capture_default_str()
-        ->check(CLI::Range(1, 50));
-    cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
-    cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
-    cmd->callback([=] {
-      const std::string models = ResolveModelsDir(f->models, "--models");
-      const auto locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
-      StagingDir page(*out, eval::DemoPageEntries(), "--out");  // checked before the agents run
-      const eval::ShippedModels m = eval::LoadShippedModels(models);
-      const eval::DemoConfig c = ConfigOf(*f);
-      const auto run = eval::RunDemo(m, eval::ShippedAgents(m, *all), c);
-      PrintRun(*run);
-      eval::WriteDemoPage(*run, c, page.path());
-      page.Commit();
-      std::printf("agents ran in %.1f s; wrote %s/index.html\n", run->seconds, out->c_str());
-    });
-  }
-  {
-    auto* cmd = app->add_subcommand(
-        "ask",
-        "ask a question: the shipped agents navigate a generated house from a spawn and answer "
-        "(or, with --data, the VQA model alone on an expert path or given poses)");
-    auto f = std::make_shared<MissionFlags>();
-    auto v = std::make_shared<VqaAskFlags>();
-    auto question = std::make_shared<std::string>();
-    auto agent = std::make_shared<std::string>("both");
-    auto out = std::make_shared<std::string>();
-    cmd->add_option("question", *question, "the question, e.g. \"what color is the sofa?\"");
-    cmd->add_option("--question", *question, "the same as the positional argument");
-    AddMissionFlags(cmd, f.get());
-    cmd->add_option("--agent", *agent, "nmc | pacman | both")
-        ->capture_default_str()
-        ->check(CLI::IsMember({"nmc", "pacman", "both"}));
-    cmd->add_option("--out", *out, "also write a page (index.html) here");
-    cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
-    cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str();
-    cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str();
-    cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path")
-        ->check(CLI::NonNegativeNumber);
-    cmd->add_option("--house", v->house, "with --data: house name (with --poses)");
-    cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)");
-    cmd->add_option("--top", v->top, "with --data: answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
-    cmd->callback([=] {
-      if (!v->data.empty()) return RunVqaAsk(*v, *question);
-      if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
-      const std::string models = ResolveModelsDir(f->models, "--models");
-      std::vector<OutputLock> locks;
-      std::unique_ptr<StagingDir> page;  // checked before the agents run
-      if (!out->empty()) {
-        locks = ClaimOutputDir({{"--models", models}}, {"--out", *out});
-        page = std::make_unique<StagingDir>(*out, eval::DemoPageEntries(), "--out");
-      }
-      const eval::ShippedModels m = eval::LoadShippedModels(models);
-      eval::DemoConfig c = ConfigOf(*f);
-      c.question = *question;
-      c.progress = true;
-      std::vector<eval::DemoAgent> agents;
-      for (const eval::DemoAgent& a : eval::ShippedAgents(m, false))
-        if (*agent == "both" || (*agent == "nmc") == (a.agent == "nmc"))
-          agents.push_back(a);
-      const auto run = eval::RunDemo(m, agents, c);
-      for (const std::string& w : run->unknown_words)
-        std::fprintf(stderr, "warning: '%s' is not in the models' vocabulary; read as <UNK>\n",
-                     w.c_str());
-      for (const std::string& n : run->notes) std::fprintf(stderr, "note: %s\n", n.c_str());
-      PrintRun(*run);
-      if (page) {
-        eval::WriteDemoPage(*run, c, page->path());
-        page->Commit();
-        std::printf("wrote %s/index.html\n", out->c_str());
-      }
-    });
-  }
-  {
-    auto* cmd = app->add_subcommand(
-        "report", "one static HTML page over a study (scripts/pipeline.sh output): dataset, Table 1 "
-                  "with intervals beside the paper's, Fig. 3, sub-policies, VQA, timings, gallery");
-    auto study = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>("out/report");
-    auto opts = std::make_shared<eval::ReportOptions>();
-    cmd->add_option("study", *study, "study directory")->required();
-    cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
-    cmd->add_option("--title", opts->title, "page title")->capture_default_str();
-    cmd->add_option("--gallery", opts->gallery_per_kind, "successes and failures per agent")
-        ->capture_default_str()
-        ->check(CLI::Range(0, 50));
-    cmd->callback([=] {
-      const auto locks = ClaimOutputDir({{"study", *study}}, {"--out", *out});
-      StagingDir page(*out, eval::ReportPageEntries(), "--out");  // whole or not at all
-      const int images = eval::WriteStudyReport(*study, page.path(), *opts);
-      page.Commit();
-      std::printf("wrote %s/index.html (%d images)\n", out->c_str(), images);
-    });
-  }
-  {
-    CLI::App* models = app->add_subcommand("models", "ship trained models");
-    models->require_subcommand(1);
-    auto* cmd = models->add_subcommand(
-        "ship", "copy a study's models without optimizer state, with manifest.json (checksums, "
-                "dataset config, code version, Table 1, regression answers)");
-    auto study = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>("models");
-    auto code = std::make_shared<std::string>("unknown");
-    auto f = std::make_shared<MissionFlags>();
-    cmd->add_option("--study", *study, "a scripts/pipeline.sh output directory")->required();
-    cmd->add_option("--out", *out, "models directory")->capture_default_str();
-    cmd->add_option("--code", *code, "code version that trained them (git commit)")->capture_default_str();
-    AddSeedOption(cmd, "--house-seed", &f->house_seed, "regression house");
-    cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
-    cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
-    auto best = std::make_shared<std::string>();
-    auto best_agent = std::make_shared<std::string>();
-    auto best_files = std::make_shared<std::vector<std::string>>();
-    auto best_selection = std::make_shared<std::string>();
-    auto table = std::make_shared<std::string>();
-    cmd->add_option("--table", *table,
-                    "the Table 1 to ship a summary of (default: STUDY/eval/table1.json; "
-                    "scripts/beyond.sh's holds the best row)");
-    cmd->add_option("--best", *best,
-                    "also ship this row as the best on validation (its Table 1 label); the demo "
-                    "shows it first");
-    cmd->add_option("--best-agent", *best_agent, "the best row's agent: nmc | pacman");
-    cmd->add_option("--best-file", *best_files,
-                    "ROLE=FILE (FILE absolute or inside --study) for each of the best row's models: master and "
-                    "subpolicies (nmc) or pacman, and vqa when it answers with its own")
-        ->take_all();
-    cmd->add_option("--best-selection", *best_selection,
-                    "a JSON file recording how the best row was chosen (its validation scores)");
-    cmd->callback([=] {
-      std::vector<std::pair<std::string, std::string>> files;  // role, file in the study
-      for (const auto& [role, file] : kStudyFiles) files.emplace_back(role, file);
-      Json best_entry;
-      if (best->empty()) {
-        if (!best_agent->empty() || !best_files->empty() || !best_selection->empty())
-          ThrowInputError("--best", "", "--best-agent, --best-file and --best-selection need --best");
-      } else {
-        const std::vector<std::string> needed = task::BestPolicyRoles(*best_agent);
-        if (needed.empty()) ThrowInputError("--best-agent", "", "'" + *best_agent + "': give nmc or pacman");
-        std::string needed_names;  // "master, subpolicies"
-        for (const std::string& n : needed) needed_names += (needed_names.empty() ? "" : ", ") + n;
-        std::set<std::string> given;
-        for (const std::string& bf : *best_files) {
-          const size_t eq = bf.find('=');
-          const std::string role = bf.substr(0, eq);
-          if (eq == std::string::npos || eq + 1 == bf.size())
-            ThrowInputError("--best-file", "", "'" + bf + "': give ROLE=FILE");
-          if (role != "vqa" && std::find(needed.begin(), needed.end(), role) == needed.end())
-            ThrowInputError("--best-file", "", "'" + role + "' is not a model of a " + *best_agent +
-                                                   " row (give " + needed_names + " or vqa)");
-          if (!given.insert(role).second) ThrowInputError("--best-file", "", "'" + role + "' given twice");
-          const std::string file = bf.substr(eq + 1);  // absolute, or inside --study
-          files.emplace_back("best_" + role, file);
-        }
-        for (const std::string& role : needed)
-          if (!given.count(role)) ThrowInputError("--best-file", "", "the best row's " + role + " is missing");
-        best_entry = {{"label", *best}, {"agent", *best_agent}, {"selection", nullptr}};
-        if (!best_selection->empty()) best_entry["selection"] = LoadJsonFile(*best_selection);
-      }
-      auto in_study = [&](const std::string& file) {  // a study file: absolute, or inside --study
-        return fs::path(file).is_absolute() ? file : *study + "/" + file;
-      };
-      std::vector<FileFlag> inputs = {{"--study", *study}};
-      for (size_t i = std::size(kStudyFiles); i < files.size(); ++i)
-        inputs.push_back({"--best-file", in_study(files[i].second)});
-      if (!best_selection->empty()) inputs.push_back({"--best-selection", *best_selection});
-      inputs.push_back({"--table", *table});
-      const auto locks = ClaimOutputDir(inputs, {"--out", *out});
-      // Every input is read and checked before anything is written; the
-      // new directory is built beside the old one and swapped in at the end.
-      // Every best-row file is owned, shipped or not: a ship without --best
-      // drops an earlier ship's best_*.ckpt rather than refusing the folder.
-      std::vector<std::string> owned = {"manifest.json"};
-      for (const auto& [role, file] : kStudyFiles) owned.push_back(std::string(role) + ".ckpt");
-      for (const char* role : task::kBestRoles) owned.push_back(std::string(role) + ".ckpt");
-      StagingDir staged(*out, owned, "--out");
-      const std::string dataset_json = *study + "/data/dataset.json";
-      const Json ds = LoadJsonFile(dataset_json);
-      Json manifest = {{"format", "nmc-models"}, {"version", 1}, {"code", *code},
-                       {"study", *study},
-                       {"dataset", JsonReader(ds, dataset_json).Field("config").json()},
-                       {"dataset_checksum", HexChecksum(ReadFile(dataset_json))}};
-      manifest["dataset_fnv1a64"] = HexChecksum(manifest["dataset"].dump());
-      std::vector<std::pair<std::string, std::string>> shipped;  // name, bytes
-      int64_t total = 0;
-      Json words;  // the question vocabulary every question reader must share
-      std::string words_from;
-      for (const auto& [role, file] : files) {
-        const std::string src = in_study(file);
-        const std::string original = ReadFile(src);
-        const std::string bytes = nn::StripOptimizer(original, src);
-        const std::string name = role + ".ckpt";
-        const nn::Checkpoint header = nn::ParseCheckpointHeader(bytes, src);
-        if (header.kind != "cnn" && header.kind != "subpolicies" && header.config.contains("vocab")) {
-          if (words.is_null()) {
-            words = header.config["vocab"];
-            words_from = src;
-          } else if (header.config["vocab"] != words) {
-            ThrowInputError(src, "vocab",
-                            "reads another question vocabulary than " + words_from +
-                                ": the study's checkpoints come from different datasets");
-          }
-        }
-        // A role whose checkpoint is byte for byte one already shipped (the
-        // best row's master is NMC (BC+A3C)'s) names that file.
-        std::string shared;
-        for (const auto& [other, other_bytes] : shipped)
-          if (other_bytes == bytes) shared = other;
-        manifest["models"][role] = {{"file", shared.empty() ? name : shared},
-                                    {"kind", header.kind},
-                                    {"from", file},
-                                    {"from_fnv1a64", HexChecksum(original)},
-                                    {"fnv1a64", HexChecksum(bytes)},
-                                    {"bytes", bytes.size()}};
-        if (!shared.empty()) continue;
-        shipped.emplace_back(name, bytes);
-        total += static_cast<int64_t>(bytes.size());
-      }
-      // Table 1 means and intervals (not the per-episode values).
-      const std::string table_path = table->empty() ? *study + "/eval/table1.json" : *table;
-      if (!table->empty() && !fs::exists(table_path)) ThrowInputError("--table", "", table_path + " not found");
-      if (fs::exists(table_path)) {
-        Json t = task::Table1Summary(task::LoadTable1(table_path));
-        const JsonReader rows = JsonReader(t, table_path).Field("rows");
-        for (auto& [label, row] : t["rows"].items())
-          if (!row.is_object()) rows.Field(label).Fail("expected an object");
-        if (!best->empty() && !t["rows"].contains(*best))
-          ThrowInputError("--best", "", "'" + *best + "' is not a row of " + table_path);
-        if (!best->empty() && t["rows"][*best].contains("agent") && t["rows"][*best]["agent"] != *best_agent)
-          ThrowInputError("--best-agent", *best_agent,
-                          "row '" + *best + "' of " + table_path + " was run by agent " +
-                              t["rows"][*best]["agent"].dump() + ", not this one");
-        manifest["table1"] = t;
-      }
-      if (!best->empty()) manifest["best"] = best_entry;
-      // The question-only baseline on the study's test split (nmc eval vqa's
-      // report), shown beside the demo's scores.
-      if (fs::exists(*study + "/vqa_eval.json")) {
-        const Json v = LoadJsonFile(*study + "/vqa_eval.json");
-        const JsonReader r(v, *study + "/vqa_eval.json");
-        manifest["baselines"] = {
-            {"split", "test"},
-            {"question_only_pct", 100 * r.Field("test").Double("question_only_baseline")},
-            {"source", "vqa_eval.json"}};
-      }
-      for (const auto& [name, bytes] : shipped) WriteFileAtomic(staged.path() + "/" + name, bytes);
-      // Write the manifest without the regression record first so that the
-      // models load, then record what they answer.
-      manifest["regression"] = nullptr;
-      SaveJsonFile(staged.path() + "/manifest.json", manifest);
-      const eval::ShippedModels m = eval::LoadShippedModels(staged.path());
-      const eval::DemoConfig c = ConfigOf(*f);
-      const auto run = eval::RunDemo(m, eval::ShippedAgents(m, true), c);
-      PrintRun(*run);
-      manifest["regression"] = eval::DemoRecord(*run, c);
-      manifest["regression"]["threads"] = c.threads;
-      SaveJsonFile(staged.path() + "/manifest.json", manifest);
-      staged.Commit();
-      std::printf("wrote %s: %zu models, %.1f MB\n", out->c_str(), shipped.size(), total / 1e6);
-    });
-  }
+  RegisterDemo(app);
+  RegisterAsk(app);
+  RegisterReport(app);
+  RegisterModelsShip(app);
 }
 
 }  // namespace nmc::app

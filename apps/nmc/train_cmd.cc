@@ -74,6 +74,168 @@ double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuer
   return frames / el;
 }
 
+
+void RegisterTrainCnn(CLI::App* trn) {
+  auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
+  auto data = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>("out/cnn.ckpt");
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto fresh = std::make_shared<bool>(false);
+  cmd->add_option("--data", *data, "dataset directory")->required();
+  cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
+  cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
+  cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
+  auto df = std::make_shared<DistFlags>();
+  AddDistFlags(cmd, df.get());
+  cmd->callback([=] {
+    const dist::DistConfig dc = ResolveDist(*df);
+    const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
+    // Settings are checked before the (slow) dataset load.
+    Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
+    const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
+    const eqa::Dataset d = eqa::LoadDataset(*data);
+    cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
+    const bool finished = !*fresh && nn::CheckpointReached(*out, "step", cfg.steps);
+    if (finished)  // a re-run under other settings or data is refused, not kept
+      train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
+                              d.checksum);
+    if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
+    const std::unique_ptr<dist::Group> group = JoinGroup(dc);
+    const auto t0 = Clock::now();
+    const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
+    if (dc.rank != 0) return;
+    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    ThreadPool pool(cfg.threads);
+    const train::FrameSampler val(d, eqa::Split::kVal, d.config.agent.image_size, cfg.path_share,
+                                  cfg.max_depth_m, &pool);
+    train::WriteCnnPredictions(agent::LoadCnn(*out), val, cfg, 8, *out + ".predictions.png");
+    Json report = {{"validation", m.ToJson()}, {"seconds", secs}, {"config", cj}};
+    SaveJsonFile(*out + ".json", report);
+    std::printf("%s\nwrote %s, %s.predictions.png, %s.json\n", report["validation"].dump(2).c_str(),
+                out->c_str(), out->c_str(), out->c_str());
+  });
+}
+
+void RegisterEvalCnn(CLI::App* evl) {
+  auto* cmd = evl->add_subcommand("cnn", "CNN metrics on validation houses and a PNG of its predictions");
+  auto data = std::make_shared<std::string>();
+  auto ckpt = std::make_shared<std::string>("out/cnn.ckpt");
+  auto png = std::make_shared<std::string>("out/cnn_predictions.png");
+  cmd->add_option("--data", *data, "dataset directory")->required();
+  cmd->add_option("--checkpoint", *ckpt, "CNN checkpoint")->capture_default_str();
+  cmd->add_option("--out", *png, "side-by-side PNG")->capture_default_str();
+  cmd->callback([=] {
+    const auto locks = ClaimOutputs({{"--data", *data}, {"--checkpoint", *ckpt}}, {{"--out", *png}});
+    const eqa::Dataset d = eqa::LoadDataset(*data);
+    train::CnnTrainConfig cfg;
+    torch::set_num_threads(cfg.threads);
+    nn::MultitaskCnn cnn = agent::LoadCnn(*ckpt);
+    cfg.cnn = cnn->config();
+    ThreadPool pool(cfg.threads);
+    const train::FrameSampler val(d, eqa::Split::kVal, cnn->config().image_size, cfg.path_share,
+                                  cfg.max_depth_m, &pool);
+    const train::CnnMetrics m = train::EvaluateCnn(cnn, val, cfg, cfg.seed ^ 0x7A1u);
+    train::WriteCnnPredictions(cnn, val, cfg, 8, *png);
+    std::printf("%s\nwrote %s\n", m.ToJson().dump(2).c_str(), png->c_str());
+  });
+}
+
+void RegisterTrainVqa(CLI::App* trn) {
+  auto* cmd = trn->add_subcommand("vqa", "train the VQA model on the last 5 frames of train expert paths");
+  auto data = std::make_shared<std::string>();
+  auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+  auto out = std::make_shared<std::string>("out/vqa.ckpt");
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto fresh = std::make_shared<bool>(false);
+  cmd->add_option("--data", *data, "dataset directory")->required();
+  cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+  cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
+  cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
+  cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
+  auto traces = std::make_shared<std::vector<std::string>>();
+  cmd->add_option("--agent-traces", *traces,
+                  "trace files of agents' own episodes on train/val questions (eval eqa --split "
+                  "train|val): their last frames join the training and validation examples "
+                  "(agent-view VQA, beyond the paper)")
+      ->take_all();
+  auto ratio = std::make_shared<double>(0);
+  cmd->add_option("--agent-view-ratio", *ratio,
+                  "at most this many agent-view examples per expert example in each split "
+                  "(a seeded draw); 0: all")
+      ->check(CLI::Range(0.0, 1e6))
+      ->capture_default_str();
+  auto df = std::make_shared<DistFlags>();
+  AddDistFlags(cmd, df.get());
+  cmd->callback([=] {
+    if (*ratio > 0 && traces->empty())
+      ThrowInputError("--agent-view-ratio", std::to_string(*ratio), "needs --agent-traces");
+    const dist::DistConfig dc = ResolveDist(*df);
+    std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
+    for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
+    const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
+    const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
+    const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
+    const eqa::Dataset d = eqa::LoadDataset(*data);
+    RefuseLostResumeState(*out, *out + ".last", *fresh);
+    const bool finished = !*fresh && std::filesystem::exists(*out) &&
+                          nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
+    if (finished)  // a re-run under other settings or data is refused, not kept
+      train::CheckFinishedRun(*out + ".last", "train_config", cj,
+                              {"epochs", "threads", "checkpoint_every"}, d.checksum);
+    if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
+    const std::unique_ptr<dist::Group> group = JoinGroup(dc);
+    const auto t0 = Clock::now();
+    const train::VqaReport r =
+        train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces,
+                        *ratio);
+    if (dc.rank != 0) return;
+    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    PrintReport("val", r);
+    Json rep = {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}};
+    if (!traces->empty()) {
+      rep["agent_traces"] = *traces;
+      rep["agent_view_ratio"] = *ratio;
+    }
+    SaveJsonFile(*out + ".json", rep);
+    std::printf("trained in %.0f s; wrote %s and %s.json\n", secs, out->c_str(), out->c_str());
+  });
+}
+
+void RegisterEvalVqa(CLI::App* evl) {
+  auto* cmd = evl->add_subcommand("vqa", "VQA accuracy and MRR on val and test with ground-truth navigation, with baselines");
+  auto data = std::make_shared<std::string>();
+  auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
+  auto ckpt = std::make_shared<std::string>("out/vqa.ckpt");
+  auto json = std::make_shared<std::string>();
+  cmd->add_option("--data", *data, "dataset directory")->required();
+  cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
+  cmd->add_option("--checkpoint", *ckpt, "VQA checkpoint")->capture_default_str();
+  cmd->add_option("--json", *json, "also write the report as JSON here");
+  cmd->callback([=] {
+    const auto locks =
+        ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--checkpoint", *ckpt}}, {{"--json", *json}});
+    const eqa::Dataset d = eqa::LoadDataset(*data);
+    torch::set_num_threads(2);
+    nn::MultitaskCnn c = agent::LoadCnn(*cnn);
+    agent::VqaBundle b = agent::LoadVqa(*ckpt, agent::WordsOf(d, *data + "/dataset.json"));
+    const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
+    agent::FeatureExtractor fx(c);
+    Json out;
+    for (eqa::Split s : {eqa::Split::kVal, eqa::Split::kTest}) {
+      const train::VqaExamples ex = train::MakeVqaExamples(d, s, b.model->config().frames, &fx, worlds, nullptr, &b);
+      const train::VqaReport r = train::EvaluateVqa(b.model, ex);
+      PrintReport(eqa::SplitName(s), r);
+      out[eqa::SplitName(s)] = r.ToJson();
+      out[eqa::SplitName(s)]["question_only_baseline"] = eqa::QuestionOnlyAccuracy(d, s);
+    }
+    const eqa::DatasetStats st = eqa::ComputeStats(d);
+    out["test"]["answer_prior_baseline"] = st.answer_prior_test_acc;
+    std::printf("baselines on test: question-only %.1f%%, answer prior %.1f%%\n",
+                100 * st.question_only_test_acc, 100 * st.answer_prior_test_acc);
+    if (!json->empty()) SaveJsonFile(*json, out);
+  });
+}
+
 }  // namespace
 
 void RegisterTrainCommands(CLI::App* app) {
@@ -81,163 +243,10 @@ void RegisterTrainCommands(CLI::App* app) {
   trn->require_subcommand(1);
   CLI::App* evl = app->add_subcommand("eval", "evaluate models");
   evl->require_subcommand(1);
-  {
-    auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
-    auto data = std::make_shared<std::string>();
-    auto out = std::make_shared<std::string>("out/cnn.ckpt");
-    auto sets = std::make_shared<std::vector<std::string>>();
-    auto fresh = std::make_shared<bool>(false);
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
-    cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
-    auto df = std::make_shared<DistFlags>();
-    AddDistFlags(cmd, df.get());
-    cmd->callback([=] {
-      const dist::DistConfig dc = ResolveDist(*df);
-      const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
-      // Settings are checked before the (slow) dataset load.
-      Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
-      const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
-      const eqa::Dataset d = eqa::LoadDataset(*data);
-      cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
-      const bool finished = !*fresh && nn::CheckpointReached(*out, "step", cfg.steps);
-      if (finished)  // a re-run under other settings or data is refused, not kept
-        train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
-                                d.checksum);
-      if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
-      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
-      const auto t0 = Clock::now();
-      const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
-      if (dc.rank != 0) return;
-      const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-      ThreadPool pool(cfg.threads);
-      const train::FrameSampler val(d, eqa::Split::kVal, d.config.agent.image_size, cfg.path_share,
-                                    cfg.max_depth_m, &pool);
-      train::WriteCnnPredictions(agent::LoadCnn(*out), val, cfg, 8, *out + ".predictions.png");
-      Json report = {{"validation", m.ToJson()}, {"seconds", secs}, {"config", cj}};
-      SaveJsonFile(*out + ".json", report);
-      std::printf("%s\nwrote %s, %s.predictions.png, %s.json\n", report["validation"].dump(2).c_str(),
-                  out->c_str(), out->c_str(), out->c_str());
-    });
-  }
-  {
-    auto* cmd = evl->add_subcommand("cnn", "CNN metrics on validation houses and a PNG of its predictions");
-    auto data = std::make_shared<std::string>();
-    auto ckpt = std::make_shared<std::string>("out/cnn.ckpt");
-    auto png = std::make_shared<std::string>("out/cnn_predictions.png");
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--checkpoint", *ckpt, "CNN checkpoint")->capture_default_str();
-    cmd->add_option("--out", *png, "side-by-side PNG")->capture_default_str();
-    cmd->callback([=] {
-      const auto locks = ClaimOutputs({{"--data", *data}, {"--checkpoint", *ckpt}}, {{"--out", *png}});
-      const eqa::Dataset d = eqa::LoadDataset(*data);
-      train::CnnTrainConfig cfg;
-      torch::set_num_threads(cfg.threads);
-      nn::MultitaskCnn cnn = agent::LoadCnn(*ckpt);
-      cfg.cnn = cnn->config();
-      ThreadPool pool(cfg.threads);
-      const train::FrameSampler val(d, eqa::Split::kVal, cnn->config().image_size, cfg.path_share,
-                                    cfg.max_depth_m, &pool);
-      const train::CnnMetrics m = train::EvaluateCnn(cnn, val, cfg, cfg.seed ^ 0x7A1u);
-      train::WriteCnnPredictions(cnn, val, cfg, 8, *png);
-      std::printf("%s\nwrote %s\n", m.ToJson().dump(2).c_str(), png->c_str());
-    });
-  }
-  {
-    auto* cmd = trn->add_subcommand("vqa", "train the VQA model on the last 5 frames of train expert paths");
-    auto data = std::make_shared<std::string>();
-    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
-    auto out = std::make_shared<std::string>("out/vqa.ckpt");
-    auto sets = std::make_shared<std::vector<std::string>>();
-    auto fresh = std::make_shared<bool>(false);
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
-    cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
-    cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
-    cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
-    auto traces = std::make_shared<std::vector<std::string>>();
-    cmd->add_option("--agent-traces", *traces,
-                    "trace files of agents' own episodes on train/val questions (eval eqa --split "
-                    "train|val): their last frames join the training and validation examples "
-                    "(agent-view VQA, beyond the paper)")
-        ->take_all();
-    auto ratio = std::make_shared<double>(0);
-    cmd->add_option("--agent-view-ratio", *ratio,
-                    "at most this many agent-view examples per expert example in each split "
-                    "(a seeded draw); 0: all")
-        ->check(CLI::Range(0.0, 1e6))
-        ->capture_default_str();
-    auto df = std::make_shared<DistFlags>();
-    AddDistFlags(cmd, df.get());
-    cmd->callback([=] {
-      if (*ratio > 0 && traces->empty())
-        ThrowInputError("--agent-view-ratio", std::to_string(*ratio), "needs --agent-traces");
-      const dist::DistConfig dc = ResolveDist(*df);
-      std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
-      for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
-      const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
-      const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
-      const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
-      const eqa::Dataset d = eqa::LoadDataset(*data);
-      RefuseLostResumeState(*out, *out + ".last", *fresh);
-      const bool finished = !*fresh && std::filesystem::exists(*out) &&
-                            nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
-      if (finished)  // a re-run under other settings or data is refused, not kept
-        train::CheckFinishedRun(*out + ".last", "train_config", cj,
-                                {"epochs", "threads", "checkpoint_every"}, d.checksum);
-      if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
-      const std::unique_ptr<dist::Group> group = JoinGroup(dc);
-      const auto t0 = Clock::now();
-      const train::VqaReport r =
-          train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces,
-                          *ratio);
-      if (dc.rank != 0) return;
-      const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
-      PrintReport("val", r);
-      Json rep = {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}};
-      if (!traces->empty()) {
-        rep["agent_traces"] = *traces;
-        rep["agent_view_ratio"] = *ratio;
-      }
-      SaveJsonFile(*out + ".json", rep);
-      std::printf("trained in %.0f s; wrote %s and %s.json\n", secs, out->c_str(), out->c_str());
-    });
-  }
-  {
-    auto* cmd = evl->add_subcommand("vqa", "VQA accuracy and MRR on val and test with ground-truth navigation, with baselines");
-    auto data = std::make_shared<std::string>();
-    auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
-    auto ckpt = std::make_shared<std::string>("out/vqa.ckpt");
-    auto json = std::make_shared<std::string>();
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
-    cmd->add_option("--checkpoint", *ckpt, "VQA checkpoint")->capture_default_str();
-    cmd->add_option("--json", *json, "also write the report as JSON here");
-    cmd->callback([=] {
-      const auto locks =
-          ClaimOutputs({{"--data", *data}, {"--cnn", *cnn}, {"--checkpoint", *ckpt}}, {{"--json", *json}});
-      const eqa::Dataset d = eqa::LoadDataset(*data);
-      torch::set_num_threads(2);
-      nn::MultitaskCnn c = agent::LoadCnn(*cnn);
-      agent::VqaBundle b = agent::LoadVqa(*ckpt, agent::WordsOf(d, *data + "/dataset.json"));
-      const env::Worlds worlds(d.houses, d.config.agent, c->config().image_size);
-      agent::FeatureExtractor fx(c);
-      Json out;
-      for (eqa::Split s : {eqa::Split::kVal, eqa::Split::kTest}) {
-        const train::VqaExamples ex = train::MakeVqaExamples(d, s, b.model->config().frames, &fx, worlds, nullptr, &b);
-        const train::VqaReport r = train::EvaluateVqa(b.model, ex);
-        PrintReport(eqa::SplitName(s), r);
-        out[eqa::SplitName(s)] = r.ToJson();
-        out[eqa::SplitName(s)]["question_only_baseline"] = eqa::QuestionOnlyAccuracy(d, s);
-      }
-      const eqa::DatasetStats st = eqa::ComputeStats(d);
-      out["test"]["answer_prior_baseline"] = st.answer_prior_test_acc;
-      std::printf("baselines on test: question-only %.1f%%, answer prior %.1f%%\n",
-                  100 * st.question_only_test_acc, 100 * st.answer_prior_test_acc);
-      if (!json->empty()) SaveJsonFile(*json, out);
-    });
-  }
+  RegisterTrainCnn(trn);
+  RegisterEvalCnn(evl);
+  RegisterTrainVqa(trn);
+  RegisterEvalVqa(evl);
 }
 
 void RegisterFeatureBench(CLI::App* bench) {

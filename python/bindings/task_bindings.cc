@@ -152,7 +152,8 @@ struct VectorEnv {
 
 }  // namespace
 
-void BindTask(py::module_& m) {
+// nmc.TaskSet: the episodes of one task.
+static void BindTaskSet(py::module_& m) {
   py::class_<task::TaskSet, SetPtr>(m, "TaskSet", "Episodes of one task over some houses.")
       .def_static("from_dataset", [](std::shared_ptr<eqa::Dataset> data,
                                      const std::string& split, const std::string& task,
@@ -235,7 +236,10 @@ void BindTask(py::module_& m) {
                         "no episode of this question" + (k >= 0 ? " at T-" + std::to_string(k) : "") +
                             " in the environment's split");
       }, py::arg("question_id"), py::arg("k") = -1);
+}
 
+// nmc.TaskEnv and nmc.VectorTaskEnv: one environment and a batch.
+static void BindTaskEnvs(py::module_& m) {
   py::class_<task::TaskEnv>(m, "TaskEnv", "One agent in one task (see nmc.envs).")
       .def(py::init([](SetPtr set, const std::vector<std::string>& outputs, py::handle rewards,
                        int max_actions) {
@@ -305,6 +309,11 @@ void BindTask(py::module_& m) {
         }
         return Result(b);
       }, py::arg("actions"));
+}
+
+void BindTask(py::module_& m) {
+  BindTaskSet(m);
+  BindTaskEnvs(m);
 }
 
 }  // namespace nmc::python

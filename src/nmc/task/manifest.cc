@@ -155,6 +155,67 @@ ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
   return m;
 }
 
+ModelsManifestWriter::ModelsManifestWriter(const std::string& code, const std::string& study,
+                                           const std::string& dataset_json_bytes,
+                                           const Json& dataset_json,
+                                           const std::string& dataset_json_path) {
+  manifest_ = {{"format", "nmc-models"}, {"version", 1}, {"code", code}, {"study", study},
+               {"dataset", JsonReader(dataset_json, dataset_json_path).Field("config").json()},
+               {"dataset_checksum", HexChecksum(dataset_json_bytes)}};
+  manifest_["dataset_fnv1a64"] = HexChecksum(manifest_["dataset"].dump());
+  manifest_["regression"] = nullptr;
+}
+
+std::string ModelsManifestWriter::AddModel(const std::string& role, const std::string& kind,
+                                           const std::string& from, const std::string& original,
+                                           const std::string& bytes) {
+  const std::string name = role + ".ckpt";
+  std::string shared;
+  for (const auto& [other, other_bytes] : shipped_)
+    if (other_bytes == bytes) shared = other;
+  manifest_["models"][role] = {{"file", shared.empty() ? name : shared},
+                               {"kind", kind},
+                               {"from", from},
+                               {"from_fnv1a64", HexChecksum(original)},
+                               {"fnv1a64", HexChecksum(bytes)},
+                               {"bytes", bytes.size()}};
+  if (!shared.empty()) return "";
+  shipped_.emplace_back(name, bytes);
+  shipped_bytes_ += static_cast<int64_t>(bytes.size());
+  return name;
+}
+
+void ModelsManifestWriter::SetTable1(const Json& summary, const std::string& table_path,
+                                     const std::string& best_label, const std::string& best_agent) {
+  const JsonReader rows = JsonReader(summary, table_path).Field("rows");
+  for (auto it = rows.json().begin(); it != rows.json().end(); ++it)
+    if (!it.value().is_object()) rows.Field(it.key()).Fail("expected an object");
+  if (!best_label.empty()) {
+    if (!rows.Has(best_label))
+      ThrowInputError("--best", "", "'" + best_label + "' is not a row of " + table_path);
+    const Json& row = rows.json()[best_label];
+    if (row.contains("agent") && row["agent"] != best_agent)
+      ThrowInputError("--best-agent", best_agent,
+                      "row '" + best_label + "' of " + table_path + " was run by agent " +
+                          row["agent"].dump() + ", not this one");
+  }
+  manifest_["table1"] = summary;
+}
+
+void ModelsManifestWriter::SetBest(const std::string& label, const std::string& agent,
+                                   const Json& selection) {
+  manifest_["best"] = {{"label", label}, {"agent", agent}, {"selection", selection}};
+}
+
+void ModelsManifestWriter::SetQuestionOnlyBaseline(double pct, const std::string& source) {
+  manifest_["baselines"] = {{"split", "test"}, {"question_only_pct", pct}, {"source", source}};
+}
+
+void ModelsManifestWriter::Save(const std::string& dir) const {
+  ParseModelsManifest(manifest_, dir, dir + "/manifest.json (being written)");
+  SaveJsonFile(dir + "/manifest.json", manifest_);
+}
+
 ModelsManifest LoadModelsManifest(const std::string& dir, bool verify) {
   const std::string path = dir + "/manifest.json";
   std::error_code ec;

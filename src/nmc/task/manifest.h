@@ -5,11 +5,13 @@
 //    "fnv1a64", "bytes", ...}, ...}, "best": {...}, "table1": {...},
 //    "regression": {...}}
 // with one entry per role of kModelRoles (and the best row's, kBestRoles).
-// `nmc models ship` writes it.
+// `nmc models ship` writes it through ModelsManifestWriter below.
 #ifndef NMC_TASK_MANIFEST_H_
 #define NMC_TASK_MANIFEST_H_
 
+#include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nmc/core/json_util.h"
@@ -60,6 +62,43 @@ ModelsManifest ParseModelsManifest(const Json& manifest, const std::string& dir,
 // Reads `dir`/manifest.json and parses it; with `verify`, also checks every
 // model file's size and checksum (InputError naming the file on a mismatch).
 ModelsManifest LoadModelsManifest(const std::string& dir, bool verify = true);
+
+// The manifest's writer: the fields ParseModelsManifest reads, filled in
+// the order `nmc models ship` learns them, and checked by it on Save.
+class ModelsManifestWriter {
+ public:
+  // `dataset_json` is the study's dataset.json (its bytes and its parse).
+  ModelsManifestWriter(const std::string& code, const std::string& study,
+                       const std::string& dataset_json_bytes, const Json& dataset_json,
+                       const std::string& dataset_json_path);
+  // A role's model, shipped as `bytes` (the checkpoint without optimizer
+  // state) made from `original` (the study's file `from`). A role whose
+  // bytes equal an earlier role's names that role's file and is not
+  // written again. Returns the file name to write, or "" if shared.
+  std::string AddModel(const std::string& role, const std::string& kind, const std::string& from,
+                       const std::string& original, const std::string& bytes);
+  // The Table 1 summary (task::Table1Summary, read from `table_path`). With
+  // a best row: `best_label` must be a row of it, run by `best_agent`
+  // (InputError naming --best / --best-agent otherwise).
+  void SetTable1(const Json& summary, const std::string& table_path, const std::string& best_label,
+                 const std::string& best_agent);
+  // The best row: its label, agent and how it was chosen (null: not said).
+  void SetBest(const std::string& label, const std::string& agent, const Json& selection);
+  // The question-only baseline on the test split, in percent.
+  void SetQuestionOnlyBaseline(double pct, const std::string& source);
+  // What the shipped models answer on the demo house (eval::DemoRecord).
+  void SetRegression(const Json& record) { manifest_["regression"] = record; }
+  // Checks the manifest (ParseModelsManifest, models in `dir`) and writes
+  // dir/manifest.json atomically.
+  void Save(const std::string& dir) const;
+  const Json& json() const { return manifest_; }
+  int64_t shipped_bytes() const { return shipped_bytes_; }
+
+ private:
+  Json manifest_;
+  std::vector<std::pair<std::string, std::string>> shipped_;  // file name, bytes
+  int64_t shipped_bytes_ = 0;
+};
 
 }  // namespace nmc::task
 
