@@ -459,341 +459,417 @@ double PathAgreement(BcModel model, const DaggerConfig& cfg, const PathFeatures&
   return all ? static_cast<double>(same) / all : 0;
 }
 
-}  // namespace
-
-DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const DaggerConfig& cfg_in,
-                         const std::string& init, const std::string& out, bool resume,
-                         bool progress, const std::string& cnn_path, BcModel model,
-                         const std::string& subpolicies) {
+// One DAgger run: the policy, its aggregate of labelled paths and the
+// rounds so far. TrainDagger drives it: resume, round 0, then each round's
+// rollouts, relabelling, aggregation and retraining.
+class DaggerRun {
+ public:
   using M = agent::DecisionBatch::Model;
-  const bool sub = model == BcModel::kSubPolicies;
-  DaggerConfig cfg = cfg_in;
-  cfg.bc.policy = SizedForData(cfg.bc.policy, data, cnn);
-  torch::set_num_threads(cfg.bc.threads);
-  torch::manual_seed(cfg.bc.seed);
-  const auto t_start = Clock::now();
-  agent::PolicyBundle bundle;
-  torch::nn::Module& module = *agent::LoadPolicy(init, model, &bundle);
-  const nn::PolicyConfig init_policy = sub ? bundle.subpolicies->config()
-                                     : model == BcModel::kMaster ? bundle.master->config()
-                                                                 : bundle.pacman->config();
-  // The retraining encodes questions with the dataset's token ids, so a
-  // question reader must have been trained on the same vocabulary.
-  if (!sub && bundle.vocab.ToJson() != data.vocab.ToJson())
-    ThrowInputError(init, "vocab",
-                    "reads a question vocabulary of " + std::to_string(bundle.vocab.size()) +
-                        " tokens that differs from the dataset's (--data, " +
-                        std::to_string(data.vocab.size()) +
-                        " tokens): DAgger retrains it on the dataset's token ids, so it needs "
-                        "the dataset it was trained on");
-  // The retraining's sizes are the init's: they must agree with the data.
-  if (init_policy.image_dim != cnn->feature_dim())
-    ThrowInputError(init, "image_dim", "the policy reads " + std::to_string(init_policy.image_dim) +
-                    " features, the CNN gives " + std::to_string(cnn->feature_dim()));
-  cfg.bc.policy = init_policy;
-  const int max_repeats = cfg.bc.policy.pacman_max_repeats;
-  agent::PolicyBundle under;  // the master's sub-policies
-  if (model == BcModel::kMaster) {
-    if (subpolicies.empty())
-      ThrowInputError("--subpolicies", "(empty)", "the master's DAgger runs on sub-policies: name them");
-    agent::LoadPolicy(subpolicies, BcModel::kSubPolicies, &under);
-  }
-  std::unique_ptr<torch::optim::Optimizer> opt;
-  if (cfg.bc.optimizer == "adamax")
-    opt = std::make_unique<nn::Adamax>(module.parameters(), nn::AdamaxOptions(cfg.bc.lr));
-  else
-    opt = std::make_unique<torch::optim::Adam>(module.parameters(), torch::optim::AdamOptions(cfg.bc.lr));
 
-  const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
-  const expert::PlannerConfig& planner = data.config.planner;
-  agent::FeatureExtractor fx(cnn, cfg.bc.threads);
-  PathFeatures agg = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds);
-  std::vector<agent::DecisionSequence> seqs =
-      BcSequences(model, agg, cfg.bc.policy, model == BcModel::kMaster ? cfg.bc.master_mid_step_points : 0,
-                  cfg.bc.seed, cfg.bc.master_mid_step_branch);
-  if (seqs.empty()) ThrowInputError("dataset", "train", "has no expert decisions to clone");
-  task::TargetCache targets;
-  // How often the relabelling expert agrees with the planner's own labels
-  // on the expert paths (round 0's agreement); with relabel_expert_paths
-  // (sub-policies) its labels replace the planner's.
-  std::vector<std::vector<int64_t>> confusion(sim::kNumActions, std::vector<int64_t>(sim::kNumActions, 0));
-  double ideal_agreement = 0;
-  {
-    std::vector<agent::EpisodeSpec> steps;
-    if (sub) steps = agent::SubgoalEpisodes(data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kExpert);
-    ideal_agreement = PathAgreement(model, cfg, agg, seqs, data, worlds, steps, &confusion);
-    if (sub && cfg.relabel_expert_paths)
-      for (size_t k = 0; k < steps.size(); ++k) {
-        SubgoalTeacher teacher(cfg, *steps[k].target, planner);
-        agent::DecisionSequence& s = seqs[k];
-        for (size_t i = 0; i < s.poses.size(); ++i)
-          s.targets[i] = teacher.Action(steps[k].record->path.poses[s.poses[i]]);
-      }
-  }
-  std::vector<agent::EpisodeSpec> val_expert, val_suitable, val_eqa;
-  if (sub) {
-    val_expert = agent::SubgoalEpisodes(data, eqa::Split::kVal, worlds, &targets, task::SpawnMode::kExpert);
-    val_suitable = agent::SubgoalEpisodes(data, eqa::Split::kVal, worlds, &targets,
-                                          task::SpawnMode::kSuitableRoom, expert::Task::kAnswer, 1);
-  } else {
-    val_eqa = agent::EqaEpisodes(data, eqa::Split::kVal, worlds);
-  }
-  // The questions' goals for the planner teacher (master, PACMAN), built
-  // on first use.
-  std::map<const eqa::QuestionRecord*, std::unique_ptr<task::QuestionGoal>> goals;
-  auto goal_of = [&](const eqa::QuestionRecord* r) -> const task::QuestionGoal& {
-    auto& g = goals[r];
-    if (!g)
-      g = std::make_unique<task::QuestionGoal>(worlds.Of(r->question.house).nav(), *r,
-                                               model == BcModel::kPacman);  // see QuestionGoal
-    return *g;
-  };
-
-  const std::string kind = agent::PolicyKindName(model);
-  const std::string last = out + ".last";
-  std::vector<std::pair<std::string, std::string>> input_files = {{"cnn", cnn_path}, {"init", init}};
-  if (model == BcModel::kMaster) input_files.push_back({"subpolicies", subpolicies});
-  const Json inputs = RecordInputs(data.checksum, input_files);
-  const Json same = DaggerResumeKey(DaggerConfigToJson(cfg), model);
-  DaggerReport rep;
-  rep.config = DaggerConfigToJson(cfg);
-  rep.config["model"] = kind;
-  std::vector<LabelledPath> paths;  // every round's, in order
-  std::vector<int64_t> round_end;   // paths.size() after each round
-  Json rounds = Json::array();
-  double best = -1;
-  int iteration = 0, epoch = 0;
-  agent::ExecutorConfig val_ec;  // greedy, as eval subpolicies and eval eqa
-  val_ec.seed = cfg.bc.seed;
-  auto loaded = [&] {
-    agent::LoadedAgent a;
-    a.name = model == BcModel::kPacman ? "pacman" : "nmc";
-    a.policies = bundle;
-    if (model == BcModel::kMaster) a.policies.subpolicies = under.subpolicies;
-    return a;
-  };
-  auto features_of = [&](size_t begin, size_t end) {
-    std::vector<agent::PoseQuery> q;
-    for (size_t i = begin; i < end; ++i) {
-      const env::HouseWorld* w = &worlds.Of(data.questions[paths[i].question].question.house);
-      for (const sim::Pose& p : FeaturePoses(model, data, paths[i], max_repeats)) q.push_back({w, p});
+  DaggerRun(const eqa::Dataset& data, nn::MultitaskCnn cnn, const DaggerConfig& cfg_in,
+            const std::string& init, const std::string& out, bool progress,
+            const std::string& cnn_path, BcModel model, const std::string& subpolicies)
+      : data_(data), model_(model), sub_(model == BcModel::kSubPolicies), cfg_(cfg_in),
+        progress_(progress), out_(out), last_(out + ".last"), kind_(agent::PolicyKindName(model)),
+        worlds_(data.houses, data.config.agent, cnn->config().image_size),
+        planner_(data.config.planner), fx_(cnn, cfg_in.bc.threads) {
+    cfg_.bc.policy = SizedForData(cfg_.bc.policy, data, cnn);
+    torch::set_num_threads(cfg_.bc.threads);
+    torch::manual_seed(cfg_.bc.seed);
+    LoadModels(init, cnn, subpolicies);
+    agg_ = ComputePathFeatures(data, eqa::Split::kTrain, &fx_, worlds_);
+    seqs_ = BcSequences(model, agg_, cfg_.bc.policy,
+                        model == BcModel::kMaster ? cfg_.bc.master_mid_step_points : 0, cfg_.bc.seed,
+                        cfg_.bc.master_mid_step_branch);
+    if (seqs_.empty()) ThrowInputError("dataset", "train", "has no expert decisions to clone");
+    MeasureAgreement();
+    if (sub_) {
+      val_expert_ = agent::SubgoalEpisodes(data, eqa::Split::kVal, worlds_, &targets_, task::SpawnMode::kExpert);
+      val_suitable_ = agent::SubgoalEpisodes(data, eqa::Split::kVal, worlds_, &targets_,
+                                             task::SpawnMode::kSuitableRoom, expert::Task::kAnswer, 1);
+    } else {
+      val_eqa_ = agent::EqaEpisodes(data, eqa::Split::kVal, worlds_);
     }
-    fx.ClearCache();  // the same features on a resume (batches of their own)
-    torch::NoGradGuard no_grad;
-    return fx.Features(q);
-  };
-  auto validate = [&](double* score) {
-    torch::NoGradGuard no_grad;
-    module.eval();
-    fx.ClearCache();
-    return sub ? ValidateSubpolicies(loaded(), val_expert, val_suitable, data, &fx, val_ec, score)
-               : ValidateEqa(loaded(), val_eqa, data, &fx, val_ec, score);
-  };
-  auto save = [&](const std::string& path) {
-    nn::Checkpoint c;
-    c.kind = kind;
-    c.config = {{"policy", nn::PolicyConfigToJson(cfg.bc.policy)}, {"vocab", data.vocab.ToJson()}};
-    Json pj = Json::array();
-    for (const LabelledPath& p : paths) pj.push_back(p.ToJson());
-    c.state = {{"dagger_iteration", iteration}, {"epoch", epoch}, {"best_val", best},
-               {"kept", rep.kept}, {"rounds", rounds}, {"round_end", round_end},
-               {"paths", pj}, {"train_config", same}, {"inputs", inputs}};
-    c.optimizer = nn::SerializeOptimizer(*opt);
-    nn::SaveCheckpoint(path, module, c);
-  };
-  auto append = [&](size_t begin, size_t end) {
-    std::vector<LabelledPath> chunk(paths.begin() + begin, paths.begin() + end);
-    AppendLabelledPaths(chunk, features_of(begin, end), data, &agg, &seqs, model, max_repeats);
-  };
+    std::vector<std::pair<std::string, std::string>> input_files = {{"cnn", cnn_path}, {"init", init}};
+    if (model == BcModel::kMaster) input_files.push_back({"subpolicies", subpolicies});
+    inputs_ = RecordInputs(data.checksum, input_files);
+    same_ = DaggerResumeKey(DaggerConfigToJson(cfg_), model);
+    rep_.config = DaggerConfigToJson(cfg_);
+    rep_.config["model"] = kind_;
+    val_ec_.seed = cfg_.bc.seed;  // greedy, as eval subpolicies and eval eqa
+  }
 
-  if (resume && std::filesystem::exists(last)) {
-    const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &module);
-    CheckSameRun(last, c.state, "train_config", same, {"iterations"}, inputs);
-    nn::DeserializeOptimizer(c.optimizer, opt.get());
-    const JsonReader st(c.state, last);
-    iteration = st.Int32("dagger_iteration");
-    epoch = st.Int32("epoch");
-    best = st.Double("best_val");
-    rep.kept = st.Int32("kept");
-    rounds = c.state.at("rounds");
-    round_end = c.state.at("round_end").get<std::vector<int64_t>>();
-    if ((round_end.empty() ? 0 : round_end.back()) != static_cast<int64_t>(c.state.at("paths").size()))
-      ThrowInputError(last, "state.round_end", "does not match the labelled paths");
+  const std::string& last() const { return last_; }
+  bool started() const { return !rounds_.empty(); }
+
+  // Goes on from the run's .last: weights, optimizer, rounds and every
+  // round's labelled paths, whose features are computed as that round did.
+  void Resume() {
+    const nn::Checkpoint c = nn::LoadCheckpoint(last_, kind_, module_);
+    CheckSameRun(last_, c.state, "train_config", same_, {"iterations"}, inputs_);
+    nn::DeserializeOptimizer(c.optimizer, opt_.get());
+    const JsonReader st(c.state, last_);
+    iteration_ = st.Int32("dagger_iteration");
+    epoch_ = st.Int32("epoch");
+    best_ = st.Double("best_val");
+    rep_.kept = st.Int32("kept");
+    rounds_ = c.state.at("rounds");
+    round_end_ = c.state.at("round_end").get<std::vector<int64_t>>();
+    if ((round_end_.empty() ? 0 : round_end_.back()) != static_cast<int64_t>(c.state.at("paths").size()))
+      ThrowInputError(last_, "state.round_end", "does not match the labelled paths");
     const Json& pj = c.state.at("paths");
     for (size_t i = 0; i < pj.size(); ++i)
-      paths.push_back(LabelledPath::FromJson(JsonReader(pj[i], last + " paths[" + std::to_string(i) + "]")));
+      paths_.push_back(LabelledPath::FromJson(JsonReader(pj[i], last_ + " paths[" + std::to_string(i) + "]")));
     size_t begin = 0;
-    for (const int64_t e : round_end) {  // each round's features as that round computed them
-      append(begin, e);
+    for (const int64_t e : round_end_) {
+      Append(begin, e);
       begin = e;
     }
-    if (progress) std::fprintf(stderr, "resuming %s after round %d\n", last.c_str(), iteration);
+    if (progress_) std::fprintf(stderr, "resuming %s after round %d\n", last_.c_str(), iteration_);
   }
-  if (rounds.empty()) {  // round 0: the BC policy itself
+
+  // Round 0: the BC policy itself, validated and saved.
+  void RoundZero() {
     DaggerRound r0;
     const auto t0 = Clock::now();
-    r0.val = validate(&best);
-    r0.aggregate = TrainedDecisions(seqs);
-    r0.agreement = ideal_agreement;
-    if (sub) r0.val["teacher_vs_planner"] = confusion;  // [planner's action][teacher's]
+    r0.val = Validate(&best_);
+    r0.aggregate = TrainedDecisions(seqs_);
+    r0.agreement = ideal_agreement_;
+    if (sub_) r0.val["teacher_vs_planner"] = confusion_;  // [planner's action][teacher's]
     r0.seconds = Since(t0);
-    rounds.push_back(r0.ToJson());
-    save(out);
-    save(last);
-    if (progress) std::fprintf(stderr, "dagger round 0 (BC): val score %.1f%%\n", best);
+    rounds_.push_back(r0.ToJson());
+    Save(out_);
+    Save(last_);
+    if (progress_) std::fprintf(stderr, "dagger round 0 (BC): val score %.1f%%\n", best_);
   }
-  rep.trained = iteration < cfg.iterations;
-  while (iteration < cfg.iterations) {
+
+  bool done() const { return iteration_ >= cfg_.iterations; }
+
+  // One round: rollouts of the current policy with the expert mixed in,
+  // every episode relabelled, the aggregate retrained, the best kept.
+  void Round() {
     const auto t0 = Clock::now();
     DaggerRound r;
-    r.iteration = iteration + 1;
-    r.beta = DaggerBeta(cfg, r.iteration);
-    // Rollouts of the current policy: sub-policies from every train
-    // sub-policy step (and suitable rooms), the others from every train
-    // question's T-k spawns.
-    std::vector<agent::EpisodeSpec> specs;
-    if (sub) {
-      specs = agent::SubgoalEpisodes(data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kExpert);
-      if (cfg.suitable_room_spawns) {
-        const std::vector<agent::EpisodeSpec> more = agent::SubgoalEpisodes(
-            data, eqa::Split::kTrain, worlds, &targets, task::SpawnMode::kSuitableRoom, expert::Task::kAnswer,
-            DeriveSeed(cfg.bc.seed, 0xDA600u + static_cast<uint64_t>(r.iteration)));
-        specs.insert(specs.end(), more.begin(), more.end());
-      }
-    } else {
-      specs = agent::EqaEpisodes(data, eqa::Split::kTrain, worlds);
-    }
-    if (cfg.episodes_per_round > 0 && static_cast<int>(specs.size()) > cfg.episodes_per_round) {
-      Rng rng(DeriveSeed(cfg.bc.seed, 0xDA620u + static_cast<uint64_t>(r.iteration)));
-      rng.Shuffle(&specs);
-      specs.resize(cfg.episodes_per_round);
-    }
-    if (!sub)
-      for (const agent::EpisodeSpec& sp : specs) goal_of(sp.record);
-    // The expert's choices mixed into the rollouts: one teacher per
-    // episode, so the planner's follow their plans.
-    std::map<int, SubgoalTeacher> sub_teachers;
-    std::map<int, task::PlanFollower> followers;
-    agent::ExecutorConfig ec;
-    ec.sample = cfg.sample;
-    ec.expert_mix = r.beta;
-    ec.seed = DeriveSeed(cfg.bc.seed, 0xDA610u + static_cast<uint64_t>(r.iteration));
-    ec.expert = [&](const agent::ExpertQuery& q) -> int {
-      if (q.model == M::kSubPolicy) {
-        if (!q.spec->target) return -1;
-        auto it = sub_teachers.find(q.episode);
-        if (it == sub_teachers.end())
-          it = sub_teachers.emplace(q.episode, SubgoalTeacher(cfg, *q.spec->target, planner)).first;
-        return it->second.Action(q.pose);
-      }
-      const task::QuestionGoal& g = goal_of(q.spec->record);
-      if (q.model == M::kMaster) return task::MasterExpertSubgoal(g, planner, q.pose);
-      auto it = followers.find(q.episode);
-      if (it == followers.end()) it = followers.emplace(q.episode, QuestionFollower(g, planner)).first;
-      const int a = it->second.Action(q.pose);
-      if (q.model == M::kPlanner || a < 0) return a;
-      return a == q.repeated ? nn::kControllerContinue : nn::kControllerStop;
-    };
-    // The decisions of the trained model, per episode (master, PACMAN).
+    r.iteration = iteration_ + 1;
+    r.beta = DaggerBeta(cfg_, r.iteration);
+    const std::vector<agent::EpisodeSpec> specs = RoundSpecs(r.iteration);
     std::vector<std::vector<TakenDecision>> taken(specs.size());
-    agent::DecisionHook hook = nullptr;
-    if (!sub)
-      hook = [&](const agent::DecisionBatch& b) {
-        const bool ours = model == BcModel::kMaster ? b.model == M::kMaster
-                                                    : b.model == M::kPlanner || b.model == M::kController;
-        if (!ours) return;
-        const torch::Tensor prev = b.prev.contiguous();
-        const int64_t* pv = prev.data_ptr<int64_t>();
-        for (size_t k = 0; k < b.episodes.size(); ++k)
-          if (b.choices[k] >= 0)
-            taken[b.episodes[k]].push_back({b.model, b.action_index[k], static_cast<int>(pv[k]), b.choices[k]});
-      };
-    std::vector<task::Trace> traces;
-    {
-      torch::NoGradGuard no_grad;
-      module.eval();
-      fx.ClearCache();
-      traces = agent::RunEpisodes(loaded(), specs, nullptr, &fx, ec, progress, hook);
-    }
-    sub_teachers.clear();
-    followers.clear();
-    // Relabel every episode (a planner search per state off the current
-    // plan: spread over the threads; each episode has its own teacher).
+    const std::vector<task::Trace> traces = Rollouts(specs, r, &taken);
     std::vector<LabelledPath> labelled(specs.size());
-    std::vector<char> ok(specs.size(), 0);
-    {
-      ThreadPool pool(cfg.bc.threads);
-      pool.ParallelFor(static_cast<int>(specs.size()), [&](int i, int) {
-        const int q = static_cast<int>(specs[i].record - data.questions.data());
-        if (sub) {
-          labelled[i] = LabelSubgoalTrace(cfg, *specs[i].target, traces[i], q, planner);
-          ok[i] = 1;
-        } else {
-          ok[i] = LabelEqaEpisode(model, *goals.at(specs[i].record), traces[i], taken[i], q,
-                                  specs[i].spawn_index, max_repeats, planner, &labelled[i],
-                                  cfg.answer_after_find_object);
-        }
-      });
-    }
-    const size_t begin = paths.size();
+    const std::vector<char> ok = Relabel(specs, traces, taken, &labelled);
+    const size_t begin = paths_.size();
     int64_t agree = 0, choices = 0;
     for (size_t i = 0; i < specs.size(); ++i) {
       r.env_steps += static_cast<int64_t>(traces[i].actions.size()) + (traces[i].stopped ? 1 : 0);
       if (!ok[i]) continue;  // no planner path from one of its states (never seen on small)
       LabelledPath& p = labelled[i];
-      if (sub) {
-        for (size_t k = 0; k < traces[i].actions.size(); ++k) agree += traces[i].actions[k] == p.labels[k];
-        choices += static_cast<int64_t>(traces[i].actions.size());
-        if (traces[i].stopped) {  // the stop was an action too
-          agree += p.labels.back() == sim::kStop;
-          ++choices;
-        }
-      } else {
-        size_t pl = 0, ct = 0;
-        for (const TakenDecision& d : taken[i]) {
-          const bool ctrl = d.model == M::kController;
-          agree += d.choice == (ctrl ? p.ctrl_labels[ct++] : p.labels[pl++]);
-          ++choices;
-        }
-      }
+      CountAgreement(traces[i], taken[i], p, &agree, &choices);
       r.decisions += p.decisions();
-      paths.push_back(std::move(p));
+      paths_.push_back(std::move(p));
     }
     r.episodes = static_cast<int>(specs.size());
     r.agreement = choices ? static_cast<double>(agree) / choices : 0;
-    append(begin, paths.size());
-    round_end.push_back(static_cast<int64_t>(paths.size()));
-    r.aggregate = TrainedDecisions(seqs);
+    Append(begin, paths_.size());
+    round_end_.push_back(static_cast<int64_t>(paths_.size()));
+    r.aggregate = TrainedDecisions(seqs_);
     // Retrain on the aggregate, from the current weights.
-    for (int e = 0; e < cfg.epochs_per_iteration; ++e)
-      r.train = BcEpoch(model, module, opt.get(), agg, seqs, cfg.bc, 0x10000 + epoch++);
+    for (int e = 0; e < cfg_.epochs_per_iteration; ++e)
+      r.train = BcEpoch(model_, *module_, opt_.get(), agg_, seqs_, cfg_.bc, 0x10000 + epoch_++);
     double score = 0;
-    r.val = validate(&score);
+    r.val = Validate(&score);
     r.seconds = Since(t0);
-    rounds.push_back(r.ToJson());
-    iteration = r.iteration;
-    if (score >= best) {  // ties: the later round, trained on more
-      best = score;
-      rep.kept = iteration;
-      save(out);
+    rounds_.push_back(r.ToJson());
+    iteration_ = r.iteration;
+    if (score >= best_) {  // ties: the later round, trained on more
+      best_ = score;
+      rep_.kept = iteration_;
+      Save(out_);
     }
-    save(last);
-    if (progress)
+    Save(last_);
+    if (progress_)
       std::fprintf(stderr,
                    "dagger round %d: beta %.3f, %d episodes, %lld env steps, agreement %.3f, "
                    "aggregate %lld decisions, train loss %.3f, val score %.1f%% (%.0f s)\n",
                    r.iteration, r.beta, r.episodes, static_cast<long long>(r.env_steps), r.agreement,
                    static_cast<long long>(r.aggregate), r.train.loss, score, r.seconds);
   }
+
   // The report from the rounds' records (a resumed run's earlier rounds too).
-  rep.rounds.clear();
-  for (const Json& j : rounds) {
-    const DaggerRound d = DaggerRound::FromJson(JsonReader(j, last + " rounds"));
-    rep.env_steps += d.env_steps;
-    rep.rounds.push_back(d);
+  DaggerReport Report(bool trained, double seconds) {
+    rep_.trained = trained;
+    rep_.rounds.clear();
+    for (const Json& j : rounds_) {
+      const DaggerRound d = DaggerRound::FromJson(JsonReader(j, last_ + " rounds"));
+      rep_.env_steps += d.env_steps;
+      rep_.rounds.push_back(d);
+    }
+    rep_.seconds = seconds;
+    return rep_;
   }
-  rep.seconds = Since(t_start);
-  return rep;
+
+ private:
+  // The policy to retrain (and the master's sub-policies), checked against
+  // the dataset and the CNN, and its optimizer.
+  void LoadModels(const std::string& init, const nn::MultitaskCnn& cnn, const std::string& subpolicies) {
+    module_ = agent::LoadPolicy(init, model_, &bundle_);
+    const nn::PolicyConfig init_policy = sub_                        ? bundle_.subpolicies->config()
+                                         : model_ == BcModel::kMaster ? bundle_.master->config()
+                                                                      : bundle_.pacman->config();
+    // The retraining encodes questions with the dataset's token ids, so a
+    // question reader must have been trained on the same vocabulary.
+    if (!sub_ && bundle_.vocab.ToJson() != data_.vocab.ToJson())
+      ThrowInputError(init, "vocab",
+                      "reads a question vocabulary of " + std::to_string(bundle_.vocab.size()) +
+                          " tokens that differs from the dataset's (--data, " +
+                          std::to_string(data_.vocab.size()) +
+                          " tokens): DAgger retrains it on the dataset's token ids, so it needs "
+                          "the dataset it was trained on");
+    // The retraining's sizes are the init's: they must agree with the data.
+    if (init_policy.image_dim != cnn->feature_dim())
+      ThrowInputError(init, "image_dim", "the policy reads " + std::to_string(init_policy.image_dim) +
+                      " features, the CNN gives " + std::to_string(cnn->feature_dim()));
+    cfg_.bc.policy = init_policy;
+    max_repeats_ = cfg_.bc.policy.pacman_max_repeats;
+    if (model_ == BcModel::kMaster) {
+      if (subpolicies.empty())
+        ThrowInputError("--subpolicies", "(empty)", "the master's DAgger runs on sub-policies: name them");
+      agent::LoadPolicy(subpolicies, BcModel::kSubPolicies, &under_);
+    }
+    if (cfg_.bc.optimizer == "adamax")
+      opt_ = std::make_unique<nn::Adamax>(module_->parameters(), nn::AdamaxOptions(cfg_.bc.lr));
+    else
+      opt_ = std::make_unique<torch::optim::Adam>(module_->parameters(), torch::optim::AdamOptions(cfg_.bc.lr));
+  }
+
+  // How often the relabelling expert agrees with the planner's own labels
+  // on the expert paths (round 0's agreement); with relabel_expert_paths
+  // (sub-policies) its labels replace the planner's.
+  void MeasureAgreement() {
+    confusion_.assign(sim::kNumActions, std::vector<int64_t>(sim::kNumActions, 0));
+    std::vector<agent::EpisodeSpec> steps;
+    if (sub_) steps = agent::SubgoalEpisodes(data_, eqa::Split::kTrain, worlds_, &targets_, task::SpawnMode::kExpert);
+    ideal_agreement_ = PathAgreement(model_, cfg_, agg_, seqs_, data_, worlds_, steps, &confusion_);
+    if (sub_ && cfg_.relabel_expert_paths)
+      for (size_t k = 0; k < steps.size(); ++k) {
+        SubgoalTeacher teacher(cfg_, *steps[k].target, planner_);
+        agent::DecisionSequence& s = seqs_[k];
+        for (size_t i = 0; i < s.poses.size(); ++i)
+          s.targets[i] = teacher.Action(steps[k].record->path.poses[s.poses[i]]);
+      }
+  }
+
+  // The question's goal for the planner teacher (master, PACMAN), built on
+  // first use.
+  const task::QuestionGoal& GoalOf(const eqa::QuestionRecord* r) {
+    auto& g = goals_[r];
+    if (!g)
+      g = std::make_unique<task::QuestionGoal>(worlds_.Of(r->question.house).nav(), *r,
+                                               model_ == BcModel::kPacman);  // see QuestionGoal
+    return *g;
+  }
+
+  agent::LoadedAgent Loaded() const {
+    agent::LoadedAgent a;
+    a.name = model_ == BcModel::kPacman ? "pacman" : "nmc";
+    a.policies = bundle_;
+    if (model_ == BcModel::kMaster) a.policies.subpolicies = under_.subpolicies;
+    return a;
+  }
+
+  // The features of paths_[begin, end) poses, as the aggregate keeps them.
+  torch::Tensor FeaturesOf(size_t begin, size_t end) {
+    std::vector<agent::PoseQuery> q;
+    for (size_t i = begin; i < end; ++i) {
+      const env::HouseWorld* w = &worlds_.Of(data_.questions[paths_[i].question].question.house);
+      for (const sim::Pose& p : FeaturePoses(model_, data_, paths_[i], max_repeats_)) q.push_back({w, p});
+    }
+    fx_.ClearCache();  // the same features on a resume (batches of their own)
+    torch::NoGradGuard no_grad;
+    return fx_.Features(q);
+  }
+
+  void Append(size_t begin, size_t end) {
+    std::vector<LabelledPath> chunk(paths_.begin() + begin, paths_.begin() + end);
+    AppendLabelledPaths(chunk, FeaturesOf(begin, end), data_, &agg_, &seqs_, model_, max_repeats_);
+  }
+
+  Json Validate(double* score) {
+    torch::NoGradGuard no_grad;
+    module_->eval();
+    fx_.ClearCache();
+    return sub_ ? ValidateSubpolicies(Loaded(), val_expert_, val_suitable_, data_, &fx_, val_ec_, score)
+                : ValidateEqa(Loaded(), val_eqa_, data_, &fx_, val_ec_, score);
+  }
+
+  void Save(const std::string& path) {
+    nn::Checkpoint c;
+    c.kind = kind_;
+    c.config = {{"policy", nn::PolicyConfigToJson(cfg_.bc.policy)}, {"vocab", data_.vocab.ToJson()}};
+    Json pj = Json::array();
+    for (const LabelledPath& p : paths_) pj.push_back(p.ToJson());
+    c.state = {{"dagger_iteration", iteration_}, {"epoch", epoch_}, {"best_val", best_},
+               {"kept", rep_.kept}, {"rounds", rounds_}, {"round_end", round_end_},
+               {"paths", pj}, {"train_config", same_}, {"inputs", inputs_}};
+    c.optimizer = nn::SerializeOptimizer(*opt_);
+    nn::SaveCheckpoint(path, *module_, c);
+  }
+
+  // A round's rollouts: sub-policies from every train sub-policy step (and
+  // suitable rooms), the others from every train question's T-k spawns;
+  // at most episodes_per_round of them, a seeded draw.
+  std::vector<agent::EpisodeSpec> RoundSpecs(int round) {
+    std::vector<agent::EpisodeSpec> specs;
+    if (sub_) {
+      specs = agent::SubgoalEpisodes(data_, eqa::Split::kTrain, worlds_, &targets_, task::SpawnMode::kExpert);
+      if (cfg_.suitable_room_spawns) {
+        const std::vector<agent::EpisodeSpec> more = agent::SubgoalEpisodes(
+            data_, eqa::Split::kTrain, worlds_, &targets_, task::SpawnMode::kSuitableRoom, expert::Task::kAnswer,
+            DeriveSeed(cfg_.bc.seed, 0xDA600u + static_cast<uint64_t>(round)));
+        specs.insert(specs.end(), more.begin(), more.end());
+      }
+    } else {
+      specs = agent::EqaEpisodes(data_, eqa::Split::kTrain, worlds_);
+    }
+    if (cfg_.episodes_per_round > 0 && static_cast<int>(specs.size()) > cfg_.episodes_per_round) {
+      Rng rng(DeriveSeed(cfg_.bc.seed, 0xDA620u + static_cast<uint64_t>(round)));
+      rng.Shuffle(&specs);
+      specs.resize(cfg_.episodes_per_round);
+    }
+    if (!sub_)
+      for (const agent::EpisodeSpec& sp : specs) GoalOf(sp.record);
+    return specs;
+  }
+
+  // The round's rollouts with the expert's choices mixed in (one teacher
+  // per episode, so the planner's follow their plans); `taken` gets the
+  // trained model's decisions per episode (master, PACMAN).
+  std::vector<task::Trace> Rollouts(const std::vector<agent::EpisodeSpec>& specs, const DaggerRound& r,
+                                    std::vector<std::vector<TakenDecision>>* taken) {
+    std::map<int, SubgoalTeacher> sub_teachers;
+    std::map<int, task::PlanFollower> followers;
+    agent::ExecutorConfig ec;
+    ec.sample = cfg_.sample;
+    ec.expert_mix = r.beta;
+    ec.seed = DeriveSeed(cfg_.bc.seed, 0xDA610u + static_cast<uint64_t>(r.iteration));
+    ec.expert = [&](const agent::ExpertQuery& q) -> int {
+      if (q.model == M::kSubPolicy) {
+        if (!q.spec->target) return -1;
+        auto it = sub_teachers.find(q.episode);
+        if (it == sub_teachers.end())
+          it = sub_teachers.emplace(q.episode, SubgoalTeacher(cfg_, *q.spec->target, planner_)).first;
+        return it->second.Action(q.pose);
+      }
+      const task::QuestionGoal& g = GoalOf(q.spec->record);
+      if (q.model == M::kMaster) return task::MasterExpertSubgoal(g, planner_, q.pose);
+      auto it = followers.find(q.episode);
+      if (it == followers.end()) it = followers.emplace(q.episode, QuestionFollower(g, planner_)).first;
+      const int a = it->second.Action(q.pose);
+      if (q.model == M::kPlanner || a < 0) return a;
+      return a == q.repeated ? nn::kControllerContinue : nn::kControllerStop;
+    };
+    agent::DecisionHook hook = nullptr;
+    if (!sub_)
+      hook = [&](const agent::DecisionBatch& b) {
+        const bool ours = model_ == BcModel::kMaster ? b.model == M::kMaster
+                                                     : b.model == M::kPlanner || b.model == M::kController;
+        if (!ours) return;
+        const torch::Tensor prev = b.prev.contiguous();
+        const int64_t* pv = prev.data_ptr<int64_t>();
+        for (size_t k = 0; k < b.episodes.size(); ++k)
+          if (b.choices[k] >= 0)
+            (*taken)[b.episodes[k]].push_back({b.model, b.action_index[k], static_cast<int>(pv[k]), b.choices[k]});
+      };
+    torch::NoGradGuard no_grad;
+    module_->eval();
+    fx_.ClearCache();
+    return agent::RunEpisodes(Loaded(), specs, nullptr, &fx_, ec, progress_, hook);
+  }
+
+  // Every episode relabelled (a planner search per state off the current
+  // plan: spread over the threads; each episode has its own teacher).
+  // Returns which episodes could be.
+  std::vector<char> Relabel(const std::vector<agent::EpisodeSpec>& specs, const std::vector<task::Trace>& traces,
+                            const std::vector<std::vector<TakenDecision>>& taken,
+                            std::vector<LabelledPath>* labelled) {
+    std::vector<char> ok(specs.size(), 0);
+    ThreadPool pool(cfg_.bc.threads);
+    pool.ParallelFor(static_cast<int>(specs.size()), [&](int i, int) {
+      const int q = static_cast<int>(specs[i].record - data_.questions.data());
+      if (sub_) {
+        (*labelled)[i] = LabelSubgoalTrace(cfg_, *specs[i].target, traces[i], q, planner_);
+        ok[i] = 1;
+      } else {
+        ok[i] = LabelEqaEpisode(model_, *goals_.at(specs[i].record), traces[i], taken[i], q,
+                                specs[i].spawn_index, max_repeats_, planner_, &(*labelled)[i],
+                                cfg_.answer_after_find_object);
+      }
+    });
+    return ok;
+  }
+
+  // How many of an episode's choices the expert's labels agree with.
+  void CountAgreement(const task::Trace& t, const std::vector<TakenDecision>& taken, const LabelledPath& p,
+                      int64_t* agree, int64_t* choices) const {
+    if (sub_) {
+      for (size_t k = 0; k < t.actions.size(); ++k) *agree += t.actions[k] == p.labels[k];
+      *choices += static_cast<int64_t>(t.actions.size());
+      if (t.stopped) {  // the stop was an action too
+        *agree += p.labels.back() == sim::kStop;
+        ++*choices;
+      }
+      return;
+    }
+    size_t pl = 0, ct = 0;
+    for (const TakenDecision& d : taken) {
+      const bool ctrl = d.model == M::kController;
+      *agree += d.choice == (ctrl ? p.ctrl_labels[ct++] : p.labels[pl++]);
+      ++*choices;
+    }
+  }
+
+  const eqa::Dataset& data_;
+  const BcModel model_;
+  const bool sub_;
+  DaggerConfig cfg_;
+  const bool progress_;
+  const std::string out_, last_, kind_;
+  const env::Worlds worlds_;
+  const expert::PlannerConfig& planner_;
+  agent::FeatureExtractor fx_;
+  agent::PolicyBundle bundle_, under_;  // under_: the master's sub-policies
+  torch::nn::Module* module_ = nullptr;
+  std::unique_ptr<torch::optim::Optimizer> opt_;
+  int max_repeats_ = 0;
+  PathFeatures agg_;
+  std::vector<agent::DecisionSequence> seqs_;
+  task::TargetCache targets_;
+  std::vector<std::vector<int64_t>> confusion_;
+  double ideal_agreement_ = 0;
+  std::vector<agent::EpisodeSpec> val_expert_, val_suitable_, val_eqa_;
+  std::map<const eqa::QuestionRecord*, std::unique_ptr<task::QuestionGoal>> goals_;
+  Json inputs_, same_;
+  DaggerReport rep_;
+  std::vector<LabelledPath> paths_;  // every round's, in order
+  std::vector<int64_t> round_end_;   // paths_.size() after each round
+  Json rounds_ = Json::array();
+  double best_ = -1;
+  int iteration_ = 0, epoch_ = 0;
+  agent::ExecutorConfig val_ec_;
+};
+
+}  // namespace
+
+DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const DaggerConfig& cfg_in,
+                         const std::string& init, const std::string& out, bool resume,
+                         bool progress, const std::string& cnn_path, BcModel model,
+                         const std::string& subpolicies) {
+  const auto t_start = Clock::now();
+  DaggerRun run(data, cnn, cfg_in, init, out, progress, cnn_path, model, subpolicies);
+  if (resume && std::filesystem::exists(run.last())) run.Resume();
+  if (!run.started()) run.RoundZero();
+  const bool trained = !run.done();
+  while (!run.done()) run.Round();
+  return run.Report(trained, Since(t_start));
 }
 
 }  // namespace nmc::train
