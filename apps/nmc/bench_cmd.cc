@@ -11,6 +11,7 @@
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "nmc/core/rng.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/core/resources.h"
 #include "nmc/env/env.h"
@@ -23,7 +24,6 @@ namespace nmc::app {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // Random free poses spread over the house, fixed by the seed.
 std::vector<sim::Pose> BenchPoses(const sim::NavMap& nav, int n, uint64_t seed) {
@@ -47,7 +47,7 @@ double Rate(double seconds, Fn fn) {
   double elapsed = 0;
   while (elapsed < seconds) {
     for (int k = 0; k < 50; ++k) fn(static_cast<int>(calls++));
-    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    elapsed = SecondsSince(t0);
   }
   return calls / elapsed;
 }

@@ -6,6 +6,7 @@
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "nmc/core/file_io.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/image.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
@@ -66,7 +67,7 @@ void RegisterDataCommands(CLI::App* app) {
       const auto t0 = std::chrono::steady_clock::now();
       const eqa::Dataset d = eqa::BuildDataset(cfg, true);
       eqa::SaveDataset(*out, d);
-      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double s = SecondsSince(t0);
       std::printf("built %s: %zu houses, %zu questions, %d question tokens, %d answers in %.1f s\n",
                   out->c_str(), d.houses.size(), d.questions.size(), d.vocab.size(),
                   d.answers.size(), s);

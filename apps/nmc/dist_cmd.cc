@@ -19,6 +19,7 @@
 #include "apps/nmc/common.h"
 #include "apps/nmc/dist_flags.h"
 #include "nmc/core/binary_io.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/nn/policy.h"
@@ -301,7 +302,7 @@ void RegisterDistCommands(CLI::App* app) {
         g->Barrier();
         const auto t0 = std::chrono::steady_clock::now();
         for (int i = 0; i < *reps; ++i) g->AllReduceGradients(ps);
-        const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / *reps;
+        const double s = SecondsSince(t0) / *reps;
         return Json{{"parameters", n}, {"megabytes", 4e-6 * n}, {"seconds_per_allreduce", s}};
       };
       nn::SubPolicies sub(pc);

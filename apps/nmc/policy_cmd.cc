@@ -13,6 +13,7 @@
 #include "apps/nmc/dist_flags.h"
 #include "nmc/dist/episodes.h"
 #include "nmc/core/binary_io.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/file_io.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eval/demo.h"
@@ -34,10 +35,6 @@ namespace nmc::app {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Options shared by the evaluation commands.
 struct EvalFlags {
@@ -198,7 +195,7 @@ void RegisterTrainRl(CLI::App* trn) {
   auto df = std::make_shared<DistFlags>();
   AddDistFlags(cmd, df.get());
   cmd->callback([=] {
-    const train::RlModel m = train::RlModelNames().Parse(*model, "--model", "model");
+    const train::RlModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
     Json cj = train::RlConfigToJson(train::RlConfig());
     ApplySetOverrides(&cj, *sets);
     train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
@@ -369,7 +366,7 @@ void RegisterEvalSubpolicies(CLI::App* evl) {
         PrintTasks(label.c_str(), s);
         Json& slot = expert ? report[label] : report[mode][label];
         slot = TasksJson(s);
-        slot["seconds"] = Since(t0);
+        slot["seconds"] = SecondsSince(t0);
         if (!traces_dir->empty()) {
           MakeDirs(*traces_dir);
           task::SaveTraces(*traces_dir + "/traces_" + mode + "_" + label + ".json", traces,
@@ -497,7 +494,7 @@ void RegisterEvalEqa(CLI::App* evl) {
       if (group && !group->main()) continue;  // rank 0 answers, scores and writes
       if (group) agent::AnswerEpisodes(specs, vqa, &fx, ec.top_answers, &traces);
       const std::string name = label->empty() ? a.name : *label;
-      const eval::Table1RowSource source{f->data, *split, f->cnn, f->vqa, CheckpointsFromFlags(*f), Since(t0)};
+      const eval::Table1RowSource source{f->data, *split, f->cnn, f->vqa, CheckpointsFromFlags(*f), SecondsSince(t0)};
       table["rows"][name] = eval::MakeTable1Row(d, specs, traces, a.name, ec, source, &rows[name]);
       task::SaveTraces(*out + "/traces_" + eval::RowSlug(name) + ".json", traces, d.checksum);
       std::fprintf(stderr, "%s: %zu episodes in %.1f s\n", name.c_str(), specs.size(), source.seconds);

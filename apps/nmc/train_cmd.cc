@@ -13,6 +13,7 @@
 #include "nmc/agent/features.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/file_io.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/rng.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/stats.h"
@@ -26,7 +27,6 @@ namespace nmc::app {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // The defaults of a training config with --set overrides applied.
 Json ApplySets(Json j, const std::vector<std::string>& sets) {
@@ -69,7 +69,7 @@ double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuer
     for (int i = 0; i < batch; ++i) q.push_back(pool[next++ % pool.size()]);
     fx->Features(q);
     frames += batch;
-    el = std::chrono::duration<double>(Clock::now() - t0).count();
+    el = SecondsSince(t0);
   }
   return frames / el;
 }
@@ -104,7 +104,7 @@ void RegisterTrainCnn(CLI::App* trn) {
     const auto t0 = Clock::now();
     const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
     if (dc.rank != 0) return;
-    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double secs = SecondsSince(t0);
     ThreadPool pool(cfg.threads);
     const train::FrameSampler val(d, eqa::Split::kVal, d.config.agent.image_size, cfg.path_share,
                                   cfg.max_depth_m, &pool);
@@ -189,7 +189,7 @@ void RegisterTrainVqa(CLI::App* trn) {
         train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces,
                         *ratio);
     if (dc.rank != 0) return;
-    const double secs = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double secs = SecondsSince(t0);
     PrintReport("val", r);
     Json rep = {{"validation", r.ToJson()}, {"seconds", secs}, {"config", cj}};
     if (!traces->empty()) {
@@ -343,7 +343,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     for (int epoch = 0; epoch < 2; ++epoch)
       for (size_t s = 0; s < all.size(); s += 64)
         fx.Features(std::vector<agent::PoseQuery>(all.begin() + s, all.begin() + std::min(all.size(), s + 64)));
-    const double el = std::chrono::duration<double>(Clock::now() - t0).count();
+    const double el = SecondsSince(t0);
     out["expert_paths"] = {{"queries", fx.stats().queries}, {"hit_rate", fx.stats().HitRate()},
                            {"queries_per_s", fx.stats().queries / el}};
     std::printf("%s\n", out.dump(2).c_str());

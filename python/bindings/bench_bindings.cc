@@ -5,6 +5,7 @@
 #include <memory>
 
 #include "nmc/core/rng.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/thread_pool.h"
 #include "nmc/env/env.h"
 #include "nmc/task/task_env.h"
@@ -14,7 +15,6 @@ namespace nmc::python {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // Calls step() until `seconds` have passed (after `warmup` calls); returns
 // calls per second.
@@ -27,7 +27,7 @@ double CallsPerSecond(double seconds, int warmup, Fn step) {
   while (elapsed < seconds) {
     step();
     ++calls;
-    elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+    elapsed = SecondsSince(t0);
   }
   return calls / elapsed;
 }

@@ -5,14 +5,11 @@
 #include <cstring>
 
 #include "nmc/core/check.h"
+#include "nmc/core/stopwatch.h"
 
 namespace nmc::agent {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 uint64_t Bits(double v) {
   uint64_t b;
   std::memcpy(&b, &v, sizeof b);
@@ -95,7 +92,7 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
     const std::vector<PoseQuery> chunk(misses.begin() + c0, misses.begin() + c1);
     auto t0 = Clock::now();
     const torch::Tensor frames = RenderBatch(chunk, size, &pool_);
-    stats_.render_s += Since(t0);
+    stats_.render_s += SecondsSince(t0);
     t0 = Clock::now();
     {
       // No autograd at all (cheaper dispatch than NoGradGuard); the CNN
@@ -109,7 +106,7 @@ torch::Tensor FeatureExtractor::Features(const std::vector<PoseQuery>& queries) 
       const bool first = warmed_sizes_.insert(b).second;
       feats.slice(0, c0, c1).copy_(cnn_->Encode(first ? frames.contiguous() : frames));
     }
-    stats_.cnn_s += Since(t0);
+    stats_.cnn_s += SecondsSince(t0);
   }
   const float* fp = feats.data_ptr<float>();
   for (size_t k = 0; k < misses.size(); ++k) {

@@ -133,8 +133,23 @@ Rgb Tint(Rgb c, float alpha) {
 
 Rgb SeriesColor(int index) { return kSeries[((index % 6) + 6) % 6]; }
 
-Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
-                const LineChartOptions& options) {
+namespace {
+
+// A line chart's data ranges, tick steps and plot area, and the mapping of
+// data to pixels.
+struct LineFrame {
+  double x_lo, x_hi, y_lo, y_hi, x_step, y_step;
+  int x0, x1, y0, y1;  // plot area in pixels
+  double Px(double x) const { return x0 + (x - x_lo) / (x_hi - x_lo) * (x1 - x0); }
+  double Py(double y) const {
+    const double v = y1 - (y - y_lo) / (y_hi - y_lo) * (y1 - y0);
+    return std::clamp(v, static_cast<double>(y0), static_cast<double>(y1));
+  }
+};
+
+// The ranges over every finite point and band edge (y forced by options),
+// rounded out to whole tick steps.
+void DataRanges(const std::vector<LineSeries>& series, const LineChartOptions& options, LineFrame* f) {
   const double inf = std::numeric_limits<double>::infinity();
   double x_lo = inf, x_hi = -inf, y_lo = inf, y_hi = -inf;
   for (const LineSeries& s : series) {
@@ -172,147 +187,153 @@ Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
   }
   double x_step = NiceStep(x_hi - x_lo, kTargetTicks);
   if (options.x_integer) x_step = std::max(1.0, x_step);
+  f->x_lo = x_lo, f->x_hi = x_hi, f->y_lo = y_lo, f->y_hi = y_hi;
+  f->x_step = x_step, f->y_step = y_step;
+}
 
-  // The legend's rows decide how much room the plot leaves at the bottom.
-  struct Entry {
-    int series, x, row;
-  };
-  std::vector<Entry> legend;
-  {
-    int x = kLineLeft, row = 0;
-    for (size_t i = 0; i < series.size(); ++i) {
-      if (series[i].name.empty()) continue;
-      int w, h;
-      TextSize(series[i].name, 1, &w, &h);
-      const int item = kLegendSwatch + 4 + w + kLegendGap;
-      if (x > kLineLeft && x + item > kW - kLineRight) x = kLineLeft, ++row;
-      legend.push_back({static_cast<int>(i), x, row});
-      x += item;
-    }
+struct LegendEntry {
+  int series, x, row;
+};
+
+// The named series' legend entries, wrapped into rows below the plot.
+std::vector<LegendEntry> LayoutLegend(const std::vector<LineSeries>& series) {
+  std::vector<LegendEntry> legend;
+  int x = kLineLeft, row = 0;
+  for (size_t i = 0; i < series.size(); ++i) {
+    if (series[i].name.empty()) continue;
+    int w, h;
+    TextSize(series[i].name, 1, &w, &h);
+    const int item = kLegendSwatch + 4 + w + kLegendGap;
+    if (x > kLineLeft && x + item > kW - kLineRight) x = kLineLeft, ++row;
+    legend.push_back({static_cast<int>(i), x, row});
+    x += item;
   }
-  const int legend_rows = legend.empty() ? 0 : legend.back().row + 1;
-  const int bottom = kLineAxisBelow + legend_rows * kLegendRow + 6;
-  const int plot_x0 = kLineLeft, plot_x1 = kW - kLineRight;
-  const int plot_y0 = kLineTop, plot_y1 = kH - bottom;
-  auto px = [&](double x) {
-    return plot_x0 + (x - x_lo) / (x_hi - x_lo) * (plot_x1 - plot_x0);
-  };
-  auto py = [&](double y) {
-    const double v = plot_y1 - (y - y_lo) / (y_hi - y_lo) * (plot_y1 - plot_y0);
-    return std::clamp(v, static_cast<double>(plot_y0),
-                      static_cast<double>(plot_y1));
-  };
-  auto color = [&](size_t i) {
-    return series[i].color ? *series[i].color
-                           : SeriesColor(static_cast<int>(i));
-  };
+  return legend;
+}
 
-  Image img(kW, kH, {255, 255, 255});
-  DrawText(&img, kLineLeft, 12, title, kInk, 2);
+// Title, axis labels, grid and tick labels.
+void DrawLineAxes(Image* img, const std::string& title, const LineChartOptions& options, const LineFrame& f) {
+  DrawText(img, kLineLeft, 12, title, kInk, 2);
   if (!options.y_label.empty())
-    DrawText(&img, 4, kLineTop - 14, options.y_label, kInk);
-  for (double t : Ticks(y_lo, y_hi, y_step)) {
-    const int y = static_cast<int>(std::lround(py(t)));
-    DrawLine(&img, plot_x0, y, plot_x1, y, kGrid);
-    DrawLine(&img, plot_x0 - kTickLen, y, plot_x0, y, kInk);
+    DrawText(img, 4, kLineTop - 14, options.y_label, kInk);
+  for (double t : Ticks(f.y_lo, f.y_hi, f.y_step)) {
+    const int y = static_cast<int>(std::lround(f.Py(t)));
+    DrawLine(img, f.x0, y, f.x1, y, kGrid);
+    DrawLine(img, f.x0 - kTickLen, y, f.x0, y, kInk);
     const std::string label =
-        FmtTick(t, y_step, std::max(std::abs(y_lo), std::abs(y_hi)));
+        FmtTick(t, f.y_step, std::max(std::abs(f.y_lo), std::abs(f.y_hi)));
     int w, h;
     TextSize(label, 1, &w, &h);
-    DrawText(&img, plot_x0 - kTickLen - 3 - w, y - 4, label, kInk);
+    DrawText(img, f.x0 - kTickLen - 3 - w, y - 4, label, kInk);
   }
-  for (double t : Ticks(x_lo, x_hi, x_step)) {
-    const int x = static_cast<int>(std::lround(px(t)));
-    DrawLine(&img, x, plot_y0, x, plot_y1, kGrid);
-    DrawLine(&img, x, plot_y1, x, plot_y1 + kTickLen, kInk);
+  for (double t : Ticks(f.x_lo, f.x_hi, f.x_step)) {
+    const int x = static_cast<int>(std::lround(f.Px(t)));
+    DrawLine(img, x, f.y0, x, f.y1, kGrid);
+    DrawLine(img, x, f.y1, x, f.y1 + kTickLen, kInk);
     const std::string label =
-        FmtTick(t, x_step, std::max(std::abs(x_lo), std::abs(x_hi)));
+        FmtTick(t, f.x_step, std::max(std::abs(f.x_lo), std::abs(f.x_hi)));
     int w, h;
     TextSize(label, 1, &w, &h);
-    DrawText(&img, x - w / 2, plot_y1 + kTickLen + 3, label, kInk);
+    DrawText(img, x - w / 2, f.y1 + kTickLen + 3, label, kInk);
   }
   if (!options.x_label.empty()) {
     int w, h;
     TextSize(options.x_label, 1, &w, &h);
-    DrawText(&img, (plot_x0 + plot_x1) / 2 - w / 2, plot_y1 + 22,
-             options.x_label, kInk);
+    DrawText(img, (f.x0 + f.x1) / 2 - w / 2, f.y1 + 22, options.x_label, kInk);
   }
+}
 
-  // Bands first, blended over the grid, so that every line stays on top.
-  for (size_t i = 0; i < series.size(); ++i) {
-    const LineSeries& s = series[i];
-    if (s.lower.empty()) continue;
-    const Rgb c = color(i);
-    auto fill_column = [&](int col, double lo, double hi) {
-      if (!std::isfinite(lo) || !std::isfinite(hi)) return;
-      const int ya = static_cast<int>(std::lround(py(std::max(lo, hi))));
-      const int yb = static_cast<int>(std::lround(py(std::min(lo, hi))));
-      for (int y = ya; y <= yb; ++y) img.Blend(col, y, c, kBandAlpha);
-    };
-    if (s.x.size() == 1) {
-      const int col = static_cast<int>(std::lround(px(s.x[0])));
-      for (int d = -2; d <= 2; ++d)
-        fill_column(col + d, s.lower[0], s.upper[0]);
+// A series' band between its lower and upper edges, blended over the grid.
+void DrawBand(Image* img, const LineSeries& s, Rgb c, const LineFrame& f) {
+  auto fill_column = [&](int col, double lo, double hi) {
+    if (!std::isfinite(lo) || !std::isfinite(hi)) return;
+    const int ya = static_cast<int>(std::lround(f.Py(std::max(lo, hi))));
+    const int yb = static_cast<int>(std::lround(f.Py(std::min(lo, hi))));
+    for (int y = ya; y <= yb; ++y) img->Blend(col, y, c, kBandAlpha);
+  };
+  if (s.x.size() == 1) {
+    const int col = static_cast<int>(std::lround(f.Px(s.x[0])));
+    for (int d = -2; d <= 2; ++d)
+      fill_column(col + d, s.lower[0], s.upper[0]);
+    return;
+  }
+  for (size_t k = 0; k + 1 < s.x.size(); ++k) {
+    const double xa = s.x[k], xb = s.x[k + 1];
+    if (!std::isfinite(xa) || !std::isfinite(xb) || xb <= xa) continue;
+    // Columns [ceil(px(xa)), ceil(px(xb))) so that shared ends fill once.
+    const int c0 = static_cast<int>(std::ceil(f.Px(xa)));
+    const int c1 = k + 2 == s.x.size()
+                       ? static_cast<int>(std::floor(f.Px(xb))) + 1
+                       : static_cast<int>(std::ceil(f.Px(xb)));
+    for (int col = c0; col < c1; ++col) {
+      const double t = std::clamp(
+          (f.x_lo + (col - f.x0) * (f.x_hi - f.x_lo) / (f.x1 - f.x0) -
+           xa) /
+              (xb - xa),
+          0.0, 1.0);
+      fill_column(col, s.lower[k] + (s.lower[k + 1] - s.lower[k]) * t,
+                  s.upper[k] + (s.upper[k + 1] - s.upper[k]) * t);
+    }
+  }
+}
+
+// A series' line (solid or dashed) and its markers.
+void DrawSeriesLine(Image* img, const LineSeries& s, Rgb c, const LineFrame& f) {
+  double phase = 0;
+  for (size_t k = 0; k + 1 < s.x.size(); ++k) {
+    if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k]) ||
+        !std::isfinite(s.x[k + 1]) || !std::isfinite(s.y[k + 1]))
       continue;
-    }
-    for (size_t k = 0; k + 1 < s.x.size(); ++k) {
-      const double xa = s.x[k], xb = s.x[k + 1];
-      if (!std::isfinite(xa) || !std::isfinite(xb) || xb <= xa) continue;
-      // Columns [ceil(px(xa)), ceil(px(xb))) so that shared ends fill once.
-      const int c0 = static_cast<int>(std::ceil(px(xa)));
-      const int c1 = k + 2 == s.x.size()
-                         ? static_cast<int>(std::floor(px(xb))) + 1
-                         : static_cast<int>(std::ceil(px(xb)));
-      for (int col = c0; col < c1; ++col) {
-        const double t = std::clamp(
-            (x_lo + (col - plot_x0) * (x_hi - x_lo) / (plot_x1 - plot_x0) -
-             xa) /
-                (xb - xa),
-            0.0, 1.0);
-        fill_column(col, s.lower[k] + (s.lower[k + 1] - s.lower[k]) * t,
-                    s.upper[k] + (s.upper[k + 1] - s.upper[k]) * t);
-      }
-    }
-  }
-  DrawLine(&img, plot_x0, plot_y0, plot_x0, plot_y1, kInk);
-  DrawLine(&img, plot_x0, plot_y1, plot_x1, plot_y1, kInk);
-
-  for (size_t i = 0; i < series.size(); ++i) {
-    const LineSeries& s = series[i];
-    const Rgb c = color(i);
-    double phase = 0;
-    for (size_t k = 0; k + 1 < s.x.size(); ++k) {
-      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k]) ||
-          !std::isfinite(s.x[k + 1]) || !std::isfinite(s.y[k + 1]))
-        continue;
-      if (s.dashed)
-        DrawDashed(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]),
-                   c, kLineThickness, &phase);
-      else
-        DrawLine(&img, px(s.x[k]), py(s.y[k]), px(s.x[k + 1]), py(s.y[k + 1]),
-                 c, kLineThickness);
-    }
-    if (s.markers || s.x.size() == 1)
-      for (size_t k = 0; k < s.x.size(); ++k)
-        if (std::isfinite(s.x[k]) && std::isfinite(s.y[k]))
-          FillCircle(&img, px(s.x[k]), py(s.y[k]), 3, c);
-  }
-
-  for (const Entry& e : legend) {
-    const LineSeries& s = series[e.series];
-    const Rgb c = color(e.series);
-    const int y = plot_y1 + kLineAxisBelow + e.row * kLegendRow;
-    if (!s.lower.empty())
-      FillRect(&img, e.x, y - 1, e.x + kLegendSwatch, y + 9,
-               Tint(c, kBandAlpha));
-    double phase = 0;
     if (s.dashed)
-      DrawDashed(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c,
-                 kLineThickness, &phase);
+      DrawDashed(img, f.Px(s.x[k]), f.Py(s.y[k]), f.Px(s.x[k + 1]), f.Py(s.y[k + 1]),
+                 c, kLineThickness, &phase);
     else
-      DrawLine(&img, e.x, y + 4, e.x + kLegendSwatch, y + 4, c, kLineThickness);
-    DrawText(&img, e.x + kLegendSwatch + 4, y, s.name, kInk);
+      DrawLine(img, f.Px(s.x[k]), f.Py(s.y[k]), f.Px(s.x[k + 1]), f.Py(s.y[k + 1]),
+               c, kLineThickness);
   }
+  if (s.markers || s.x.size() == 1)
+    for (size_t k = 0; k < s.x.size(); ++k)
+      if (std::isfinite(s.x[k]) && std::isfinite(s.y[k]))
+        FillCircle(img, f.Px(s.x[k]), f.Py(s.y[k]), 3, c);
+}
+
+// One legend entry: the swatch (with the band's tint) and the name.
+void DrawLegendEntry(Image* img, const LineSeries& s, Rgb c, int x, int y) {
+  if (!s.lower.empty())
+    FillRect(img, x, y - 1, x + kLegendSwatch, y + 9, Tint(c, kBandAlpha));
+  double phase = 0;
+  if (s.dashed)
+    DrawDashed(img, x, y + 4, x + kLegendSwatch, y + 4, c, kLineThickness, &phase);
+  else
+    DrawLine(img, x, y + 4, x + kLegendSwatch, y + 4, c, kLineThickness);
+  DrawText(img, x + kLegendSwatch + 4, y, s.name, kInk);
+}
+
+}  // namespace
+
+Image LineChart(const std::string& title, const std::vector<LineSeries>& series,
+                const LineChartOptions& options) {
+  LineFrame f;
+  DataRanges(series, options, &f);
+  // The legend's rows decide how much room the plot leaves at the bottom.
+  const std::vector<LegendEntry> legend = LayoutLegend(series);
+  const int legend_rows = legend.empty() ? 0 : legend.back().row + 1;
+  const int bottom = kLineAxisBelow + legend_rows * kLegendRow + 6;
+  f.x0 = kLineLeft, f.x1 = kW - kLineRight;
+  f.y0 = kLineTop, f.y1 = kH - bottom;
+  auto color = [&](size_t i) {
+    return series[i].color ? *series[i].color : SeriesColor(static_cast<int>(i));
+  };
+  Image img(kW, kH, {255, 255, 255});
+  DrawLineAxes(&img, title, options, f);
+  // Bands first, blended over the grid, so that every line stays on top.
+  for (size_t i = 0; i < series.size(); ++i)
+    if (!series[i].lower.empty()) DrawBand(&img, series[i], color(i), f);
+  DrawLine(&img, f.x0, f.y0, f.x0, f.y1, kInk);
+  DrawLine(&img, f.x0, f.y1, f.x1, f.y1, kInk);
+  for (size_t i = 0; i < series.size(); ++i) DrawSeriesLine(&img, series[i], color(i), f);
+  for (const LegendEntry& e : legend)
+    DrawLegendEntry(&img, series[e.series], color(e.series), e.x, f.y1 + kLineAxisBelow + e.row * kLegendRow);
   return img;
 }
 

@@ -7,6 +7,7 @@
 #include <set>
 
 #include "nmc/core/binary_io.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/image.h"
@@ -260,7 +261,7 @@ std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<
                                            : columns.begin()->second.metrics);
     Progress(config, a.label + ": " + std::to_string(run->specs.size()) + " episode(s) run");
   }
-  run->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  run->seconds = SecondsSince(t0);
   return run;
 }
 

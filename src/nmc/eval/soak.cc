@@ -5,6 +5,7 @@
 
 #include "nmc/agent/models.h"
 #include "nmc/core/check.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/rng.h"
 #include "nmc/env/env.h"
@@ -17,7 +18,6 @@ namespace nmc::eval {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 
 // Runs fn(i) for i < count, reading resources after the warm-up and at the end.
 template <typename Fn>
@@ -32,7 +32,7 @@ SoakPhase Phase(const std::string& name, int count, double warmup_share, Fn fn) 
     if (i + 1 == warm) p.after_warmup = CurrentResources();
   }
   p.at_end = CurrentResources();
-  p.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  p.seconds = SecondsSince(t0);
   return p;
 }
 

@@ -1,5 +1,7 @@
 #include "nmc/train/bc.h"
 
+#include "nmc/train/steps.h"
+
 #include "nmc/dist/config.h"
 #include "nmc/dist/episodes.h"
 #include "nmc/train/run_record.h"
@@ -10,6 +12,7 @@
 #include <map>
 
 #include "nmc/core/check.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
 #include "nmc/nn/adamax.h"
@@ -20,7 +23,6 @@ namespace nmc::train {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr int64_t kIgnore = -100;  // cross-entropy target of padding
 
 }  // namespace
@@ -375,9 +377,7 @@ BcScores BcEpoch(BcModel model, torch::nn::Module& module, torch::optim::Optimiz
     const double total = group ? group->Sum(static_cast<double>(l.decisions)) : l.decisions;
     if (total == 0) continue;
     if (l.decisions > 0) (l.loss / total).backward();
-    if (group) group->AllReduceGradients(module.parameters());
-    if (cfg.grad_clip > 0) torch::nn::utils::clip_grad_norm_(module.parameters(), cfg.grad_clip);
-    opt->step();
+    GradientStep(*opt, module.parameters(), cfg.grad_clip, group);
     Accumulate(l, &tr);
     if (updates) ++*updates;
   }
@@ -406,7 +406,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   const PathFeatures train = ComputePathFeatures(data, eqa::Split::kTrain, &fx, worlds, group);
   const PathFeatures val = ComputePathFeatures(data, eqa::Split::kVal, &fx, worlds, group);
   fx.ClearCache();
-  const double feature_seconds = std::chrono::duration<double>(Clock::now() - tf).count();
+  const double feature_seconds = SecondsSince(tf);
   const std::vector<agent::DecisionSequence> train_seqs =
       BcSequences(model, train, cfg.policy, cfg.master_mid_step_points, cfg.seed,
                   cfg.master_mid_step_branch);
@@ -450,6 +450,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     c.optimizer = nn::SerializeOptimizer(*opt);
     nn::SaveCheckpoint(path, *module, c);
   };
+  const EpochCheckpoints checkpoints(ckpt, cfg.checkpoint_every, cfg.epochs, group, save);
 
   BcReport rep;
   int64_t decisions = 0, updates = 0;
@@ -468,17 +469,14 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
     rep.train = tr;
     // Without validation sequences the last epoch is kept.
     const double score = val_seqs.empty() ? -epoch : v.val.loss;
-    if (score < best_loss) {
-      best_loss = score;
-      save(ckpt);
-    }
-    if (epoch % cfg.checkpoint_every == 0 || epoch == cfg.epochs) save(last);
+    const bool improved = score < best_loss;
+    if (improved) best_loss = score;
+    checkpoints.EndEpoch(epoch, improved);
     bar.Add();
   }
   bar.Finish();
-  if (main && !std::filesystem::exists(ckpt)) save(ckpt);
-  if (group) group->Barrier();  // the kept checkpoint is on disk for every rank
-  rep.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  checkpoints.Finish();
+  rep.seconds = SecondsSince(t0);
   rep.decisions_per_s = rep.seconds > 0 ? decisions / rep.seconds : 0;
   // Report the kept (best) epoch on val.
   agent::PolicyBundle best;

@@ -2,6 +2,7 @@
 
 #include "nmc/dist/config.h"
 #include "nmc/train/run_record.h"
+#include "nmc/train/steps.h"
 
 #include <filesystem>
 
@@ -161,10 +162,9 @@ CnnMetrics TrainCnn(const eqa::Dataset& data, const CnnTrainConfig& cfg_in,
       // The batch mean: each rank's mean weighted by its share.
       loss = loss * (static_cast<double>(b1 - b0) / cfg.batch);
       loss.backward();
-      group->AllReduceGradients(cnn->parameters());
       loss_v = group->Sum(loss.item<double>());
     }
-    opt.step();
+    GradientStep(opt, cnn->parameters(), 0, group);
     if (group) group->AverageBuffers(*cnn);  // BatchNorm's running statistics: the ranks' mean
     running = step == 0 ? loss_v : 0.98 * running + 0.02 * loss_v;
     ++step;

@@ -7,6 +7,7 @@
 #include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/check.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/progress.h"
 #include "nmc/core/rng.h"
 #include "nmc/core/thread_pool.h"
@@ -18,8 +19,6 @@
 namespace nmc::train {
 
 namespace {
-using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 }  // namespace
 
 const FieldTable<DaggerConfig>& DaggerConfigFields() {
@@ -536,7 +535,7 @@ class DaggerRun {
     r0.aggregate = TrainedDecisions(seqs_);
     r0.agreement = ideal_agreement_;
     if (sub_) r0.val["teacher_vs_planner"] = confusion_;  // [planner's action][teacher's]
-    r0.seconds = Since(t0);
+    r0.seconds = SecondsSince(t0);
     rounds_.push_back(r0.ToJson());
     Save(out_);
     Save(last_);
@@ -577,7 +576,7 @@ class DaggerRun {
       r.train = BcEpoch(model_, *module_, opt_.get(), agg_, seqs_, cfg_.bc, 0x10000 + epoch_++);
     double score = 0;
     r.val = Validate(&score);
-    r.seconds = Since(t0);
+    r.seconds = SecondsSince(t0);
     rounds_.push_back(r.ToJson());
     iteration_ = r.iteration;
     if (score >= best_) {  // ties: the later round, trained on more
@@ -869,7 +868,7 @@ DaggerReport TrainDagger(const eqa::Dataset& data, nn::MultitaskCnn cnn, const D
   if (!run.started()) run.RoundZero();
   const bool trained = !run.done();
   while (!run.done()) run.Round();
-  return run.Report(trained, Since(t_start));
+  return run.Report(trained, SecondsSince(t_start));
 }
 
 }  // namespace nmc::train

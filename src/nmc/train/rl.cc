@@ -7,20 +7,13 @@
 #include <filesystem>
 
 #include "nmc/core/progress.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/nn/checkpoint.h"
 #include "nmc/task/advantage.h"
 #include "nmc/train/rl_trainer.h"
 #include "nmc/train/run_record.h"
 
 namespace nmc::train {
-
-const EnumNames<RlModel>& RlModelNames() {
-  static const EnumNames<RlModel> names = {{RlModel::kSubPolicies, "subpolicies"},
-                                           {RlModel::kMaster, "master"},
-                                           {RlModel::kPacman, "pacman"}};
-  return names;
-}
-const char* RlModelName(RlModel m) { return RlModelNames().Name(m); }
 
 const EnumNames<RlRollout>& RlRolloutNames() {
   static const EnumNames<RlRollout> names = {{RlRollout::kEpisodes, "episodes"},
@@ -105,16 +98,9 @@ Json RlReport::ToJson() const {
 
 namespace {
 
-using rl_internal::Clock;
 using rl_internal::RunState;
-using rl_internal::Since;
 using rl_internal::Trainer;
 
-std::string KindOf(RlModel m) {
-  return agent::PolicyKindName(m == RlModel::kSubPolicies ? agent::PolicyKind::kSubPolicies
-                               : m == RlModel::kMaster    ? agent::PolicyKind::kMaster
-                                                          : agent::PolicyKind::kPacman);
-}
 
 }  // namespace
 
@@ -133,7 +119,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
                                ": run every rank on one shared file system");
     return mine;
   };
-  const std::string kind = KindOf(model);
+  const std::string kind = agent::PolicyKindName(model);
   const std::string last = out + ".last";
   RunState& st = tr.state();
   // What the run reads, by checksum: a resume on other inputs would mix
@@ -154,9 +140,9 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     // experiments; how long it runs and how it is checkpointed may change.
     CheckSameRun(last, c.state, "rl_config", RlConfigToJson(cfg),
                  {"env_steps", "threads", "checkpoint_every"}, inputs);
-    if (c.state.value("model", std::string()) != RlModelName(model))
+    if (c.state.value("model", std::string()) != agent::PolicyKindName(model))
       ThrowInputError(last, "state.model", "holds a '" + c.state.value("model", std::string()) +
-                                               "' run, not '" + RlModelName(model) + "'");
+                                               "' run, not '" + agent::PolicyKindName(model) + "'");
     st.Load(c.state.at("rl"), last);
     if (progress)
       std::fprintf(stderr, "resuming %s at update %d (%lld env steps)\n", last.c_str(), st.updates,
@@ -170,14 +156,14 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     c.kind = kind;
     c.config = tr.CheckpointConfig();
     c.state = {{"rl", st.ToJson()}, {"rl_config", RlConfigToJson(cfg)}, {"inputs", inputs},
-               {"model", RlModelName(model)}};
+               {"model", agent::PolicyKindName(model)}};
     c.optimizer = nn::SerializeOptimizer(tr.optimizer());
     nn::SaveCheckpoint(path, tr.module(), c);
   };
   auto write_history = [&] {
     if (!main) return;
     SaveJsonFile(out + ".history.json",
-                 {{"model", RlModelName(model)}, {"task", static_cast<int>(cfg.task)}, {"config", RlConfigToJson(cfg)},
+                 {{"model", agent::PolicyKindName(model)}, {"task", static_cast<int>(cfg.task)}, {"config", RlConfigToJson(cfg)},
                   {"inputs", inputs}, {"updates", st.history}, {"evaluations", st.evaluations},
                   {"curriculum", st.curriculum.ToJson()}});
   };
@@ -188,7 +174,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
     tr.Evaluate();  // the starting point of the curve
     st.next_eval = cfg.eval_every;
   }
-  ProgressBar bar(std::string("rl ") + RlModelName(model) + " env steps", cfg.env_steps, progress);
+  ProgressBar bar(std::string("rl ") + agent::PolicyKindName(model) + " env steps", cfg.env_steps, progress);
   bar.Add(std::min(st.env_steps, cfg.env_steps));
   while (st.env_steps < cfg.env_steps) {
     const int64_t taken = tr.Update();
@@ -216,7 +202,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   }
   rep.env_steps = st.env_steps;
   rep.updates = st.updates;
-  rep.seconds = Since(t0);
+  rep.seconds = SecondsSince(t0);
   rep.steps_per_s = rep.seconds > 0 ? (st.env_steps - start_steps) / rep.seconds : 0;
   rep.trained = st.env_steps > start_steps;
   rep.history = st.evaluations;
@@ -267,7 +253,7 @@ double BenchSubpolicyRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, const Rl
   const auto t0 = Clock::now();
   int64_t steps = 0;
   for (int i = 0; i < updates; ++i) steps += tr.Update();  // every rank's (Update sums them)
-  const double s = Since(t0);
+  const double s = SecondsSince(t0);
   if (seconds_per_update) *seconds_per_update = s / updates;
   return steps / s;
 }

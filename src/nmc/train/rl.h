@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "nmc/agent/agent.h"
+#include "nmc/agent/models.h"
 #include "nmc/core/json_util.h"
 #include "nmc/core/settings.h"
 #include "nmc/dist/group.h"
@@ -34,15 +35,15 @@
 
 namespace nmc::train {
 
-enum class RlModel : int { kSubPolicies = 0, kMaster, kPacman };
+// The model an RL run trains: one enum names the three models everywhere
+// (agent::PolicyKindNames: "master", "subpolicies", "pacman").
+using RlModel = agent::PolicyKind;
 // How an update's experience is gathered (docs/training.md, "Rollouts").
 enum class RlRollout : int {
   kEpisodes = 0,  // a batch of complete episodes per update
   kNStep,         // n-step segments over persistent environments (PACMAN: episodes)
 };
 const EnumNames<RlRollout>& RlRolloutNames();  // "episodes", "n-step"
-const EnumNames<RlModel>& RlModelNames();  // "subpolicies", "master", "pacman"
-const char* RlModelName(RlModel m);
 
 struct RlConfig {
   expert::Task task = expert::Task::kFindObject;  // sub-policies: the task trained

@@ -1,10 +1,13 @@
 // Sub-policy and master actor-critic: decision rewards, GAE over episodes or n-step segments, the update.
 #include "nmc/train/rl_trainer.h"
 
+#include "nmc/train/steps.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "nmc/core/check.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/task/advantage.h"
 
 namespace nmc::train::rl_internal {
@@ -151,15 +154,13 @@ Json Trainer::Learn(const std::vector<EpisodeSteps>& steps, std::vector<std::vec
       (loss / static_cast<double>(decisions)).backward();
     }
     const std::vector<torch::Tensor> params = warm ? value_params_ : trained_->parameters();
+    GradientStep(opt, params, cfg_.grad_clip, group_);
     if (group_) {
-      group_->AllReduceGradients(params);
       const std::vector<double> sums = group_->SumDoubles({ls.policy, ls.value, ls.entropy});
       ls.policy = sums[0];
       ls.value = sums[1];
       ls.entropy = sums[2];
     }
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(params, cfg_.grad_clip);
-    opt.step();
     ls.policy /= decisions;
     ls.value /= decisions;
     ls.entropy /= decisions;
@@ -249,7 +250,7 @@ int64_t Trainer::UpdateNStep() {
   const agent::FeatureStats f0 = fx_.stats();
   const int n = model_ == RlModel::kSubPolicies ? cfg_.rollout_decisions : cfg_.master_rollout_decisions;
   const std::vector<agent::PersistentRollout::Ended> ended = pr.Segment(n, Vqa());
-  const double rollout_s = Since(ts);
+  const double rollout_s = SecondsSince(ts);
   const double feature_s = FeatureSeconds(f0);
   const auto t1 = Clock::now();
   const int64_t taken = Total(pr.env_steps() - steps0);
@@ -300,8 +301,8 @@ int64_t Trainer::UpdateNStep() {
   h["mean_decision_reward"] = reward_sum / std::max<int64_t>(1, h["decisions"].get<int64_t>());
   h["alpha"] = state_.curriculum.alpha();
   return EndUpdate(std::move(h), taken,
-                   {{"total", Since(ts)}, {"rollout", rollout_s}, {"features", feature_s},
-                    {"learn", Since(t1)}});
+                   {{"total", SecondsSince(ts)}, {"rollout", rollout_s}, {"features", feature_s},
+                    {"learn", SecondsSince(t1)}});
 }
 
 }  // namespace nmc::train::rl_internal

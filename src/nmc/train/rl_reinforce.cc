@@ -1,19 +1,14 @@
 // PACMAN's REINFORCE update (as EQA's training code).
 #include "nmc/train/rl_trainer.h"
 
+#include "nmc/train/steps.h"
+
 #include <algorithm>
 
 namespace nmc::train::rl_internal {
 
 namespace {
 
-void Step(torch::optim::Optimizer& opt, const torch::Tensor& loss,
-          const std::vector<torch::Tensor>& params, double clip) {
-  opt.zero_grad();
-  loss.backward();
-  if (clip > 0) torch::nn::utils::clip_grad_norm_(params, clip);
-  opt.step();
-}
 
 }  // namespace
 
@@ -90,14 +85,12 @@ Json Trainer::PacmanUpdate(const std::vector<agent::EpisodeSpec>& specs,
     cl_v = cl.item<double>();
     loss = loss + cl;
   }
-  if (!group_) {
-    if (loss.requires_grad()) Step(*opt_, loss, trained_->parameters(), cfg_.grad_clip);
-  } else if (plan_decisions + ctrl_decisions > 0) {
+  // Alone, a step when there is a loss; in a group every rank steps when
+  // any rank has a decision (the gradients are summed over the ranks).
+  if (group_ ? plan_decisions + ctrl_decisions > 0 : loss.requires_grad()) {
     opt_->zero_grad();
     if (loss.requires_grad()) loss.backward();
-    group_->AllReduceGradients(trained_->parameters());
-    if (cfg_.grad_clip > 0) torch::nn::utils::clip_grad_norm_(trained_->parameters(), cfg_.grad_clip);
-    opt_->step();
+    GradientStep(*opt_, trained_->parameters(), cfg_.grad_clip, group_);
   }
   // The baseline and EQA's curriculum follow the episodes in order (in a
   // group: every rank's, in rank order).

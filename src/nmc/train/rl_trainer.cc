@@ -1,4 +1,5 @@
 // The RL trainer: its model, one update's rollout, evaluation on val.
+#include "nmc/core/stopwatch.h"
 #include "nmc/train/rl_trainer.h"
 
 #include <cmath>
@@ -96,7 +97,7 @@ int64_t Trainer::Update() {
   torch::manual_seed(DeriveSeed(seed_, kTorchStream + u));
   const auto ts = Clock::now();
   const std::vector<agent::EpisodeSpec> specs = TrainSpecs(&rng);
-  const double spawn_s = Since(ts);  // target fields built for new goals
+  const double spawn_s = SecondsSince(ts);  // target fields built for new goals
   agent::ExecutorConfig ec = Executor(true);
   ec.seed = DeriveSeed(seed_, kActionStream + u);
   std::vector<EpisodeSteps> steps(specs.size());
@@ -107,7 +108,7 @@ int64_t Trainer::Update() {
   const std::vector<task::Trace> traces = agent::RunEpisodes(
       Agent(), specs, Vqa(), &fx_, ec, false,
       Recorder(Kind(), cfg_.task, [&](int ep) -> EpisodeSteps& { return steps[ep]; }));
-  const double rollout_s = Since(t0);
+  const double rollout_s = SecondsSince(t0);
   const double feature_s = FeatureSeconds(f0);
   const auto t1 = Clock::now();
   int64_t taken = 0;
@@ -119,8 +120,8 @@ int64_t Trainer::Update() {
   Json h = model_ == RlModel::kPacman ? PacmanUpdate(specs, traces, steps)
                                       : ActorCriticUpdate(specs, traces, steps);
   return EndUpdate(std::move(h), taken,
-                   {{"total", Since(ts)}, {"spawns", spawn_s}, {"rollout", rollout_s},
-                    {"features", feature_s}, {"learn", Since(t1)}});
+                   {{"total", SecondsSince(ts)}, {"spawns", spawn_s}, {"rollout", rollout_s},
+                    {"features", feature_s}, {"learn", SecondsSince(t1)}});
 }
 
 int64_t Trainer::EndUpdate(Json h, int64_t taken, Json seconds) {

@@ -24,6 +24,7 @@
 #include "nmc/agent/features.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/json_util.h"
+#include "nmc/core/stopwatch.h"
 #include "nmc/core/rng.h"
 #include "nmc/dist/group.h"
 #include "nmc/env/worlds.h"
@@ -32,11 +33,6 @@
 #include "nmc/train/rl.h"
 
 namespace nmc::train::rl_internal {
-
-using Clock = std::chrono::steady_clock;
-inline double Since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
 
 // Random streams of one update, derived so that a resumed run draws the
 // same numbers as an uninterrupted one.

@@ -3,6 +3,7 @@
 #include "nmc/dist/config.h"
 #include "nmc/dist/episodes.h"
 #include "nmc/train/run_record.h"
+#include "nmc/train/steps.h"
 
 #include <algorithm>
 #include <filesystem>
@@ -179,6 +180,48 @@ Json VqaCheckpointConfig(const nn::VqaConfig& c, const eqa::Dataset& d) {
   return j;
 }
 
+// One epoch's batches in the order `perm` (a step per batch); in a group
+// each rank takes its share of every batch. Returns the mean batch loss.
+double VqaEpochLoss(nn::VqaModel& model, torch::optim::Adam& opt, const VqaExamples& train,
+                    const torch::Tensor& perm, int batch, dist::Group* group) {
+  const int n = train.size();
+  auto logits_of = [&](const torch::Tensor& idx) {
+    return model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
+                          train.lengths.index_select(0, idx))
+        .logits;
+  };
+  double loss_sum = 0;
+  int batches = 0;
+  for (int s = 0; s < n; s += batch) {
+    const int e = std::min(n, s + batch);
+    opt.zero_grad();
+    if (!group) {
+      const torch::Tensor idx = perm.slice(0, s, e);
+      const torch::Tensor loss =
+          torch::nn::functional::cross_entropy(logits_of(idx), train.answers.index_select(0, idx));
+      loss.backward();
+      loss_sum += loss.item<double>();
+    } else {
+      // Each rank its share of the batch; the loss is the batch's mean.
+      const auto [r0, r1] = dist::ShardRange(e - s, group->rank(), group->size());
+      double part = 0;
+      if (r1 > r0) {
+        const torch::Tensor idx = perm.slice(0, s + r0, s + r1);
+        const torch::Tensor loss =
+            torch::nn::functional::cross_entropy(logits_of(idx), train.answers.index_select(0, idx),
+                                                 torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)) /
+            static_cast<double>(e - s);
+        loss.backward();
+        part = loss.item<double>();
+      }
+      loss_sum += group->Sum(part);
+    }
+    GradientStep(opt, model->parameters(), 0, group);
+    ++batches;
+  }
+  return loss_sum / std::max(1, batches);
+}
+
 }  // namespace
 
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
@@ -268,6 +311,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     c.optimizer = nn::SerializeOptimizer(opt);
     nn::SaveCheckpoint(path, *model, c);
   };
+  const EpochCheckpoints checkpoints(ckpt, cfg.checkpoint_every, cfg.epochs, group, save);
   ProgressBar bar("vqa epochs", cfg.epochs, progress);
   bar.Add(epoch);
   const int n = train.size();
@@ -283,58 +327,18 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     for (int i = 0; i < n; ++i) order[i] = i;
     rng.Shuffle(&order);
     const torch::Tensor perm = torch::tensor(order, torch::kLong);
-    double loss_sum = 0;
-    int batches = 0;
-    for (int s = 0; s < n; s += cfg.batch) {
-      const int e = std::min(n, s + cfg.batch);
-      opt.zero_grad();
-      if (!group) {
-        const torch::Tensor idx = perm.slice(0, s, e);
-        const torch::Tensor logits =
-            model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
-                           train.lengths.index_select(0, idx))
-                .logits;
-        const torch::Tensor loss =
-            torch::nn::functional::cross_entropy(logits, train.answers.index_select(0, idx));
-        loss.backward();
-        loss_sum += loss.item<double>();
-      } else {
-        // Each rank its share of the batch; the loss is the batch's mean.
-        const auto [r0, r1] = dist::ShardRange(e - s, group->rank(), group->size());
-        double part = 0;
-        if (r1 > r0) {
-          const torch::Tensor idx = perm.slice(0, s + r0, s + r1);
-          const torch::Tensor logits =
-              model->Forward(train.features.index_select(0, idx), train.tokens.index_select(0, idx),
-                             train.lengths.index_select(0, idx))
-                  .logits;
-          const torch::Tensor loss =
-              torch::nn::functional::cross_entropy(logits, train.answers.index_select(0, idx),
-                                                   torch::nn::functional::CrossEntropyFuncOptions().reduction(torch::kSum)) /
-              static_cast<double>(e - s);
-          loss.backward();
-          part = loss.item<double>();
-        }
-        group->AllReduceGradients(model->parameters());
-        loss_sum += group->Sum(part);
-      }
-      opt.step();
-      ++batches;
-    }
+    const double train_loss = VqaEpochLoss(model, opt, train, perm, cfg.batch, group);
     ++epoch;
     const VqaReport v = EvaluateVqa(model, val);
-    history.push_back({{"epoch", epoch}, {"train_loss", loss_sum / std::max(1, batches)},
+    history.push_back({{"epoch", epoch}, {"train_loss", train_loss},
                        {"val_accuracy", v.overall.accuracy}});
-    if (v.overall.accuracy > best_acc) {
-      best_acc = v.overall.accuracy;
-      save(ckpt);
-    }
-    if (epoch % cfg.checkpoint_every == 0 || epoch == cfg.epochs) save(last);
+    const bool improved = v.overall.accuracy > best_acc;
+    if (improved) best_acc = v.overall.accuracy;
+    checkpoints.EndEpoch(epoch, improved);
     bar.Add();
   }
   bar.Finish();
-  if (main && !std::filesystem::exists(ckpt)) save(ckpt);
-  if (group) group->Barrier();  // the kept checkpoint is on disk for every rank
+  checkpoints.Finish();
   agent::VqaBundle best = agent::LoadVqa(ckpt);
   return EvaluateVqa(best.model, val);
 }
