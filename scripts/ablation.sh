@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The model ablations on the small preset (issue 11, items 1 and 4), each
+# The model ablations on the small preset, each
 # against a baseline trained by the same binary, seed and lengths:
 #   scripts/ablation.sh [SMALL] [OUT]     (default: out/small out/abl)
 # SMALL is a finished `scripts/pipeline.sh small` directory (its dataset

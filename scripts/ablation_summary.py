@@ -47,7 +47,7 @@ def per_100_steps(step):
     return f"{100 * r['seconds'] / r['cnn_steps']:.0f}" if r and r.get("cnn_steps") else "-"
 
 
-print("# Model ablations on the small preset (issue 11, items 1 and 4)\n")
+print("# Model ablations on the small preset\n")
 print(f"Made by `scripts/ablation.sh {small} {out}`; every variant against a baseline trained by")
 print("the same binary with the same seed, data and lengths (CNN 3,000 steps, VQA 200 epochs,")
 print("BC 15 epochs). Small splits: rates carry their counts and 95% Wilson intervals.\n")

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The best agent row on validation, by T-30 + T-50 accuracy (issue 22: the
+"""The best agent row on validation, by T-30 + T-50 accuracy (the
 shipped models and the demo move to it), as scripts/beyond.sh's `select`
 step chooses it:
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Beyond the paper (issue 22; docs/training.md, "Beyond the paper"), on top of
+# Beyond the paper (docs/training.md, "Beyond the paper"), on top of
 # a finished study (scripts/pipeline.sh PRESET STUDY):
 #   scripts/beyond.sh STUDY [OUT]          (default OUT: STUDY/beyond)
 # Its parts (STEPS, in this order; default all), each adding its rows to

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The ablation of scripts/beyond.sh's additions (issue 22): each addition
+"""The ablation of scripts/beyond.sh's additions: each addition
 alone and together against the row it extends, with the paired answer
 accuracy difference and its 95% interval at T-10 / T-30 / T-50 (`nmc eval
 compare`, OUT/eval/compare_*.json), the distance difference at T-50, and

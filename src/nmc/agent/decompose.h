@@ -60,8 +60,8 @@ struct DecisionSequence {
 // Master: one decision per plan step at the step's start pose (answer at
 // the last pose); prev is the previous subgoal (kStartSubgoal first).
 DecisionSequence MasterSequence(const eqa::QuestionRecord& r, int record);
-// Master decisions inside plan steps (issue 21's protocol; what the
-// previous-step warm start asks): for each plan step other than answer with
+// Master decisions inside plan steps (what the previous-step warm start
+// asks of the master, docs/evaluation.md): for each plan step other than answer with
 // poses strictly inside it, up to `points` distinct inside poses drawn with
 // `rng`; each is a sequence of the decisions at the boundaries before the
 // step (context) and one decision at the inside pose whose previous subgoal

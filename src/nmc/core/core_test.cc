@@ -184,9 +184,9 @@ TEST(FileIoTest, StagingDirSwapsInWholeOrLeavesTheOldOne) {
   EXPECT_FALSE(fs::exists(models + ".tmp.4194305"));
 }
 
-// Drawing clips to the image before any pixel coordinate becomes an int: a
-// far or non-finite point used to overflow the fill loop (a hang) or walk
-// billions of line steps.
+// Drawing clips to the image before any pixel coordinate becomes an int, so
+// a far or non-finite point neither overflows the fill loop (a hang) nor
+// walks billions of line steps.
 TEST(ImageTest, DrawingFarOrNonFinitePointsClipsAndReturns) {
   Image img(32, 32, {0, 0, 0});
   const Rgb red{255, 0, 0};

@@ -771,7 +771,7 @@ TEST(BcTest, MasterClonedOnATinyDatasetReproducesItsPlans) {
 
 // With mid-step decision points the cloned master, warm-started by the
 // previous-step protocol at a spawn inside a plan step, goes on with that
-// step's subgoal instead of answering (the T-10 failure of issue 21).
+// step's subgoal instead of answering at once.
 // Without mid-step points the same master chose it at 41 of 54 spawns; with
 // one point per step at least 90% is required.
 class MidStepBcTest : public ::testing::TestWithParam<bool> {};
@@ -1031,7 +1031,7 @@ TEST(DemoTest, WrapTextKeepsEveryLineWithinTheWidth) {
 
 // Rows record their dataset and split; rows of another dataset or split do
 // not pair, and a table is read and checked before a run adds to it (a
-// table of {"rows": 5} used to fail only after every episode had run).
+// table of {"rows": 5} fails before any episode runs).
 TEST(MetricsTest, RowsOfOtherDatasetsOrSplitsNeitherPairNorMerge) {
   Json a = HandRow({1, 2}, {1, 2}, {1, 0});
   Json b = HandRow({1, 2}, {2, 3}, {0, 0});

@@ -899,10 +899,9 @@ std::string Forge(const std::string& bytes, size_t cut, const std::string* heade
   return out;
 }
 
-// Found by a hostile review: a valid checksum over a tensor whose byte
-// count is smaller than its shape crashed the loader (a read past the
-// end); a header without config, or with a huge hidden size, gave a raw
-// JSON or allocation error that named no file.
+// A valid checksum over a tensor whose byte count is smaller than its
+// shape is refused before any read past the end; a header without config,
+// or with a huge hidden size, is an InputError naming the file.
 TEST_F(NnTest, ForgedCheckpointsAreRejectedNamingTheFile) {
   const std::string dir = FreshDir("forged");
   MultitaskCnn cnn(SmallCnn());

@@ -281,9 +281,8 @@ TEST(HouseIoTest, MalformedFilesAreRejectedNamingFileAndField) {
        "objects[0].size"},
       {"support_is_itself", [](Json* j) { (*j)["objects"][0]["support"] = 0; },
        "objects[0].support"},
-      // Found by a hostile review: each was accepted, and then overflowed
-      // a map, allocated a huge grid, wrapped an index or left rooms
-      // unreachable.
+      // Each would overflow a map, allocate a huge grid, wrap an index or
+      // leave rooms unreachable if it were accepted.
       {"object_of_1e30_m", [](Json* j) { (*j)["objects"][0]["size"] = {1e30, 1.8, 0.7}; },
        "objects[0].size"},
       {"rooms_scaled_1e4",

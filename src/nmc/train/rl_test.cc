@@ -199,7 +199,7 @@ INSTANTIATE_TEST_SUITE_P(Rollouts, RlResumeTest,
 
 // A run records its settings and inputs: resuming it under other settings
 // or inputs is refused naming what changed, and re-running a finished run
-// writes nothing (it used to rewrite the record with the re-run's flags).
+// writes nothing (not even a record with the re-run's flags).
 TEST(RlRecordTest, ResumeWithOtherSettingsOrInputsIsRefusedAndAFinishedRunIsLeftAlone) {
   torch::manual_seed(5);
   const eqa::Dataset d = CorridorDataset(2);
