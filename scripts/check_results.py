@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Committed results match the code, or say why not (ctest results.provenance).
 
-    scripts/check_results.py [REPO]
+    scripts/check_results.py [REPO [NMC]]
 
 Every results/<dir>/ (one level down too: results/small/rollouts/) that
 holds a PROVENANCE.json is checked:
@@ -18,6 +18,16 @@ holds a PROVENANCE.json is checked:
 - "not_reproduced" (optional): the rows a rerun of the same commands does
   not give to the digit; the README.md must then have a line starting
   "> Not reproduced:" that names each of them and says why.
+
+- "stages" (optional): each training stage's command and the record of the
+  settings it ran with, [{"name", "record", "field", "args"}]: `nmc ARGS
+  --print-config` prints what today's code resolves for the same command
+  (its flags and every default), and every field must equal the recorded
+  one (`record`'s `field`, e.g. pacman_train.json's "config"), except the
+  sizes a run takes from its data (DATA_SIZED). A changed default fails,
+  naming the stage and the field. Needs the nmc binary: the second
+  argument, or $NMC, or build/release/apps/nmc/nmc (skipped with a note
+  when none is there).
 
 Every Table 1 under results/ (table1*.json) must read whole with its
 per-episode sidecar (scripts/table1_io.py), and every checkpoint archive
@@ -42,8 +52,54 @@ def git(repo, *args):
     return subprocess.run(["git", "-C", repo, *args], capture_output=True, text=True)
 
 
+# Settings a run takes from its dataset or CNN, not from its command.
+DATA_SIZED = {"policy.image_dim", "policy.master_question.vocab_size",
+              "policy.pacman_question.vocab_size", "cnn.image_size"}
+
+
+def differences(recorded, today, prefix=""):
+    """(field, recorded, today) for every leaf that differs."""
+    if isinstance(recorded, dict) and isinstance(today, dict):
+        out = []
+        for k in sorted(set(recorded) | set(today)):
+            f = f"{prefix}{k}"
+            if f in DATA_SIZED:
+                continue
+            if k not in recorded or k not in today:
+                out.append((f, recorded.get(k, "(absent)"), today.get(k, "(absent)")))
+            else:
+                out += differences(recorded[k], today[k], f + ".")
+        return out
+    return [] if recorded == today else [(prefix.rstrip("."), recorded, today)]
+
+
+def check_stages(d, rel, stages, nmc, problems):
+    """Each stage's recorded settings against today's for its command."""
+    for st in stages:
+        try:
+            with open(os.path.join(d, st["record"])) as f:
+                recorded = json.load(f)[st["field"]]
+        except (OSError, ValueError, KeyError) as e:
+            problems.append(f"{rel}: stage '{st.get('name')}': record {st.get('record')}: {e}")
+            continue
+        r = subprocess.run([nmc, *st["args"], "--print-config"], capture_output=True, text=True)
+        if r.returncode != 0:
+            problems.append(f"{rel}: stage '{st['name']}': nmc {' '.join(st['args'])} --print-config: "
+                            f"{r.stderr.strip()}")
+            continue
+        for field, was, now in differences(recorded, json.loads(r.stdout)):
+            problems.append(f"{rel}: stage '{st['name']}': field '{field}': recorded {json.dumps(was)}, "
+                            f"today's code resolves {json.dumps(now)} for the same command "
+                            f"(a changed default; regenerate the result or say why not)")
+
+
 def main(argv):
     repo = os.path.abspath(argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
+    nmc = argv[2] if len(argv) > 2 else os.environ.get("NMC", os.path.join(repo, "build/release/apps/nmc/nmc"))
+    if not os.access(nmc, os.X_OK):
+        print(f"check_results: no nmc binary at {nmc}; the stages' settings not checked")
+        nmc = None
+    stages_checked = 0
     results = os.path.join(repo, "results")
     have_git = git(repo, "rev-parse", "HEAD").returncode == 0
     if not have_git:
@@ -79,6 +135,9 @@ def main(argv):
             problems.append(f"{rel}/PROVENANCE.json: field 'current' must be true or false")
             continue
         checked += 1
+        if p.get("stages") and nmc:
+            check_stages(d, rel, p["stages"], nmc, problems)
+            stages_checked += len(p["stages"])
         if have_git:
             if git(repo, "cat-file", "-e", f"{commit}^{{commit}}").returncode != 0:
                 problems.append(f"{rel}/PROVENANCE.json: commit {commit} is not in this repository")
@@ -122,7 +181,8 @@ def main(argv):
     if problems:
         sys.exit(1)
     print(f"check_results: {checked} committed results, each from an ancestor of HEAD or saying why not; "
-          f"{tables} tables read whole, {archives} checkpoint archives found in history")
+          f"{tables} tables read whole, {archives} checkpoint archives found in history, "
+          f"{stages_checked} stages' settings equal to today's")
 
 
 if __name__ == "__main__":

@@ -46,7 +46,7 @@ if(NMC_BUILD_TESTS)
   add_test(NAME layers COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
   # Committed results come from an ancestor of HEAD, or their README says why
   # they are older than the code.
-  add_test(NAME results.provenance COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_results.py ${PROJECT_SOURCE_DIR})
+  add_test(NAME results.provenance COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check_results.py ${PROJECT_SOURCE_DIR} $<TARGET_FILE:nmc>)
   set_tests_properties(layers results.provenance PROPERTIES LABELS unit)
   # The docs' settings tables are the field tables' (nmc settings docs).
   add_test(NAME docs.settings COMMAND $<TARGET_FILE:nmc> settings docs --dir ${PROJECT_SOURCE_DIR}/docs --check)

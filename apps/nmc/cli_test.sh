@@ -105,6 +105,18 @@ expect_error "--question-id" ask "what color is the sofa?" --data "$tmp/none" --
 expect_error "--question" episode render --traces "$tmp/none.json" --data "$tmp/none" --question -1
 expect_error "--out" eval eqa --data "$tmp/none" --model random --out ""
 
+# --print-config prints the resolved settings and reads no input (the data
+# directory does not exist); a bad --set is still refused.
+for cmdline in "train cnn --set steps=7" "train vqa --set epochs=7" "train bc --model pacman --set epochs=7" \
+               "train rl --model pacman --set env_steps=7"; do
+  # shellcheck disable=SC2086
+  if ! printed=$("$nmc" $cmdline --data "$tmp/none" --print-config 2>&1) ||
+     ! python3 -c 'import json, sys; c = json.loads(sys.argv[1]); assert 7 in c.values(), c' "$printed"; then
+    echo "FAIL: $cmdline --print-config: $(head -c 300 <<<"$printed")"; fails=$((fails + 1))
+  fi
+done
+expect_error "no_such_field" train bc --model pacman --data "$tmp/none" --set no_such_field=1 --print-config
+
 left=$(find "$tmp" -name '*.tmp.*' | wc -l)
 [ "$left" -eq 0 ] || { echo "FAIL: $left temporary file(s) left behind"; fails=$((fails + 1)); }
 if [ "$fails" -gt 0 ]; then

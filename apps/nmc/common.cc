@@ -243,4 +243,15 @@ void WriteRunConfig(const std::string& dir, const Settings& settings,
   SaveJsonFile(dir + "/config.json", j);
 }
 
+void AddPrintConfigFlag(CLI::App* cmd, bool* print) {
+  cmd->add_flag("--print-config", *print,
+                "print the resolved settings (flags and every default) as JSON and exit without "
+                "reading any input");
+}
+
+bool PrintConfig(bool print, const Json& config) {
+  if (print) std::printf("%s\n", config.dump(1).c_str());
+  return print;
+}
+
 }  // namespace nmc::app

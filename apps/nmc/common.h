@@ -88,6 +88,14 @@ void RefuseLostResumeState(const std::string& checkpoint, const std::string& sta
 // every place it looked when none does.
 std::string ResolveModelsDir(const std::string& given, const std::string& flag);
 
+// --print-config on a training command: it prints the settings it resolved
+// from its flags and every default (the "config" its report records) and
+// exits before reading any input. scripts/check_results.py compares a
+// committed study's recorded settings with what today's code resolves.
+void AddPrintConfigFlag(CLI::App* cmd, bool* print);
+// Prints `config` (indented JSON) when `print`; returns `print`.
+bool PrintConfig(bool print, const Json& config);
+
 // Loads a house file, or generates the house of `seed` when path is empty.
 sim::House HouseFromFlags(const std::string& path, uint64_t seed,
                           const Settings& settings);

@@ -139,16 +139,19 @@ void RegisterTrainBc(CLI::App* trn) {
   cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512 (nmc settings show BcConfig)")
       ->take_all();
   cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+  auto print = std::make_shared<bool>(false);
+  AddPrintConfigFlag(cmd, print.get());
   auto df = std::make_shared<DistFlags>();
   AddDistFlags(cmd, df.get());
   cmd->callback([=] {
     const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
-    const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
-    const dist::DistConfig dc = ResolveDist(*df);
-    const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
     Json cj = train::BcConfigToJson(train::BcModelDefaults(m, nn::PolicyPreset(*preset)));
     ApplySetOverrides(&cj, *sets);
     const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
+    if (PrintConfig(*print, train::BcConfigToJson(cfg))) return;
+    const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
+    const dist::DistConfig dc = ResolveDist(*df);
+    const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
     RefuseLostResumeState(path, path + ".last", *fresh);
     const bool finished = !*fresh && std::filesystem::exists(path) &&
                           nn::CheckpointReached(path + ".last", "epoch", cfg.epochs);
@@ -192,6 +195,8 @@ void RegisterTrainRl(CLI::App* trn) {
   cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5 (nmc settings show RlConfig)")
       ->take_all();
   cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
+  auto print = std::make_shared<bool>(false);
+  AddPrintConfigFlag(cmd, print.get());
   auto df = std::make_shared<DistFlags>();
   AddDistFlags(cmd, df.get());
   cmd->callback([=] {
@@ -208,6 +213,7 @@ void RegisterTrainRl(CLI::App* trn) {
     } else if (!task_name->empty()) {
       ThrowInputError("--task", "task", "only sub-policies have a task");
     }
+    if (PrintConfig(*print, train::RlConfigToJson(cfg))) return;
     std::string path = *out;
     if (path.empty())
       path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";

@@ -85,14 +85,17 @@ void RegisterTrainCnn(CLI::App* trn) {
   cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
   cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
   cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
+  auto print = std::make_shared<bool>(false);
+  AddPrintConfigFlag(cmd, print.get());
   auto df = std::make_shared<DistFlags>();
   AddDistFlags(cmd, df.get());
   cmd->callback([=] {
-    const dist::DistConfig dc = ResolveDist(*df);
-    const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
     // Settings are checked before the (slow) dataset load.
     Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
     const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
+    if (PrintConfig(*print, train::CnnTrainConfigToJson(cfg))) return;
+    const dist::DistConfig dc = ResolveDist(*df);
+    const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
     const eqa::Dataset d = eqa::LoadDataset(*data);
     cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
     const bool finished = !*fresh && nn::CheckpointReached(*out, "step", cfg.steps);
@@ -164,17 +167,20 @@ void RegisterTrainVqa(CLI::App* trn) {
                   "(a seeded draw); 0: all")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
+  auto print = std::make_shared<bool>(false);
+  AddPrintConfigFlag(cmd, print.get());
   auto df = std::make_shared<DistFlags>();
   AddDistFlags(cmd, df.get());
   cmd->callback([=] {
     if (*ratio > 0 && traces->empty())
       ThrowInputError("--agent-view-ratio", std::to_string(*ratio), "needs --agent-traces");
+    const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
+    const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
+    if (PrintConfig(*print, train::VqaTrainConfigToJson(cfg))) return;
     const dist::DistConfig dc = ResolveDist(*df);
     std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
     for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
     const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
-    const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
-    const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
     const eqa::Dataset d = eqa::LoadDataset(*data);
     RefuseLostResumeState(*out, *out + ".last", *fresh);
     const bool finished = !*fresh && std::filesystem::exists(*out) &&

@@ -233,3 +233,35 @@ def test_ckpt_archive_restores_the_committed_bytes_and_refuses_other_ones(tmp_pa
     (d / "ARCHIVED.json").write_text(json.dumps(index))
     r = run("check", "results/s/ckpt")
     assert r.returncode != 0 and "other bytes" in r.stderr
+
+
+def test_check_results_fails_on_a_changed_default_naming_the_stage_and_field(tmp_path):
+    head = _git_repo(tmp_path)
+    _result(tmp_path, "a", head, True)
+    d = tmp_path / "results" / "a"
+    (d / "pacman_train.json").write_text(json.dumps(
+        {"config": {"batch": 20, "lr": 1e-3, "policy": {"hidden": 256, "image_dim": 512}}}))
+    prov = json.loads((d / "PROVENANCE.json").read_text())
+    prov["stages"] = [{"name": "bc pacman", "record": "pacman_train.json", "field": "config",
+                       "args": ["train", "bc", "--data", "-", "--model", "pacman"]}]
+    (d / "PROVENANCE.json").write_text(json.dumps(prov))
+    # A stand-in for nmc: prints the settings "today's code" resolves, and
+    # fails unless asked for --print-config after the stage's own flags.
+    fake = tmp_path / "nmc"
+
+    def resolves(config):
+        fake.write_text("#!/bin/sh\n"
+                        "[ \"$1 $2 $7\" = \"train bc --print-config\" ] || exit 9\n"
+                        f"echo '{json.dumps(config)}'\n")
+        fake.chmod(0o755)
+        return subprocess.run([sys.executable, CHECK_RESULTS, str(tmp_path), str(fake)],
+                              capture_output=True, text=True)
+    # The image size comes from the data, not the command: not compared.
+    out = resolves({"batch": 20, "lr": 1e-3, "policy": {"hidden": 256, "image_dim": 2048}})
+    assert out.returncode == 0, out.stderr
+    assert "1 stages' settings equal" in out.stdout
+    out = resolves({"batch": 32, "lr": 1e-3, "policy": {"hidden": 256, "image_dim": 512}})
+    assert out.returncode != 0
+    assert "stage 'bc pacman': field 'batch': recorded 20, today's code resolves 32" in out.stderr
+    out = resolves({"batch": 20, "lr": 1e-3, "policy": {"hidden": 512, "image_dim": 512}})
+    assert "field 'policy.hidden'" in out.stderr

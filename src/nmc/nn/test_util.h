@@ -1,4 +1,5 @@
-// Helpers shared by the LibTorch test files (nn_test.cc, train_test.cc).
+// Helpers shared by the LibTorch test files (nn_test.cc, checkpoint_test.cc,
+// train_test.cc, ...).
 #ifndef NMC_NN_TEST_UTIL_H_
 #define NMC_NN_TEST_UTIL_H_
 
@@ -6,13 +7,16 @@
 #include <torch/torch.h>
 
 #include <cstdlib>
+#include <filesystem>
 #include <functional>
 #include <map>
 #include <string>
 #include <vector>
 
 #include "nmc/core/check.h"
+#include "nmc/core/test_files.h"
 #include "nmc/nn/cnn.h"
+#include "nmc/nn/vqa.h"
 
 namespace nmc::nn::testing {
 
@@ -57,6 +61,56 @@ inline MultitaskCnn SmallEvalCnn() {
   cnn->eval();
   return cnn;
 }
+
+// Every tensor of `a` equals (bitwise) the tensor of the same name in `b`,
+// and the names agree.
+inline void ExpectSameTensors(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto ta = Tensors(a), tb = Tensors(b);
+  ASSERT_EQ(ta.size(), tb.size());
+  for (const auto& [name, t] : ta) {
+    auto it = tb.find(name);
+    ASSERT_NE(it, tb.end()) << name;
+    EXPECT_EQ(t.scalar_type(), it->second.scalar_type()) << name;
+    EXPECT_TRUE(torch::equal(t, it->second)) << name << " differs";
+  }
+}
+
+// True if some tensor of `a` differs from its namesake in `b`.
+inline bool AnyTensorDiffers(const torch::nn::Module& a, const torch::nn::Module& b) {
+  const auto ta = Tensors(a), tb = Tensors(b);
+  for (const auto& [name, t] : ta)
+    if (!torch::equal(t, tb.at(name))) return true;
+  return false;
+}
+
+// A small VQA model's configuration (2-layer question LSTM, 32 wide).
+inline VqaConfig SmallVqa(int vocab, int64_t image_dim, int answers, double dropout) {
+  VqaConfig c;
+  c.question.vocab_size = vocab;
+  c.question.embed_dim = 32;
+  c.question.hidden = 32;
+  c.question.layers = 2;
+  c.hidden = 32;
+  c.image_dim = image_dim;
+  c.frames = 5;
+  c.num_answers = answers;
+  c.dropout = dropout;
+  return c;
+}
+
+// A test with LibTorch's threads and seed fixed; the suite's scratch
+// folder (nmc::testing::ScratchRoot("nmc_nn_test")) is removed after it.
+class TorchTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    torch::set_num_threads(TorchThreads());
+    torch::manual_seed(7);
+  }
+  static void TearDownTestSuite() {
+    std::error_code ec;
+    std::filesystem::remove_all(nmc::testing::ScratchRoot("nmc_nn_test"), ec);
+  }
+};
 
 }  // namespace nmc::nn::testing
 

@@ -1,6 +1,7 @@
-// Unit tests of the LibTorch-free task layer: returns and GAE, the
-// sub-policy and EQA episodes on hand-made houses, the success definitions,
-// plan-step goals and the spawn curriculum.
+// Unit tests of the LibTorch-free task layer: the sub-policy and EQA
+// episodes on hand-made houses, the success definitions, plan-step goals and
+// the target cache (returns and GAE: advantage_test.cc; the curriculum:
+// curriculum_test.cc).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -177,127 +178,7 @@ void ExpectStops(const World& w, const SubgoalGoal& goal, const Pose& good, cons
 }
 
 // ---------------------------------------------------------------------------
-// 1. Returns and GAE
-
-// rewards r = [1, 0, 2], values v = [0.5, 1.0, 1.5], gamma = 0.9.
-const std::vector<double> kR = {1, 0, 2};
-const std::vector<double> kV = {0.5, 1.0, 1.5};
-
-TEST(TaskAdvantageTest, DiscountedReturnsByHand) {
-  // Terminal: R2 = 2, R1 = 0 + 0.9 * 2 = 1.8, R0 = 1 + 0.9 * 1.8 = 2.62.
-  const std::vector<double> r = DiscountedReturns(kR, 0.9);
-  ASSERT_EQ(r.size(), 3u);
-  EXPECT_NEAR(r[0], 2.62, 1e-12);
-  EXPECT_NEAR(r[1], 1.8, 1e-12);
-  EXPECT_NEAR(r[2], 2.0, 1e-12);
-  // Bootstrap 10: R2 = 2 + 9 = 11, R1 = 0 + 9.9 = 9.9, R0 = 1 + 8.91 = 9.91.
-  const std::vector<double> b = DiscountedReturns(kR, 0.9, 10.0);
-  ASSERT_EQ(b.size(), 3u);
-  EXPECT_NEAR(b[0], 9.91, 1e-12);
-  EXPECT_NEAR(b[1], 9.9, 1e-12);
-  EXPECT_NEAR(b[2], 11.0, 1e-12);
-  // gamma = 1: plain suffix sums.
-  EXPECT_EQ(DiscountedReturns({1, 2, 3, 4}, 1.0), (std::vector<double>{10, 9, 7, 4}));
-  EXPECT_TRUE(DiscountedReturns({}, 0.9, 5.0).empty());
-}
-
-TEST(TaskAdvantageTest, GaeByHandTerminal) {
-  // lambda = 0.8, gamma * lambda = 0.72, v_3 = 0 (terminal):
-  // d2 = 2 + 0.9 * 0   - 1.5 = 0.5
-  // d1 = 0 + 0.9 * 1.5 - 1.0 = 0.35
-  // d0 = 1 + 0.9 * 1.0 - 0.5 = 1.4
-  // A2 = 0.5
-  // A1 = 0.35 + 0.72 * 0.5  = 0.71
-  // A0 = 1.4  + 0.72 * 0.71 = 1.9112
-  // returns = A + v = [2.4112, 1.71, 2.0]
-  std::vector<double> ret;
-  const std::vector<double> a = Gae(kR, kV, 0.0, 0.9, 0.8, &ret);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 1.9112, 1e-12);
-  EXPECT_NEAR(a[1], 0.71, 1e-12);
-  EXPECT_NEAR(a[2], 0.5, 1e-12);
-  ASSERT_EQ(ret.size(), 3u);
-  EXPECT_NEAR(ret[0], 2.4112, 1e-12);
-  EXPECT_NEAR(ret[1], 1.71, 1e-12);
-  EXPECT_NEAR(ret[2], 2.0, 1e-12);
-  // Without the returns pointer the advantages are the same.
-  EXPECT_EQ(Gae(kR, kV, 0.0, 0.9, 0.8), a);
-}
-
-TEST(TaskAdvantageTest, GaeByHandBootstrapped) {
-  // v_3 = 2 (a cut rollout):
-  // d2 = 2 + 0.9 * 2 - 1.5 = 2.3; d1 = 0.35; d0 = 1.4 (as above)
-  // A2 = 2.3
-  // A1 = 0.35 + 0.72 * 2.3   = 2.006
-  // A0 = 1.4  + 0.72 * 2.006 = 2.84432
-  std::vector<double> ret = {99};  // overwritten
-  const std::vector<double> a = Gae(kR, kV, 2.0, 0.9, 0.8, &ret);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 2.84432, 1e-12);
-  EXPECT_NEAR(a[1], 2.006, 1e-12);
-  EXPECT_NEAR(a[2], 2.3, 1e-12);
-  ASSERT_EQ(ret.size(), 3u);
-  EXPECT_NEAR(ret[0], 3.34432, 1e-12);
-  EXPECT_NEAR(ret[1], 3.006, 1e-12);
-  EXPECT_NEAR(ret[2], 3.8, 1e-12);
-}
-
-TEST(TaskAdvantageTest, GaeLambdaOneIsReturnsMinusValues) {
-  const std::vector<double> r = {0.3, -0.1, 0.0, 1.0};
-  const std::vector<double> v = {0.2, 0.7, -0.4, 0.9};
-  for (double boot : {0.0, 1.7}) {
-    const std::vector<double> R = DiscountedReturns(r, 0.95, boot);
-    std::vector<double> ret;
-    const std::vector<double> a = Gae(r, v, boot, 0.95, 1.0, &ret);
-    ASSERT_EQ(a.size(), r.size());
-    for (size_t t = 0; t < r.size(); ++t) {
-      EXPECT_NEAR(a[t], R[t] - v[t], 1e-12) << "t=" << t << " boot=" << boot;
-      EXPECT_NEAR(ret[t], R[t], 1e-12) << "t=" << t << " boot=" << boot;
-    }
-  }
-}
-
-TEST(TaskAdvantageTest, GaeLambdaZeroIsOneStepTdErrors) {
-  // delta_t = r_t + 0.9 * v_{t+1} - v_t with v_3 = 2: [1.4, 0.35, 2.3].
-  const std::vector<double> a = Gae(kR, kV, 2.0, 0.9, 0.0);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 1.4, 1e-12);
-  EXPECT_NEAR(a[1], 0.35, 1e-12);
-  EXPECT_NEAR(a[2], 2.3, 1e-12);
-  EXPECT_THROW(Gae({1, 2}, {1}, 0, 0.9, 0.9), InternalError);
-}
-
-TEST(TaskAdvantageTest, SegmentGaeAcrossAnEpisodeBoundaryByHand) {
-  // One environment's n-step segment of 5 decisions: the last 3 of episode
-  // A (kR, kV; it ends with step 2), then the first 2 of episode B, cut
-  // there with the critic's value 3 at the cut (gamma 0.9, lambda 0.8).
-  // A: as GaeByHandTerminal (no bootstrap from B across the terminal):
-  //   A = [1.9112, 0.71, 0.5].
-  // B: d4 = -1  + 0.9 * 3   - 0.4 = 1.3
-  //    d3 = 0.5 + 0.9 * 0.4 - 0.2 = 0.66
-  //    A4 = 1.3; A3 = 0.66 + 0.72 * 1.3 = 1.596; returns A + v = [1.796, 1.7]
-  const std::vector<double> r = {1, 0, 2, 0.5, -1};
-  const std::vector<double> v = {0.5, 1.0, 1.5, 0.2, 0.4};
-  const std::vector<bool> ends = {false, false, true, false, false};
-  std::vector<double> ret;
-  const std::vector<double> a = SegmentGae(r, v, ends, 3.0, 0.9, 0.8, &ret);
-  const std::vector<double> want = {1.9112, 0.71, 0.5, 1.596, 1.3};
-  const std::vector<double> want_ret = {2.4112, 1.71, 2.0, 1.796, 1.7};
-  ASSERT_EQ(a.size(), 5u);
-  ASSERT_EQ(ret.size(), 5u);
-  for (size_t t = 0; t < 5; ++t) {
-    EXPECT_NEAR(a[t], want[t], 1e-12) << "t=" << t;
-    EXPECT_NEAR(ret[t], want_ret[t], 1e-12) << "t=" << t;
-  }
-  // A segment that ends with its episode takes nothing from the bootstrap.
-  EXPECT_EQ(SegmentGae(kR, kV, {false, false, true}, 123.0, 0.9, 0.8), Gae(kR, kV, 0.0, 0.9, 0.8));
-  // Without ends it is Gae with the bootstrap.
-  EXPECT_EQ(SegmentGae(kR, kV, {false, false, false}, 2.0, 0.9, 0.8), Gae(kR, kV, 2.0, 0.9, 0.8));
-  EXPECT_THROW(SegmentGae({1, 2}, {1, 2}, {false}, 0, 0.9, 0.9), InternalError);
-}
-
-// ---------------------------------------------------------------------------
-// 2. Shaped rewards of the three sub-policy tasks
+// 1. Shaped rewards of the three sub-policy tasks
 
 TEST(TaskSubgoalTest, ShapedRewardFormula) {
   const RewardConfig rc;
@@ -406,7 +287,7 @@ TEST(TaskSubgoalTest, EpisodeEndsAfterMaxActions) {
 }
 
 // ---------------------------------------------------------------------------
-// 3. Success definitions
+// 2. Success definitions
 
 TEST(TaskSubgoalTest, ExitRoomSuccess) {
   const World w(LivingKitchenLiving());
@@ -536,7 +417,7 @@ TEST(TaskSubgoalTest, FindObjectBehindAWallFails) {
 }
 
 // ---------------------------------------------------------------------------
-// 4. Goals of lifted plan steps
+// 3. Goals of lifted plan steps
 
 expert::ExpertPath PlanFrom(const House& h, const Pose& start, const expert::Goal& goal) {
   const sim::NavMap nav(h, sim::AgentConfig{});
@@ -645,193 +526,7 @@ TEST(TaskGoalTest, ExitDoorIsTheOneThePathCrossed) {
 }
 
 // ---------------------------------------------------------------------------
-// 5. Curriculum
-
-CurriculumConfig SmallWindow() {
-  CurriculumConfig c;
-  c.window = 10;
-  c.check_every = 1;
-  return c;
-}
-
-TEST(TaskCurriculumTest, AlphaStaysOneUntilTheWindowIsFull) {
-  Curriculum c(SmallWindow());
-  EXPECT_EQ(c.alpha(), 1.0);
-  EXPECT_EQ(c.Rate(), 0.0);
-  for (int i = 0; i < 9; ++i) {
-    EXPECT_FALSE(c.Record(true, 100 * (i + 1))) << i;
-    EXPECT_EQ(c.alpha(), 1.0) << i;
-  }
-  EXPECT_DOUBLE_EQ(c.Rate(), 1.0);
-  EXPECT_TRUE(c.history().empty());
-  EXPECT_EQ(c.episodes(), 9);
-}
-
-TEST(TaskCurriculumTest, CrossingDecaysAlphaAndClearsTheWindow) {
-  Curriculum c(SmallWindow());
-  for (int i = 0; i < 9; ++i) c.Record(true, 10 * (i + 1));
-  EXPECT_TRUE(c.Record(true, 100));
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.9);
-  EXPECT_EQ(c.Rate(), 0.0);  // the window starts empty
-  ASSERT_EQ(c.history().size(), 1u);
-  EXPECT_EQ(c.history()[0].episodes, 10);
-  EXPECT_EQ(c.history()[0].env_steps, 100);
-  EXPECT_DOUBLE_EQ(c.history()[0].rate, 1.0);
-  EXPECT_DOUBLE_EQ(c.history()[0].alpha, 0.9);
-  // The window must fill again before the next crossing: 9 more successes
-  // change nothing, the 10th multiplies by 0.9 again.
-  for (int i = 0; i < 9; ++i) EXPECT_FALSE(c.Record(true, 200 + i)) << i;
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.9);
-  EXPECT_TRUE(c.Record(true, 300));
-  EXPECT_NEAR(c.alpha(), 0.81, 1e-12);
-  ASSERT_EQ(c.history().size(), 2u);
-  EXPECT_EQ(c.history()[1].episodes, 20);
-  EXPECT_EQ(c.history()[1].env_steps, 300);
-}
-
-TEST(TaskCurriculumTest, ExactlyFortyPercentCrosses) {
-  Curriculum c(SmallWindow());
-  for (int i = 0; i < 6; ++i) EXPECT_FALSE(c.Record(false, i));
-  for (int i = 0; i < 3; ++i) EXPECT_FALSE(c.Record(true, 6 + i));
-  EXPECT_TRUE(c.Record(true, 9));  // 4 of 10
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.9);
-  ASSERT_EQ(c.history().size(), 1u);
-  EXPECT_DOUBLE_EQ(c.history()[0].rate, 0.4);
-}
-
-TEST(TaskCurriculumTest, RateUnderFortyPercentKeepsAlpha) {
-  Curriculum c(SmallWindow());
-  // 3 of 10, then a sliding window that never holds 4 successes.
-  const std::vector<bool> seq = {true, false, false, true, false, false, true, false, false, false,
-                                 true, false, false, false, false, false, true, false, false};
-  for (size_t i = 0; i < seq.size(); ++i) {
-    EXPECT_FALSE(c.Record(seq[i], static_cast<int64_t>(i))) << i;
-    EXPECT_EQ(c.alpha(), 1.0) << i;
-  }
-  EXPECT_LT(c.Rate(), 0.4);
-  EXPECT_TRUE(c.history().empty());
-  // The window (seq[9..18] = f t f f f f f t f f, 2 of 10) slides:
-  EXPECT_FALSE(c.Record(true, 100));  // drops seq[9] = f:  t f f f f f t f f t, 3
-  EXPECT_FALSE(c.Record(true, 101));  // drops seq[10] = t: f f f f f t f f t t, 3
-  EXPECT_TRUE(c.Record(true, 102));   // drops seq[11] = f: 4 of 10
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.9);
-}
-
-TEST(TaskCurriculumTest, MinAlphaBoundsTheDecay) {
-  CurriculumConfig cfg = SmallWindow();
-  cfg.window = 1;
-  cfg.min_alpha = 0.7;
-  Curriculum c(cfg);
-  EXPECT_TRUE(c.Record(true, 1));
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.9);
-  EXPECT_TRUE(c.Record(true, 2));
-  EXPECT_NEAR(c.alpha(), 0.81, 1e-12);
-  EXPECT_TRUE(c.Record(true, 3));
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.729);
-  c.Record(true, 4);
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.7);
-  c.Record(true, 5);
-  EXPECT_DOUBLE_EQ(c.alpha(), 0.7);
-}
-
-// Draws `n` indices and returns the set seen; every one must lie in
-// [lo, hi].
-std::set<int> Draws(const Curriculum& c, int first, int last, int lo, int hi, int n) {
-  Rng rng(7);
-  std::set<int> seen;
-  for (int i = 0; i < n; ++i) {
-    const int k = c.SampleIndex(first, last, &rng);
-    EXPECT_GE(k, lo);
-    EXPECT_LE(k, hi);
-    seen.insert(k);
-  }
-  return seen;
-}
-
-TEST(TaskCurriculumTest, SampleIndexRange) {
-  Curriculum c(SmallWindow());
-  // alpha = 1: [3, 13], both ends drawn.
-  std::set<int> seen = Draws(c, 3, 13, 3, 13, 2000);
-  EXPECT_EQ(seen.size(), 11u);
-  EXPECT_TRUE(seen.count(3));
-  EXPECT_TRUE(seen.count(13));
-  // alpha = 0.9: [3, 3 + floor(0.9 * 10)] = [3, 12].
-  for (int i = 0; i < 10; ++i) c.Record(true, i);
-  ASSERT_DOUBLE_EQ(c.alpha(), 0.9);
-  seen = Draws(c, 3, 13, 3, 12, 2000);
-  EXPECT_TRUE(seen.count(3));
-  EXPECT_TRUE(seen.count(12));
-  EXPECT_FALSE(seen.count(13));
-  // alpha = 0.5 over [0, 7]: [0, floor(3.5)] = [0, 3].
-  CurriculumConfig half;
-  half.alpha = 0.5;
-  seen = Draws(Curriculum(half), 0, 7, 0, 3, 1000);
-  EXPECT_EQ(seen, (std::set<int>{0, 1, 2, 3}));
-  // A one-state trajectory.
-  seen = Draws(Curriculum(half), 5, 5, 5, 5, 10);
-  EXPECT_EQ(seen, (std::set<int>{5}));
-}
-
-TEST(TaskCurriculumTest, JsonRoundTripKeepsFutureBehaviour) {
-  CurriculumConfig cfg;
-  cfg.window = 10;
-  cfg.check_every = 3;
-  Curriculum a(cfg);
-  // 23 episodes: one crossing, then a partly filled window.
-  for (int i = 0; i < 23; ++i) a.Record(i % 3 != 0, 10 * i);
-  ASSERT_FALSE(a.history().empty());
-  ASSERT_LT(a.alpha(), 1.0);
-  // Through text, as a checkpoint would store it.
-  const Json saved = Json::parse(a.ToJson().dump());
-  Curriculum b(cfg);
-  b.LoadState(JsonReader(saved, "curriculum.json"));
-  EXPECT_EQ(b.alpha(), a.alpha());
-  EXPECT_EQ(b.episodes(), a.episodes());
-  EXPECT_EQ(b.Rate(), a.Rate());
-  ASSERT_EQ(b.history().size(), a.history().size());
-  EXPECT_EQ(b.history()[0].episodes, a.history()[0].episodes);
-  EXPECT_EQ(b.history()[0].env_steps, a.history()[0].env_steps);
-  EXPECT_EQ(b.history()[0].rate, a.history()[0].rate);
-  EXPECT_EQ(b.history()[0].alpha, a.history()[0].alpha);
-  EXPECT_EQ(b.ToJson(), a.ToJson());
-  // The same future: every Record answer, alpha and draw agree.
-  Curriculum fresh(cfg);  // control: a curriculum without the state differs
-  Rng ra(3), rb(3);
-  int changes = 0;
-  bool fresh_differs = false;
-  for (int i = 0; i < 60; ++i) {
-    const bool s = (i % 4 != 1);
-    const bool ca = a.Record(s, 1000 + i);
-    EXPECT_EQ(b.Record(s, 1000 + i), ca) << i;
-    changes += ca;
-    if (fresh.Record(s, 1000 + i) != ca || fresh.alpha() != a.alpha()) fresh_differs = true;
-    EXPECT_EQ(b.alpha(), a.alpha()) << i;
-    EXPECT_EQ(b.SampleIndex(0, 40, &rb), a.SampleIndex(0, 40, &ra)) << i;
-  }
-  EXPECT_GT(changes, 0);
-  EXPECT_TRUE(fresh_differs);
-  EXPECT_EQ(b.ToJson(), a.ToJson());
-}
-
-TEST(TaskCurriculumTest, ConfigJson) {
-  CurriculumConfig c;
-  c.alpha = 0.8;
-  c.window = 30;
-  c.check_every = 5;
-  const Json j = CurriculumConfigToJson(c);
-  const CurriculumConfig back = CurriculumConfigFromJson(JsonReader(j, "test"));
-  EXPECT_EQ(back.alpha, 0.8);
-  EXPECT_EQ(back.window, 30);
-  EXPECT_EQ(back.check_every, 5);
-  EXPECT_EQ(back.decay, 0.9);
-  const Json bad = {{"window", 0}};
-  EXPECT_THROW(CurriculumConfigFromJson(JsonReader(bad, "test")), InputError);
-  const Json bad_alpha = {{"alpha", 1.5}};
-  EXPECT_THROW(CurriculumConfigFromJson(JsonReader(bad_alpha, "test")), InputError);
-}
-
-// ---------------------------------------------------------------------------
-// 6. TargetCache
+// 4. TargetCache
 
 TEST(TaskTargetCacheTest, SharesTargetsPerNavAndGoal) {
   const World w(sim::testing::TwoRooms());
@@ -874,7 +569,7 @@ TEST(TaskTargetCacheTest, BoundedSize) {
 }
 
 // ---------------------------------------------------------------------------
-// 7. EqaEpisode
+// 5. EqaEpisode
 
 TEST(TaskEqaTest, DistanceIsEqasConnMap) {
   const World w(TwoRoomsWithFridge());
@@ -950,11 +645,6 @@ TEST(TaskEqaTest, EpisodeRewardsStopAndCap) {
   EXPECT_FALSE(def.stopped());
 }
 
-}  // namespace
-}  // namespace nmc::task
-
-namespace nmc::task {
-namespace {
 
 TEST(TaskIdealTest, IdealSubPolicyWalksToTheFridgeAndStops) {
   const sim::House h = TwoRoomsWithFridge();
