@@ -243,6 +243,18 @@ LossSum SumCe(const torch::Tensor& logits, const torch::Tensor& targets) {
   return s;
 }
 
+// states[b[i], t[i]] for each i ([B, T, H] -> [N, H]) as one index_select
+// on the flattened states. Advanced indexing (states.index({b, t})) gives
+// the same values, but its backward adds the gradients of repeated rows
+// with atomic float adds across threads, in an order that depends on
+// thread timing: PACMAN's controller decisions share their planner state,
+// and BC at threads=2 gave other weights when other processes loaded the
+// cores. index_select's backward adds them in index order.
+torch::Tensor StatesAt(const torch::Tensor& states, const torch::Tensor& b, const torch::Tensor& t) {
+  const int64_t T = states.size(1);
+  return states.reshape({-1, states.size(2)}).index_select(0, b * T + t);
+}
+
 // The loss of one batch for `model`.
 LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& pf,
                   const Batch& b, int task) {
@@ -256,7 +268,7 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
       if (b.br_image.defined()) {
         // The state before decision j is the GRU's output at j - 1 (zeros
         // before the first): one step from it at the branch's pose.
-        const torch::Tensor before = seq.states.index({b.br_b, (b.br_step - 1).clamp_min(0)});
+        const torch::Tensor before = StatesAt(seq.states, b.br_b, (b.br_step - 1).clamp_min(0));
         const torch::Tensor h0 =
             torch::where((b.br_step > 0).unsqueeze(1), before, torch::zeros_like(before));
         const nn::RecurrentOutput br = m.Forward(q.index_select(0, b.br_b), b.br_image.unsqueeze(1),
@@ -277,7 +289,7 @@ LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& 
       LossSum s = SumCe(plan.logits, b.targets);
       if (b.ctrl_image.defined()) {
         // The planner state that chose each repeated action.
-        const torch::Tensor state = plan.states.index({b.ctrl_b, b.ctrl_parent});
+        const torch::Tensor state = StatesAt(plan.states, b.ctrl_b, b.ctrl_parent);
         s.Add(SumCe(m.Control(b.ctrl_image, b.ctrl_action, state), b.ctrl_target));
       }
       return s;
