@@ -143,6 +143,11 @@ Json BcReport::ToJson() const {
   return j;
 }
 
+torch::Tensor StatesAt(const torch::Tensor& states, const torch::Tensor& b, const torch::Tensor& t) {
+  const int64_t T = states.size(1);
+  return states.reshape({-1, states.size(2)}).index_select(0, b * T + t);
+}
+
 namespace {
 
 // A padded batch of sequences.
@@ -243,17 +248,6 @@ LossSum SumCe(const torch::Tensor& logits, const torch::Tensor& targets) {
   return s;
 }
 
-// states[b[i], t[i]] for each i ([B, T, H] -> [N, H]) as one index_select
-// on the flattened states. Advanced indexing (states.index({b, t})) gives
-// the same values, but its backward adds the gradients of repeated rows
-// with atomic float adds across threads, in an order that depends on
-// thread timing: PACMAN's controller decisions share their planner state,
-// and BC at threads=2 gave other weights when other processes loaded the
-// cores. index_select's backward adds them in index order.
-torch::Tensor StatesAt(const torch::Tensor& states, const torch::Tensor& b, const torch::Tensor& t) {
-  const int64_t T = states.size(1);
-  return states.reshape({-1, states.size(2)}).index_select(0, b * T + t);
-}
 
 // The loss of one batch for `model`.
 LossSum BatchLoss(BcModel model, torch::nn::Module& module, const PathFeatures& pf,

@@ -65,6 +65,15 @@ struct PathFeatures {
   torch::Tensor tokens;         // [records, L] int64, <NULL>-padded
   torch::Tensor lengths;        // [records] int64
 };
+// states[b[i], t[i]] for each i ([B, T, H] -> [N, H]): one index_select on
+// the flattened states. Advanced indexing (states.index({b, t})) gives the
+// same values, but its backward adds the gradients of repeated rows with
+// atomic float adds across threads, in an order that follows thread
+// timing; PACMAN's controller decisions share their planner states, so its
+// BC at threads=2 gave other weights when other processes loaded the
+// cores. index_select's backward adds them in index order.
+torch::Tensor StatesAt(const torch::Tensor& states, const torch::Tensor& b, const torch::Tensor& t);
+
 // In a group each rank renders and encodes its share of the poses and every
 // rank gets all of them.
 PathFeatures ComputePathFeatures(const eqa::Dataset& data, eqa::Split split,

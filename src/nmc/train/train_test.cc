@@ -35,6 +35,7 @@
 #include "nmc/render/renderer.h"
 #include "nmc/sim/test_houses.h"
 #include "nmc/sim/types.h"
+#include "nmc/train/bc.h"
 #include "nmc/train/cnn_train.h"
 #include "nmc/agent/features.h"
 #include "nmc/agent/models.h"
@@ -121,6 +122,34 @@ class TrainTest : public ::testing::Test {
   static eqa::Dataset* data_;
 };
 eqa::Dataset* TrainTest::data_ = nullptr;
+
+// StatesAt gives the values of advanced indexing, and its gradient adds
+// repeated rows in index order: the same bits at 1 and 2 threads, where
+// advanced indexing's backward adds them with atomic adds across threads.
+TEST(StatesAtTest, GathersLikeIndexingWithAGradientThatNeverDependsOnThreads) {
+  torch::manual_seed(3);
+  const torch::Tensor states0 = torch::randn({6, 40, 16});
+  // Many picks of few states, as controller decisions share planner states.
+  const torch::Tensor b = torch::randint(0, 6, {5000}, torch::kLong);
+  const torch::Tensor t = torch::randint(0, 3, {5000}, torch::kLong);
+  const torch::Tensor w = torch::randn({5000, 16});
+  auto grad_at = [&](int threads) {
+    torch::set_num_threads(threads);
+    const torch::Tensor states = states0.clone().requires_grad_(true);
+    const torch::Tensor picked = train::StatesAt(states, b, t);
+    EXPECT_TRUE(torch::equal(picked, states0.index({b, t})));
+    (picked * w).sum().backward();
+    return states.grad().clone();
+  };
+  const torch::Tensor one = grad_at(1);
+  for (int run = 0; run < 3; ++run) EXPECT_TRUE(torch::equal(grad_at(2), one)) << "run " << run;
+  // The gradient is the sum of each state's picks.
+  torch::Tensor want = torch::zeros_like(states0);
+  const auto bb = b.accessor<int64_t, 1>(), tt = t.accessor<int64_t, 1>();
+  for (int64_t i = 0; i < b.size(0); ++i) want[bb[i]][tt[i]] += w[i];
+  EXPECT_TRUE(torch::allclose(one, want, 1e-4, 1e-4));
+  torch::set_num_threads(TorchThreads());
+}
 
 TEST_F(TrainTest, FrameSamplerBatchesAreDeterministic) {
   ThreadPool pool(2);
@@ -292,14 +321,13 @@ TEST_F(TrainTest, TrainVqaKeepsTheBestEpochWithVocabulary) {
   const VqaReport report = TrainVqa(d(), cnn, c, ckpt, /*resume=*/false, /*progress=*/false);
   int val_questions = 0;
   for (const auto& r : d().questions) val_questions += d().SplitOf(r.question) == eqa::Split::kVal;
+  ASSERT_GT(val_questions, 0) << "the fixture must have validation questions";
   EXPECT_EQ(report.overall.count, val_questions);
   EXPECT_GE(report.overall.accuracy, 0);
   EXPECT_LE(report.overall.accuracy, 1);
-  if (val_questions > 0) {
-    EXPECT_GT(report.overall.mrr, 0);
-    EXPECT_LE(report.overall.mrr, 1);
-    EXPECT_GE(report.overall.mrr, report.overall.accuracy);
-  }
+  EXPECT_GT(report.overall.mrr, 0);
+  EXPECT_LE(report.overall.mrr, 1);
+  EXPECT_GE(report.overall.mrr, report.overall.accuracy);
   ASSERT_TRUE(fs::exists(ckpt));
   ASSERT_TRUE(fs::exists(ckpt + ".last"));
   EXPECT_EQ(nn::ReadCheckpointHeader(ckpt + ".last").state.value("epoch", -1), 4);
