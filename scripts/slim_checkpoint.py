@@ -17,16 +17,10 @@ import os
 import struct
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from crashcheck import fnv1a64 as fnv  # noqa: E402  (nmc's Fnv1a64)
+
 MAGIC = b"NMCCKPT1"
-OFFSET = 1469598103934665603  # nmc's Fnv1a64 offset basis
-PRIME = 0x100000001B3
-
-
-def fnv(data):
-    h = OFFSET
-    for b in data:
-        h = ((h ^ b) * PRIME) & 0xFFFFFFFFFFFFFFFF
-    return h
 
 
 def main(argv):

@@ -20,21 +20,15 @@ import json
 import os
 import sys
 
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from crashcheck import fnv1a64 as fnv  # noqa: E402  (nmc's Fnv1a64, core/binary_io.cc)
+
 FORMAT = "nmc-table1-episodes"
 POINTER = "episodes_file"
-OFFSET = 1469598103934665603  # nmc's Fnv1a64 offset basis (core/binary_io.cc)
-PRIME = 0x100000001B3
 
 
 class TableError(ValueError):
     """A table or sidecar that cannot be read; the message names the file."""
-
-
-def fnv(data):
-    h = OFFSET
-    for b in data:
-        h = ((h ^ b) * PRIME) & 0xFFFFFFFFFFFFFFFF
-    return h
 
 
 def episodes_path(table_path):
