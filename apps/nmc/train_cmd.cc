@@ -11,6 +11,7 @@
 #include "apps/nmc/common.h"
 #include "apps/nmc/dist_flags.h"
 #include "nmc/agent/features.h"
+#include "nmc/core/thread_pool.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/stopwatch.h"
@@ -74,6 +75,24 @@ double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuer
   return frames / el;
 }
 
+
+// Frames per second of the renderer alone (agent::RenderBatch: render and
+// convert to floats) over `threads` threads, batches of 64 from `pool`.
+double RenderFps(const std::vector<agent::PoseQuery>& pool, int image_size, int threads, double seconds) {
+  ThreadPool tp(threads);
+  int64_t frames = 0;
+  size_t next = 0;
+  const auto t0 = Clock::now();
+  double el = 0;
+  while (el < seconds) {
+    std::vector<agent::PoseQuery> q;
+    for (int i = 0; i < 64; ++i) q.push_back(pool[next++ % pool.size()]);
+    agent::RenderBatch(q, image_size, &tp);
+    frames += 64;
+    el = SecondsSince(t0);
+  }
+  return frames / el;
+}
 
 void RegisterTrainCnn(CLI::App* trn) {
   auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
@@ -331,13 +350,18 @@ void RegisterFeatureBench(CLI::App* bench) {
                       {"omp_wait_policy", wait ? wait : "(unset: libgomp default, active)"}};
     Json rows = Json::array();
     const std::vector<agent::PoseQuery> pool_q = RandomPosePool(worlds, 4096);
+    // The renderer alone on the same poses and threads (render and convert
+    // to floats, as the pipeline does): what the pipeline is compared with.
+    const double render_fps = RenderFps(pool_q, c->config().image_size, 2, *seconds);
     for (int batch : {1, 16, 64}) {
       agent::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
       const double fps = FeatureFps(&fx, pool_q, batch, *seconds);
       const agent::FeatureStats& s = fx.stats();
       rows.push_back({{"batch", batch}, {"frames_per_s", fps},
-                      {"cnn_share", s.cnn_s / std::max(1e-9, s.cnn_s + s.render_s)}});
+                      {"cnn_share", s.cnn_s / std::max(1e-9, s.cnn_s + s.render_s)},
+                      {"over_renderer", fps / render_fps}});
     }
+    out["renderer_two_threads_frames_per_s"] = render_fps;
     out["uncached"] = rows;
     // Expert-path workload: every question's path walked in batches of 64
     // poses, twice (as a second training epoch would).
