@@ -74,6 +74,12 @@ expect_error "--k" episode render --question 1 --k 20
 expect_error "question" ask --models "$tmp/none"
 expect_error "manifest.json" ask "what color is the sofa?" --models "$tmp/none"
 expect_error "--k" ask "what color is the sofa?" --k 20
+# ask's two modes refuse each other's flags rather than ignoring them.
+expect_error "--agent excludes --data" ask "what color is the sofa?" --data "$tmp/none" --agent nmc
+expect_error "--k excludes --data" ask "what color is the sofa?" --data "$tmp/none" --k 10
+expect_error "--top requires --data" ask "what color is the sofa?" --top 3
+expect_error "--question-id excludes --poses" ask "q" --data "$tmp/none" --question-id 1 --poses "1,2,0"
+expect_error "excludes" ask "what color is the sofa?" --question "what color is the bed?"
 # demo, report, models, compare
 expect_error "--questions" demo --questions 0 --out "$tmp/demo"
 expect_error "manifest.json" demo --models "$tmp/none" --out "$tmp/demo"

@@ -208,21 +208,32 @@ void RegisterAsk(CLI::App* app) {
   auto question = std::make_shared<std::string>();
   auto agent = std::make_shared<std::string>("both");
   auto out = std::make_shared<std::string>();
-  cmd->add_option("question", *question, "the question, e.g. \"what color is the sofa?\"");
-  cmd->add_option("--question", *question, "the same as the positional argument");
+  CLI::Option* positional = cmd->add_option("question", *question, "the question, e.g. \"what color is the sofa?\"");
+  cmd->add_option("--question", *question, "the same as the positional argument")->excludes(positional);
   AddMissionFlags(cmd, f.get());
-  cmd->add_option("--agent", *agent, "nmc | pacman | both")
+  CLI::Option* agent_flag = cmd->add_option("--agent", *agent, "nmc | pacman | both")
+                                ->capture_default_str()
+                                ->check(CLI::IsMember({"nmc", "pacman", "both"}));
+  CLI::Option* out_flag = cmd->add_option("--out", *out, "also write a page (index.html) here");
+  // The two modes' flags exclude each other: a flag of the other mode would
+  // be ignored silently.
+  CLI::Option* data = cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
+  for (const char* agent_only : {"--models", "--house-seed", "--k"}) data->excludes(cmd->get_option(agent_only));
+  data->excludes(agent_flag)->excludes(out_flag);
+  cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str()->needs(data);
+  cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str()->needs(data);
+  CLI::Option* question_id =
+      cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path")
+          ->check(CLI::NonNegativeNumber)
+          ->needs(data);
+  CLI::Option* poses = cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)")
+                           ->needs(data)
+                           ->excludes(question_id);
+  cmd->add_option("--house", v->house, "with --data: house name (with --poses)")->needs(poses);
+  cmd->add_option("--top", v->top, "with --data: answers to print")
       ->capture_default_str()
-      ->check(CLI::IsMember({"nmc", "pacman", "both"}));
-  cmd->add_option("--out", *out, "also write a page (index.html) here");
-  cmd->add_option("--data", v->data, "dataset directory: ask the VQA model alone (no agent)");
-  cmd->add_option("--cnn", v->cnn, "with --data: CNN checkpoint")->capture_default_str();
-  cmd->add_option("--vqa", v->vqa, "with --data: VQA checkpoint")->capture_default_str();
-  cmd->add_option("--question-id", v->question_id, "with --data: this question's house and expert path")
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--house", v->house, "with --data: house name (with --poses)");
-  cmd->add_option("--poses", v->poses, "with --data: 'x,z,heading; ...' (the last 5 frames are used)");
-  cmd->add_option("--top", v->top, "with --data: answers to print")->capture_default_str()->check(CLI::Range(1, 10000));
+      ->check(CLI::Range(1, 10000))
+      ->needs(data);
   cmd->callback([=] {
     if (!v->data.empty()) return RunVqaAsk(*v, *question);
     if (question->empty()) ThrowInputError("nmc ask", "question", "give the question to ask");
