@@ -68,6 +68,15 @@ sim::Pose PoseFromJson(const JsonReader& r, int num_headings) {
   return p;
 }
 
+// A pose of `house` (within its bounds, NaN refused).
+sim::Pose PoseInHouse(const JsonReader& r, int num_headings, const sim::House& house) {
+  const sim::Pose p = PoseFromJson(r, num_headings);
+  const sim::Rect b = house.Bounds();
+  if (!(p.x >= b.x0 && p.x <= b.x1 && p.z >= b.z0 && p.z <= b.z1))
+    r.Fail("is outside the house '" + house.name + "'");
+  return p;
+}
+
 void CheckHeader(const JsonReader& r, const std::string& format) {
   if (!r.json().is_object()) r.Fail("expected a JSON object");
   if (r.String("format") != format)
@@ -337,12 +346,12 @@ Dataset LoadDataset(const std::string& dir) {
       q.target_room = e.Int32("target_room");
       if (q.target_room != house.objects[q.target_object].room)
         e.Field("target_room").Fail("is not the target object's room");
-      r.target.pose = PoseFromJson(e.Field("target_pose"), nh);
+      r.target.pose = PoseInHouse(e.Field("target_pose"), nh, house);
       r.target.coverage = e.Double("target_coverage");
       for (int k : kSpawnKs) {
         const JsonReader s = e.Field("spawns").Field("T-" + std::to_string(k));
         r.spawns.push_back({k, s.Int32("index"),
-                            PoseFromJson(s.Field("pose"), nh), s.Double("d0_m")});
+                            PoseInHouse(s.Field("pose"), nh, house), s.Double("d0_m")});
       }
       d.questions.push_back(std::move(r));
     }

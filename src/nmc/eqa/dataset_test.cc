@@ -449,6 +449,17 @@ TEST_F(DatasetTest, DamagedFilesAreRejected) {
     Reseal(dir, "questions.json");
     ExpectLoadFails(dir, {"questions.json", "answer"});
   }
+  for (const char* field : {"target_pose", "spawn"}) {
+    SCOPED_TRACE(std::string("a ") + field + " outside its house");
+    const std::string dir = Copy(std::string("far_") + field);
+    Json j = LoadJson(dir + "/questions.json");
+    Json& q = j["houses"].begin().value()[0];
+    Json& pose = std::string(field) == "spawn" ? q["spawns"]["T-10"]["pose"] : q["target_pose"];
+    pose[0] = 1e308;  // an Embree camera there aborts the process
+    SaveJson(dir + "/questions.json", j);
+    Reseal(dir, "questions.json");
+    ExpectLoadFails(dir, {"questions.json", "outside the house"});
+  }
   {
     SCOPED_TRACE("a house in two splits");
     const std::string dir = Copy("two_splits");

@@ -222,6 +222,13 @@ TEST(TraceTest, JsonRoundTripAndDamage) {
   j["collisions"] = {static_cast<int>(t.actions.size())};
   SaveJsonFile(dir + "/bad5.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
   ExpectInputError([&] { LoadTraces(dir + "/bad5.json"); }, {"bad5.json", "collisions"});
+  // Answer poses hold coordinates a house can have and a heading index.
+  for (const Json& bad : {Json{1e308, 0.0, 0}, Json{0.0, 0.0, -1}}) {
+    j = t.ToJson();
+    j["answer_poses"] = {bad};
+    SaveJsonFile(dir + "/bad6.json", {{"format", "nmc-traces"}, {"version", 1}, {"traces", {j}}});
+    ExpectInputError([&] { LoadTraces(dir + "/bad6.json"); }, {"bad6.json", "answer_poses"});
+  }
   // The dataset a file records comes back; QuestionOfTrace checks it.
   std::string recorded;
   SaveTraces(dir + "/d.json", {t}, "abc123");

@@ -1,8 +1,11 @@
 #include "nmc/task/trace.h"
 
+#include <cmath>
+
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
 #include "nmc/expert/lifting.h"
+#include "nmc/sim/house.h"
 
 namespace nmc::task {
 
@@ -19,7 +22,15 @@ std::vector<sim::Pose> PosesFromJson(const JsonReader& r) {
   for (size_t i = 0; i < r.ArraySize(); ++i) {
     const JsonReader p = r.At(i);
     if (p.ArraySize() != 3) p.Fail("expected [x, z, heading]");
-    out.push_back({p.At(0).GetDouble(), p.At(1).GetDouble(), p.At(2).GetInt32()});
+    const sim::Pose pose{p.At(0).GetDouble(), p.At(1).GetDouble(), p.At(2).GetInt32()};
+    // Coordinates a house can hold; a heading is an index (< 360 headings).
+    for (int c = 0; c < 2; ++c) {
+      const double v = c == 0 ? pose.x : pose.z;
+      if (!std::isfinite(v) || std::abs(v) > sim::kMaxCoordinateM)
+        p.At(c).Fail("is outside +-" + std::to_string(static_cast<int>(sim::kMaxCoordinateM)) + " m");
+    }
+    if (pose.heading < 0 || pose.heading >= 360) p.At(2).Fail("is not a heading index in [0, 360)");
+    out.push_back(pose);
   }
   return out;
 }
