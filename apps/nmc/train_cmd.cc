@@ -5,17 +5,18 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <functional>
 #include <memory>
 
 #include "apps/nmc/commands.h"
 #include "apps/nmc/common.h"
 #include "apps/nmc/dist_flags.h"
 #include "nmc/agent/features.h"
-#include "nmc/core/thread_pool.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/file_io.h"
 #include "nmc/core/stopwatch.h"
 #include "nmc/core/rng.h"
+#include "nmc/core/thread_pool.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/stats.h"
 #include "nmc/nn/checkpoint.h"
@@ -57,10 +58,10 @@ std::vector<agent::PoseQuery> RandomPosePool(const env::Worlds& worlds, size_t n
   return pool;
 }
 
-// Frames per second of `fx` on batches of `batch` poses from `pool` for
+// Poses per second of `step` on batches of `batch` poses from `pool` for
 // about `seconds`.
-double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuery>& pool,
-                  int batch, double seconds) {
+double PoseRate(const std::vector<agent::PoseQuery>& pool, int batch, double seconds,
+                const std::function<void(const std::vector<agent::PoseQuery>&)>& step) {
   int64_t frames = 0;
   size_t next = 0;
   const auto t0 = Clock::now();
@@ -68,30 +69,25 @@ double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuer
   while (el < seconds) {
     std::vector<agent::PoseQuery> q;
     for (int i = 0; i < batch; ++i) q.push_back(pool[next++ % pool.size()]);
-    fx->Features(q);
+    step(q);
     frames += batch;
     el = SecondsSince(t0);
   }
   return frames / el;
 }
 
+// Frames per second of `fx` on batches of `batch` poses from `pool`.
+double FeatureFps(agent::FeatureExtractor* fx, const std::vector<agent::PoseQuery>& pool,
+                  int batch, double seconds) {
+  return PoseRate(pool, batch, seconds, [fx](const std::vector<agent::PoseQuery>& q) { fx->Features(q); });
+}
 
 // Frames per second of the renderer alone (agent::RenderBatch: render and
 // convert to floats) over `threads` threads, batches of 64 from `pool`.
 double RenderFps(const std::vector<agent::PoseQuery>& pool, int image_size, int threads, double seconds) {
   ThreadPool tp(threads);
-  int64_t frames = 0;
-  size_t next = 0;
-  const auto t0 = Clock::now();
-  double el = 0;
-  while (el < seconds) {
-    std::vector<agent::PoseQuery> q;
-    for (int i = 0; i < 64; ++i) q.push_back(pool[next++ % pool.size()]);
-    agent::RenderBatch(q, image_size, &tp);
-    frames += 64;
-    el = SecondsSince(t0);
-  }
-  return frames / el;
+  return PoseRate(pool, 64, seconds,
+                  [&](const std::vector<agent::PoseQuery>& q) { agent::RenderBatch(q, image_size, &tp); });
 }
 
 void RegisterTrainCnn(CLI::App* trn) {
