@@ -48,10 +48,8 @@ using nn::testing::Tensors;
 namespace fs = std::filesystem;
 namespace F = torch::nn::functional;
 
-// This process's scratch root under the test temp dir.
 using nmc::testing::WriteBytes;
 
-fs::path ScratchRoot() { return nmc::testing::ScratchRoot("nmc_nn_test"); }
 std::string FreshDir(const std::string& name) { return nmc::testing::FreshDir("nmc_nn_test", name); }
 
 using NnTest = nn::testing::TorchTest;

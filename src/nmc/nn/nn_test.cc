@@ -42,23 +42,13 @@
 namespace nmc::nn {
 namespace {
 
-using nn::testing::AnyTensorDiffers;
 using nn::testing::ExpectInputError;
-using nn::testing::ExpectSameTensors;
 using nn::testing::SmallVqa;
-using nn::testing::Tensors;
-using nn::testing::TorchThreads;
 
-namespace fs = std::filesystem;
 namespace F = torch::nn::functional;
 using sim::testing::MakeObject;
 using sim::testing::OneRoom;
 
-// This process's scratch root under the test temp dir.
-using nmc::testing::WriteBytes;
-
-fs::path ScratchRoot() { return nmc::testing::ScratchRoot("nmc_nn_test"); }
-std::string FreshDir(const std::string& name) { return nmc::testing::FreshDir("nmc_nn_test", name); }
 
 using NnTest = nn::testing::TorchTest;
 
