@@ -40,6 +40,16 @@ void AddDistFlags(CLI::App* cmd, DistFlags* f) {
                             ->check(CLI::Range(1, 65535));
 }
 
+std::shared_ptr<TrainFlags> AddTrainFlags(CLI::App* cmd, const std::string& set_help,
+                                          const std::string& fresh_help) {
+  auto f = std::make_shared<TrainFlags>();
+  cmd->add_option("--set", f->sets, set_help)->take_all();
+  cmd->add_flag("--fresh", f->fresh, fresh_help);
+  AddPrintConfigFlag(cmd, &f->print);
+  AddDistFlags(cmd, &f->dist);
+  return f;
+}
+
 dist::DistConfig ResolveDist(const DistFlags& f) {
   dist::DistConfig c = dist::DistConfigFromEnv();
   auto given = [](const CLI::Option* o) { return o && o->count() > 0; };

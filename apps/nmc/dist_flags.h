@@ -30,6 +30,18 @@ struct DistFlags {
 
 void AddDistFlags(CLI::App* cmd, DistFlags* f);
 
+// The flags the training commands share: --set overrides (with
+// `set_help`), --fresh (with `fresh_help`), --print-config and the group
+// flags. Options added after this call come after them in --help.
+struct TrainFlags {
+  std::vector<std::string> sets;
+  bool fresh = false;
+  bool print = false;
+  DistFlags dist;
+};
+std::shared_ptr<TrainFlags> AddTrainFlags(CLI::App* cmd, const std::string& set_help,
+                                          const std::string& fresh_help);
+
 // The environment's settings with the flags given on top, checked.
 dist::DistConfig ResolveDist(const DistFlags& f);
 

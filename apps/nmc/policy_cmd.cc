@@ -128,32 +128,26 @@ void RegisterTrainBc(CLI::App* trn) {
   auto model = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto preset = std::make_shared<std::string>("cpu");
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto fresh = std::make_shared<bool>(false);
   cmd->add_option("--data", *data, "dataset directory")->required();
   cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
   cmd->add_option("--model", *model, "master | subpolicies | pacman")->required();
   cmd->add_option("--out", *out, "checkpoint path (default out/<model>.ckpt)");
   cmd->add_option("--preset", *preset, "model sizes: cpu (hidden 256) | paper (hidden 1024)")
       ->capture_default_str();
-  cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=5 policy.hidden=512 (nmc settings show BcConfig)")
-      ->take_all();
-  cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
-  auto print = std::make_shared<bool>(false);
-  AddPrintConfigFlag(cmd, print.get());
-  auto df = std::make_shared<DistFlags>();
-  AddDistFlags(cmd, df.get());
+  const auto tf = AddTrainFlags(
+      cmd, "override a setting, e.g. --set epochs=5 policy.hidden=512 (nmc settings show BcConfig)",
+      "start over even if a checkpoint exists (default: resume)");
   cmd->callback([=] {
     const train::BcModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
     Json cj = train::BcConfigToJson(train::BcModelDefaults(m, nn::PolicyPreset(*preset)));
-    ApplySetOverrides(&cj, *sets);
+    ApplySetOverrides(&cj, tf->sets);
     const train::BcConfig cfg = train::BcConfigFromJson(JsonReader(cj, "--set flags"));
-    if (PrintConfig(*print, train::BcConfigToJson(cfg))) return;
+    if (PrintConfig(tf->print, train::BcConfigToJson(cfg))) return;
     const std::string path = out->empty() ? "out/" + *model + ".ckpt" : *out;
-    const dist::DistConfig dc = ResolveDist(*df);
+    const dist::DistConfig dc = ResolveDist(tf->dist);
     const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
-    RefuseLostResumeState(path, path + ".last", *fresh);
-    const bool finished = !*fresh && std::filesystem::exists(path) &&
+    RefuseLostResumeState(path, path + ".last", tf->fresh);
+    const bool finished = !tf->fresh && std::filesystem::exists(path) &&
                           nn::CheckpointReached(path + ".last", "epoch", cfg.epochs);
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(path + ".last", "train_config", cj,
@@ -164,7 +158,7 @@ void RegisterTrainBc(CLI::App* trn) {
     const eqa::Dataset d = eqa::LoadDataset(*data);
     MakeDirs(std::filesystem::path(path).parent_path().string());
     const train::BcReport r =
-        train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !*fresh, true, *cnn, group.get());
+        train::TrainBc(d, agent::LoadCnn(*cnn), m, cfg, path, !tf->fresh, true, *cnn, group.get());
     if (dc.rank != 0) return;
     const Json report = r.ToJson();
     SaveJsonFile(path + ".json", report);
@@ -181,8 +175,6 @@ void RegisterTrainRl(CLI::App* trn) {
   auto task_name = std::make_shared<std::string>();
   auto in = std::make_shared<train::RlInputs>();
   auto out = std::make_shared<std::string>();
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto fresh = std::make_shared<bool>(false);
   cmd->add_option("--data", *data, "dataset directory")->required();
   cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
   cmd->add_option("--model", *model, "subpolicies | master | pacman")->required();
@@ -192,17 +184,13 @@ void RegisterTrainRl(CLI::App* trn) {
   cmd->add_option("--subpolicies", in->subpolicies, "master: the sub-policies it runs (RL checkpoint)");
   cmd->add_option("--vqa", in->vqa, "master / PACMAN: the frozen VQA model (answer reward)");
   cmd->add_option("--out", *out, "checkpoint path (default out/rl_<model>[_<task>].ckpt)");
-  cmd->add_option("--set", *sets, "override a setting, e.g. --set env_steps=100000 lr=3e-5 (nmc settings show RlConfig)")
-      ->take_all();
-  cmd->add_flag("--fresh", *fresh, "start over even if a checkpoint exists (default: resume)");
-  auto print = std::make_shared<bool>(false);
-  AddPrintConfigFlag(cmd, print.get());
-  auto df = std::make_shared<DistFlags>();
-  AddDistFlags(cmd, df.get());
+  const auto tf = AddTrainFlags(
+      cmd, "override a setting, e.g. --set env_steps=100000 lr=3e-5 (nmc settings show RlConfig)",
+      "start over even if a checkpoint exists (default: resume)");
   cmd->callback([=] {
     const train::RlModel m = agent::PolicyKindNames().Parse(*model, "--model", "model");
     Json cj = train::RlConfigToJson(train::RlConfig());
-    ApplySetOverrides(&cj, *sets);
+    ApplySetOverrides(&cj, tf->sets);
     train::RlConfig cfg = train::RlConfigFromJson(JsonReader(cj, "--set flags"));
     if (m == train::RlModel::kSubPolicies) {
       const auto t = expert::TaskNames().Find(*task_name);
@@ -213,11 +201,11 @@ void RegisterTrainRl(CLI::App* trn) {
     } else if (!task_name->empty()) {
       ThrowInputError("--task", "task", "only sub-policies have a task");
     }
-    if (PrintConfig(*print, train::RlConfigToJson(cfg))) return;
+    if (PrintConfig(tf->print, train::RlConfigToJson(cfg))) return;
     std::string path = *out;
     if (path.empty())
       path = "out/rl_" + *model + (m == train::RlModel::kSubPolicies ? "_" + *task_name : "") + ".ckpt";
-    const dist::DistConfig dc = ResolveDist(*df);
+    const dist::DistConfig dc = ResolveDist(tf->dist);
     const std::vector<FileFlag> ins = {{"--data", *data},
                                        {"--cnn", *cnn},
                                        {"--init", in->init},
@@ -230,7 +218,7 @@ void RegisterTrainRl(CLI::App* trn) {
     train::RlInputs inputs = *in;
     inputs.cnn = *cnn;  // recorded with its checksum
     const train::RlReport r =
-        train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, inputs, path, !*fresh, true, group.get());
+        train::TrainRl(d, agent::LoadCnn(*cnn), m, cfg, inputs, path, !tf->fresh, true, group.get());
     if (dc.rank != 0) return;
     if (KeepFinishedReport(path, !r.trained)) return;
     Json report = r.ToJson();

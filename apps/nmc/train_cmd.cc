@@ -94,33 +94,27 @@ void RegisterTrainCnn(CLI::App* trn) {
   auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
   auto data = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("out/cnn.ckpt");
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto fresh = std::make_shared<bool>(false);
   cmd->add_option("--data", *data, "dataset directory")->required();
   cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
-  cmd->add_option("--set", *sets, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)")->take_all();
-  cmd->add_flag("--fresh", *fresh, "start over even if the checkpoint exists (default: resume)");
-  auto print = std::make_shared<bool>(false);
-  AddPrintConfigFlag(cmd, print.get());
-  auto df = std::make_shared<DistFlags>();
-  AddDistFlags(cmd, df.get());
+  const auto tf = AddTrainFlags(cmd, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)",
+                                "start over even if the checkpoint exists (default: resume)");
   cmd->callback([=] {
     // Settings are checked before the (slow) dataset load.
-    Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), *sets);
+    Json cj = ApplySets(train::CnnTrainConfigToJson(train::CnnTrainConfig()), tf->sets);
     const train::CnnTrainConfig cfg = train::CnnTrainConfigFromJson(JsonReader(cj, "--set flags"));
-    if (PrintConfig(*print, train::CnnTrainConfigToJson(cfg))) return;
-    const dist::DistConfig dc = ResolveDist(*df);
+    if (PrintConfig(tf->print, train::CnnTrainConfigToJson(cfg))) return;
+    const dist::DistConfig dc = ResolveDist(tf->dist);
     const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}}, {{"--out", *out}});
     const eqa::Dataset d = eqa::LoadDataset(*data);
     cj["cnn"]["image_size"] = d.config.agent.image_size;  // what TrainCnn uses (the report says so)
-    const bool finished = !*fresh && nn::CheckpointReached(*out, "step", cfg.steps);
+    const bool finished = !tf->fresh && nn::CheckpointReached(*out, "step", cfg.steps);
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
                               d.checksum);
     if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const auto t0 = Clock::now();
-    const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !*fresh, true, group.get());
+    const train::CnnMetrics m = train::TrainCnn(d, cfg, *out, !tf->fresh, true, group.get());
     if (dc.rank != 0) return;
     const double secs = SecondsSince(t0);
     ThreadPool pool(cfg.threads);
@@ -163,13 +157,11 @@ void RegisterTrainVqa(CLI::App* trn) {
   auto data = std::make_shared<std::string>();
   auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
   auto out = std::make_shared<std::string>("out/vqa.ckpt");
-  auto sets = std::make_shared<std::vector<std::string>>();
-  auto fresh = std::make_shared<bool>(false);
   cmd->add_option("--data", *data, "dataset directory")->required();
   cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
   cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
-  cmd->add_option("--set", *sets, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)")->take_all();
-  cmd->add_flag("--fresh", *fresh, "start over (default: resume from <out>.last)");
+  const auto tf = AddTrainFlags(cmd, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)",
+                                "start over (default: resume from <out>.last)");
   auto traces = std::make_shared<std::vector<std::string>>();
   cmd->add_option("--agent-traces", *traces,
                   "trace files of agents' own episodes on train/val questions (eval eqa --split "
@@ -182,23 +174,19 @@ void RegisterTrainVqa(CLI::App* trn) {
                   "(a seeded draw); 0: all")
       ->check(CLI::Range(0.0, 1e6))
       ->capture_default_str();
-  auto print = std::make_shared<bool>(false);
-  AddPrintConfigFlag(cmd, print.get());
-  auto df = std::make_shared<DistFlags>();
-  AddDistFlags(cmd, df.get());
   cmd->callback([=] {
     if (*ratio > 0 && traces->empty())
       ThrowInputError("--agent-view-ratio", std::to_string(*ratio), "needs --agent-traces");
-    const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), *sets);
+    const Json cj = ApplySets(train::VqaTrainConfigToJson(train::VqaTrainConfig()), tf->sets);
     const train::VqaTrainConfig cfg = train::VqaTrainConfigFromJson(JsonReader(cj, "--set flags"));
-    if (PrintConfig(*print, train::VqaTrainConfigToJson(cfg))) return;
-    const dist::DistConfig dc = ResolveDist(*df);
+    if (PrintConfig(tf->print, train::VqaTrainConfigToJson(cfg))) return;
+    const dist::DistConfig dc = ResolveDist(tf->dist);
     std::vector<FileFlag> ins = {{"--data", *data}, {"--cnn", *cnn}};
     for (const std::string& t : *traces) ins.push_back({"--agent-traces", t});
     const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
     const eqa::Dataset d = eqa::LoadDataset(*data);
-    RefuseLostResumeState(*out, *out + ".last", *fresh);
-    const bool finished = !*fresh && std::filesystem::exists(*out) &&
+    RefuseLostResumeState(*out, *out + ".last", tf->fresh);
+    const bool finished = !tf->fresh && std::filesystem::exists(*out) &&
                           nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(*out + ".last", "train_config", cj,
@@ -207,7 +195,7 @@ void RegisterTrainVqa(CLI::App* trn) {
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const auto t0 = Clock::now();
     const train::VqaReport r =
-        train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !*fresh, true, *cnn, group.get(), *traces,
+        train::TrainVqa(d, agent::LoadCnn(*cnn), cfg, *out, !tf->fresh, true, *cnn, group.get(), *traces,
                         *ratio);
     if (dc.rank != 0) return;
     const double secs = SecondsSince(t0);

@@ -5,37 +5,25 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
-#include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <map>
-#include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "nmc/agent/calls.h"
+#include "nmc/agent/executor.h"
+#include "nmc/agent/test_fixtures.h"
 #include "nmc/core/test_files.h"
-#include "nmc/core/file_io.h"
-#include "nmc/core/rng.h"
-#include "nmc/core/thread_pool.h"
 #include "nmc/eqa/build.h"
 #include "nmc/eqa/dataset.h"
 #include "nmc/eqa/test_datasets.h"
-#include "nmc/core/image.h"
-#include "nmc/eval/demo.h"
-#include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
-#include "nmc/agent/calls.h"
-#include "nmc/agent/executor.h"
-#include "nmc/task/metrics.h"
-#include "nmc/task/table1.h"
-#include "nmc/agent/test_fixtures.h"
-#include "nmc/task/trace.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/policy.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/sim/test_houses.h"
-#include "nmc/sim/types.h"
+#include "nmc/task/trace.h"
 #include "nmc/train/bc.h"
 
 namespace nmc::eval {

@@ -4,59 +4,32 @@
 // bc_clone_test.cc).
 
 #include <gtest/gtest.h>
-#include <torch/torch.h>
 
-#include <algorithm>
-#include <cmath>
-#include <filesystem>
-#include <map>
 #include <memory>
-#include <set>
 #include <string>
 #include <vector>
 
-#include "nmc/core/test_files.h"
+#include "nmc/agent/decompose.h"
 #include "nmc/core/file_io.h"
-#include "nmc/core/rng.h"
-#include "nmc/core/thread_pool.h"
-#include "nmc/eqa/build.h"
+#include "nmc/core/test_files.h"
 #include "nmc/eqa/dataset.h"
-#include "nmc/eqa/test_datasets.h"
-#include "nmc/core/image.h"
 #include "nmc/eval/demo.h"
 #include "nmc/eval/episode_render.h"
 #include "nmc/eval/evaluate.h"
-#include "nmc/agent/calls.h"
-#include "nmc/agent/executor.h"
-#include "nmc/task/metrics.h"
-#include "nmc/task/table1.h"
-#include "nmc/agent/test_fixtures.h"
-#include "nmc/task/trace.h"
 #include "nmc/expert/lifting.h"
 #include "nmc/nn/policy.h"
 #include "nmc/nn/test_util.h"
 #include "nmc/sim/test_houses.h"
-#include "nmc/sim/types.h"
-#include "nmc/train/bc.h"
+#include "nmc/task/metrics.h"
+#include "nmc/task/table1.h"
+#include "nmc/task/trace.h"
 
 namespace nmc::eval {
 namespace {
 
 namespace fs = std::filesystem;
 using nn::testing::ExpectInputError;
-using nn::testing::SmallEvalCnn;
-using nn::testing::TorchThreads;
 using sim::testing::MakeObject;
-using agent::testing::CalibratedCnn;
-using agent::testing::CorridorDataset;
-using agent::testing::SmallPolicy;
-using agent::DecisionBatch;
-using agent::ExecutorConfig;
-using agent::RunEpisodes;
-using agent::ScoreSubgoals;
-using agent::SubgoalEpisodes;
-using agent::TaskSuccess;
-using agent::WarmStart;
 using task::Average;
 using task::EpisodeColumn;
 using task::EpisodeColumnFromJson;

@@ -54,12 +54,7 @@ House PaperHouse() {
 // doors) and a kitchen {8,0,12,3} (room 2) in a row, with a fridge against
 // the kitchen's east wall facing west (footprint x in [11.225, 11.925]).
 House RowHouse() {
-  House h = EmptyHouse("row");
-  h.rooms.push_back({RoomType::kBedroom, {0, 0, 4, 3}});
-  h.rooms.push_back({RoomType::kHallway, {4, 0, 8, 3}});
-  h.rooms.push_back({RoomType::kKitchen, {8, 0, 12, 3}});
-  h.doors.push_back(MakeDoor(0, 1, 4, 1, 4, 2));
-  h.doors.push_back(MakeDoor(1, 2, 8, 1, 8, 2));
+  House h = sim::testing::ThreeRoomRow("row", RoomType::kBedroom, RoomType::kHallway, RoomType::kKitchen);
   h.objects.push_back(MakeObject("refrigerator", 2, 11.575, 1.5, 1, 0.8, 1.8,
                                  0.7, kWhite));
   return h;

@@ -55,6 +55,19 @@ inline House TwoRooms() {
   return h;
 }
 
+// Three 4 x 3 m rooms in a row, {0,0,4,3} (room 0), {4,0,8,3} (room 1) and
+// {8,0,12,3} (room 2), of types a, b, c: door 0 on x = 4 and door 1 on
+// x = 8, both 1 m wide from z = 1 to z = 2.
+inline House ThreeRoomRow(const std::string& name, RoomType a, RoomType b, RoomType c) {
+  House h = EmptyHouse(name);
+  h.rooms.push_back({a, {0, 0, 4, 3}});
+  h.rooms.push_back({b, {4, 0, 8, 3}});
+  h.rooms.push_back({c, {8, 0, 12, 3}});
+  h.doors.push_back(MakeDoor(0, 1, 4, 1, 4, 2));
+  h.doors.push_back(MakeDoor(1, 2, 8, 1, 8, 2));
+  return h;
+}
+
 // TwoRooms without its door: the kitchen cannot be reached.
 inline House TwoRoomsNoDoor() {
   House h = TwoRooms();

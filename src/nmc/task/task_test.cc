@@ -71,13 +71,8 @@ House TwoRoomsWithFridge() {
 // Living room 0 {0,0,4,3}, kitchen 1 {4,0,8,3}, living room 2 {8,0,12,3} in
 // a row; door 0 on x = 4 and door 1 on x = 8, both z in [1, 2].
 House LivingKitchenLiving() {
-  House h = EmptyHouse("living_kitchen_living");
-  h.rooms.push_back({RoomType::kLivingRoom, {0, 0, 4, 3}});
-  h.rooms.push_back({RoomType::kKitchen, {4, 0, 8, 3}});
-  h.rooms.push_back({RoomType::kLivingRoom, {8, 0, 12, 3}});
-  h.doors.push_back(MakeDoor(0, 1, 4, 1, 4, 2));
-  h.doors.push_back(MakeDoor(1, 2, 8, 1, 8, 2));
-  return h;
+  return sim::testing::ThreeRoomRow("living_kitchen_living", RoomType::kLivingRoom,
+                                    RoomType::kKitchen, RoomType::kLivingRoom);
 }
 
 SubgoalGoal ExitGoal(int start, int exit_room, int exit_door) {
@@ -430,12 +425,7 @@ expert::ExpertPath PlanFrom(const House& h, const Pose& start, const expert::Goa
 TEST(TaskGoalTest, GoalOfLiftedRowHousePlan) {
   // Bedroom 0 {0,0,4,3}, hallway 1 {4,0,8,3}, kitchen 2 {8,0,12,3}; door 0
   // on x = 4, door 1 on x = 8; a fridge against the kitchen's east wall.
-  House h = EmptyHouse("row");
-  h.rooms.push_back({RoomType::kBedroom, {0, 0, 4, 3}});
-  h.rooms.push_back({RoomType::kHallway, {4, 0, 8, 3}});
-  h.rooms.push_back({RoomType::kKitchen, {8, 0, 12, 3}});
-  h.doors.push_back(MakeDoor(0, 1, 4, 1, 4, 2));
-  h.doors.push_back(MakeDoor(1, 2, 8, 1, 8, 2));
+  House h = sim::testing::ThreeRoomRow("row", RoomType::kBedroom, RoomType::kHallway, RoomType::kKitchen);
   h.objects.push_back(Fridge(2, 11.575, 1.5));
   const World w(std::move(h));
   expert::Goal goal;
