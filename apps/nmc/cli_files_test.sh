@@ -206,6 +206,15 @@ unchanged "$tmp/cnn.ckpt" "$csum"
 "$nmc" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1 > /dev/null 2>&1 ||
   { echo "FAIL: train bc"; fails=$((fails + 1)); }
 psum=$(md5sum < "$tmp/pac.ckpt")
+# A re-run of the finished run on another CNN is refused, not "kept".
+"$nmc" train cnn --data "$tmp/data" --out "$tmp/cnn2.ckpt" --set steps=1 batch=4 > /dev/null 2>&1 ||
+  { echo "FAIL: train cnn (a second one)"; fails=$((fails + 1)); }
+expect_error "inputs.files.cnn" train bc --data "$tmp/data" --cnn "$tmp/cnn2.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1
+unchanged "$tmp/pac.ckpt" "$psum"
+# A .last of another kind of run (here BC's, under a DAgger --out) is not
+# resumed.
+cp "$tmp/pac.ckpt.last" "$tmp/dag.ckpt.last"
+expect_error "resume state of a bc run" train dagger --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --init "$tmp/pac.ckpt" --out "$tmp/dag.ckpt" --set iterations=1
 rm -f "$tmp/pac.ckpt.last"
 expect_error "pac.ckpt.last" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1
 unchanged "$tmp/pac.ckpt" "$psum"

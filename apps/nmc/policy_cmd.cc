@@ -152,7 +152,7 @@ void RegisterTrainBc(CLI::App* trn) {
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(path + ".last", "train_config", cj,
                               {"epochs", "threads", "checkpoint_every", "policy"},
-                              HexChecksum(ReadFile(*data + "/dataset.json")));
+                              train::RecordInputs(HexChecksum(ReadFile(*data + "/dataset.json")), {{"cnn", *cnn}}));
     if (KeepFinishedReportOnRanks(dc, path, finished)) return;
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -280,9 +280,12 @@ void RegisterTrainDagger(CLI::App* trn) {
     RefuseLostResumeState(*out, *out + ".last", *fresh);
     const bool finished = !*fresh && std::filesystem::exists(*out) &&
                           nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
-    if (finished)  // a re-run under other settings or data is refused, not kept
+    if (finished) {  // a re-run under other settings or inputs is refused, not kept
+      std::vector<std::pair<std::string, std::string>> files = {{"cnn", *cnn}, {"init", *init}};
+      if (kind == train::BcModel::kMaster) files.push_back({"subpolicies", *subpolicies});
       train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj, kind),
-                              {"iterations"}, HexChecksum(ReadFile(*data + "/dataset.json")));
+                              {"iterations"}, train::RecordInputs(HexChecksum(ReadFile(*data + "/dataset.json")), files));
+    }
     if (KeepFinishedReport(*out, finished)) return;
     const eqa::Dataset d = eqa::LoadDataset(*data);
     MakeDirs(std::filesystem::path(*out).parent_path().string());

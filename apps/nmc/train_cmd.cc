@@ -90,6 +90,42 @@ double RenderFps(const std::vector<agent::PoseQuery>& pool, int image_size, int 
                   [&](const std::vector<agent::PoseQuery>& q) { agent::RenderBatch(q, image_size, &tp); });
 }
 
+// The folded encoder alone on 64 random channels-last frames (as the
+// extractor feeds it), against a 1024^3 sgemm on the same threads: how
+// close the CNN runs to what this CPU does in float32, and the most the
+// pipeline could reach over the renderer (`render_fps`) with the encoder at
+// that rate.
+Json EncoderRoofline(nn::MultitaskCnn c, double seconds, double render_fps) {
+  c->eval();
+  torch::InferenceMode guard;
+  const int64_t side = c->config().image_size;
+  const torch::Tensor nchw = torch::rand({64, 3, side, side});
+  c->Encode(nchw);  // the NCHW pass first at a new batch size (features.cc)
+  const torch::Tensor x = nchw.contiguous(at::MemoryFormat::ChannelsLast);
+  auto rate = [&](const std::function<void()>& f) {
+    f();
+    int64_t n = 0;
+    const auto t0 = Clock::now();
+    do {
+      f();
+      ++n;
+    } while (SecondsSince(t0) < seconds);
+    return n / SecondsSince(t0);
+  };
+  const double enc_fps = 64 * rate([&] { c->Encode(x); });
+  const torch::Tensor a = torch::rand({1024, 1024}), b = torch::rand({1024, 1024});
+  const double gemm_gflops = 2.0 * 1024 * 1024 * 1024 * rate([&] { torch::mm(a, b); }) / 1e9;
+  const double flops = static_cast<double>(nn::EncoderFlopsPerFrame(c->config()));
+  return {{"batch", 64},
+          {"frames_per_s", enc_fps},
+          {"flop_per_frame", flops},
+          {"gflop_per_s", enc_fps * flops / 1e9},
+          {"sgemm_1024_gflop_per_s", gemm_gflops},
+          {"over_sgemm", enc_fps * flops / 1e9 / gemm_gflops},
+          // render and encode in turn on the same threads: 1 / (1/r + 1/e)
+          {"pipeline_bound_over_renderer", enc_fps / (enc_fps + render_fps)}};
+}
+
 void RegisterTrainCnn(CLI::App* trn) {
   auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
   auto data = std::make_shared<std::string>();
@@ -110,7 +146,7 @@ void RegisterTrainCnn(CLI::App* trn) {
     const bool finished = !tf->fresh && nn::CheckpointReached(*out, "step", cfg.steps);
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(*out, "train_config", cj, {"steps", "threads", "checkpoint_every"},
-                              d.checksum);
+                              train::RecordInputs(d.checksum, {}));
     if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const auto t0 = Clock::now();
@@ -190,7 +226,8 @@ void RegisterTrainVqa(CLI::App* trn) {
                           nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
     if (finished)  // a re-run under other settings or data is refused, not kept
       train::CheckFinishedRun(*out + ".last", "train_config", cj,
-                              {"epochs", "threads", "checkpoint_every"}, d.checksum);
+                              {"epochs", "threads", "checkpoint_every"},
+                              train::VqaInputs(d.checksum, *cnn, *traces, *ratio));
     if (KeepFinishedReportOnRanks(dc, *out, finished)) return;
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const auto t0 = Clock::now();
@@ -313,7 +350,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     });
   }
 
-  auto* cmd = bench->add_subcommand("features", "render+encode throughput at batch 1/16/64, cache hit rate, CNN share (JSON)");
+  auto* cmd = bench->add_subcommand("features", "render+encode throughput at batch 1/16/64/256, cache hit rate, CNN share, the encoder against sgemm (JSON)");
   auto data = std::make_shared<std::string>();
   auto cnn = std::make_shared<std::string>();
   auto seconds = std::make_shared<double>(2.0);
@@ -337,7 +374,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     // The renderer alone on the same poses and threads (render and convert
     // to floats, as the pipeline does): what the pipeline is compared with.
     const double render_fps = RenderFps(pool_q, c->config().image_size, 2, *seconds);
-    for (int batch : {1, 16, 64}) {
+    for (int batch : {1, 16, 64, 256}) {
       agent::FeatureExtractor fx(c, 2, 0);  // cache disabled: every pose rendered
       const double fps = FeatureFps(&fx, pool_q, batch, *seconds);
       const agent::FeatureStats& s = fx.stats();
@@ -347,6 +384,7 @@ void RegisterFeatureBench(CLI::App* bench) {
     }
     out["renderer_two_threads_frames_per_s"] = render_fps;
     out["uncached"] = rows;
+    out["encoder"] = EncoderRoofline(c, *seconds, render_fps);
     // Expert-path workload: every question's path walked in batches of 64
     // poses, twice (as a second training epoch would).
     agent::FeatureExtractor fx(c, 2);

@@ -45,6 +45,18 @@ int EncoderSide(const CnnConfig& c) {
   return s;
 }
 
+int64_t EncoderFlopsPerFrame(const CnnConfig& c) {
+  EncoderSide(c);
+  int64_t flops = 0, in = 3, side = c.image_size;
+  for (int64_t out : c.channels) {
+    const int64_t conv_side = c.padded ? side : side - (c.kernel - 1);
+    flops += 2 * in * out * c.kernel * c.kernel * conv_side * conv_side;
+    side = conv_side / 2;
+    in = out;
+  }
+  return flops;
+}
+
 MultitaskCnnImpl::MultitaskCnnImpl(const CnnConfig& config) : config_(config) {
   const int side = EncoderSide(config);
   encoder_ = torch::nn::Sequential();

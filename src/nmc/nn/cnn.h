@@ -40,6 +40,10 @@ CnnConfig CnnConfigFromJson(const JsonReader& r);
 // Side of the encoder's output map for `config`; throws InputError if the
 // input is too small for four blocks.
 int EncoderSide(const CnnConfig& config);
+// Floating-point operations of one frame through the encoder's
+// convolutions (two per multiply-add; BatchNorm, ReLU and pooling, which
+// the folded path does in one cheap pass, are left out).
+int64_t EncoderFlopsPerFrame(const CnnConfig& config);
 
 struct CnnOutputs {
   torch::Tensor seg_logits;  // [B, classes, S, S]

@@ -114,6 +114,9 @@ TEST_F(NnTest, CnnOutputShapesAt64And224) {
   {
     CnnConfig c;  // 64, padded
     EXPECT_EQ(EncoderSide(c), 4);
+    // 5x5 convolutions 3->8 at 64x64, 8->16 at 32, 16->32 at 16, 32->32 at 8.
+    EXPECT_EQ(EncoderFlopsPerFrame(c),
+              2 * 25 * (3 * 8 * 64 * 64 + 8 * 16 * 32 * 32 + 16 * 32 * 16 * 16 + 32 * 32 * 8 * 8));
     MultitaskCnn cnn(c);
     EXPECT_EQ(cnn->feature_dim(), 32 * 4 * 4);
     const torch::Tensor x = torch::rand({2, 3, 64, 64});
@@ -148,6 +151,9 @@ TEST_F(NnTest, CnnOutputShapesAt64And224) {
     c.image_size = 224;
     c.padded = false;
     EXPECT_EQ(EncoderSide(c), 10);
+    // Convolution outputs of 220, 106, 49 and 20 pixels a side.
+    EXPECT_EQ(EncoderFlopsPerFrame(c), 2 * 25 * (3 * 8 * 220 * 220 + 8 * 16 * 106 * 106 +
+                                                 16 * 32 * 49 * 49 + 32 * 32 * 20 * 20));
     MultitaskCnn cnn(c);
     cnn->eval();
     EXPECT_EQ(cnn->feature_dim(), 3200);

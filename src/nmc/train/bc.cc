@@ -437,6 +437,7 @@ BcReport TrainBc(const eqa::Dataset& data, nn::MultitaskCnn cnn, BcModel model,
   const Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, module.get());
+    CheckRunKind(last, c.state, "bc");
     CheckSameRun(last, c.state, "train_config", BcConfigToJson(cfg),
                  {"epochs", "threads", "checkpoint_every"}, inputs);
     nn::DeserializeOptimizer(c.optimizer, opt.get());

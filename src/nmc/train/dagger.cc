@@ -505,6 +505,7 @@ class DaggerRun {
   // round's labelled paths, whose features are computed as that round did.
   void Resume() {
     const nn::Checkpoint c = nn::LoadCheckpoint(last_, kind_, module_);
+    CheckRunKind(last_, c.state, "dagger");
     CheckSameRun(last_, c.state, "train_config", same_, {"iterations"}, inputs_);
     nn::DeserializeOptimizer(c.optimizer, opt_.get());
     const JsonReader st(c.state, last_);

@@ -135,7 +135,7 @@ RlReport TrainRl(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model,
   if (agreed(resume && std::filesystem::exists(last))) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, kind, &tr.module());
     nn::DeserializeOptimizer(c.optimizer, &tr.optimizer());
-    if (!c.state.contains("rl")) ThrowInputError(last, "state.rl", "is not an RL checkpoint");
+    CheckRunKind(last, c.state, "rl");
     // A run resumed under other settings or inputs would mix two
     // experiments; how long it runs and how it is checkpointed may change.
     CheckSameRun(last, c.state, "rl_config", RlConfigToJson(cfg),

@@ -63,11 +63,21 @@ void CheckSameRun(const std::string& last, const Json& state, const std::string&
   }
 }
 
+void CheckRunKind(const std::string& last, const Json& state, const std::string& run) {
+  const std::string was = state.contains("rl")                 ? "rl"
+                          : state.contains("dagger_iteration") ? "dagger"
+                          : state.contains("best_val_loss")    ? "bc"
+                                                               : "unknown";
+  if (was != run)
+    ThrowInputError(last, "state",
+                    "is the resume state of " + (was == "unknown" ? std::string("another kind of") : "a " + was) +
+                        " run, not of this " + run + " run (give another --out, or pass --fresh to start over)");
+}
+
 void CheckFinishedRun(const std::string& state_path, const std::string& config_key,
                       const Json& config, const std::vector<std::string>& skip,
-                      const std::string& dataset_checksum) {
-  CheckSameRun(state_path, nn::ReadCheckpointHeader(state_path).state, config_key, config, skip,
-               {{"dataset", dataset_checksum}});
+                      const Json& inputs) {
+  CheckSameRun(state_path, nn::ReadCheckpointHeader(state_path).state, config_key, config, skip, inputs);
 }
 
 }  // namespace nmc::train

@@ -31,15 +31,24 @@ void CheckSameRun(const std::string& last, const Json& state, const std::string&
                   const Json& config, const std::vector<std::string>& may_change,
                   const Json& inputs);
 
+// Throws InputError naming `last` unless the resume state `state` is one
+// of a `run` run ("bc", "dagger" or "rl"): the three write checkpoints of
+// the same kinds (master, subpolicies, pacman), so a BC run would resume
+// from a DAgger run's .last. Told by what each state holds ("rl",
+// "dagger_iteration", "best_val_loss").
+void CheckRunKind(const std::string& last, const Json& state, const std::string& run);
+
 // For a command about to skip a finished run (a re-run keeps the run's
 // report and writes nothing): CheckSameRun against the header of the
 // checkpoint at `state_path` with `config` as the command resolved it
-// (flags over defaults) and `dataset_checksum`. Settings in `skip` are not
-// compared: how long it runs, and the sections the trainer derives from
-// the data (a policy's input sizes).
+// (flags over defaults) and `inputs` as RecordInputs gives them for the
+// command's dataset and input files: a re-run on another CNN, init or
+// traces is refused as a re-run on another dataset is. Settings in `skip`
+// are not compared: how long it runs, and the sections the trainer derives
+// from the data (a policy's input sizes).
 void CheckFinishedRun(const std::string& state_path, const std::string& config_key,
                       const Json& config, const std::vector<std::string>& skip,
-                      const std::string& dataset_checksum);
+                      const Json& inputs);
 
 }  // namespace nmc::train
 

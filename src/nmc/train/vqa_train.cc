@@ -224,6 +224,20 @@ double VqaEpochLoss(nn::VqaModel& model, torch::optim::Adam& opt, const VqaExamp
 
 }  // namespace
 
+Json VqaInputs(const std::string& dataset_checksum, const std::string& cnn_path,
+               const std::vector<std::string>& agent_traces, double agent_view_ratio) {
+  Json inputs = RecordInputs(dataset_checksum, {{"cnn", cnn_path}});
+  for (size_t i = 0; i < agent_traces.size(); ++i)
+    inputs["files"]["agent_traces_" + std::to_string(i)] = {
+        {"path", agent_traces[i]}, {"kind", "nmc-traces"}, {"fnv1a64", HexChecksum(ReadFile(agent_traces[i]))}};
+  // The ratio is kept as a pseudo-file, so that a resume under another one
+  // is refused by the same comparison.
+  if (!agent_traces.empty())
+    inputs["files"]["agent_view_ratio"] = {{"path", std::to_string(agent_view_ratio)}, {"kind", "setting"},
+                                           {"fnv1a64", std::to_string(agent_view_ratio)}};
+  return inputs;
+}
+
 VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                    const VqaTrainConfig& cfg, const std::string& ckpt, bool resume,
                    bool progress, const std::string& cnn_path, dist::Group* group,
@@ -236,7 +250,6 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   agent::FeatureExtractor fx(cnn, cfg.threads);
   VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
   VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
-  Json trace_records = Json::object();  // recorded by checksum beside the CNN
   VqaExamples agent_train, agent_val;
   for (size_t i = 0; i < agent_traces.size(); ++i) {
     const std::string& path = agent_traces[i];
@@ -251,8 +264,6 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
                                       "and val splits only (eval eqa --split train|val)");
     agent_train = ConcatExamples(agent_train, AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path));
     agent_val = ConcatExamples(agent_val, AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path));
-    trace_records["agent_traces_" + std::to_string(i)] = {
-        {"path", path}, {"kind", "nmc-traces"}, {"fnv1a64", HexChecksum(ReadFile(path))}};
   }
   // At most agent_view_ratio agent-view examples per expert one (a draw
   // from the seed); 0: all of them.
@@ -270,8 +281,6 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   if (!agent_traces.empty()) {
     train = ConcatExamples(train, cap(agent_train, train.size(), 0xA6E17u));
     val = ConcatExamples(val, cap(agent_val, val.size(), 0xA6E18u));
-    trace_records["agent_view_ratio"] = {{"path", std::to_string(agent_view_ratio)}, {"kind", "setting"},
-                                         {"fnv1a64", std::to_string(agent_view_ratio)}};
   }
   if (progress && !agent_traces.empty())
     std::fprintf(stderr, "vqa: %d train and %d val examples with the agents' views\n", train.size(), val.size());
@@ -288,8 +297,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   int epoch = 0;
   double best_acc = -1;
   Json history = Json::array();
-  Json inputs = RecordInputs(data.checksum, {{"cnn", cnn_path}});
-  for (auto it = trace_records.begin(); it != trace_records.end(); ++it) inputs["files"][it.key()] = it.value();
+  const Json inputs = VqaInputs(data.checksum, cnn_path, agent_traces, agent_view_ratio);
   if (resume && std::filesystem::exists(last)) {
     const nn::Checkpoint c = nn::LoadCheckpoint(last, "vqa", model.ptr().get());
     CheckSameRun(last, c.state, "train_config", VqaTrainConfigToJson(cfg),

@@ -83,6 +83,12 @@ VqaReport EvaluateVqa(nn::VqaModel model, const VqaExamples& ex);
 
 // Trains on train, keeps the epoch with the best val accuracy in the
 // checkpoint (kind "vqa"); resumes from a periodic checkpoint when `resume`.
+// What a VQA run records of its inputs (train/run_record.h): the dataset,
+// `cnn_path` and each of `agent_traces` by checksum, as "cnn" and
+// "agent_traces_<i>", and with traces `agent_view_ratio`.
+Json VqaInputs(const std::string& dataset_checksum, const std::string& cnn_path,
+               const std::vector<std::string>& agent_traces, double agent_view_ratio);
+
 // `agent_traces` (trace files of `eval eqa` on the train and val splits)
 // add agent-view examples to train and to val (the kept epoch is then the
 // best over both); a trace of a test question is refused, naming its file.
