@@ -107,6 +107,18 @@ expect_error "--rank" train cnn --data "$tmp/none" --out "$tmp/c.ckpt" --rank -1
 expect_error "--master-port" eval eqa --data "$tmp/none" --model random --master-port -1
 expect_error "--master-port" launch -n 2 --master-port 70000 -- train bc
 expect_error "--grace" launch -n 2 --grace nan -- train bc
+# A failed rank's own children end with it, and so do the other ranks'
+# (each rank leads a process group): rank 1 exits 3 leaving a sleep behind.
+"$nmc" launch -n 2 --grace 1 -- bash -c 'sleep 300 & echo $! > "'"$tmp"'/child.$RANK"; [ "$RANK" = 1 ] && exit 3; wait' \
+  > /dev/null 2>&1 && { echo "FAIL: launch exited 0 after a rank failed"; fails=$((fails + 1)); }
+for r in 0 1; do
+  child=$(cat "$tmp/child.$r" 2> /dev/null)
+  state=$(sed -n 's/^State:[[:space:]]*\([A-Z]\).*/\1/p' "/proc/$child/status" 2> /dev/null)
+  if [ -z "$child" ] || { [ -n "$state" ] && [ "$state" != Z ]; }; then
+    echo "FAIL: rank $r's child '$child' still runs (state $state) after nmc launch returned"; fails=$((fails + 1))
+    [ -n "$child" ] && kill -9 "$child" 2> /dev/null
+  fi
+done
 expect_error "--question-id" ask "what color is the sofa?" --data "$tmp/none" --question-id -1
 expect_error "--question" episode render --traces "$tmp/none.json" --data "$tmp/none" --question -1
 expect_error "--out" eval eqa --data "$tmp/none" --model random --out ""

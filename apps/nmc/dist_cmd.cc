@@ -154,8 +154,15 @@ struct LaunchFlags {
   std::vector<std::string> command;
 };
 
+// Sends `sig` to rank process `pid` and every process it started: each
+// rank leads a process group of its own.
+void SignalRank(pid_t pid, int sig) { kill(-pid, sig); }
+
 // Starts the ranks of this host and waits; the exit status is the first
-// failing rank's (0 when all succeed).
+// failing rank's (0 when all succeed). Each rank runs in a process group of
+// its own, so that what a rank started (a shell's background jobs, a
+// helper) ends with it: when a rank exits, whatever is left of its group
+// gets SIGTERM, and SIGKILL 2 s after the last rank has exited.
 int Launch(const LaunchFlags& f) {
   if (f.command.empty()) ThrowInputError("-- <command>", "command", "give the command to run after --");
   if (f.nodes > 1 && f.master_port == 0)
@@ -181,10 +188,11 @@ int Launch(const LaunchFlags& f) {
     const int rank = f.node_rank * f.ranks + local;
     const pid_t pid = fork();
     if (pid < 0) {
-      for (pid_t p : pids) kill(p, SIGTERM);  // the ranks already started
+      for (pid_t p : pids) SignalRank(p, SIGTERM);  // the ranks already started
       throw std::runtime_error("nmc launch: fork failed");
     }
     if (pid == 0) {
+      setpgid(0, 0);
       setenv("WORLD_SIZE", std::to_string(world).c_str(), 1);
       setenv("RANK", std::to_string(rank).c_str(), 1);
       setenv("LOCAL_RANK", std::to_string(local).c_str(), 1);
@@ -201,6 +209,7 @@ int Launch(const LaunchFlags& f) {
       std::fprintf(stderr, "nmc launch: cannot run %s: %s\n", program.c_str(), std::strerror(errno));
       _exit(127);
     }
+    setpgid(pid, pid);  // as the child does: whichever runs first
     pids.push_back(pid);
   }
   int status_out = 0, left = f.ranks;
@@ -210,7 +219,7 @@ int Launch(const LaunchFlags& f) {
   while (left > 0) {
     if (g_forward) {
       for (size_t i = 0; i < pids.size(); ++i)
-        if (!done[i]) kill(pids[i], g_forward);
+        if (!done[i]) SignalRank(pids[i], g_forward);
       g_forward = 0;
     }
     const auto now = std::chrono::steady_clock::now();
@@ -218,11 +227,11 @@ int Launch(const LaunchFlags& f) {
       std::fprintf(stderr, "nmc launch: the other ranks did not stop within %.0f s: terminating them\n",
                    f.grace_s);
       for (size_t i = 0; i < pids.size(); ++i)
-        if (!done[i]) kill(pids[i], SIGTERM);
+        if (!done[i]) SignalRank(pids[i], SIGTERM);
       terminated = true;
     } else if (terminated && now > failed_at + std::chrono::seconds(10)) {
       for (size_t i = 0; i < pids.size(); ++i)  // a stopped or stuck rank ignores SIGTERM
-        if (!done[i]) kill(pids[i], SIGKILL);
+        if (!done[i]) SignalRank(pids[i], SIGKILL);
       failed_at = std::chrono::steady_clock::time_point::max() - std::chrono::hours(1);
     }
     int st = 0;
@@ -235,6 +244,7 @@ int Launch(const LaunchFlags& f) {
       if (pids[i] != p) continue;
       done[i] = true;
       --left;
+      SignalRank(p, SIGTERM);  // what the rank left running
       const int rank = f.node_rank * f.ranks + static_cast<int>(i);
       int code = 0;
       if (WIFSIGNALED(st)) {
@@ -251,6 +261,13 @@ int Launch(const LaunchFlags& f) {
                     std::chrono::milliseconds(static_cast<int64_t>(f.grace_s * 1000));
       }
     }
+  }
+  // What outlived its rank and SIGTERM: given 2 s, then killed.
+  const auto stop_by = std::chrono::steady_clock::now() + std::chrono::seconds(2);
+  for (pid_t p : pids) {
+    while (kill(-p, 0) == 0 && std::chrono::steady_clock::now() < stop_by)
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    SignalRank(p, SIGKILL);
   }
   return status_out;
 }
