@@ -120,7 +120,7 @@ void RegisterDataCommands(CLI::App* app) {
       const eqa::DatasetStats s = eqa::ComputeStats(d);
       std::printf("%s", eqa::FormatStats(s).c_str());
       eqa::WriteStats(*dir + "/stats", s);
-      std::printf("wrote %s/stats/*.csv and *.png\n", dir->c_str());
+      std::fprintf(stderr, "wrote %s/stats/*.csv and *.png\n", dir->c_str());  // stdout: the statistics alone
     });
   }
 }
