@@ -10,7 +10,8 @@
 #    report (<checkpoint>.json) of the run that did the work.
 #   scripts/crashtest.sh [TRIALS] [JOBS...]
 # TRIALS (default 2) runs per job, each killed twice before it may finish;
-# JOBS from: data cnn vqa bc rl (default all). Prints a JSON line per job
+# JOBS from: data cnn vqa bc rl rl-refill (default all; rl-refill: refill
+# rollouts, drained before each checkpoint). Prints a JSON line per job
 # and a summary; exits 1 on any failure. Work in ${CRASH_WORK:-/tmp/nmc_crash}.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -19,7 +20,7 @@ nmc="$root/build/release/apps/nmc/nmc"
 [ -x "$nmc" ] || scripts/bootstrap.sh build
 trials="${1:-2}"
 shift || true
-jobs_wanted="${*:-data cnn vqa bc rl}"
+jobs_wanted="${*:-data cnn vqa bc rl rl-refill}"
 work="${CRASH_WORK:-/tmp/nmc_crash}"
 rm -rf "$work"
 mkdir -p "$work"
@@ -35,6 +36,7 @@ job_cmd() {
     vqa) echo "$nmc train vqa --data $b/data --cnn $b/cnn.ckpt --out $d/vqa.ckpt --set epochs=8 checkpoint_every=1 threads=1" ;;
     bc) echo "$nmc train bc --model subpolicies --data $b/data --cnn $b/cnn.ckpt --out $d/sub.ckpt --set epochs=8 checkpoint_every=1 threads=1" ;;
     rl) echo "$nmc train rl --model subpolicies --task exit-room --data $b/data --cnn $b/cnn.ckpt --init $b/sub.ckpt --out $d/rl.ckpt --set env_steps=1500 episodes_per_update=4 eval_every=100000 checkpoint_every=1 threads=1" ;;
+    rl-refill) echo "$nmc train rl --model subpolicies --task exit-room --data $b/data --cnn $b/cnn.ckpt --init $b/sub.ckpt --out $d/rl.ckpt --set env_steps=3000 episodes_per_update=4 eval_every=100000 checkpoint_every=3 rollout=refill threads=1" ;;
   esac
 }
 
@@ -71,7 +73,7 @@ for job in $jobs_wanted; do
   secs=$(awk "BEGIN { printf \"%.2f\", $(date +%s.%N) - $t0 }")
   want=$(fingerprint "$job" "$ref")
   kept=true
-  case "$job" in cnn) ck=cnn ;; vqa) ck=vqa ;; bc) ck=sub ;; rl) ck=rl ;; *) ck="" ;; esac
+  case "$job" in cnn) ck=cnn ;; vqa) ck=vqa ;; bc) ck=sub ;; rl|rl-refill) ck=rl ;; *) ck="" ;; esac
   if [ -n "$ck" ]; then
     before=$(sha256sum < "$ref/$ck.ckpt.json")
     $(job_cmd "$job" "$ref") >"$ref.rerun.log" 2>&1 || kept=false
@@ -97,9 +99,9 @@ for job in $jobs_wanted; do
     if $(job_cmd "$job" "$dir") >>"$dir.log" 2>&1; then resumed=$((resumed + 1)); fi
     /usr/bin/python3 "$root/scripts/crashcheck.py" "$dir" >>"$dir.check" 2>&1 || damaged=$((damaged + 1))
     [ "$(fingerprint "$job" "$dir")" = "$want" ] && equal=$((equal + 1))
-    if [ "$job" = rl ]; then diffs="$diffs $(max_weight_diff "$ref" "$dir")"; fi
+    case "$job" in rl|rl-refill) diffs="$diffs $(max_weight_diff "$ref" "$dir")" ;; esac
   done
-  if [ "$job" = rl ]; then
+  if [ "$job" = rl ] || [ "$job" = rl-refill ]; then
     ok=$([ "$resumed" -eq "$trials" ] && [ "$damaged" -eq 0 ] && [ "$kept" = true ] && echo true || echo false)
     extra=", \"max_weight_diff_per_trial\": [$(echo $diffs | tr ' ' ',')]"
   else

@@ -119,11 +119,15 @@ struct ExpertQuery {
 };
 
 // A batch of running episodes, as agents see it. Episodes are indexed
-// 0..size()-1 within the batch.
+// 0..size()-1 within the batch; `offset` is the first one's index in the
+// caller's list (the hook's episode ids), and episode i's actions are drawn
+// from DeriveSeed(config.seed, seed_offset + i), seed_offset being
+// `offset` unless given.
 class Rollout {
  public:
   Rollout(const std::vector<const EpisodeSpec*>& specs, int offset, const std::string& agent,
-          FeatureExtractor* features, const ExecutorConfig& config, const DecisionHook& hook);
+          FeatureExtractor* features, const ExecutorConfig& config, const DecisionHook& hook,
+          int64_t seed_offset = -1);
 
   int size() const { return static_cast<int>(eps_.size()); }
   const EpisodeSpec& spec(int i) const { return *eps_[i].spec; }

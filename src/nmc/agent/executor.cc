@@ -54,11 +54,12 @@ torch::Tensor Longs(const std::vector<int64_t>& v) { return torch::tensor(v, tor
 
 Rollout::Rollout(const std::vector<const EpisodeSpec*>& specs, int offset,
                  const std::string& agent, FeatureExtractor* features,
-                 const ExecutorConfig& config, const DecisionHook& hook)
+                 const ExecutorConfig& config, const DecisionHook& hook, int64_t seed_offset)
     : eps_(specs.size()), offset_(offset), fx_(features), cfg_(config), hook_(hook) {
   agent_ = agent;
+  const int64_t first_seed = seed_offset >= 0 ? seed_offset : offset;
   for (size_t i = 0; i < specs.size(); ++i)
-    Reset(static_cast<int>(i), specs[i], DeriveSeed(config.seed, static_cast<uint64_t>(offset + i)));
+    Reset(static_cast<int>(i), specs[i], DeriveSeed(config.seed, static_cast<uint64_t>(first_seed) + i));
 }
 
 void Rollout::Reset(int i, const EpisodeSpec* spec, uint64_t seed) {
@@ -364,13 +365,13 @@ void PersistentRollout::Fill(EpisodeSpec* s) {
   CheckAndFill(s, FindAgent(agent_.name, "agent"), agent_.name, &distances_);
 }
 
-void PersistentRollout::Begin(std::vector<EpisodeSpec> specs) {
+void PersistentRollout::Begin(std::vector<EpisodeSpec> specs, int64_t first_serial) {
   const AgentEntry& entry = FindAgent(agent_.name, "agent");
   specs_ = std::move(specs);
   for (EpisodeSpec& s : specs_) Fill(&s);
   std::vector<const EpisodeSpec*> ptrs;
   for (const EpisodeSpec& s : specs_) ptrs.push_back(&s);
-  rollout_ = std::make_unique<Rollout>(ptrs, 0, agent_.name, fx_, cfg_, hook_);
+  rollout_ = std::make_unique<Rollout>(ptrs, 0, agent_.name, fx_, cfg_, hook_, first_serial);
   impl_ = entry.make(agent_, cfg_);
   impl_->Init(*rollout_);
 }
@@ -379,17 +380,35 @@ bool PersistentRollout::AtDecision(int slot) const {
   return counted_ != DecisionBatch::Model::kMaster || rollout_->subgoal(slot) < 0;
 }
 
-std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, VqaBundle* vqa) {
+std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, VqaBundle* vqa,
+                                                                 int stop_after_ended, bool refill) {
   torch::NoGradGuard no_grad;
   NMC_CHECK(decisions >= 1);
+  bool all_empty = rollout_ != nullptr;
+  for (int i = 0; i < slots() && all_empty; ++i) all_empty = !in_flight(i);
+  if (all_empty) {  // every slot emptied: fill them all again, as a refill does
+    std::vector<int> restarted;
+    for (int i = 0; i < slots(); ++i) {
+      EpisodeSpec s = next_(i, next_serial_);
+      if (!s.record) continue;
+      Fill(&s);
+      specs_[i] = std::move(s);
+      serial_[i] = next_serial_++;
+      empty_[i] = false;
+      rollout_->Reset(i, &specs_[i], DeriveSeed(cfg_.seed, static_cast<uint64_t>(serial_[i])));
+      restarted.push_back(i);
+    }
+    if (!restarted.empty()) impl_->Start(*rollout_, restarted);
+  }
   if (!rollout_) {
+    const int64_t first_serial = next_serial_;
     std::vector<EpisodeSpec> first;
     for (int i = 0; i < slots(); ++i) {
       first.push_back(next_(i, next_serial_));
       serial_[i] = next_serial_++;
       NMC_CHECK_MSG(first.back().record, "a persistent rollout's first episodes must exist");
     }
-    Begin(std::move(first));
+    Begin(std::move(first), first_serial);
   }
   Rollout& r = *rollout_;
   std::fill(counts_.begin(), counts_.end(), 0);
@@ -404,6 +423,10 @@ std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, 
     for (int i : active) {
       if (!r.done(i)) continue;
       ended.push_back({i, serial_[i], specs_[i], r.TakeTrace(i)});
+      if (!refill) {
+        empty_[i] = true;
+        continue;
+      }
       EpisodeSpec s = next_(i, next_serial_);
       if (!s.record) {
         empty_[i] = true;
@@ -416,6 +439,7 @@ std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, 
       restarted.push_back(i);
     }
     if (!restarted.empty()) impl_->Start(r, restarted);
+    if (stop_after_ended > 0 && static_cast<int>(ended.size()) >= stop_after_ended) break;
   }
   for (int i = 0; i < slots(); ++i) r.SetPaused(i, false);
   if (vqa && !ended.empty()) {

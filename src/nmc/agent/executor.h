@@ -68,7 +68,18 @@ class PersistentRollout {
   };
   // Runs one segment of `decisions` counted decisions per slot; returns
   // the episodes that ended in it, answered with `vqa` when it is set.
-  std::vector<Ended> Segment(int decisions, VqaBundle* vqa);
+  // With `stop_after_ended` > 0 the segment also ends at the first tick
+  // after which that many episodes have ended (the slots still running go
+  // on at the next call, wherever they stand). With `refill` false a slot
+  // whose episode ends stays empty (the segment drains). When every slot
+  // has emptied (drained, or NextSpec gave no record to each), the next
+  // segment fills them all again from NextSpec, the serials going on.
+  std::vector<Ended> Segment(int decisions, VqaBundle* vqa, int stop_after_ended = 0,
+                             bool refill = true);
+  // The serial the next episode to start gets; set it before the first
+  // segment to go on from a run whose slots had all emptied.
+  int64_t next_serial() const { return next_serial_; }
+  void set_next_serial(int64_t s) { next_serial_ = s; }
 
   int slots() const { return static_cast<int>(specs_.size()); }
   // False for an empty slot (NextSpec gave no record).
@@ -88,7 +99,9 @@ class PersistentRollout {
   void Load(const Json& saved, const std::function<EpisodeSpec(const Json&)>& load_spec);
 
  private:
-  void Begin(std::vector<EpisodeSpec> specs);
+  // Starts a rollout of `specs`, slot i's episode being serial
+  // first_serial + i.
+  void Begin(std::vector<EpisodeSpec> specs, int64_t first_serial = 0);
   // Checks a spec and gives an EQA one its question's target distance.
   void Fill(EpisodeSpec* s);
   bool AtDecision(int slot) const;

@@ -7,6 +7,7 @@
 #include <torch/torch.h>
 
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
@@ -384,6 +385,53 @@ TEST_F(ExecutorTest, PersistentRolloutCoveringWholeEpisodesEqualsCompleteEpisode
     for (const Trace& t : want) steps += static_cast<int64_t>(t.actions.size()) + t.stopped;
     EXPECT_EQ(pr.env_steps(), steps);
   }
+}
+
+// Refill segments (stop_after_ended): with 3 slots, each call returns once
+// 2 episodes have ended, the others going on into the next call; when the
+// specs run out every slot empties, and a later call fills them all again,
+// the serials going on. The set of episodes is the complete-episode
+// rollout's: the same specs, each with its own seed stream, the same traces.
+TEST_F(ExecutorTest, PersistentRolloutRefillKeepsTheSetOfEpisodes) {
+  ExecutorConfig cfg;
+  cfg.sample = true;
+  cfg.max_actions = 40;
+  cfg.subgoal_max_actions = 15;
+  const int find_object = expert::FindObjectId(data_.houses[0].objects[0].type);
+  std::vector<EpisodeSpec> specs;
+  for (int k = 0; k < 9; ++k) {
+    EpisodeSpec s = Spec(find_object);
+    s.spawn_index = k * (s.record->path.size() - 1) / 9;
+    specs.push_back(s);
+  }
+  const std::vector<Trace> want = RunEpisodes({"nmc", bundle_}, specs, nullptr, fx_.get(), cfg);
+  int64_t limit = 5;  // the first fill: serials 0-4, then every slot empties
+  agent::PersistentRollout pr({"nmc", bundle_}, 3, fx_.get(), cfg, DecisionBatch::Model::kSubPolicy,
+                              expert::Task::kFindObject, [&](int, int64_t serial) {
+                                return serial < limit ? specs[serial] : EpisodeSpec();
+                              });
+  std::map<int64_t, Trace> got;
+  int calls = 0;
+  auto run = [&](int stop_after) {
+    const auto ended = pr.Segment(std::numeric_limits<int>::max(), nullptr, stop_after);
+    ++calls;
+    for (const auto& e : ended) EXPECT_TRUE(got.emplace(e.serial, e.trace).second) << e.serial;
+    return ended.size();
+  };
+  EXPECT_GE(run(2), 2u);  // 3 in flight, 2 (or 3 on one tick) end: the call returns
+  while (got.size() < 5) run(2);
+  for (int i = 0; i < pr.slots(); ++i) EXPECT_FALSE(pr.in_flight(i));
+  EXPECT_EQ(pr.next_serial(), 5);
+  limit = 9;  // the slots fill again: serials 5, 6, 7, then 8
+  while (got.size() < 9) run(2);
+  EXPECT_GT(calls, 4);
+  ASSERT_EQ(got.size(), specs.size());
+  int64_t steps = 0;
+  for (const auto& [serial, t] : got) {
+    ExpectSameTrace(t, want[serial], "episode " + std::to_string(serial));
+    steps += static_cast<int64_t>(t.actions.size()) + t.stopped;
+  }
+  EXPECT_EQ(pr.env_steps(), steps);
 }
 
 // Segments of n decisions: every slot makes n counted decisions per

@@ -17,7 +17,8 @@ namespace nmc::train {
 
 const EnumNames<RlRollout>& RlRolloutNames() {
   static const EnumNames<RlRollout> names = {{RlRollout::kEpisodes, "episodes"},
-                                             {RlRollout::kNStep, "n-step"}};
+                                             {RlRollout::kNStep, "n-step"},
+                                             {RlRollout::kRefill, "refill"}};
   return names;
 }
 
@@ -34,7 +35,9 @@ const FieldTable<RlConfig>& RlConfigFields() {
                "episodes per update (one batched rollout); n-step: environments stepped together")
           .Enum("rollout", &C::rollout, RlRolloutNames(),
                 "episodes: complete episodes per update; n-step: segments over persistent "
-                "environments, bootstrapped by the critic (sub-policies, master; PACMAN: episodes)")
+                "environments, bootstrapped by the critic; refill: complete episodes over "
+                "persistent environments, an update every episodes_per_update ended ones, "
+                "drained before each checkpoint (sub-policies, master; PACMAN: episodes)")
           .Int("rollout_decisions", &C::rollout_decisions, 1, 100000,
                "n-step: sub-policy decisions per environment and update")
           .Int("master_rollout_decisions", &C::master_rollout_decisions, 1, 100000,

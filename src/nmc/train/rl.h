@@ -42,8 +42,9 @@ using RlModel = agent::PolicyKind;
 enum class RlRollout : int {
   kEpisodes = 0,  // a batch of complete episodes per update
   kNStep,         // n-step segments over persistent environments (PACMAN: episodes)
+  kRefill,        // complete episodes, an ended slot refilled at once (PACMAN: episodes)
 };
-const EnumNames<RlRollout>& RlRolloutNames();  // "episodes", "n-step"
+const EnumNames<RlRollout>& RlRolloutNames();  // "episodes", "n-step", "refill"
 
 struct RlConfig {
   expert::Task task = expert::Task::kFindObject;  // sub-policies: the task trained

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "nmc/core/check.h"
 #include "nmc/core/stopwatch.h"
@@ -188,10 +189,73 @@ agent::PersistentRollout& Trainer::Persistent() {
         Rng rng(DeriveSeed(seed_, kNStepSpawnStream + static_cast<uint64_t>(serial)));
         return DrawSpec(&rng);
       },
-      Recorder(Kind(), cfg_.task, [this](int slot) -> EpisodeSteps& { return PieceOf(slot); }));
-  if (!state_.rollout.is_null())
+      Recorder(Kind(), cfg_.task, [this](int slot) -> EpisodeSteps& {
+        if (!Refill()) return PieceOf(slot);
+        const int64_t serial = persistent_->serial(slot);
+        EpisodeSteps& e = open_[serial];
+        if (!e.record) {
+          e.record = persistent_->spec(slot).record;
+          e.slot = slot;
+          e.serial = serial;
+        }
+        return e;
+      }));
+  if (state_.rollout.is_null()) return *persistent_;
+  if (Refill())
+    persistent_->set_next_serial(JsonReader(RankRollout(), "state.rl.rollout").Int("next_serial"));
+  else
     persistent_->Load(RankRollout(), [this](const Json& j) { return SpecFromJson(j); });
   return *persistent_;
+}
+
+bool Trainer::Draining() const {
+  if ((state_.updates + 1) % cfg_.checkpoint_every == 0) return true;
+  // Near the budget (two updates of the last one's size away): the final
+  // checkpoint follows.
+  const Json& h = state_.history;
+  const int64_t n = static_cast<int64_t>(h.size());
+  const int64_t last = n == 0   ? 0
+                       : n == 1 ? h[0].value("env_steps", int64_t{0})
+                                : h[n - 1].value("env_steps", int64_t{0}) - h[n - 2].value("env_steps", int64_t{0});
+  return state_.env_steps + 2 * last >= cfg_.env_steps;
+}
+
+int64_t Trainer::UpdateRefill() {
+  const uint64_t u = static_cast<uint64_t>(state_.updates);
+  torch::manual_seed(DeriveSeed(seed_, kTorchStream + u));
+  const auto ts = Clock::now();
+  const bool draining = Draining();
+  agent::PersistentRollout& pr = Persistent();
+  module_->eval();
+  const int64_t steps0 = pr.env_steps();
+  const agent::FeatureStats f0 = fx_.stats();
+  std::vector<agent::PersistentRollout::Ended> ended = pr.Segment(
+      std::numeric_limits<int>::max(), Vqa(), draining ? 0 : cfg_.episodes_per_update, !draining);
+  const double rollout_s = SecondsSince(ts);
+  const double feature_s = FeatureSeconds(f0);
+  const auto t1 = Clock::now();
+  const int64_t taken = Total(pr.env_steps() - steps0);
+  std::vector<agent::EpisodeSpec> specs;
+  std::vector<task::Trace> traces;
+  std::vector<EpisodeSteps> steps;
+  for (agent::PersistentRollout::Ended& e : ended) {
+    EpisodeSteps s;
+    s.record = e.spec.record;  // an episode that ended before any decision of the model
+    const auto it = open_.find(e.serial);
+    if (it != open_.end()) {
+      s = std::move(it->second);
+      open_.erase(it);
+    }
+    specs.push_back(std::move(e.spec));
+    traces.push_back(std::move(e.trace));
+    steps.push_back(std::move(s));
+  }
+  Json h = ActorCriticUpdate(specs, traces, steps);
+  h["episodes_ended"] = Total(static_cast<int64_t>(ended.size()));
+  h["drained"] = draining;
+  return EndUpdate(std::move(h), taken,
+                   {{"total", SecondsSince(ts)}, {"rollout", rollout_s}, {"features", feature_s},
+                    {"learn", SecondsSince(t1)}});
 }
 
 EpisodeSteps& Trainer::PieceOf(int slot) {

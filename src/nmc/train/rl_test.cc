@@ -118,7 +118,7 @@ RlConfig CorridorConfig() {
 
 class RlRolloutTest : public ::testing::TestWithParam<RlRollout> {};
 std::string RolloutTestName(const ::testing::TestParamInfo<RlRollout>& info) {
-  return info.param == RlRollout::kNStep ? "NStep" : "Episodes";
+  return info.param == RlRollout::kNStep ? "NStep" : info.param == RlRollout::kRefill ? "Refill" : "Episodes";
 }
 
 // Both rollouts: complete episodes, and n-step segments (32 decisions of
@@ -153,7 +153,8 @@ TEST_P(RlRolloutTest, A2cFromScratchLearnsToWalkTheCorridorAndStop) {
   EXPECT_TRUE(std::filesystem::exists(out + ".history.json"));
 }
 INSTANTIATE_TEST_SUITE_P(Rollouts, RlRolloutTest,
-                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep), RolloutTestName);
+                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep, RlRollout::kRefill),
+                         RolloutTestName);
 
 using RlResumeTest = RlRolloutTest;
 
@@ -187,7 +188,11 @@ TEST_P(RlResumeTest, ResumeEqualsAnUninterruptedRun) {
   EXPECT_EQ(ha["env_steps"], hb["env_steps"]);
   EXPECT_EQ(ha["updates"], hb["updates"]);
   EXPECT_EQ(ha["curriculum"]["alpha"], hb["curriculum"]["alpha"]);
-  EXPECT_EQ(ha.contains("rollout"), GetParam() == RlRollout::kNStep);
+  EXPECT_EQ(ha.contains("rollout"), GetParam() != RlRollout::kEpisodes);
+  if (GetParam() == RlRollout::kRefill) {  // drained at every checkpoint: the serials go on
+    EXPECT_EQ(ha["rollout"], hb["rollout"]);
+    EXPECT_GT(ha["rollout"].value("next_serial", 0), 8);
+  }
   if (GetParam() == RlRollout::kNStep) {
     EXPECT_TRUE(JsonNear(ha["rollout"], hb["rollout"], "rollout")) << "the environments in flight";
     // Updates of 8 environments x 7 decisions.
@@ -195,7 +200,45 @@ TEST_P(RlResumeTest, ResumeEqualsAnUninterruptedRun) {
   }
 }
 INSTANTIATE_TEST_SUITE_P(Rollouts, RlResumeTest,
-                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep), RolloutTestName);
+                         ::testing::Values(RlRollout::kEpisodes, RlRollout::kNStep, RlRollout::kRefill),
+                         RolloutTestName);
+
+// Refill rollouts: an update learns from the first episodes_per_update
+// episodes to end (and any that end on the same tick as the last of them), the others going on into the next update; the update
+// before each checkpoint refills nothing and drains every slot.
+TEST(RlRefillTest, UpdatesLearnFromWholeEpisodesAndDrainBeforeACheckpoint) {
+  torch::manual_seed(5);
+  const eqa::Dataset d = CorridorDataset(3);
+  nn::MultitaskCnn cnn = CalibratedCnn(d);
+  RlConfig c = CorridorConfig();
+  c.threads = 1;
+  c.episodes_per_update = 8;
+  c.checkpoint_every = 4;
+  c.rollout = RlRollout::kRefill;
+  c.env_steps = 3000;
+  const std::string out = Scratch("refill") + "/sub.ckpt";
+  TrainRl(d, cnn, RlModel::kSubPolicies, c, RlInputs{}, out, false, false);
+  const Json st = nn::ReadCheckpointHeader(out).state["rl"];
+  int64_t ended = 0, drained = 0;
+  const Json& hist = st["history"];
+  ASSERT_GT(hist.size(), 8u);
+  for (size_t u = 0; u < hist.size(); ++u) {
+    const Json& h = hist[u];
+    ended += h["episodes_ended"].get<int64_t>();
+    if (h["drained"].get<bool>()) {
+      ++drained;
+      continue;
+    }
+    // The episodes that end on the tick of the 8th join it.
+    EXPECT_GE(h["episodes_ended"].get<int64_t>(), 8) << "update " << u + 1;
+    EXPECT_LT(h["episodes_ended"].get<int64_t>(), 16) << "update " << u + 1;
+    EXPECT_NE((u + 1) % 4, 0u) << "update " << u + 1 << " comes before a checkpoint";
+  }
+  EXPECT_GE(drained, static_cast<int64_t>(hist.size() / 4));
+  // Every episode started has ended and been learnt from: the last update drained.
+  EXPECT_TRUE(hist.back()["drained"].get<bool>());
+  EXPECT_EQ(st["rollout"]["next_serial"].get<int64_t>(), ended);
+}
 
 // A run records its settings and inputs: resuming it under other settings
 // or inputs is refused naming what changed, and re-running a finished run

@@ -92,6 +92,7 @@ Trainer::Trainer(const eqa::Dataset& data, nn::MultitaskCnn cnn, RlModel model, 
 
 int64_t Trainer::Update() {
   if (NStep()) return UpdateNStep();
+  if (Refill()) return UpdateRefill();
   const uint64_t u = static_cast<uint64_t>(state_.updates);
   Rng rng(DeriveSeed(seed_, kSpawnStream + u));
   torch::manual_seed(DeriveSeed(seed_, kTorchStream + u));
@@ -201,7 +202,9 @@ agent::DecisionBatch::Model Trainer::Kind() const {
 
 void Trainer::SaveRollout() {
   if (!persistent_) return;
-  const Json mine = persistent_->Save([this](const agent::EpisodeSpec& sp) { return SpecToJson(sp); });
+  // Refill rollouts are drained before a checkpoint: only the serials go on.
+  const Json mine = Refill() ? Json{{"next_serial", persistent_->next_serial()}}
+                             : persistent_->Save([this](const agent::EpisodeSpec& sp) { return SpecToJson(sp); });
   if (!group_) {
     state_.rollout = mine;
     return;

@@ -94,7 +94,7 @@ struct RunState {
   double pacman_m = 0.1;
   double m_window_reward = 0;
   int m_window_episodes = 0;
-  Json rollout;  // n-step: the environments in flight (PersistentRollout::Save)
+  Json rollout;  // n-step: the environments in flight (PersistentRollout::Save); refill: {"next_serial"}
   Json ToJson() const;
   void Load(const Json& j, const std::string& source);
 };
@@ -184,6 +184,7 @@ class Trainer {
 
   agent::DecisionBatch::Model Kind() const;
   bool NStep() const { return cfg_.rollout == RlRollout::kNStep && model_ != RlModel::kPacman; }
+  bool Refill() const { return cfg_.rollout == RlRollout::kRefill && model_ != RlModel::kPacman; }
   bool Success(const task::Trace& t) const {
     return model_ == RlModel::kSubPolicies ? t.success : t.truth_rank == 1;
   }
@@ -223,6 +224,16 @@ class Trainer {
   // One segment of n decisions per environment and one update from it.
   int64_t UpdateNStep();
 
+  // Refill rollouts: the persistent environments run until
+  // episodes_per_update episodes have ended (with any that end on the same
+  // tick), and the update learns from those whole episodes (the others go on into the next update, their
+  // decisions kept in open_). Before a checkpoint, and when the budget is
+  // near, no slot is refilled and the update runs until every slot has
+  // emptied, so that a checkpoint holds no episode in flight.
+  int64_t UpdateRefill();
+  // Whether this update drains the environments.
+  bool Draining() const;
+
   // This rank's saved environments; a checkpoint of another group size is
   // refused (its environments are not this group's).
   Json RankRollout() const;
@@ -256,6 +267,8 @@ class Trainer {
   std::unique_ptr<agent::PersistentRollout> persistent_;
   std::vector<EpisodeSteps> pieces_;
   std::map<int, int> current_;  // slot -> its piece in pieces_
+  // Refill rollouts: the decisions of the episodes in flight, by serial.
+  std::map<int64_t, EpisodeSteps> open_;
 };
 
 }  // namespace nmc::train::rl_internal
