@@ -201,6 +201,18 @@ unchanged "$tmp/cnn.ckpt" "$csum"
 expect_error "train_config.lr" train cnn --data "$tmp/data" --out "$tmp/cnn.ckpt" --set steps=2 batch=4 lr=0.5
 expect_error "inputs.dataset" train cnn --data "$tmp/data2" --out "$tmp/cnn.ckpt" --set steps=3 batch=4
 unchanged "$tmp/cnn.ckpt" "$csum"
+# bench features prints what the targets compare, in one run: each batch's
+# share of the renderer's own rate, and the encoder against sgemm.
+"$nmc" bench features --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --seconds 0.05 > "$tmp/bench.json" 2> /dev/null &&
+python3 - "$tmp/bench.json" <<'PY' || { echo "FAIL: bench features' JSON"; fails=$((fails + 1)); }
+import json, sys
+d = json.load(open(sys.argv[1]))
+assert d["renderer_two_threads_frames_per_s"] > 0
+assert [r["batch"] for r in d["uncached"]] == [1, 16, 64, 256] and all(r["over_renderer"] > 0 for r in d["uncached"])
+e = d["encoder"]
+assert e["flop_per_frame"] == 2 * 25 * (3 * 8 * 64 * 64 + 8 * 16 * 32 * 32 + 16 * 32 * 16 * 16 + 32 * 32 * 8 * 8)
+assert e["frames_per_s"] > 0 and e["sgemm_1024_gflop_per_s"] > 0 and 0 < e["pipeline_bound_over_renderer"] < 1
+PY
 # A finished run whose resume state was deleted is not trained again
 # silently: whether it finished can no longer be told.
 "$nmc" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1 > /dev/null 2>&1 ||
