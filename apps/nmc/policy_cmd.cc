@@ -280,12 +280,10 @@ void RegisterTrainDagger(CLI::App* trn) {
     RefuseLostResumeState(*out, *out + ".last", *fresh);
     const bool finished = !*fresh && std::filesystem::exists(*out) &&
                           nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
-    if (finished) {  // a re-run under other settings or inputs is refused, not kept
-      std::vector<std::pair<std::string, std::string>> files = {{"cnn", *cnn}, {"init", *init}};
-      if (kind == train::BcModel::kMaster) files.push_back({"subpolicies", *subpolicies});
-      train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj, kind),
-                              {"iterations"}, train::RecordInputs(HexChecksum(ReadFile(*data + "/dataset.json")), files));
-    }
+    if (finished)  // a re-run under other settings or inputs is refused, not kept
+      train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj, kind), {"iterations"},
+                              train::DaggerInputs(HexChecksum(ReadFile(*data + "/dataset.json")), *cnn,
+                                                  *init, kind, *subpolicies));
     if (KeepFinishedReport(*out, finished)) return;
     const eqa::Dataset d = eqa::LoadDataset(*data);
     MakeDirs(std::filesystem::path(*out).parent_path().string());

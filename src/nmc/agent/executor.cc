@@ -376,6 +376,17 @@ void PersistentRollout::Begin(std::vector<EpisodeSpec> specs, int64_t first_seri
   impl_->Init(*rollout_);
 }
 
+bool PersistentRollout::StartNext(int slot) {
+  EpisodeSpec s = next_(slot, next_serial_);
+  empty_[slot] = !s.record;
+  if (empty_[slot]) return false;
+  Fill(&s);
+  specs_[slot] = std::move(s);
+  serial_[slot] = next_serial_++;
+  rollout_->Reset(slot, &specs_[slot], DeriveSeed(cfg_.seed, static_cast<uint64_t>(serial_[slot])));
+  return true;
+}
+
 bool PersistentRollout::AtDecision(int slot) const {
   return counted_ != DecisionBatch::Model::kMaster || rollout_->subgoal(slot) < 0;
 }
@@ -388,16 +399,8 @@ std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, 
   for (int i = 0; i < slots() && all_empty; ++i) all_empty = !in_flight(i);
   if (all_empty) {  // every slot emptied: fill them all again, as a refill does
     std::vector<int> restarted;
-    for (int i = 0; i < slots(); ++i) {
-      EpisodeSpec s = next_(i, next_serial_);
-      if (!s.record) continue;
-      Fill(&s);
-      specs_[i] = std::move(s);
-      serial_[i] = next_serial_++;
-      empty_[i] = false;
-      rollout_->Reset(i, &specs_[i], DeriveSeed(cfg_.seed, static_cast<uint64_t>(serial_[i])));
-      restarted.push_back(i);
-    }
+    for (int i = 0; i < slots(); ++i)
+      if (StartNext(i)) restarted.push_back(i);
     if (!restarted.empty()) impl_->Start(*rollout_, restarted);
   }
   if (!rollout_) {
@@ -427,16 +430,7 @@ std::vector<PersistentRollout::Ended> PersistentRollout::Segment(int decisions, 
         empty_[i] = true;
         continue;
       }
-      EpisodeSpec s = next_(i, next_serial_);
-      if (!s.record) {
-        empty_[i] = true;
-        continue;
-      }
-      Fill(&s);
-      specs_[i] = std::move(s);
-      serial_[i] = next_serial_++;
-      r.Reset(i, &specs_[i], DeriveSeed(cfg_.seed, static_cast<uint64_t>(serial_[i])));
-      restarted.push_back(i);
+      if (StartNext(i)) restarted.push_back(i);
     }
     if (!restarted.empty()) impl_->Start(r, restarted);
     if (stop_after_ended > 0 && static_cast<int>(ended.size()) >= stop_after_ended) break;

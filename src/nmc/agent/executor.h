@@ -104,6 +104,10 @@ class PersistentRollout {
   void Begin(std::vector<EpisodeSpec> specs, int64_t first_serial = 0);
   // Checks a spec and gives an EQA one its question's target distance.
   void Fill(EpisodeSpec* s);
+  // Resets `slot` to NextSpec's next episode, seeded by its serial (the
+  // agent's Start is the caller's); false, the slot left empty, when
+  // NextSpec gives no record.
+  bool StartNext(int slot);
   bool AtDecision(int slot) const;
 
   LoadedAgent agent_;

@@ -59,6 +59,13 @@ Json DaggerResumeKey(Json config, BcModel model) {
   return config;
 }
 
+Json DaggerInputs(const std::string& dataset_checksum, const std::string& cnn_path,
+                  const std::string& init, BcModel model, const std::string& subpolicies) {
+  std::vector<std::pair<std::string, std::string>> files = {{"cnn", cnn_path}, {"init", init}};
+  if (model == BcModel::kMaster) files.push_back({"subpolicies", subpolicies});
+  return RecordInputs(dataset_checksum, files);
+}
+
 double DaggerBeta(const DaggerConfig& c, int iteration) {
   NMC_CHECK(iteration >= 0);
   return iteration == 0 ? 1.0 : c.beta * std::pow(c.beta_decay, iteration - 1);
@@ -489,9 +496,7 @@ class DaggerRun {
     } else {
       val_eqa_ = agent::EqaEpisodes(data, eqa::Split::kVal, worlds_);
     }
-    std::vector<std::pair<std::string, std::string>> input_files = {{"cnn", cnn_path}, {"init", init}};
-    if (model == BcModel::kMaster) input_files.push_back({"subpolicies", subpolicies});
-    inputs_ = RecordInputs(data.checksum, input_files);
+    inputs_ = DaggerInputs(data.checksum, cnn_path, init, model, subpolicies);
     same_ = DaggerResumeKey(DaggerConfigToJson(cfg_), model);
     rep_.config = DaggerConfigToJson(cfg_);
     rep_.config["model"] = kind_;

@@ -82,6 +82,11 @@ DaggerConfig DaggerConfigFromJson(const JsonReader& r);
 // and the policy sizes (the init checkpoint's).
 // The key also names the model DAgger trains.
 Json DaggerResumeKey(Json config, BcModel model);
+// What a DAgger run records of its inputs (train/run_record.h): the
+// dataset, and `cnn_path`, `init` and, for the master, `subpolicies` by
+// checksum.
+Json DaggerInputs(const std::string& dataset_checksum, const std::string& cnn_path,
+                  const std::string& init, BcModel model, const std::string& subpolicies);
 
 // The expert mix of round `iteration` (1-based; 0 is BC: 1).
 double DaggerBeta(const DaggerConfig& c, int iteration);

@@ -189,17 +189,8 @@ agent::PersistentRollout& Trainer::Persistent() {
         Rng rng(DeriveSeed(seed_, kNStepSpawnStream + static_cast<uint64_t>(serial)));
         return DrawSpec(&rng);
       },
-      Recorder(Kind(), cfg_.task, [this](int slot) -> EpisodeSteps& {
-        if (!Refill()) return PieceOf(slot);
-        const int64_t serial = persistent_->serial(slot);
-        EpisodeSteps& e = open_[serial];
-        if (!e.record) {
-          e.record = persistent_->spec(slot).record;
-          e.slot = slot;
-          e.serial = serial;
-        }
-        return e;
-      }));
+      Recorder(Kind(), cfg_.task,
+               [this](int slot) -> EpisodeSteps& { return Refill() ? OpenOf(slot) : PieceOf(slot); }));
   if (state_.rollout.is_null()) return *persistent_;
   if (Refill())
     persistent_->set_next_serial(JsonReader(RankRollout(), "state.rl.rollout").Int("next_serial"));
@@ -270,6 +261,17 @@ EpisodeSteps& Trainer::PieceOf(int slot) {
     current_[slot] = static_cast<int>(pieces_.size()) - 1;
   }
   return pieces_[current_[slot]];
+}
+
+EpisodeSteps& Trainer::OpenOf(int slot) {
+  const int64_t serial = persistent_->serial(slot);
+  EpisodeSteps& e = open_[serial];
+  if (!e.record) {
+    e.record = persistent_->spec(slot).record;
+    e.slot = slot;
+    e.serial = serial;
+  }
+  return e;
 }
 
 std::vector<double> Trainer::CutValues(const std::vector<int>& cut) {

@@ -233,6 +233,8 @@ class Trainer {
   int64_t UpdateRefill();
   // Whether this update drains the environments.
   bool Draining() const;
+  // Slot's episode in open_ (its decisions so far), made at its first one.
+  EpisodeSteps& OpenOf(int slot);
 
   // This rank's saved environments; a checkpoint of another group size is
   // refused (its environments are not this group's).
