@@ -24,7 +24,9 @@ holds a PROVENANCE.json is checked:
   --print-config` prints what today's code resolves for the same command
   (its flags and every default), and every field must equal the recorded
   one (`record`'s `field`, e.g. pacman_train.json's "config"), except the
-  sizes a run takes from its data (DATA_SIZED). A changed default fails,
+  sizes a run takes from its data (DATA_SIZED) and fields added since the
+  record whose value today is the one that keeps the old behaviour
+  (ADDED). A changed default fails,
   naming the stage and the field. Needs the nmc binary: the second
   argument, or $NMC, or build/release/apps/nmc/nmc (skipped with a note
   when none is there).
@@ -57,6 +59,12 @@ DATA_SIZED = {"policy.image_dim", "policy.master_question.vocab_size",
               "policy.pacman_question.vocab_size", "cnn.image_size"}
 
 
+# Fields added to a settings table after some records were made, each with
+# the value that computes what the code before it did: a record without the
+# field matches today's only where today's resolves to that value.
+ADDED = {"policy.sense_blocked": False}
+
+
 def differences(recorded, today, prefix=""):
     """(field, recorded, today) for every leaf that differs."""
     if isinstance(recorded, dict) and isinstance(today, dict):
@@ -64,6 +72,8 @@ def differences(recorded, today, prefix=""):
         for k in sorted(set(recorded) | set(today)):
             f = f"{prefix}{k}"
             if f in DATA_SIZED:
+                continue
+            if k not in recorded and f in ADDED and today.get(k) == ADDED[f]:
                 continue
             if k not in recorded or k not in today:
                 out.append((f, recorded.get(k, "(absent)"), today.get(k, "(absent)")))

@@ -7,9 +7,24 @@
 #include "apps/nmc/commands.h"
 #include "nmc/core/check.h"
 #include "nmc/core/file_io.h"
+#include "nmc/eval/settings_tables.h"
 #include "nmc/train/settings_tables.h"
 
 namespace nmc::app {
+
+namespace {
+
+// Every table of the library: train's and below, then eval's.
+const std::vector<SettingsTable>& AllTables() {
+  static const std::vector<SettingsTable> all = [] {
+    std::vector<SettingsTable> t = train::AllSettingsTables();
+    for (const SettingsTable& e : eval::EvalSettingsTables()) t.push_back(e);
+    return t;
+  }();
+  return all;
+}
+
+}  // namespace
 
 void RegisterSettingsCommands(CLI::App* app) {
   CLI::App* grp = app->add_subcommand("settings", "every setting: name, default, range, meaning");
@@ -17,7 +32,7 @@ void RegisterSettingsCommands(CLI::App* app) {
   {
     auto* cmd = grp->add_subcommand("list", "the settings tables and where each is set");
     cmd->callback([] {
-      for (const train::SettingsTable& t : train::AllSettingsTables())
+      for (const SettingsTable& t : AllTables())
         std::printf("%-18s %3zu fields  %s\n", t.name.c_str(), t.fields.size(), t.where.c_str());
     });
   }
@@ -28,7 +43,7 @@ void RegisterSettingsCommands(CLI::App* app) {
     cmd->add_option("name", *name, "table name (nmc settings list)")->required();
     cmd->add_flag("--markdown", *markdown, "as a Markdown table");
     cmd->callback([=] {
-      const train::SettingsTable& t = train::FindSettingsTable(*name, "name");
+      const SettingsTable& t = FindSettingsTable(AllTables(), *name, "name");
       std::printf("%s (set with %s)\n%s", t.name.c_str(), t.where.c_str(),
                   (*markdown ? FieldsMarkdown(t.fields) : FieldsText(t.fields)).c_str());
     });
@@ -47,7 +62,7 @@ void RegisterSettingsCommands(CLI::App* app) {
         if (e.path().extension() != ".md") continue;
         const std::string path = e.path().string();
         const std::string text = ReadFile(path);
-        const std::string filled = train::FillSettingsMarkers(text, path);
+        const std::string filled = FillSettingsMarkers(AllTables(), text, path);
         if (filled == text) continue;
         ++stale;
         if (*check) {

@@ -20,10 +20,8 @@ task::TaskEnvConfig EnvConfig(const std::vector<std::string>& outputs, py::handl
   task::TaskEnvConfig c;
   c.outputs = OutputMask(outputs, "outputs");
   c.rewards = task::RewardConfigFromJson(JsonReader(ToJson(rewards, "rewards"), "rewards"));
-  if (max_actions < 0 || max_actions > 100000)
-    ThrowInputError("max_actions", std::to_string(max_actions), "expected [0, 100000]");
-  c.max_actions = max_actions;
-  return c;
+  // The range is the field table's (task::TaskEnvConfigFields).
+  return task::TaskEnvConfigFields().FromJson(JsonReader(Json{{"max_actions", max_actions}}, "env"), c);
 }
 
 py::dict EpisodeInfo(const task::TaskSet& s, int i) {

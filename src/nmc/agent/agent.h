@@ -172,6 +172,12 @@ class Rollout {
   // goes into the trace); false once the episode's cap is reached or its
   // task is done (the caller then ends it).
   bool Act(int i, int a);
+  // Whether episode i's last action was a forward the walls stopped (the
+  // agent did not move).
+  bool blocked(int i) const {
+    const task::Trace& t = eps_[i].tr;
+    return !t.collisions.empty() && t.collisions.back() + 1 == static_cast<int>(t.actions.size());
+  }
   // Ends episode i (stopped: by the agent's own stop or answer). An open
   // subgoal span of an EQA episode is closed; a sub-policy episode gets its
   // stop's reward and the task's success.

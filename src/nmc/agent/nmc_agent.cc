@@ -221,7 +221,7 @@ class NmcAgent : public Agent {
     }
     const bool more = r.Act(i, a);
     ++e.sub_steps;
-    e.prev_action = a;
+    e.prev_action = p_.subpolicies ? nn::PrevActionToken(p_.subpolicies->config(), a, r.blocked(i)) : a;
     if (e.sub_steps >= cfg_.subgoal_max_actions) r.CloseSubgoal(i, false);
     if (!more) r.Finish(i, false);
   }

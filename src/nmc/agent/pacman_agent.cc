@@ -35,7 +35,8 @@ class PacmanAgent : public Agent {
       if (eps_[i].repeat_action >= 0 && eps_[i].repeats < max_repeats) c.push_back(i);
     if (!c.empty()) {
       std::vector<int64_t> rows(c.begin(), c.end()), action;
-      for (int i : c) action.push_back(eps_[i].repeat_action);
+      for (int i : c)  // the action repeated, or kBlockedForward if the walls stopped it
+        action.push_back(nn::PrevActionToken(p_.pacman->config(), eps_[i].repeat_action, r.blocked(i)));
       const torch::Tensor idx = Longs(rows);
       const torch::Tensor feats = r.Features(c);
       const torch::Tensor state = hp_.index_select(0, idx);
@@ -54,7 +55,9 @@ class PacmanAgent : public Agent {
         }
         acted[c[k]] = true;
         ++e.repeats;
-        if (!r.Act(c[k], e.repeat_action)) r.Finish(c[k], false);
+        const bool more = r.Act(c[k], e.repeat_action);
+        e.prev_action = nn::PrevActionToken(p_.pacman->config(), e.repeat_action, r.blocked(c[k]));
+        if (!more) r.Finish(c[k], false);
       }
     }
     const std::vector<int> pl = r.Active([&](int i) { return !acted[i]; });
@@ -80,8 +83,9 @@ class PacmanAgent : public Agent {
       }
       e.repeat_action = a;
       e.repeats = 1;
-      e.prev_action = a;
-      if (!r.Act(pl[k], a)) r.Finish(pl[k], false);
+      const bool more = r.Act(pl[k], a);
+      e.prev_action = nn::PrevActionToken(p_.pacman->config(), a, r.blocked(pl[k]));
+      if (!more) r.Finish(pl[k], false);
     }
   }
 

@@ -7,6 +7,17 @@
 #include "nmc/core/rng.h"
 
 namespace nmc {
+
+const FieldTable<BootstrapConfig>& BootstrapConfigFields() {
+  using C = BootstrapConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("BootstrapConfig", "bootstrap setting")
+          .Int("resamples", &C::resamples, 1, 10000000, "resampled means an interval is drawn from")
+          .Real("level", &C::level, Range::Open(0, 1), "two-sided: the (1-level)/2 and (1+level)/2 quantiles")
+          .Seed("seed", &C::seed, "the resampling stream (Table 1's intervals pass the evaluation's seed)");
+  return t;
+}
+
 namespace {
 
 double Quantile(const std::vector<double>& sorted, double q) {

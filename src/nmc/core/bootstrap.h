@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 
 namespace nmc {
 
@@ -16,6 +17,7 @@ struct BootstrapConfig {
   double level = 0.95;  // two-sided: the (1-level)/2 and (1+level)/2 quantiles
   uint64_t seed = 1;
 };
+const FieldTable<BootstrapConfig>& BootstrapConfigFields();
 
 struct Interval {
   int n = 0;          // values (pairs)

@@ -61,4 +61,36 @@ std::string FieldsText(const std::vector<FieldInfo>& fields) {
   return os.str();
 }
 
+const SettingsTable& FindSettingsTable(const std::vector<SettingsTable>& tables, const std::string& name,
+                                       const std::string& field) {
+  std::string names;
+  for (const SettingsTable& t : tables) {
+    if (t.name == name) return t;
+    names += (names.empty() ? "" : ", ") + t.name;
+  }
+  ThrowInputError(field, name, "not a settings table (" + names + ")");
+}
+
+std::string FillSettingsMarkers(const std::vector<SettingsTable>& tables, const std::string& doc,
+                                const std::string& source) {
+  static const std::string kOpen = "<!-- settings:", kClose = "<!-- /settings -->";
+  std::string out;
+  size_t pos = 0;
+  while (true) {
+    const size_t open = doc.find(kOpen, pos);
+    if (open == std::string::npos) break;
+    const size_t name_end = doc.find(" -->", open);
+    if (name_end == std::string::npos) ThrowInputError(source, "settings marker", "not closed by -->");
+    const std::string name = doc.substr(open + kOpen.size(), name_end - open - kOpen.size());
+    const size_t close = doc.find(kClose, name_end);
+    if (close == std::string::npos)
+      ThrowInputError(source, "settings:" + name, "has no <!-- /settings --> after it");
+    const SettingsTable& t = FindSettingsTable(tables, name, source);
+    out += doc.substr(pos, name_end + 4 - pos) + "\n";
+    out += "Set with `" + t.where + "`.\n\n" + FieldsMarkdown(t.fields);
+    pos = close;
+  }
+  return out + doc.substr(pos);
+}
+
 }  // namespace nmc

@@ -361,6 +361,36 @@ class FieldTable {
   std::vector<std::function<void(const T&, const FailFn&)>> checks_;
 };
 
+// One settings table as `nmc settings` and the docs list it.
+struct SettingsTable {
+  std::string name;                    // "RlConfig"
+  std::string where;                   // where it is set: "nmc train rl --set"
+  std::vector<FieldInfo> fields;       // with the struct's defaults
+  // Reads a JSON object of this struct (InputError naming the field) and
+  // writes it back as the struct's ToJson does.
+  std::function<Json(const JsonReader&)> round_trip;
+};
+
+// The entry of table `t` (a static table: it must outlive the entry).
+template <typename T>
+SettingsTable MakeSettingsTable(const FieldTable<T>& t, const std::string& where,
+                                const T& defaults = T()) {
+  const FieldTable<T>* table = &t;
+  return {t.name(), where, t.Info(defaults),
+          [table](const JsonReader& r) { return table->ToJson(table->FromJson(r)); }};
+}
+
+// The table of `tables` called `name`; else throws InputError naming
+// `field` and the names there are.
+const SettingsTable& FindSettingsTable(const std::vector<SettingsTable>& tables, const std::string& name,
+                                       const std::string& field);
+
+// `doc` with the text between each `<!-- settings:NAME -->` and the next
+// `<!-- /settings -->` replaced by the Markdown table of NAME in `tables`;
+// an unknown name throws InputError naming `source`.
+std::string FillSettingsMarkers(const std::vector<SettingsTable>& tables, const std::string& doc,
+                                const std::string& source);
+
 }  // namespace nmc
 
 #endif  // NMC_CORE_SETTINGS_H_

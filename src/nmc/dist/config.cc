@@ -56,20 +56,31 @@ DistConfig DistConfigFromEnv() {
   return c;
 }
 
+const FieldTable<DistConfig>& DistConfigFields() {
+  using C = DistConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("DistConfig", "group setting")
+          .Int("world_size", &C::world_size, 1, kMaxWorldSize, "ranks in the group (WORLD_SIZE, --world-size)")
+          .Int("rank", &C::rank, 0, kMaxWorldSize - 1, "this process's rank, below world_size (RANK, --rank)")
+          .Int("local_rank", &C::local_rank, 0, 1023, "its rank on this host (LOCAL_RANK)")
+          .String("master_addr", &C::master_addr, {}, "rank 0's address (MASTER_ADDR, --master-addr)")
+          .Int("master_port", &C::master_port, 1, 65535, "rank 0's TCP port (MASTER_PORT, --master-port)")
+          .String("ifname", &C::ifname, {}, "network interface (GLOO_SOCKET_IFNAME); empty: the host's address")
+          .Real("timeout_s", &C::timeout_s, Range::OpenClosed(0, 1e6),
+                "a collective that waits longer fails, naming the ranks it waited for (NMC_DIST_TIMEOUT_S)")
+          .Real("silent_s", &C::silent_s, Range::Closed(3, 1e6),
+                "a rank whose heartbeat is this old stopped answering (NMC_DIST_SILENT_S)")
+          .Check([](const C& c, const auto& fail) {
+            if (c.rank >= c.world_size)
+              fail("rank", std::to_string(c.rank) + " is outside [0, " + std::to_string(c.world_size) + ")");
+            if (c.master_addr.empty()) fail("master_addr", "is empty");
+          });
+  return t;
+}
+
 void CheckDistConfig(const DistConfig& c, const std::string& source) {
-  if (c.world_size < 1 || c.world_size > kMaxWorldSize)
-    ThrowInputError(source, "world_size",
-                    std::to_string(c.world_size) + " is outside [1, " + std::to_string(kMaxWorldSize) + "]");
-  if (c.rank < 0 || c.rank >= c.world_size)
-    ThrowInputError(source, "rank",
-                    std::to_string(c.rank) + " is outside [0, " + std::to_string(c.world_size) + ")");
-  if (c.master_port < 1 || c.master_port > 65535)
-    ThrowInputError(source, "master_port", std::to_string(c.master_port) + " is not a TCP port");
-  if (!(c.timeout_s > 0 && c.timeout_s <= 1e6))
-    ThrowInputError(source, "timeout_s", "must be in (0, 1e6] seconds");
-  if (!(c.silent_s >= 3 && c.silent_s <= 1e6))
-    ThrowInputError(source, "silent_s", "must be in [3, 1e6] seconds");
-  if (c.master_addr.empty()) ThrowInputError(source, "master_addr", "is empty");
+  const FieldTable<DistConfig>& t = DistConfigFields();
+  t.FromJson(JsonReader(t.ToJson(c), source));
 }
 
 uint64_t RankSeed(uint64_t seed, int rank) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "nmc/core/settings.h"
+
 namespace nmc::dist {
 
 struct DistConfig {
@@ -32,6 +34,12 @@ struct DistConfig {
   bool grouped() const { return world_size > 1; }
 };
 
+// The fields of DistConfig (all but `agreement`) with their ranges:
+// world size in [1, kMaxWorldSize], rank inside [0, world_size), port in
+// [1, 65535], timeout in (0, 1e6], silence in [3, 1e6] seconds, a
+// non-empty address.
+const FieldTable<DistConfig>& DistConfigFields();
+
 // WORLD_SIZE, RANK, LOCAL_RANK, MASTER_ADDR, MASTER_PORT,
 // GLOO_SOCKET_IFNAME, NMC_DIST_TIMEOUT_S, NMC_DIST_SILENT_S; unset ones keep
 // their defaults.
@@ -42,9 +50,8 @@ DistConfig DistConfigFromEnv();
 // its most hosts (4096).
 inline constexpr int kMaxWorldSize = 1024 * 4096;
 
-// World size in [1, kMaxWorldSize], rank inside [0, world_size), port in
-// [1, 65535], timeout > 0; `source`
-// names where the values came from in the error.
+// `c` checked against DistConfigFields(); `source` names where the values
+// came from in the error.
 void CheckDistConfig(const DistConfig& c, const std::string& source);
 
 // Rank r's seed: the run's seed on rank 0 (a one-rank group is the

@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <string>
 #include <functional>
 #include <set>
 #include <thread>
@@ -60,6 +62,40 @@ TEST(DistConfigTest, EnvironmentVariablesAreCheckedAndNamed) {
   EXPECT_EQ(c.master_port, 1234);
   for (const char* v : {"WORLD_SIZE", "RANK", "MASTER_PORT"}) unsetenv(v);
   EXPECT_FALSE(DistConfigFromEnv().grouped());
+}
+
+// The ranges are DistConfig's field table's, and an error names the field.
+TEST(DistConfigTest, TheFieldTableChecksEveryRange) {
+  const auto expect_field = [](DistConfig c, const std::string& field) {
+    try {
+      CheckDistConfig(c, "flags");
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("flags"), std::string::npos) << e.what();
+    }
+  };
+  CheckDistConfig(DistConfig(), "flags");
+  DistConfig c;
+  c.world_size = kMaxWorldSize + 1;
+  expect_field(c, "world_size");
+  c = DistConfig();
+  c.world_size = 2;
+  c.rank = 2;
+  expect_field(c, "rank");
+  c = DistConfig();
+  c.master_port = 70000;
+  expect_field(c, "master_port");
+  c = DistConfig();
+  c.silent_s = 1;
+  expect_field(c, "silent_s");
+  c = DistConfig();
+  c.timeout_s = std::nan("");
+  expect_field(c, "timeout_s");
+  c = DistConfig();
+  c.master_addr.clear();
+  expect_field(c, "master_addr");
+  EXPECT_EQ(DistConfigFields().Info().size(), 8u) << "every field but the agreement";
 }
 
 TEST(GroupTest, SumsGathersAndBroadcasts) {

@@ -183,8 +183,25 @@ eqa::QuestionRecord TypedQuestionRecord(const env::HouseWorld& world, const eqa:
 
 }  // namespace
 
+const FieldTable<DemoConfig>& DemoConfigFields() {
+  using C = DemoConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("DemoConfig", "demo setting")
+          .Seed("house_seed", &C::house_seed, "generator seed of the house (far from every preset's)")
+          .Int("questions", &C::questions, 1, 50, "questions to ask")
+          .Int("k", &C::k, 10, 50, "spawn: k actions before the end of the expert path (10, 30, 50)")
+          .Int("threads", &C::threads, 1, 256, "CPU threads")
+          .String("question", &C::question, {}, "a typed question (nmc ask) instead of the house's own")
+          .Bool("progress", &C::progress, "print each stage on stderr")
+          .Check([](const C& c, const auto& fail) {
+            if (c.k != 10 && c.k != 30 && c.k != 50) fail("k", std::to_string(c.k) + " is not one of 10, 30, 50");
+          });
+  return t;
+}
+
 std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<DemoAgent>& agents,
                                  const DemoConfig& config) {
+  DemoConfigFields().FromJson(JsonReader(DemoConfigFields().ToJson(config), "demo settings"));
   const auto t0 = std::chrono::steady_clock::now();
   torch::set_num_threads(config.threads);
   auto run = std::make_unique<DemoRun>();

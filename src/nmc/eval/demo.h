@@ -17,6 +17,7 @@
 #include "nmc/agent/episodes.h"
 #include "nmc/agent/models.h"
 #include "nmc/core/html.h"
+#include "nmc/core/settings.h"
 #include "nmc/eval/evaluate.h"
 #include "nmc/task/manifest.h"
 
@@ -74,6 +75,10 @@ struct DemoConfig {
   std::string question;
   bool progress = false;  // print each stage on stderr
 };
+// Its fields: questions in [1, 50], k one of 10, 30, 50, threads in [1,
+// 256] (RunDemo checks a config against it; `nmc demo`'s flags take the
+// same ranges).
+const FieldTable<DemoConfig>& DemoConfigFields();
 
 struct DemoRun {
   eqa::Dataset data;                 // one house (test split) and its questions

@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "nmc/core/file_io.h"
 #include "nmc/core/test_files.h"
@@ -88,6 +92,25 @@ TEST(ShippedModelsTest, ATypedQuestionGetsItsTemplateTruthAndOwnSpawn) {
   EXPECT_THROW(RunDemo(m, agents, c), InputError);
   c.question = "what color is the piano?";  // house 900001 has none
   EXPECT_THROW(RunDemo(m, agents, c), InputError);
+}
+
+// DemoConfig's field table: RunDemo refuses a config outside it, naming
+// the field, before it loads or generates anything.
+TEST(DemoTest, ConfigOutsideItsFieldTableIsRefused) {
+  const ShippedModels none;
+  for (const auto& [field, set] : std::vector<std::pair<std::string, std::function<void(DemoConfig*)>>>{
+           {"questions", [](DemoConfig* c) { c->questions = 0; }},
+           {"k", [](DemoConfig* c) { c->k = 20; }},
+           {"threads", [](DemoConfig* c) { c->threads = 0; }}}) {
+    DemoConfig c;
+    set(&c);
+    try {
+      RunDemo(none, {}, c);
+      ADD_FAILURE() << "no error for " << field;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+    }
+  }
 }
 
 TEST(DemoTest, HtmlEscapeLeavesNoMarkup) {

@@ -6,10 +6,12 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <limits>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <utility>
 #include <vector>
@@ -515,6 +517,55 @@ TEST_F(ExecutorTest, SymmetricWarmStartGivesPacmanTheControllerHandOff) {
   const DecisionBatch hint = FirstDecision("pacman", spec, WarmStart::kSubgoalHint);
   EXPECT_EQ(hint.model, DecisionBatch::Model::kPlanner);
   EXPECT_GT(hint.hidden.abs().sum().item<double>(), 0);
+}
+
+// sense_blocked: after a forward the walls stopped, the previous-action
+// input is kBlockedForward; after one that moved, the forward itself. A
+// policy without it sees a forward either way.
+TEST_F(ExecutorTest, BlockedForwardReachesThePreviousActionInput) {
+  const int fridge = expert::FindObjectId(sim::ObjectTypeId("refrigerator"));
+  ExecutorConfig cfg;
+  cfg.warm_start = WarmStart::kNone;
+  for (const bool sense : {true, false}) {
+    SCOPED_TRACE(sense ? "sense_blocked" : "without it");
+    nn::PolicyConfig pc = bundle_.subpolicies->config();
+    pc.sense_blocked = sense;
+    agent::PolicyBundle b = bundle_;
+    b.subpolicies = nn::SubPolicies(pc);
+    b.pacman = nn::Pacman(pc);
+    Rig(*b.subpolicies, "find_object.policy", sim::kForward);  // presses on into the corridor's end
+    Rig(*b.pacman, "policy", sim::kForward);
+    Rig(*b.pacman, "control_out", nn::kControllerStop);  // the planner decides every step
+    for (const std::string agent : {"nmc", "pacman"}) {
+      SCOPED_TRACE(agent);
+      std::vector<std::pair<int, int64_t>> seen;  // (actions before, previous-action input)
+      EpisodeSpec spec = Spec(agent == "nmc" ? fridge : -1);
+      const std::vector<int>& expert = spec.record->path.actions;  // a spawn facing free floor
+      spec.spawn_index = static_cast<int>(std::find(expert.begin(), expert.end(), sim::kForward) - expert.begin());
+      ASSERT_LT(spec.spawn_index, static_cast<int>(expert.size()));
+      const Trace t = RunEpisodes({agent, b}, {spec}, nullptr, fx_.get(), cfg,
+                                  false, [&](const DecisionBatch& d) {
+                                    if (d.model == DecisionBatch::Model::kMaster ||
+                                        d.model == DecisionBatch::Model::kController)
+                                      return;
+                                    seen.push_back({d.action_index[0], d.prev[0].item<int64_t>()});
+                                  })[0];
+      ASSERT_FALSE(t.collisions.empty()) << "the corridor's end stops the forwards";
+      ASSERT_GT(t.collisions.front(), 0) << "some forwards moved first";
+      const std::set<int> blocked(t.collisions.begin(), t.collisions.end());
+      int blocked_inputs = 0;
+      for (const auto& [before, prev] : seen) {
+        if (before == 0) {
+          EXPECT_EQ(prev, nn::kStartAction);
+          continue;
+        }
+        const bool was_blocked = blocked.count(before - 1) > 0;
+        EXPECT_EQ(prev, sense && was_blocked ? nn::kBlockedForward : sim::kForward) << "after action " << before - 1;
+        blocked_inputs += prev == nn::kBlockedForward;
+      }
+      EXPECT_EQ(blocked_inputs > 0, sense);
+    }
+  }
 }
 
 TEST_F(ExecutorTest, RandomAgentIsDeterministicGivenTheSeed) {

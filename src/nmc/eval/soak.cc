@@ -57,9 +57,22 @@ Json SoakPhase::ToJson() const {
           {"seconds", seconds}};
 }
 
+const FieldTable<SoakConfig>& SoakConfigFields() {
+  using C = SoakConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("SoakConfig", "soak setting")
+          .Int("resets", &C::resets, 1, 10000000, "environment resets (each renders its first view)")
+          .Int("houses", &C::houses, 1, 10000, "generated houses the resets cycle through")
+          .Int("house_loads", &C::house_loads, 1, 10000000, "LoadHouse of a saved house")
+          .Int("checkpoint_loads", &C::checkpoint_loads, 1, 10000000,
+               "agent::LoadCnn of a saved CNN (model rebuilt each time)")
+          .Real("warmup_share", &C::warmup_share, Range::ClosedOpen(0, 1), "the first share of each phase is warm-up")
+          .String("scratch_dir", &C::scratch_dir, {}, "where the house and checkpoint are saved");
+  return t;
+}
+
 std::vector<SoakPhase> RunSoak(const SoakConfig& c) {
-  if (c.resets < 1 || c.house_loads < 1 || c.checkpoint_loads < 1 || c.houses < 1)
-    ThrowInputError("soak", "counts", "every count must be >= 1");
+  SoakConfigFields().FromJson(JsonReader(SoakConfigFields().ToJson(c), "soak settings"));
   CheckWritableDir(c.scratch_dir, "scratch_dir");
   std::vector<SoakPhase> out;
   {

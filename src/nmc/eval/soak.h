@@ -10,6 +10,7 @@
 
 #include "nmc/core/json_util.h"
 #include "nmc/core/resources.h"
+#include "nmc/core/settings.h"
 
 namespace nmc::eval {
 
@@ -21,6 +22,9 @@ struct SoakConfig {
   double warmup_share = 0.1;   // the first share of each phase is warm-up
   std::string scratch_dir;     // where the house and checkpoint are saved
 };
+// Its fields: every count >= 1, warmup_share in [0, 1) (RunSoak checks a
+// config against it).
+const FieldTable<SoakConfig>& SoakConfigFields();
 
 struct SoakPhase {
   std::string name;  // "resets", "house_loads", "checkpoint_loads"

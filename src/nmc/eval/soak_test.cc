@@ -12,6 +12,23 @@
 namespace nmc::eval {
 namespace {
 
+// SoakConfig's field table: a count below 1 or a warm-up share of 1 is
+// refused naming the field, before anything runs.
+TEST(SoakTest, ConfigOutsideItsFieldTableIsRefused) {
+  SoakConfig c;
+  c.scratch_dir = testing::FreshDir("soak", "bad");
+  c.house_loads = 0;
+  EXPECT_THROW(RunSoak(c), InputError);
+  try {
+    c.house_loads = 1;
+    c.warmup_share = 1;
+    RunSoak(c);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("warmup_share"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SoakTest, ResidentMemoryStaysFlatAndNothingIsLeftOpen) {
   torch::set_num_threads(1);
   SoakConfig c;

@@ -23,6 +23,10 @@ RecurrentOutput RunGru(torch::nn::GRU& gru, torch::nn::Linear& policy, torch::nn
   return o;
 }
 
+// Previous-action tokens: the actions, kStartAction and, with
+// sense_blocked, kBlockedForward.
+int64_t ActionTokens(const PolicyConfig& c) { return kNumActions + 1 + (c.sense_blocked ? 1 : 0); }
+
 // relu(fc(image)) with the configured dropout in training mode.
 torch::Tensor ImageLayer(torch::nn::Linear& fc, const torch::Tensor& image, double dropout,
                          bool training) {
@@ -75,14 +79,16 @@ const FieldTable<PolicyConfig>& PolicyConfigFields() {
           .Real("image_dropout", &C::image_dropout, Range::ClosedOpen(0, 1),
                 "dropout on every policy's image layer (EQA: 0.5); training mode only")
           .Bool("pacman_question_transform", &C::pacman_question_transform,
-                "EQA's PACMAN question transform: Linear, ReLU, dropout 0.5");
+                "EQA's PACMAN question transform: Linear, ReLU, dropout 0.5")
+          .Bool("sense_blocked", &C::sense_blocked,
+                "sub-policies' and PACMAN's previous action tells a blocked forward from a move");
   return t;
 }
 
 Json PolicyConfigToJson(const PolicyConfig& c) { return PolicyConfigFields().ToJson(c); }
-// Missing fields take the struct's defaults: image_dropout and
-// pacman_question_transform are off there, as in checkpoints from before
-// they existed.
+// Missing fields take the struct's defaults: image_dropout,
+// pacman_question_transform and sense_blocked are off there, as in
+// checkpoints from before they existed.
 PolicyConfig PolicyConfigFromJson(const JsonReader& r) { return PolicyConfigFields().FromJson(r); }
 
 MasterPolicyImpl::MasterPolicyImpl(const PolicyConfig& c) : config_(c) {
@@ -118,7 +124,7 @@ TaskPolicyImpl::TaskPolicyImpl(const PolicyConfig& c, int num_arguments)
     : num_arguments_(num_arguments), image_dropout_(c.image_dropout) {
   image_fc_ = register_module("image_fc", torch::nn::Linear(c.image_dim, c.image_embed));
   action_embed_ =
-      register_module("action_embed", torch::nn::Embedding(kNumActions + 1, c.action_embed));
+      register_module("action_embed", torch::nn::Embedding(ActionTokens(c), c.action_embed));
   argument_embed_ =
       register_module("argument_embed", torch::nn::Embedding(num_arguments, c.argument_embed));
   gru_ = register_module("gru",
@@ -149,7 +155,7 @@ PacmanImpl::PacmanImpl(const PolicyConfig& c) : config_(c) {
   question_ = register_module("question", QuestionEncoder(c.pacman_question));
   image_fc_ = register_module("image_fc", torch::nn::Linear(c.image_dim, c.image_embed));
   action_embed_ =
-      register_module("action_embed", torch::nn::Embedding(kNumActions + 1, c.action_embed));
+      register_module("action_embed", torch::nn::Embedding(ActionTokens(c), c.action_embed));
   gru_ = register_module(
       "gru", MakeGru(c.image_embed + c.pacman_question.hidden + c.action_embed, c.hidden));
   policy_ = register_module("policy", torch::nn::Linear(c.hidden, kNumActions));

@@ -23,6 +23,9 @@ namespace nmc::nn {
 // Action and subgoal vocabularies the models see.
 inline constexpr int kNumActions = 4;        // forward, left, right, stop
 inline constexpr int kStartAction = 4;       // "no previous action" token
+// "the previous action was a forward that did not move the agent" (a
+// collision): a previous-action token of policies with sense_blocked.
+inline constexpr int kBlockedForward = 5;
 inline constexpr int kNumSubgoals = 64;      // expert/lifting.h
 inline constexpr int kStartSubgoal = 64;     // "no previous subgoal" token
 inline constexpr int kNumSubTasks = 3;       // exit-room, find-room, find-object
@@ -49,15 +52,25 @@ struct PolicyConfig {
   // EQA's PACMAN question transform: question encoding -> Linear -> ReLU ->
   // dropout 0.5 before the planner sees it.
   bool pacman_question_transform = false;
+  // The sub-policies' and PACMAN's previous-action input tells a blocked
+  // forward (kBlockedForward) from one that moved the agent, so that a
+  // policy can feel a collision (beyond the paper: its inputs carry no sign
+  // of one).
+  bool sense_blocked = false;
 };
+// The previous-action token a policy of config `c` is given after `action`
+// (blocked: it was a forward the walls stopped).
+inline int PrevActionToken(const PolicyConfig& c, int action, bool blocked) {
+  return c.sense_blocked && blocked ? kBlockedForward : action;
+}
 // "cpu" (the default above: hidden 256) or "paper" (hidden 1024). Throws
 // InputError for another name.
 PolicyConfig PolicyPreset(const std::string& name);
 const FieldTable<PolicyConfig>& PolicyConfigFields();
 Json PolicyConfigToJson(const PolicyConfig& c);
-// Missing fields keep their defaults, except image_dropout and
-// pacman_question_transform, which are off when missing (checkpoints from
-// before they existed); unknown fields are an error.
+// Missing fields keep their defaults (image_dropout,
+// pacman_question_transform and sense_blocked are off there, as in
+// checkpoints from before they existed); unknown fields are an error.
 PolicyConfig PolicyConfigFromJson(const JsonReader& r);
 
 // One recurrent pass: outputs at every step and the final hidden state.
@@ -95,8 +108,9 @@ TORCH_MODULE(MasterPolicy);
 class TaskPolicyImpl : public torch::nn::Module {
  public:
   TaskPolicyImpl(const PolicyConfig& c, int num_arguments);
-  // image [B, T, F], prev_action [B, T] int64 (kStartAction first),
-  // argument [B] int64; h0 as MasterPolicy. Logits over the 4 actions.
+  // image [B, T, F], prev_action [B, T] int64 (kStartAction first;
+  // PrevActionToken), argument [B] int64; h0 as MasterPolicy. Logits over
+  // the 4 actions.
   RecurrentOutput Forward(const torch::Tensor& image, const torch::Tensor& prev_action,
                           const torch::Tensor& argument, const torch::Tensor& h0 = {});
   int num_arguments() const { return num_arguments_; }

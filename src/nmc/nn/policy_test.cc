@@ -8,6 +8,7 @@
 
 #include "nmc/nn/policy.h"
 #include "nmc/nn/test_util.h"
+#include "nmc/sim/agent.h"
 
 namespace nmc::nn {
 namespace {
@@ -145,6 +146,35 @@ TEST(PolicyTest, ImageDropoutAndPacmanQuestionTransform) {
     EXPECT_EQ(torch::equal(s1, s2), !training);
     EXPECT_EQ(torch::equal(q1, q2), !training);
   }
+}
+
+// sense_blocked: one more previous-action token (kBlockedForward), off when
+// a checkpoint's config lacks it.
+TEST(PolicyTest, SenseBlockedAddsTheBlockedForwardToken) {
+  PolicyConfig c = Small();
+  c.sense_blocked = true;
+  Json old = PolicyConfigToJson(c);
+  EXPECT_TRUE(PolicyConfigFromJson(JsonReader(old, "test")).sense_blocked);
+  old.erase("sense_blocked");
+  EXPECT_FALSE(PolicyConfigFromJson(JsonReader(old, "test")).sense_blocked);
+  EXPECT_EQ(PrevActionToken(c, sim::kForward, true), kBlockedForward);
+  EXPECT_EQ(PrevActionToken(c, sim::kForward, false), sim::kForward);
+  EXPECT_EQ(PrevActionToken(Small(), sim::kForward, true), sim::kForward);
+  torch::NoGradGuard no_grad;
+  const torch::Tensor image = torch::rand({1, 2, 40});
+  const torch::Tensor blocked = torch::tensor({{int64_t{sim::kForward}, int64_t{kBlockedForward}}});
+  const torch::Tensor moved = torch::tensor({{int64_t{sim::kForward}, int64_t{sim::kForward}}});
+  const torch::Tensor arg = torch::zeros({1}, torch::kLong);
+  SubPolicies sub(c);
+  const torch::Tensor a = sub->task(0)->Forward(image, blocked, arg).logits;
+  const torch::Tensor b = sub->task(0)->Forward(image, moved, arg).logits;
+  EXPECT_TRUE(torch::equal(a[0][0], b[0][0]));
+  EXPECT_FALSE(torch::equal(a[0][1], b[0][1])) << "the blocked token is an input of its own";
+  Pacman pac(c);
+  const torch::Tensor q = pac->EncodeQuestion(Tokens(1), torch::full({1}, 6, torch::kLong));
+  EXPECT_EQ(pac->Plan(q, image, blocked).logits.size(1), 2);
+  SubPolicies plain(Small());
+  EXPECT_ANY_THROW(plain->task(0)->Forward(image, blocked, arg)) << "no such token without it";
 }
 
 }  // namespace

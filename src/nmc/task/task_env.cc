@@ -219,11 +219,22 @@ std::shared_ptr<const TaskSet> GoalTaskSet(sim::House house, const sim::AgentCon
   return set;
 }
 
+const FieldTable<TaskEnvConfig>& TaskEnvConfigFields() {
+  using C = TaskEnvConfig;
+  static const FieldTable<C> t =
+      FieldTable<C>("TaskEnvConfig", "environment setting")
+          .Int("outputs", &C::outputs, 1, render::kRgb | render::kDepth | render::kSemantic,
+               "frames rendered: a sum of rgb 1, depth 2, semantic 4")
+          .Section("rewards", &C::rewards, RewardConfigFields(), "the task's rewards")
+          .Int("max_actions", &C::max_actions, 0, 100000,
+               "movement actions per episode; 0: the task's (EQA 100, else 50)");
+  return t;
+}
+
 TaskEnv::TaskEnv(std::shared_ptr<const TaskSet> set, const TaskEnvConfig& config)
     : set_(std::move(set)), config_(config) {
   NMC_CHECK(set_ && !set_->episodes.empty());
-  if (config_.max_actions < 0)
-    ThrowInputError("max_actions", std::to_string(config_.max_actions), "expected >= 0");
+  TaskEnvConfigFields().FromJson(JsonReader(TaskEnvConfigFields().ToJson(config_), "environment settings"));
   if (config_.max_actions == 0)
     config_.max_actions = set_->kind == TaskKind::kEqa ? kEqaMaxActions : kSubgoalMaxActions;
 }

@@ -3,7 +3,10 @@
 // the vector environment against single environments stepped one by one.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
+#include <functional>
+#include <string>
 #include <memory>
 #include <vector>
 
@@ -82,6 +85,27 @@ TEST(TaskEnvTest, RejectsBadInput) {
                            {{3.0, 1.5, 0}}),
                InputError);
   EXPECT_THROW(ParseTaskKind("exit", "task"), InputError);
+}
+
+// TaskEnvConfig's field table checks what a TaskEnv is given.
+TEST(TaskEnvTest, ConfigOutsideItsFieldTableIsRefused) {
+  const auto ExpectInputError = [](const std::function<void()>& f, const std::vector<std::string>& parts) {
+    try {
+      f();
+      ADD_FAILURE() << "no error";
+    } catch (const InputError& e) {
+      for (const std::string& p : parts) EXPECT_NE(std::string(e.what()).find(p), std::string::npos) << e.what();
+    }
+  };
+  TaskEnvConfig c;
+  c.max_actions = -1;
+  ExpectInputError([&] { TaskEnv(ExitRoomSet(), c); }, {"max_actions"});
+  c = TaskEnvConfig();
+  c.outputs = 0;
+  ExpectInputError([&] { TaskEnv(ExitRoomSet(), c); }, {"outputs"});
+  c = TaskEnvConfig();
+  c.rewards.success = std::nan("");
+  ExpectInputError([&] { TaskEnv(ExitRoomSet(), c); }, {"rewards.success"});
 }
 
 TEST(TaskEnvTest, VectorEnvEqualsSingleEnvsSteppedOneByOne) {

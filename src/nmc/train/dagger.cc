@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "nmc/agent/executor.h"
 #include "nmc/agent/models.h"
@@ -160,7 +161,7 @@ task::PlanFollower QuestionFollower(const task::QuestionGoal& goal, const expert
 
 LabelledPath LabelSubgoalTrace(const DaggerConfig& c, const task::SubgoalTarget& target,
                                const task::Trace& tr, int question,
-                               const expert::PlannerConfig& planner) {
+                               const expert::PlannerConfig& planner, const nn::PolicyConfig& policy) {
   NMC_CHECK_MSG(tr.subgoal >= 0, "not a sub-policy episode's trace");
   NMC_CHECK(tr.poses.size() == tr.actions.size() + 1);
   LabelledPath p;
@@ -170,8 +171,10 @@ LabelledPath LabelSubgoalTrace(const DaggerConfig& c, const task::SubgoalTarget&
   p.argument = run.argument;
   p.poses = tr.poses;
   SubgoalTeacher teacher(c, target, planner);
+  const std::set<int> blocked(tr.collisions.begin(), tr.collisions.end());
   for (size_t i = 0; i < tr.poses.size(); ++i) {
-    p.prev.push_back(i == 0 ? nn::kStartAction : tr.actions[i - 1]);
+    p.prev.push_back(i == 0 ? nn::kStartAction
+                            : nn::PrevActionToken(policy, tr.actions[i - 1], blocked.count(i - 1) > 0));
     p.labels.push_back(teacher.Action(tr.poses[i]));
   }
   return p;
@@ -252,7 +255,9 @@ bool LabelEqaEpisode(BcModel model, const task::QuestionGoal& goal, const task::
       p.ctrl_at.push_back(row);
       p.ctrl_action.push_back(d.prev);
       p.ctrl_parent.push_back(planner_decisions - 1);
-      p.ctrl_labels.push_back(a == d.prev ? nn::kControllerContinue : nn::kControllerStop);
+      // The action repeated (a blocked forward's token is the forward's).
+      const int repeated = d.prev == nn::kBlockedForward ? sim::kForward : d.prev;
+      p.ctrl_labels.push_back(a == repeated ? nn::kControllerContinue : nn::kControllerStop);
     }
   }
   if (p.poses.empty()) return false;
@@ -801,7 +806,8 @@ class DaggerRun {
     pool.ParallelFor(static_cast<int>(specs.size()), [&](int i, int) {
       const int q = static_cast<int>(specs[i].record - data_.questions.data());
       if (sub_) {
-        (*labelled)[i] = LabelSubgoalTrace(cfg_, *specs[i].target, traces[i], q, planner_);
+        (*labelled)[i] =
+            LabelSubgoalTrace(cfg_, *specs[i].target, traces[i], q, planner_, bundle_.subpolicies->config());
         ok[i] = 1;
       } else {
         ok[i] = LabelEqaEpisode(model_, *goals_.at(specs[i].record), traces[i], taken[i], q,

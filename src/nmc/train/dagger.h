@@ -117,9 +117,12 @@ struct LabelledPath {
 // Relabels a sub-policy episode's trace (Trace::subgoal set) with the
 // expert on `target` (`config`'s teacher): a decision at every pose it
 // visited, the last included (where it stopped, or where its cap ended it).
+// The previous actions are the tokens a policy of `policy` was given
+// (nn::PrevActionToken: a blocked forward with sense_blocked).
 LabelledPath LabelSubgoalTrace(const DaggerConfig& config, const task::SubgoalTarget& target,
                                const task::Trace& trace, int question,
-                               const expert::PlannerConfig& planner = {});
+                               const expert::PlannerConfig& planner = {},
+                               const nn::PolicyConfig& policy = {});
 
 // The decisions of the warm start before an EQA spawn that a labelled
 // master or PACMAN path replays as context (agent::WarmStart::

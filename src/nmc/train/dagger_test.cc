@@ -88,6 +88,18 @@ TEST(DaggerTest, LabelsAfterOvershootingTurnBackAndStopOnlyWhereItSucceeds) {
   EXPECT_EQ(p.task, expert::Task::kFindObject);
   EXPECT_EQ(p.prev[0], nn::kStartAction);
   for (size_t i = 1; i < p.prev.size(); ++i) EXPECT_EQ(p.prev[i], acts[i - 1]) << i;
+  {  // A forward marked blocked: the token a sense_blocked policy was given.
+    task::Trace blocked = tr;
+    blocked.collisions = {static_cast<int>(acts.size()) - 1};
+    nn::PolicyConfig sensing;
+    sensing.sense_blocked = true;
+    const LabelledPath s = LabelSubgoalTrace(greedy, *target, blocked, 0, {}, sensing);
+    const LabelledPath n = LabelSubgoalTrace(greedy, *target, blocked, 0);
+    EXPECT_EQ(s.prev.back(), nn::kBlockedForward);
+    EXPECT_EQ(n.prev.back(), sim::kForward);
+    EXPECT_EQ(s.prev[s.prev.size() - 2], sim::kForward);
+    EXPECT_EQ(s.labels, p.labels);
+  }
   EXPECT_EQ(p.labels[0], sim::kStop) << "at the fridge the expert stops";
   // Facing west, away from the fridge: the expert turns back (never
   // forward, never stop).

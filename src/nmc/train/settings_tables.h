@@ -1,5 +1,6 @@
-// Every settings table of the project, by struct name, for `nmc settings`
-// and the settings tables of docs/ (docs/architecture.md, "Settings").
+// The settings tables of the library up to the train layer, by struct name,
+// for `nmc settings` and the settings tables of docs/ (docs/architecture.md,
+// "Settings"); core/settings.h finds tables and fills the docs' markers.
 #ifndef NMC_TRAIN_SETTINGS_TABLES_H_
 #define NMC_TRAIN_SETTINGS_TABLES_H_
 
@@ -12,26 +13,12 @@
 
 namespace nmc::train {
 
-struct SettingsTable {
-  std::string name;                    // "RlConfig"
-  std::string where;                   // where it is set: "nmc train rl --set"
-  std::vector<FieldInfo> fields;       // with the struct's defaults
-  // Reads a JSON object of this struct (InputError naming the field) and
-  // writes it back as the struct's ToJson does.
-  std::function<Json(const JsonReader&)> round_trip;
-};
+using nmc::SettingsTable;
 
-// Every table, in pipeline order (simulator, dataset, perception, policies,
-// training, evaluation).
+// Every table of the layers up to train, in pipeline order (simulator,
+// dataset, perception, policies, training, evaluation, groups, intervals);
+// the CLI adds eval's (eval::EvalSettingsTables) for `nmc settings`.
 const std::vector<SettingsTable>& AllSettingsTables();
-// The table called `name`; else throws InputError naming `field` and the
-// names there are.
-const SettingsTable& FindSettingsTable(const std::string& name, const std::string& field);
-
-// `doc` with the text between each `<!-- settings:NAME -->` and the next
-// `<!-- /settings -->` replaced by NAME's Markdown table; an unknown name
-// throws InputError naming `source`.
-std::string FillSettingsMarkers(const std::string& doc, const std::string& source);
 
 }  // namespace nmc::train
 

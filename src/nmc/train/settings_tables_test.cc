@@ -21,7 +21,8 @@ const char* kOld = "src/nmc/train/testdata/settings_daa4d49";
 
 TEST(SettingsTablesTest, OldSettingsFilesLoadAndWriteBackTheSameJson) {
   int checked = 0;
-  const std::set<std::string> newer = {"DaggerConfig"};  // tables added after daa4d49
+  // Tables added after daa4d49.
+  const std::set<std::string> newer = {"DaggerConfig", "TaskEnvConfig", "DistConfig", "BootstrapConfig"};
   for (const SettingsTable& t : AllSettingsTables()) {
     if (newer.count(t.name)) continue;
     const std::string path = std::string(kOld) + "/" + t.name + ".json";
@@ -47,19 +48,19 @@ TEST(SettingsTablesTest, EveryTableIsListedOnceWithHelpForEveryField) {
     EXPECT_FALSE(t.where.empty()) << t.name;
     for (const FieldInfo& f : t.fields) EXPECT_FALSE(f.help.empty()) << t.name << "." << f.name;
   }
-  EXPECT_THROW(FindSettingsTable("NoSuchConfig", "--name"), InputError);
+  EXPECT_THROW(FindSettingsTable(AllSettingsTables(), "NoSuchConfig", "--name"), InputError);
 }
 
 TEST(SettingsTablesTest, MarkersAreFilledFromTheTables) {
   const std::string doc =
       "# RL\n\n<!-- settings:CurriculumConfig -->\nold table\n<!-- /settings -->\n\nafter\n";
-  const std::string filled = FillSettingsMarkers(doc, "doc.md");
+  const std::string filled = FillSettingsMarkers(AllSettingsTables(), doc, "doc.md");
   EXPECT_EQ(filled.find("old table"), std::string::npos);
   EXPECT_NE(filled.find("| `threshold` | `0.4` | [0, 1] |"), std::string::npos) << filled;
   EXPECT_NE(filled.find("<!-- /settings -->\n\nafter\n"), std::string::npos);
-  EXPECT_EQ(FillSettingsMarkers(filled, "doc.md"), filled) << "filling is idempotent";
-  EXPECT_THROW(FillSettingsMarkers("<!-- settings:Nope -->\n<!-- /settings -->", "d.md"), InputError);
-  EXPECT_THROW(FillSettingsMarkers("<!-- settings:RlConfig -->\n", "d.md"), InputError);
+  EXPECT_EQ(FillSettingsMarkers(AllSettingsTables(), filled, "doc.md"), filled) << "filling is idempotent";
+  EXPECT_THROW(FillSettingsMarkers(AllSettingsTables(), "<!-- settings:Nope -->\n<!-- /settings -->", "d.md"), InputError);
+  EXPECT_THROW(FillSettingsMarkers(AllSettingsTables(), "<!-- settings:RlConfig -->\n", "d.md"), InputError);
 }
 
 }  // namespace
