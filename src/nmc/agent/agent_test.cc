@@ -227,6 +227,57 @@ TEST(DecomposeTest, MasterMidStepSequencesReplayTheStepsBeforeAndLabelTheStep) {
   EXPECT_TRUE(MasterMidStepSequences(r, 0, 0, &rng2).empty());
 }
 
+// The other decompositions on a hand-made plan: exit-room over actions
+// F F L, find-room[kitchen] over F F F F R, answer at the end.
+TEST(DecomposeTest, MasterSubPolicyAndPacmanSequencesOfAHandMadePlan) {
+  using sim::kForward;
+  using sim::kTurnLeft;
+  using sim::kTurnRight;
+  eqa::QuestionRecord r;
+  r.path.actions = {kForward, kForward, kTurnLeft, kForward, kForward, kForward, kForward, kTurnRight,
+                    sim::kStop};
+  for (size_t i = 0; i < r.path.actions.size(); ++i) r.path.poses.push_back({0.5 * i, 1.0, 0});
+  const int kitchen = expert::FindRoomId(sim::RoomType::kKitchen);
+  r.plan.steps = {{expert::kExitRoomId, 0, 3}, {kitchen, 3, 8}, {expert::kAnswerId, 8, 8}};
+
+  const DecisionSequence m = MasterSequence(r, 4);
+  EXPECT_EQ(m.record, 4);
+  EXPECT_EQ(m.poses, (std::vector<int>{0, 3, 8}));
+  EXPECT_EQ(m.prev, (std::vector<int>{nn::kStartSubgoal, expert::kExitRoomId, kitchen}));
+  EXPECT_EQ(m.targets, (std::vector<int>{expert::kExitRoomId, kitchen, expert::kAnswerId}));
+
+  // One sequence a step other than answer, every pose of the step and the
+  // stop at its end.
+  const std::vector<DecisionSequence> sub = SubPolicySequences(r, 4);
+  ASSERT_EQ(sub.size(), 2u);
+  EXPECT_EQ(sub[0].task, expert::Task::kExitRoom);
+  EXPECT_EQ(sub[0].argument, 0);
+  EXPECT_EQ(sub[0].poses, (std::vector<int>{0, 1, 2, 3}));
+  EXPECT_EQ(sub[0].prev, (std::vector<int>{nn::kStartAction, kForward, kForward, kTurnLeft}));
+  EXPECT_EQ(sub[0].targets, (std::vector<int>{kForward, kForward, kTurnLeft, sim::kStop}));
+  EXPECT_EQ(sub[1].task, expert::Task::kFindRoom);
+  EXPECT_EQ(sub[1].argument, static_cast<int>(sim::RoomType::kKitchen));
+  EXPECT_EQ(sub[1].poses, (std::vector<int>{3, 4, 5, 6, 7, 8}));
+  EXPECT_EQ(sub[1].prev.front(), nn::kStartAction) << "each step starts afresh";
+  EXPECT_EQ(sub[1].targets, (std::vector<int>{kForward, kForward, kForward, kForward, kTurnRight, sim::kStop}));
+
+  // PACMAN, at most 3 repeats: F F | L | F F F | F | R | stop.
+  const DecisionSequence p = PacmanSequence(r, 4, 3);
+  EXPECT_EQ(p.poses, (std::vector<int>{0, 2, 3, 6, 7, 8}));
+  EXPECT_EQ(p.targets, (std::vector<int>{kForward, kTurnLeft, kForward, kForward, kTurnRight, sim::kStop}));
+  EXPECT_EQ(p.prev, (std::vector<int>{nn::kStartAction, kForward, kTurnLeft, kForward, kForward, kTurnRight}));
+  // The controller: continue inside a run, stop where it ends, nothing
+  // after the third repeat (control goes back to the planner).
+  EXPECT_EQ(p.pacman.ctrl_pose, (std::vector<int>{1, 2, 3, 4, 5, 7, 8}));
+  EXPECT_EQ(p.pacman.ctrl_parent, (std::vector<int>{0, 0, 1, 2, 2, 3, 4}));
+  EXPECT_EQ(p.pacman.ctrl_target,
+            (std::vector<int>{nn::kControllerContinue, nn::kControllerStop, nn::kControllerStop,
+                              nn::kControllerContinue, nn::kControllerContinue, nn::kControllerStop,
+                              nn::kControllerStop}));
+  EXPECT_EQ(SplitPacman(r.path.actions, 1).ctrl_pose.size(), 0u) << "one repeat: no controller";
+  EXPECT_ANY_THROW(SubPolicyOf(expert::kAnswerId));
+}
+
 // The registry's smallest agent (docs/architecture.md): forward until
 // blocked or 20 actions, then stop; run through the executor like any other.
 TEST(AgentRegistryTest, ForwardAgentRunsThroughTheExecutor) {

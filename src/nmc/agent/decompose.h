@@ -69,12 +69,12 @@ DecisionSequence MasterSequence(const eqa::QuestionRecord& r, int record);
 // is the step's own subgoal.
 std::vector<DecisionSequence> MasterMidStepSequences(const eqa::QuestionRecord& r, int record,
                                                      int points, Rng* rng);
-// Sub-policies: one sequence per plan step other than answer, its actions
-// ending in stop; prev is the previous action (kStartAction first).
 // The mid-step sequences of `boundary` (MasterMidStepSequences of the same
 // record) as branches of it: the same decisions, each computed from the
 // boundary sequence's state instead of a replay of its context.
 void AttachMidStepBranches(const std::vector<DecisionSequence>& mid, DecisionSequence* boundary);
+// Sub-policies: one sequence per plan step other than answer, its actions
+// ending in stop; prev is the previous action (kStartAction first).
 std::vector<DecisionSequence> SubPolicySequences(const eqa::QuestionRecord& r, int record);
 // PACMAN: the planner decisions as poses/prev/targets and the controller's
 // in `pacman`.
