@@ -223,6 +223,20 @@ psum=$(md5sum < "$tmp/pac.ckpt")
   { echo "FAIL: train cnn (a second one)"; fails=$((fails + 1)); }
 expect_error "inputs.files.cnn" train bc --data "$tmp/data" --cnn "$tmp/cnn2.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1
 unchanged "$tmp/pac.ckpt" "$psum"
+# A resume under other settings is refused before any data is read: this
+# copy of the dataset lacks paths.bin, which the feature work needs first.
+cp -r "$tmp/data" "$tmp/data_nopaths" && rm -f "$tmp/data_nopaths/paths.bin"
+expect_error "train_config.lr" train bc --data "$tmp/data_nopaths" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=2 lr=0.5
+unchanged "$tmp/pac.ckpt" "$psum"
+# The same rule as BC's below for RL: a finished run whose .last was
+# deleted is not trained again silently.
+"$nmc" train rl --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model subpolicies --task exit-room --out "$tmp/rl.ckpt" \
+  --set env_steps=40 episodes_per_update=2 eval_every=0 > /dev/null 2>&1 || { echo "FAIL: train rl"; fails=$((fails + 1)); }
+rsum=$(md5sum < "$tmp/rl.ckpt")
+rm -f "$tmp/rl.ckpt.last"
+expect_error "rl.ckpt.last" train rl --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model subpolicies --task exit-room --out "$tmp/rl.ckpt" \
+  --set env_steps=40 episodes_per_update=2 eval_every=0
+unchanged "$tmp/rl.ckpt" "$rsum"
 # A .last of another kind of run (here BC's, under a DAgger --out) is not
 # resumed.
 cp "$tmp/pac.ckpt.last" "$tmp/dag.ckpt.last"

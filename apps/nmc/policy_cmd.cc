@@ -147,12 +147,14 @@ void RegisterTrainBc(CLI::App* trn) {
     const dist::DistConfig dc = ResolveDist(tf->dist);
     const auto locks = ClaimOutputsOnRankZero(dc, {{"--data", *data}, {"--cnn", *cnn}}, {{"--out", path}});
     RefuseLostResumeState(path, path + ".last", tf->fresh);
-    const bool finished = !tf->fresh && std::filesystem::exists(path) &&
+    const bool resuming = !tf->fresh && std::filesystem::exists(path + ".last");
+    const bool finished = resuming && std::filesystem::exists(path) &&
                           nn::CheckpointReached(path + ".last", "epoch", cfg.epochs);
-    if (finished)  // a re-run under other settings or data is refused, not kept
+    if (resuming)  // a re-run or resume under other settings or data is refused before any feature work
       train::CheckFinishedRun(path + ".last", "train_config", cj,
                               {"epochs", "threads", "checkpoint_every", "policy"},
-                              train::RecordInputs(HexChecksum(ReadFile(*data + "/dataset.json")), {{"cnn", *cnn}}));
+                              train::RecordInputs(HexChecksum(ReadFile(*data + "/dataset.json")), {{"cnn", *cnn}}),
+                              "bc");
     if (KeepFinishedReportOnRanks(dc, path, finished)) return;
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const eqa::Dataset d = eqa::LoadDataset(*data);
@@ -212,6 +214,7 @@ void RegisterTrainRl(CLI::App* trn) {
                                        {"--subpolicies", in->subpolicies},
                                        {"--vqa", in->vqa}};
     const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", path}});
+    RefuseLostResumeState(path, path + ".last", tf->fresh);
     const std::unique_ptr<dist::Group> group = JoinGroup(dc);
     const eqa::Dataset d = eqa::LoadDataset(*data);
     MakeDirs(std::filesystem::path(path).parent_path().string());
@@ -278,12 +281,14 @@ void RegisterTrainDagger(CLI::App* trn) {
     const auto locks = ClaimOutputs(ins, {{"--out", *out}});
     // A finished run keeps its report (it would only resume to find it done).
     RefuseLostResumeState(*out, *out + ".last", *fresh);
-    const bool finished = !*fresh && std::filesystem::exists(*out) &&
+    const bool resuming = !*fresh && std::filesystem::exists(*out + ".last");
+    const bool finished = resuming && std::filesystem::exists(*out) &&
                           nn::CheckpointReached(*out + ".last", "dagger_iteration", cfg.iterations);
-    if (finished)  // a re-run under other settings or inputs is refused, not kept
+    if (resuming)  // a re-run or resume under other settings or inputs is refused before any work
       train::CheckFinishedRun(*out + ".last", "train_config", train::DaggerResumeKey(cj, kind), {"iterations"},
                               train::DaggerInputs(HexChecksum(ReadFile(*data + "/dataset.json")), *cnn,
-                                                  *init, kind, *subpolicies));
+                                                  *init, kind, *subpolicies),
+                              "dagger");
     if (KeepFinishedReport(*out, finished)) return;
     const eqa::Dataset d = eqa::LoadDataset(*data);
     MakeDirs(std::filesystem::path(*out).parent_path().string());
@@ -315,6 +320,14 @@ void RegisterEvalSubpolicies(CLI::App* evl) {
   cmd->callback([=] {
     torch::set_num_threads(f->threads);
     const eqa::Split sp = SplitFromFlag(*split);  // before the (slow) load
+    // The label names a report entry and a traces file beside the random
+    // agent's and the expert's: it must give a file name, and not theirs.
+    const std::string slug = eval::RowSlug(*label_flag);
+    if (slug.empty() || slug.size() > eval::kMaxRowSlug || slug != *label_flag || slug == "random" ||
+        slug == "expert")
+      ThrowInputError("--label", *label_flag,
+                      "must be a file name of lower-case letters, digits and '_' (at most " +
+                          std::to_string(eval::kMaxRowSlug) + "), other than random and expert");
     ApplyModelsDir(f.get());
     const std::vector<FileFlag> inputs = {
         {"--data", f->data}, {"--cnn", f->cnn}, {"--subpolicies", f->subpolicies}};

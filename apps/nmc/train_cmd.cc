@@ -222,9 +222,10 @@ void RegisterTrainVqa(CLI::App* trn) {
     const auto locks = ClaimOutputsOnRankZero(dc, ins, {{"--out", *out}});
     const eqa::Dataset d = eqa::LoadDataset(*data);
     RefuseLostResumeState(*out, *out + ".last", tf->fresh);
-    const bool finished = !tf->fresh && std::filesystem::exists(*out) &&
+    const bool resuming = !tf->fresh && std::filesystem::exists(*out + ".last");
+    const bool finished = resuming && std::filesystem::exists(*out) &&
                           nn::CheckpointReached(*out + ".last", "epoch", cfg.epochs);
-    if (finished)  // a re-run under other settings or data is refused, not kept
+    if (resuming)  // a re-run or resume under other settings or data is refused before any feature work
       train::CheckFinishedRun(*out + ".last", "train_config", cj,
                               {"epochs", "threads", "checkpoint_every"},
                               train::VqaInputs(d.checksum, *cnn, *traces, *ratio));

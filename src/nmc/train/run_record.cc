@@ -76,8 +76,10 @@ void CheckRunKind(const std::string& last, const Json& state, const std::string&
 
 void CheckFinishedRun(const std::string& state_path, const std::string& config_key,
                       const Json& config, const std::vector<std::string>& skip,
-                      const Json& inputs) {
-  CheckSameRun(state_path, nn::ReadCheckpointHeader(state_path).state, config_key, config, skip, inputs);
+                      const Json& inputs, const std::string& run) {
+  const Json state = nn::ReadCheckpointHeader(state_path).state;
+  if (!run.empty()) CheckRunKind(state_path, state, run);
+  CheckSameRun(state_path, state, config_key, config, skip, inputs);
 }
 
 }  // namespace nmc::train

@@ -39,16 +39,20 @@ void CheckSameRun(const std::string& last, const Json& state, const std::string&
 void CheckRunKind(const std::string& last, const Json& state, const std::string& run);
 
 // For a command about to skip a finished run (a re-run keeps the run's
-// report and writes nothing): CheckSameRun against the header of the
-// checkpoint at `state_path` with `config` as the command resolved it
-// (flags over defaults) and `inputs` as RecordInputs gives them for the
-// command's dataset and input files: a re-run on another CNN, init or
-// traces is refused as a re-run on another dataset is. Settings in `skip`
-// are not compared: how long it runs, and the sections the trainer derives
-// from the data (a policy's input sizes).
+// report and writes nothing) or to resume an unfinished one, before it
+// reads any data: CheckSameRun against the header of the checkpoint at
+// `state_path` with `config` as the command resolved it (flags over
+// defaults) and `inputs` as RecordInputs gives them for the command's
+// dataset and input files: a re-run on another CNN, init or traces is
+// refused as a re-run on another dataset is, and a resume under other
+// settings before the minutes of feature work that would come first.
+// Settings in `skip` are not compared: how long it runs, and the sections
+// the trainer derives from the data (a policy's input sizes; the trainer
+// compares those itself). With `run` ("bc", "dagger", "rl"), CheckRunKind
+// first.
 void CheckFinishedRun(const std::string& state_path, const std::string& config_key,
                       const Json& config, const std::vector<std::string>& skip,
-                      const Json& inputs);
+                      const Json& inputs, const std::string& run = "");
 
 }  // namespace nmc::train
 
