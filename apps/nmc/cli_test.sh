@@ -122,6 +122,8 @@ done
 expect_error "--question-id" ask "what color is the sofa?" --data "$tmp/none" --question-id -1
 expect_error "--question" episode render --traces "$tmp/none.json" --data "$tmp/none" --question -1
 expect_error "--out" eval eqa --data "$tmp/none" --model random --out ""
+expect_error "--out" eval subpolicies --data "$tmp/none" --out ""
+expect_error "--out" train cnn --data "$tmp/none" --out ""
 # eval subpolicies' label names a traces file beside the random agent's and
 # the expert's: a path, another spelling or theirs is refused before any work.
 expect_error "--label" eval subpolicies --data "$tmp/none" --label "a/b"

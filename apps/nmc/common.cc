@@ -154,6 +154,9 @@ std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
                                      const std::vector<FileFlag>& outputs) {
   std::vector<OutputLock> locks;
   for (const FileFlag& out : outputs) {
+    // An empty optional output (--json, --traces) is one not asked for; an
+    // empty --out is a mistake to name now, not after the work.
+    if (out.path.empty() && out.flag == "--out") ThrowInputError("--out", "", "is empty: name the output");
     if (out.path.empty()) continue;
     CheckOutPath(out.path, out.flag);
     CheckNotAnInput(inputs, out);
