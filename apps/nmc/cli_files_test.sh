@@ -252,14 +252,17 @@ mkdir -p "$tmp/fifo_data" && ln -s ../fifo "$tmp/fifo_data/dataset.json"
 for args in "house map --house $tmp/fifo --out $tmp/fifo_map.png" \
             "data build --config $tmp/fifo --out $tmp/fifo_built" \
             "eval eqa --data $tmp/fifo_data --model random --out $tmp/fifo_eval" \
-            "ask what_color --data $tmp/data --cnn $tmp/fifo --question-id 0"; do
+            "ask what_color --data $tmp/data --cnn $tmp/fifo --question-id 0" \
+            "train dagger --data $tmp/data --cnn $tmp/cnn.ckpt --model pacman --init $tmp/fifo --out $tmp/fifo_dag.ckpt" \
+            "episode render --traces $tmp/fifo --data $tmp/data --out $tmp/fifo_render"; do
   # shellcheck disable=SC2086
   out=$(OMP_WAIT_POLICY=PASSIVE timeout 60 "$nmc" $args 2>&1); rc=$?
   if [ $rc -ne 2 ] || ! grep -q "not a regular file" <<<"$out"; then
     echo "FAIL: nmc $args with a FIFO (exit $rc): $(head -c 300 <<<"$out")"; fails=$((fails + 1))
   fi
 done
-[ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] ||
+[ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] && [ ! -e "$tmp/fifo_dag.ckpt" ] &&
+  [ ! -e "$tmp/fifo_render" ] && [ ! -e "$tmp/fifo_render.lock" ] && ! ls -d "$tmp"/fifo_render.tmp.* > /dev/null 2>&1 ||
   { echo "FAIL: a refused FIFO input left an output"; fails=$((fails + 1)); }
 
 # eval master never writes into a shipped models directory.
