@@ -237,6 +237,12 @@ rm -f "$tmp/rl.ckpt.last"
 expect_error "rl.ckpt.last" train rl --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model subpolicies --task exit-room --out "$tmp/rl.ckpt" \
   --set env_steps=40 episodes_per_update=2 eval_every=0
 unchanged "$tmp/rl.ckpt" "$rsum"
+# DAgger on a dataset whose question vocabulary is not its init's is
+# refused (tiny houses from other seeds give other words).
+"$nmc" data build --preset tiny --set first_seed=500 --out "$tmp/data_other" > /dev/null 2>&1 ||
+  { echo "FAIL: data build (other seeds)"; fails=$((fails + 1)); }
+expect_error "vocabulary" train dagger --data "$tmp/data_other" --cnn "$tmp/cnn.ckpt" --model pacman --init "$tmp/pac.ckpt" --out "$tmp/dag_other.ckpt" --set iterations=1
+[ ! -e "$tmp/dag_other.ckpt" ] || { echo "FAIL: a refused DAgger run wrote its checkpoint"; fails=$((fails + 1)); }
 # A .last of another kind of run (here BC's, under a DAgger --out) is not
 # resumed.
 cp "$tmp/pac.ckpt.last" "$tmp/dag.ckpt.last"
