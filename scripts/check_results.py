@@ -19,6 +19,9 @@ holds a PROVENANCE.json is checked:
   not give to the digit; the README.md must then have a line starting
   "> Not reproduced:" that names each of them and says why.
 
+- no page, log or README under results/ (.md, .txt, .html) names a path
+  of the machine that made it (/root/, /home/, /tmp/).
+
 - "stages" (optional): each training stage's command and the record of the
   settings it ran with, [{"name", "record", "field", "args"}]: `nmc ARGS
   --print-config` prints what today's code resolves for the same command
@@ -43,6 +46,7 @@ skipped with a note.
 """
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -103,6 +107,26 @@ def check_stages(d, rel, stages, nmc, problems):
                             f"(a changed default; regenerate the result or say why not)")
 
 
+MACHINE_PATH = re.compile(r"(^|[\s\"'(=:])(/root/|/home/|/tmp/)")
+
+
+def machine_paths(results):
+    """Pages, logs and READMEs under results/ that name a path of the machine that made them."""
+    out = []
+    for dirpath, _, files in os.walk(results):
+        for fn in files:
+            if not fn.endswith((".md", ".txt", ".html")):
+                continue
+            p = os.path.join(dirpath, fn)
+            with open(p, encoding="utf-8", errors="replace") as f:
+                for n, line in enumerate(f, 1):
+                    if MACHINE_PATH.search(line):
+                        out.append(f"{os.path.relpath(p, os.path.dirname(results))}:{n}: names a machine path "
+                                   f"({line.strip()[:80]}); write it relative to the study")
+                        break
+    return out
+
+
 def main(argv):
     repo = os.path.abspath(argv[1] if len(argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
     nmc = argv[2] if len(argv) > 2 else os.environ.get("NMC", os.path.join(repo, "build/release/apps/nmc/nmc"))
@@ -126,7 +150,7 @@ def main(argv):
         dirs += [os.path.join(d, s) for s in sorted(os.listdir(d))
                  if os.path.isdir(os.path.join(d, s)) and
                  os.path.exists(os.path.join(d, s, "README.md"))]
-    problems, checked = [], 0
+    problems, checked = machine_paths(results), 0
     for d in dirs:
         rel = os.path.relpath(d, repo)
         prov = os.path.join(d, "PROVENANCE.json")

@@ -514,7 +514,8 @@ void RegisterEvalEqa(CLI::App* evl) {
       if (!rows.count(it.key()))
         rows[it.key()] = task::MetricRowFromJson(JsonReader(it.value(), table_path, it.key()));
     std::printf("%s", eval::FormatTable(rows).c_str());
-    std::printf("wrote %s and traces_<model>.json there\n", table_path.c_str());
+    // On stderr: the table printed above is what a caller keeps (table1.txt).
+    std::fprintf(stderr, "wrote %s and traces_<model>.json there\n", table_path.c_str());
   });
 }
 
