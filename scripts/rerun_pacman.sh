@@ -25,14 +25,17 @@ master_rl_steps="${MASTER_RL_STEPS:-150000}"
 pacman_rl_steps="${PACMAN_RL_STEPS:-$(( 3 * rl_steps + master_rl_steps ))}"
 rl_seeds="${RL_SEEDS:-3}"
 pacman_sets="${PACMAN_SETS:-pacman_lr=1e-4}"
+# BC_SETS="policy.sense_blocked=true" trains a variant instead (its rows
+# keep the pipeline's labels, in OUT's own table).
 bc_sets=()
-[ -z "${BC_EPOCHS:-}" ] || bc_sets=(--set "epochs=$BC_EPOCHS")
+[ -z "${BC_EPOCHS:-}" ] || bc_sets+=("epochs=$BC_EPOCHS")
+[ -z "${BC_SETS:-}" ] || bc_sets+=($BC_SETS)
 common=(--data "$study/data" --cnn "$study/cnn.ckpt")
 mkdir -p "$out/rl" "$out/eval"
 t0=$(date +%s)
 
 echo "=== rerun_pacman: behaviour cloning ==="
-"$nmc" train bc "${common[@]}" --model pacman --out "$out/pacman.ckpt" ${bc_sets[@]+"${bc_sets[@]}"}
+"$nmc" train bc "${common[@]}" --model pacman --out "$out/pacman.ckpt" ${bc_sets[@]+--set "${bc_sets[@]}"}
 for seed in $(seq 1 "$rl_seeds"); do
   suffix=""
   [ "$seed" -eq 1 ] || suffix="_s$seed"
