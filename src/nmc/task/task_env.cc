@@ -223,8 +223,8 @@ const FieldTable<TaskEnvConfig>& TaskEnvConfigFields() {
   using C = TaskEnvConfig;
   static const FieldTable<C> t =
       FieldTable<C>("TaskEnvConfig", "environment setting")
-          .Int("outputs", &C::outputs, 1, render::kRgb | render::kDepth | render::kSemantic,
-               "frames rendered: a sum of rgb 1, depth 2, semantic 4")
+          .Int("outputs", &C::outputs, 1, render::kAllOutputs,
+               "frames rendered: a sum of rgb 1, depth 2, semantic 4, instance 8")
           .Section("rewards", &C::rewards, RewardConfigFields(), "the task's rewards")
           .Int("max_actions", &C::max_actions, 0, 100000,
                "movement actions per episode; 0: the task's (EQA 100, else 50)");

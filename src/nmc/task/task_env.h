@@ -115,7 +115,7 @@ struct TaskEnvConfig {
   RewardConfig rewards;
   int max_actions = 0;  // movement actions per episode; 0: the task's (EQA 100, else 50)
 };
-// Its fields: outputs a mask of render::Output in [1, 7], max_actions in
+// Its fields: outputs a mask of render::Output in [1, 15], max_actions in
 // [0, 100000] (TaskEnv's constructor checks a config against it).
 const FieldTable<TaskEnvConfig>& TaskEnvConfigFields();
 
