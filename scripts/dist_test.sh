@@ -173,24 +173,58 @@ grep -q "rank 1 stopped answering (no heartbeat for 5 s)" "$work/rl_frozen.log" 
 log "frozen rank 1: rank 0 named it and nmc launch exited $rc after $((t1 - t0)) s"
 # 5. Ranks started with other settings or inputs: each stops before the
 #    first collective, naming the field and the rank (Gloo would abort on
-#    the other sizes).
-port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
-mismatch=(train bc --data "$data" --cnn "$work/cnn.ckpt" --model master --set epochs=1 threads=1)
-for r in 0 1; do
-  hidden=$([ $r -eq 0 ] && echo 64 || echo 96)
-  WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$port NMC_DIST_TIMEOUT_S=60 \
-    "$nmc" "${mismatch[@]}" policy.hidden=$hidden --out "$work/mismatch/master.ckpt" \
-    > "$work/mismatch_$r.log" 2>&1 &
-done
-for r in 0 1; do
-  rc=0
-  wait -n || rc=$?
-  [ $rc -eq 2 ] || { cat "$work"/mismatch_*.log | tail -10; fail "a rank with other settings exited $rc, not 2"; }
-done
-for r in 0 1; do
-  grep -q "field '--set policy.hidden'" "$work/mismatch_$r.log" ||
-    { tail -5 "$work/mismatch_$r.log"; fail "rank $r did not name the differing setting"; }
-done
-[ ! -e "$work/mismatch/master.ckpt" ] || fail "a refused group wrote its output"
-log "ranks with other settings: both stopped naming '--set policy.hidden'"
+#    the other sizes). run_mismatch LABEL FIELD: rank r runs "${args_r[@]}"
+#    in folder $dir_r (r = 0, 1); both must exit 2 naming FIELD, and the
+#    refused group writes nothing.
+run_mismatch() {
+  local label=$1 field=$2 port r rc
+  port=$(python3 -c 'import socket; s=socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  for r in 0 1; do
+    local -n args=args_$r dir=dir_$r
+    (cd "$dir" && WORLD_SIZE=2 RANK=$r MASTER_ADDR=127.0.0.1 MASTER_PORT=$port NMC_DIST_TIMEOUT_S=60 \
+      "$nmc" "${args[@]}") > "$work/mismatch_${label}_$r.log" 2>&1 &
+  done
+  for r in 0 1; do
+    rc=0
+    wait -n || rc=$?
+    [ $rc -eq 2 ] || { tail -10 "$work"/mismatch_"${label}"_*.log; fail "$label: a rank exited $rc, not 2"; }
+  done
+  for r in 0 1; do
+    grep -q "field '$field'" "$work/mismatch_${label}_$r.log" ||
+      { tail -5 "$work/mismatch_${label}_$r.log"; fail "$label: rank $r did not name '$field'"; }
+    grep -q "rank $((1 - r)) of 2" "$work/mismatch_${label}_$r.log" ||
+      { tail -5 "$work/mismatch_${label}_$r.log"; fail "$label: rank $r did not name rank $((1 - r))"; }
+  done
+  [ ! -e "$work/mismatch/$label.ckpt" ] || fail "$label: a refused group wrote its output"
+  log "ranks with other $label: both stopped naming '$field' and the other rank"
+}
+mkdir -p "$work/mismatch/rank0" "$work/mismatch/rank1"
+dir_0=$work/mismatch/rank0
+dir_1=$work/mismatch/rank1
+bc_m=(train bc --data "$data" --cnn "$work/cnn.ckpt" --model master --set epochs=1 threads=1)
+# a setting that changes the model's size
+args_0=("${bc_m[@]}" policy.hidden=64 --out "$work/mismatch/hidden.ckpt")
+args_1=("${bc_m[@]}" policy.hidden=96 --out "$work/mismatch/hidden.ckpt")
+run_mismatch hidden "--set policy.hidden"
+# a setting that changes no size (it would run silently)
+args_0=("${bc_m[@]}" lr=0.001 --out "$work/mismatch/lr.ckpt")
+args_1=("${bc_m[@]}" lr=0.003 --out "$work/mismatch/lr.ckpt")
+run_mismatch lr "--set lr"
+# the same path to other bytes: each rank's ./data is its own copy, and
+# rank 1's dataset.json is the same data written with other spacing
+for r in 0 1; do cp -r "$data" "$work/mismatch/rank$r/data"; done
+python3 - "$work/mismatch/rank1/data/dataset.json" << 'PY'
+import json, sys
+p = sys.argv[1]
+text = open(p).read()
+json.dump(json.loads(text), open(p, "w"), indent=3)
+assert open(p).read() != text
+PY
+args_0=(train bc --data data --cnn "$work/cnn.ckpt" --model master --set epochs=1 threads=1 --out "$work/mismatch/data.ckpt")
+args_1=("${args_0[@]}")
+run_mismatch data "checksum of --data data/dataset.json"
+# bench allreduce with other model sizes
+args_0=(bench allreduce --preset cpu --reps 1)
+args_1=(bench allreduce --preset paper --reps 1)
+run_mismatch preset "--preset"
 log "all passed"

@@ -58,9 +58,9 @@ void RegisterBenchMemory(CLI::App* bench) {
       "memory", "resident memory, descriptors and threads across many resets and loads (JSON)");
   auto c = std::make_shared<eval::SoakConfig>();
   c->scratch_dir = "out/soak";
-  cmd->add_option("--resets", c->resets, "environment resets")->capture_default_str()->check(CLI::Range(1, 10000000));
-  cmd->add_option("--house-loads", c->house_loads, "house loads")->capture_default_str()->check(CLI::Range(1, 10000000));
-  cmd->add_option("--checkpoint-loads", c->checkpoint_loads, "CNN checkpoint loads")->capture_default_str()->check(CLI::Range(1, 10000000));
+  cmd->add_option("--resets", c->resets, "environment resets")->capture_default_str()->check(TableRange(eval::SoakConfigFields(), "resets"));
+  cmd->add_option("--house-loads", c->house_loads, "house loads")->capture_default_str()->check(TableRange(eval::SoakConfigFields(), "house_loads"));
+  cmd->add_option("--checkpoint-loads", c->checkpoint_loads, "CNN checkpoint loads")->capture_default_str()->check(TableRange(eval::SoakConfigFields(), "checkpoint_loads"));
   cmd->add_option("--scratch", c->scratch_dir, "directory for the saved house and checkpoint")->capture_default_str();
   cmd->callback([=] {
     torch::set_num_threads(1);

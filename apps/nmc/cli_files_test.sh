@@ -98,6 +98,13 @@ if ! "$nmc" models ship --study "$tmp/study" --out "$tmp/models" --questions 1 >
 fi
 [ -f "$tmp/models/pacman_rl.ckpt" ] && [ ! -e "$tmp/models.lock" ] ||
   { echo "FAIL: the shipped directory is not whole, or its lock was left"; fails=$((fails + 1)); }
+# No input may lie inside --out, which the ship replaces.
+msum=$(md5sum < "$tmp/models/manifest.json")
+expect_error "holds --best-file" models ship --study "$tmp/study" --out "$tmp/models" --best "PACMAN (BC)" \
+  --best-agent pacman --best-file pacman="$tmp/models/pacman_rl.ckpt"
+expect_error "holds --best-selection" models ship --study "$tmp/study" --out "$tmp/models/" --best "PACMAN (BC)" \
+  --best-agent pacman --best-file pacman=pacman.ckpt --best-selection "$tmp/models/manifest.json"
+unchanged "$tmp/models/manifest.json" "$msum"
 # The best row on validation ships beside the paper rows, and the demo runs
 # it first under its name; its flags are checked against each other first.
 expect_error "need --best" models ship --study "$tmp/study" --out "$tmp/models_best" --best-agent pacman
@@ -250,6 +257,24 @@ expect_error "resume state of a bc run" train dagger --data "$tmp/data" --cnn "$
 rm -f "$tmp/pac.ckpt.last"
 expect_error "pac.ckpt.last" train bc --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --model pacman --out "$tmp/pac.ckpt" --set epochs=1
 unchanged "$tmp/pac.ckpt" "$psum"
+# VQA and DAgger keep the same two rules: a re-run of a finished run on
+# another input is refused, and so is one whose .last was deleted.
+"$nmc" train vqa --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --out "$tmp/vqa.ckpt" --set epochs=1 > /dev/null 2>&1 ||
+  { echo "FAIL: train vqa"; fails=$((fails + 1)); }
+vsum=$(md5sum < "$tmp/vqa.ckpt")
+expect_error "inputs.files.cnn" train vqa --data "$tmp/data" --cnn "$tmp/cnn2.ckpt" --out "$tmp/vqa.ckpt" --set epochs=1
+rm -f "$tmp/vqa.ckpt.last"
+expect_error "vqa.ckpt.last" train vqa --data "$tmp/data" --cnn "$tmp/cnn.ckpt" --out "$tmp/vqa.ckpt" --set epochs=1
+unchanged "$tmp/vqa.ckpt" "$vsum"
+dagger=(train dagger --data "$tmp/data" --model pacman --init "$tmp/pac.ckpt" --out "$tmp/dag_ok.ckpt"
+        --set iterations=1 episodes_per_round=4 epochs_per_iteration=1)
+"$nmc" "${dagger[@]}" --cnn "$tmp/cnn.ckpt" > "$tmp/dag_ok.log" 2>&1 ||
+  { echo "FAIL: train dagger: $(tail -c 300 "$tmp/dag_ok.log")"; fails=$((fails + 1)); }
+dsum=$(md5sum < "$tmp/dag_ok.ckpt")
+expect_error "inputs.files.cnn" "${dagger[@]}" --cnn "$tmp/cnn2.ckpt"
+rm -f "$tmp/dag_ok.ckpt.last"
+expect_error "dag_ok.ckpt.last" "${dagger[@]}" --cnn "$tmp/cnn.ckpt"
+unchanged "$tmp/dag_ok.ckpt" "$dsum"
 
 # A FIFO (or any file that is not a regular file) given as an input is
 # refused at once by the shared reader, not read for ever.
@@ -260,14 +285,15 @@ for args in "house map --house $tmp/fifo --out $tmp/fifo_map.png" \
             "eval eqa --data $tmp/fifo_data --model random --out $tmp/fifo_eval" \
             "ask what_color --data $tmp/data --cnn $tmp/fifo --question-id 0" \
             "train dagger --data $tmp/data --cnn $tmp/cnn.ckpt --model pacman --init $tmp/fifo --out $tmp/fifo_dag.ckpt" \
-            "episode render --traces $tmp/fifo --data $tmp/data --out $tmp/fifo_render"; do
+            "episode render --traces $tmp/fifo --data $tmp/data --out $tmp/fifo_render" \
+            "models ship --study $tmp/study --out $tmp/fifo_models --best best --best-agent pacman --best-file pacman=pacman.ckpt --best-selection $tmp/fifo"; do
   # shellcheck disable=SC2086
   out=$(OMP_WAIT_POLICY=PASSIVE timeout 60 "$nmc" $args 2>&1); rc=$?
   if [ $rc -ne 2 ] || ! grep -q "not a regular file" <<<"$out"; then
     echo "FAIL: nmc $args with a FIFO (exit $rc): $(head -c 300 <<<"$out")"; fails=$((fails + 1))
   fi
 done
-[ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] && [ ! -e "$tmp/fifo_dag.ckpt" ] &&
+[ ! -e "$tmp/fifo_eval" ] && [ ! -e "$tmp/fifo_built" ] && [ ! -e "$tmp/fifo_dag.ckpt" ] && [ ! -e "$tmp/fifo_models" ] &&
   [ ! -e "$tmp/fifo_render" ] && [ ! -e "$tmp/fifo_render.lock" ] && ! ls -d "$tmp"/fifo_render.tmp.* > /dev/null 2>&1 ||
   { echo "FAIL: a refused FIFO input left an output"; fails=$((fails + 1)); }
 

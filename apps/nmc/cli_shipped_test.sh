@@ -3,7 +3,8 @@
 # dataset from generator seeds far from every preset's, with its own smaller
 # vocabulary, evaluated with `nmc eval eqa --models`; and the ceiling table
 # (scripts/ceiling.sh) on it, whose expert master on ideal sub-policies must
-# end nearly every episode in the target's room.
+# end nearly every episode in the target's room; and docs/mission.md's
+# `nmc ask` examples on the default house.
 #   apps/nmc/cli_shipped_test.sh path/to/nmc SOURCE_DIR
 set -uo pipefail
 nmc="$1"
@@ -63,6 +64,34 @@ assert rows["NMC (BC+A3C), 300 actions"]["executor"]["max_actions"] == 300
 md = open(sys.argv[2]).read()
 assert "answers inside it" in md and "expert master [map]" in md, "FAIL: ceiling.md"
 PY
+# docs/mission.md's `nmc ask` examples, run as written on the default house
+# (900001) with the shipped models: "read as" and "refused" comments are
+# what the command must do.
+python3 - "$nmc" "$src/models" "$src/docs/mission.md" "$tmp/ask" <<'PY' || fails=$((fails + 1))
+import re, shlex, subprocess, sys
+nmc, models, doc, out = sys.argv[1:]
+examples = [l for l in open(doc).read().splitlines() if l.startswith('$nmc ask "')]
+assert len(examples) >= 5, f"FAIL: {len(examples)} ask examples in {doc}"
+bad = 0
+for line in examples:
+    cmd, _, comment = line.partition("#")
+    args = shlex.split(cmd)[1:]
+    args = [out if a == "out/ask" else a for a in args]
+    r = subprocess.run([nmc] + args + ["--models", models], capture_output=True, text=True, timeout=300)
+    text = r.stdout + r.stderr
+    want = re.search(r'read as "([^"]+)"', comment)
+    first = re.search(r'"([^"]+)" first', comment)
+    ok = (r.returncode == 2 and "nearest supported phrasings" in text) if "refused" in comment else r.returncode == 0
+    if ok and want:
+        ok = f"Q1: {want.group(1)}" in text
+    if ok and first:
+        ok = f'phrasings: "{first.group(1)}"' in text
+    if not ok:
+        bad += 1
+        print(f"FAIL: {line.strip()} (exit {r.returncode}): {text[-300:]}")
+sys.exit(1 if bad else 0)
+PY
+
 if [ "$fails" -gt 0 ]; then
   echo "$fails check(s) failed"
   exit 1

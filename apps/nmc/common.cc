@@ -1,3 +1,4 @@
+#include <algorithm>
 #include "apps/nmc/common.h"
 
 #include <unistd.h>
@@ -185,9 +186,18 @@ std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, cons
       ThrowInputError(dir.flag, dir.path, "cannot be created in " + up.string() + ": " +
                                               std::strerror(errno));
   }
-  for (const FileFlag& in : inputs)
-    if (!in.path.empty() && SameFile(dir.path, in.path))
+  // The command replaces what the folder holds, so no input may lie in it.
+  fs::path out_dir = fs::weakly_canonical(fs::absolute(fs::path(dir.path), ec), ec);
+  if (out_dir.filename().empty()) out_dir = out_dir.parent_path();  // "models/"
+  for (const FileFlag& in : inputs) {
+    if (in.path.empty()) continue;
+    if (SameFile(dir.path, in.path))
       ThrowInputError(dir.flag, dir.path, "is the same as " + in.flag + "; give another " + dir.flag);
+    const fs::path p = fs::weakly_canonical(fs::absolute(fs::path(in.path), ec), ec);
+    auto [d, q] = std::mismatch(out_dir.begin(), out_dir.end(), p.begin(), p.end());
+    if (d == out_dir.end() && !out_dir.empty())
+      ThrowInputError(dir.flag, dir.path, "holds " + in.flag + " (" + in.path + "), which the command would replace; give another " + dir.flag);
+  }
   std::vector<OutputLock> locks;
   std::string p = dir.path;
   while (p.size() > 1 && p.back() == '/') p.pop_back();

@@ -8,6 +8,7 @@
 
 #include "nmc/core/file_io.h"
 #include "nmc/core/json_util.h"
+#include "nmc/core/settings.h"
 #include "nmc/sim/agent.h"
 #include "nmc/sim/generator.h"
 #include "nmc/sim/house.h"
@@ -32,6 +33,14 @@ struct SettingsFlags {
 // command's seed.
 CLI::Option* AddSeedOption(CLI::App* cmd, const std::string& name, uint64_t* seed,
                            const std::string& description);
+
+// The CLI check of a flag that sets Int field `key` of `table`: the
+// table's own bounds, so that the flag and the settings refuse the same.
+template <typename T>
+CLI::Validator TableRange(const FieldTable<T>& table, const std::string& key) {
+  const auto [lo, hi] = table.IntBounds(key);
+  return CLI::Range(lo, hi);
+}
 
 // Adds --config and --set to `cmd`.
 void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);

@@ -30,14 +30,14 @@ void AddDistFlags(CLI::App* cmd, DistFlags* f) {
   const char* g = "Group (docs/distributed.md; default: torchrun's environment variables)";
   f->world_size_flag = cmd->add_option("--world-size", f->world_size, "ranks in the group (WORLD_SIZE)")
                            ->group(g)
-                           ->check(CLI::Range(1, dist::kMaxWorldSize));
+                           ->check(TableRange(dist::DistConfigFields(), "world_size"));
   f->rank_flag = cmd->add_option("--rank", f->rank, "this process's rank (RANK)")
                      ->group(g)
-                     ->check(CLI::Range(0, dist::kMaxWorldSize - 1));
+                     ->check(TableRange(dist::DistConfigFields(), "rank"));
   cmd->add_option("--master-addr", f->master_addr, "rank 0's host (MASTER_ADDR)")->group(g);
   f->master_port_flag = cmd->add_option("--master-port", f->master_port, "rank 0's TCP port (MASTER_PORT)")
                             ->group(g)
-                            ->check(CLI::Range(1, 65535));
+                            ->check(TableRange(dist::DistConfigFields(), "master_port"));
 }
 
 std::shared_ptr<TrainFlags> AddTrainFlags(CLI::App* cmd, const std::string& set_help,

@@ -42,7 +42,9 @@ void AddMissionFlags(CLI::App* cmd, MissionFlags* f) {
   cmd->add_option("--k", f->k, "spawn: k expert actions before the target (10, 30, 50)")
       ->capture_default_str()
       ->check(CLI::IsMember({10, 30, 50}));
-  cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+  cmd->add_option("--threads", f->threads, "CPU threads")
+      ->capture_default_str()
+      ->check(TableRange(eval::DemoConfigFields(), "threads"));
 }
 
 eval::DemoConfig ConfigOf(const MissionFlags& f) {
@@ -181,7 +183,7 @@ void RegisterDemo(CLI::App* app) {
   AddMissionFlags(cmd, f.get());
   cmd->add_option("--questions", f->questions, "questions to ask")
       ->capture_default_str()
-      ->check(CLI::Range(1, 50));
+      ->check(TableRange(eval::DemoConfigFields(), "questions"));
   cmd->add_option("--out", *out, "output directory (index.html)")->capture_default_str();
   cmd->add_flag("--all-agents", *all, "also NMC (BC), PACMAN (BC) and the oracle");
   cmd->callback([=] {
@@ -350,8 +352,12 @@ void RegisterModelsShip(CLI::App* app) {
   cmd->add_option("--out", *out, "models directory")->capture_default_str();
   cmd->add_option("--code", *code, "code version that trained them (git commit)")->capture_default_str();
   AddSeedOption(cmd, "--house-seed", &f->house_seed, "regression house");
-  cmd->add_option("--questions", f->questions, "regression questions")->capture_default_str()->check(CLI::Range(1, 50));
-  cmd->add_option("--threads", f->threads, "CPU threads")->capture_default_str()->check(CLI::Range(1, 256));
+  cmd->add_option("--questions", f->questions, "regression questions")
+      ->capture_default_str()
+      ->check(TableRange(eval::DemoConfigFields(), "questions"));
+  cmd->add_option("--threads", f->threads, "CPU threads")
+      ->capture_default_str()
+      ->check(TableRange(eval::DemoConfigFields(), "threads"));
   auto best = std::make_shared<std::string>();
   auto best_agent = std::make_shared<std::string>();
   auto best_files = std::make_shared<std::vector<std::string>>();

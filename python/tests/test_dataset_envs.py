@@ -394,3 +394,22 @@ def test_a_closed_env_refuses_to_reset_or_step(tiny):
     vec.close()
     with pytest.raises(ValueError, match="closed"):
         vec.step(np.zeros(2, np.int64))
+
+
+def test_a_fifo_in_a_dataset_is_refused_not_read_for_ever(tiny_dir, tmp_path):
+    # paths.bin as a FIFO: the shared reader refuses what is not a regular
+    # file; a child process bounds the test if it hung instead.
+    import os
+    import shutil
+    import subprocess
+    import sys
+    d = tmp_path / "fifo_data"
+    shutil.copytree(tiny_dir, d)
+    os.remove(d / "paths.bin")
+    os.mkfifo(d / "paths.bin")
+    code = ("import nmc, sys\n"
+            "try:\n    nmc.Dataset.load(sys.argv[1])\nexcept ValueError as e:\n    print(e); sys.exit(3)\n")
+    r = subprocess.run([sys.executable, "-c", code, str(d)], capture_output=True, text=True,
+                       timeout=60, env=os.environ.copy())
+    assert r.returncode == 3, r.stdout + r.stderr
+    assert "paths.bin" in r.stdout and "not a regular file" in r.stdout, r.stdout

@@ -148,6 +148,7 @@ class FieldTable {
       at(*c) = static_cast<I>(v);
     };
     f.value = [at](const T& c) { return Json(at(const_cast<T&>(c))).dump(); };
+    f.int_bounds = {lo, hi};
     fields_.push_back(std::move(f));
     return std::move(*this);
   }
@@ -287,6 +288,17 @@ class FieldTable {
     return std::move(*this);
   }
 
+  // Throws InputError naming `source` and the field when `c`, a struct
+  // built in code rather than read, breaks a field's range or a check.
+  void Validate(const T& c, const std::string& source) const { FromJson(JsonReader(ToJson(c), source)); }
+  // The [lo, hi] of Int field `key`, for a command-line flag that sets it
+  // (the flag then refuses what the table refuses, with the same bounds).
+  std::pair<int64_t, int64_t> IntBounds(const std::string& key) const {
+    const Field* f = Find(key);
+    NMC_CHECK_MSG(f && f->int_bounds, name_ << " has no int field '" << key << "'");
+    return *f->int_bounds;
+  }
+
   // Every field of `c`.
   Json ToJson(const T& c) const {
     Json j = Json::object();
@@ -342,6 +354,7 @@ class FieldTable {
     std::function<std::string(const T&)> value;
     std::function<void(const T&, const std::string&, std::vector<FieldInfo>*)> section;
     bool required = false;
+    std::optional<std::pair<int64_t, int64_t>> int_bounds;  // Int fields
   };
   Field Make(const char* key, std::string type, const char* help, std::string range) const {
     NMC_CHECK_MSG(!Find(key), name_ << " declares '" << key << "' twice");

@@ -118,6 +118,24 @@ TEST(SettingsTest, ErrorsNameTheSourceTheFieldAndTheExpectation) {
   has(ErrorOf([] { Read(R"([1, 2])"); }), {"f.json", "expected an object"});
 }
 
+TEST(SettingsTest, ValidateChecksAStructBuiltInCodeAndIntBoundsGiveTheFlagsRange) {
+  Outer ok;
+  OuterFields().Validate(ok, "code settings");  // the defaults pass
+  Outer bad;
+  bad.count = 11;
+  const std::string msg = ErrorOf([&] { OuterFields().Validate(bad, "code settings"); });
+  for (const char* part : {"code settings", "count", "[1, 10]", "11"})
+    EXPECT_NE(msg.find(part), std::string::npos) << part << " not in: " << msg;
+  Outer crossed;
+  crossed.lo = 5;
+  crossed.hi = 4;
+  EXPECT_NE(ErrorOf([&] { OuterFields().Validate(crossed, "code settings"); }).find("must be >= lo"),
+            std::string::npos);
+  EXPECT_EQ(OuterFields().IntBounds("count"), (std::pair<int64_t, int64_t>{1, 10}));
+  EXPECT_EQ(OuterFields().IntBounds("steps").second, int64_t{1} << 40);
+  EXPECT_ANY_THROW(OuterFields().IntBounds("scale"));  // not an int field
+}
+
 TEST(SettingsTest, RequiredFieldsMustBePresent) {
   struct R {
     int a = 1;

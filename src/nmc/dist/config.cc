@@ -79,8 +79,7 @@ const FieldTable<DistConfig>& DistConfigFields() {
 }
 
 void CheckDistConfig(const DistConfig& c, const std::string& source) {
-  const FieldTable<DistConfig>& t = DistConfigFields();
-  t.FromJson(JsonReader(t.ToJson(c), source));
+  DistConfigFields().Validate(c, source);
 }
 
 uint64_t RankSeed(uint64_t seed, int rank) {

@@ -8,6 +8,8 @@
 #include <cstdlib>
 #include <string>
 #include <functional>
+#include <map>
+#include <vector>
 #include <set>
 #include <thread>
 
@@ -165,6 +167,40 @@ TEST(GroupTest, ARankThatLeavesIsNamedByTheOthers) {
     }
   }
   EXPECT_NE(error.find("stopped answering: rank 1"), std::string::npos) << error;
+}
+
+TEST(GroupTest, RanksThatDisagreeStopBeforeTheFirstCollectiveNamingTheFieldAndTheRank) {
+  // The same field set, a value that differs (a learning rate would run
+  // silently), and a field only one rank has (a checksum of an input).
+  const std::map<std::string, std::string> mine = {{"command", "train bc"}, {"--set lr", "0.001"}};
+  for (const auto& theirs : std::vector<std::map<std::string, std::string>>{
+           {{"command", "train bc"}, {"--set lr", "0.003"}},
+           {{"command", "train bc"}, {"--set lr", "0.001"}, {"checksum of --data d/dataset.json", "ab12"}}}) {
+    const int port = FreeLoopbackPort();
+    std::vector<std::string> errors(2);
+    std::vector<std::thread> ranks;
+    for (int r = 0; r < 2; ++r)
+      ranks.emplace_back([&, r] {
+        DistConfig c;
+        c.world_size = 2;
+        c.rank = r;
+        c.master_port = port;
+        c.timeout_s = 20;
+        c.agreement = r == 0 ? mine : theirs;
+        try {
+          Group g(c);
+          g.Sum(1.0);
+        } catch (const InputError& e) {
+          errors[r] = e.what();
+        }
+      });
+    for (std::thread& t : ranks) t.join();
+    const std::string field = theirs.size() == 2 ? "--set lr" : "checksum of --data d/dataset.json";
+    for (int r = 0; r < 2; ++r) {
+      EXPECT_NE(errors[r].find("rank " + std::to_string(1 - r) + " of 2"), std::string::npos) << errors[r];
+      EXPECT_NE(errors[r].find("'" + field + "'"), std::string::npos) << errors[r];
+    }
+  }
 }
 
 }  // namespace

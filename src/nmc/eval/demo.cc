@@ -201,7 +201,7 @@ const FieldTable<DemoConfig>& DemoConfigFields() {
 
 std::unique_ptr<DemoRun> RunDemo(const ShippedModels& models, const std::vector<DemoAgent>& agents,
                                  const DemoConfig& config) {
-  DemoConfigFields().FromJson(JsonReader(DemoConfigFields().ToJson(config), "demo settings"));
+  DemoConfigFields().Validate(config, "demo settings");
   const auto t0 = std::chrono::steady_clock::now();
   torch::set_num_threads(config.threads);
   auto run = std::make_unique<DemoRun>();

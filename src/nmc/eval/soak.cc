@@ -72,7 +72,7 @@ const FieldTable<SoakConfig>& SoakConfigFields() {
 }
 
 std::vector<SoakPhase> RunSoak(const SoakConfig& c) {
-  SoakConfigFields().FromJson(JsonReader(SoakConfigFields().ToJson(c), "soak settings"));
+  SoakConfigFields().Validate(c, "soak settings");
   CheckWritableDir(c.scratch_dir, "scratch_dir");
   std::vector<SoakPhase> out;
   {

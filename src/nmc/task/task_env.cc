@@ -234,7 +234,7 @@ const FieldTable<TaskEnvConfig>& TaskEnvConfigFields() {
 TaskEnv::TaskEnv(std::shared_ptr<const TaskSet> set, const TaskEnvConfig& config)
     : set_(std::move(set)), config_(config) {
   NMC_CHECK(set_ && !set_->episodes.empty());
-  TaskEnvConfigFields().FromJson(JsonReader(TaskEnvConfigFields().ToJson(config_), "environment settings"));
+  TaskEnvConfigFields().Validate(config_, "environment settings");
   if (config_.max_actions == 0)
     config_.max_actions = set_->kind == TaskKind::kEqa ? kEqaMaxActions : kSubgoalMaxActions;
 }
