@@ -10,7 +10,8 @@
 #    manifest's "from": master.ckpt, rl/master.ckpt, ...), its checksum
 #    checked against the manifest's first;
 # 3. the study's Table 1 (TABLE1) as OUT/eval/table1.json, so that new rows
-#    join the study's own.
+#    join the study's own, and the RL runs' reports (rl/*.ckpt.json) from
+#    the results folder that holds TABLE1, where it has them.
 # The shipped checkpoints carry no optimizer state (nmc models ship): they
 # serve as inputs and warm starts, not to resume the study's own runs.
 # Resumes: a finished dataset and files already in place are kept.
@@ -44,11 +45,11 @@ if [ "$got" != "$want" ]; then
 fi
 echo "study_from_models: dataset $out/data ($preset, checksum $got)"
 
-python3 - "$manifest" "$models" "$out" <<'EOF'
+python3 - "$manifest" "$models" "$out" "$(dirname "$table1")/.." <<'EOF'
 import json, os, shutil, sys
 sys.path.insert(0, "scripts")
 from slim_checkpoint import fnv as fnv_bytes  # nmc's HexChecksum
-manifest, models, out = sys.argv[1:]
+manifest, models, out, results = sys.argv[1:]
 m = json.load(open(manifest))
 def fnv(path):
     return f"{fnv_bytes(open(path, 'rb').read()):016x}"
@@ -62,6 +63,14 @@ for role, e in sorted(m["models"].items()):
     shutil.copyfile(src, dst + ".partial")
     os.replace(dst + ".partial", dst)
     print(f"study_from_models: {role}: {src} -> {dst}")
+# Each RL run's report (its settings and budget: scripts/beyond.py reads
+# them) from the study's committed results, where they are.
+for role, e in sorted(m["models"].items()):
+    report = os.path.join(results, e["from"] + ".json")
+    dst = os.path.join(out, e["from"] + ".json")
+    if e["from"].startswith("rl/") and os.path.isfile(report) and not os.path.exists(dst):
+        shutil.copyfile(report, dst + ".partial")
+        os.replace(dst + ".partial", dst)
 EOF
 # Rows written before tables recorded their dataset and split get the
 # manifest's dataset checksum (models ship read it from the study's

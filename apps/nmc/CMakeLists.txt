@@ -55,7 +55,14 @@ if(NMC_BUILD_TESTS)
   # committed record's checkpoints and results (about 2 minutes).
   add_test(NAME pipeline.regression COMMAND ${PROJECT_SOURCE_DIR}/scripts/pipeline_regression.sh)
   set_tests_properties(pipeline.regression PROPERTIES LABELS integration TIMEOUT 900
-                       ENVIRONMENT "NMC=$<TARGET_FILE:nmc>;NMC_REGRESSION_DIR=${CMAKE_BINARY_DIR}/pipeline_regression")
+                       ENVIRONMENT "NMC=$<TARGET_FILE:nmc>;NMC_REGRESSION_DIR=${CMAKE_BINARY_DIR}/pipeline_regression"
+                       FIXTURES_SETUP tiny_study)
+  # scripts/beyond.sh's declarative list on the tiny study the guard leaves
+  # (short budgets, about 4 minutes).
+  add_test(NAME study.beyond COMMAND ${PROJECT_SOURCE_DIR}/scripts/beyond_test.sh $<TARGET_FILE:nmc>
+           ${CMAKE_BINARY_DIR}/pipeline_regression/tiny)
+  set_tests_properties(study.beyond PROPERTIES LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_study
+                       ENVIRONMENT "BEYOND_WORK=${CMAKE_BINARY_DIR}/beyond_test")
 endif()
 
 if(NMC_BUILD_TESTS)
