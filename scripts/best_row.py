@@ -3,7 +3,7 @@
 shipped models and the demo move to it), as scripts/beyond.sh's `select`
 step chooses it:
 
-    scripts/best_row.py VAL_TABLE1_JSON CANDIDATES_TSV STUDY > best.json
+    scripts/best_row.py [--clean-val] VAL_TABLE1_JSON CANDIDATES_TSV STUDY > best.json
 
 CANDIDATES_TSV has one row a line: its label, then the `nmc eval eqa` flags
 that ran it, tab-separated. The output names the row, its agent and model
@@ -11,7 +11,13 @@ files (relative to STUDY, else absolute, as `nmc models ship --best-file`
 takes them),
 every candidate's validation accuracies with the question count, and the
 `nmc models ship` line that ships it. Ties go to the earlier candidate (the
-paper rows come first)."""
+paper rows come first).
+
+--clean-val: the choice is made on episodes no candidate's answering model
+saw. Each candidate's VQA model (its --vqa) must have picked its epoch on
+held-out train houses (train vqa --set held_out_train_houses=N, which also
+refuses agent traces of val questions), as its report <vqa>.json records;
+one that picked it on val, or whose report is missing, is refused."""
 import json
 import os
 import shlex
@@ -27,9 +33,28 @@ def fail(msg):
     sys.exit(f"best_row: {msg}")
 
 
+def check_clean(label, flags, cand_path, n):
+    """Refuses a candidate whose VQA model chose its epoch on val."""
+    if "--vqa" not in flags:
+        fail(f"{cand_path}:{n}: '{label}' names no --vqa: whether its answers saw val cannot be told")
+    vqa = flags[flags.index("--vqa") + 1]
+    try:
+        report = json.load(open(vqa + ".json"))
+    except OSError:
+        fail(f"{cand_path}:{n}: '{label}': {vqa}.json (its VQA model's report) is missing: "
+             "whether it saw val cannot be told")
+    if report.get("config", {}).get("held_out_train_houses", 0) <= 0:
+        fail(f"{cand_path}:{n}: '{label}': {vqa} picked its epoch on val, the episodes the best row is "
+             "chosen on (train it with --set held_out_train_houses=N)")
+
+
 def main(argv):
+    argv = list(argv)
+    clean = "--clean-val" in argv
+    if clean:
+        argv.remove("--clean-val")
     if len(argv) != 4:
-        fail("usage: scripts/best_row.py VAL_TABLE1_JSON CANDIDATES_TSV STUDY")
+        fail("usage: scripts/best_row.py [--clean-val] VAL_TABLE1_JSON CANDIDATES_TSV STUDY")
     table_path, cand_path, study = argv[1:]
     table = table1_io.load(table_path)
     if table.get("split", "val") != "val":
@@ -41,6 +66,8 @@ def main(argv):
         if not f[0]:
             continue
         label, flags = f[0], f[1:]
+        if clean:
+            check_clean(label, flags, cand_path, n)
         if label not in rows:
             fail(f"{cand_path}:{n}: '{label}' is not a row of {table_path} (run it on val first)")
         acc = {k: rows[label][k]["accuracy"] for k in ("T-30", "T-50")}
@@ -67,7 +94,8 @@ def main(argv):
         ship += ["--table", test_table, "--best", best_label, "--best-agent", agent, "--best-file"]
         ship += [f"{r}={p}" for r, p in sorted(files.items())]
     out = {"label": best_label, "agent": agent, "files": files,
-           "chosen_by": "T-30 + T-50 accuracy on val (scripts/best_row.py)",
+           "chosen_by": "T-30 + T-50 accuracy on val (scripts/best_row.py)" +
+                        (", on episodes no candidate's VQA saw (--clean-val)" if clean else ""),
            "validation": scores, "ship": " ".join(shlex.quote(a) for a in ship)}
     json.dump(out, sys.stdout, indent=1)
     print()

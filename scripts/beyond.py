@@ -53,6 +53,12 @@ DAGGER_SETS (sub-policies), PACMAN_DAGGER_SETS, MASTER_DAGGER_SETS,
 MASTER_SETS, PACMAN_SETS and VQA_EPOCHS override the defaults; AV_RATIO=R
 (default 0: all) caps the agent-view examples at R per expert example
 (train vqa --agent-view-ratio); THREADS=N sets every command's threads.
+HELD_OUT_TRAIN_HOUSES=N keeps val unseen for the selection: the agent-view
+episodes come from train questions only, the agent-view VQA models pick their
+epoch on the last N train houses (train vqa --set held_out_train_houses=N),
+and select refuses any candidate whose VQA picked its epoch on val
+(best_row.py --clean-val; the study's own VQA then needs pipeline.sh's
+VQA_SETS=held_out_train_houses=N).
 The RL budgets are those the study's runs recorded (pipeline.sh's RL_STEPS
 and MASTER_RL_STEPS, read from rl/sub_find-object_bc_s1.ckpt.json and
 rl/master.ckpt.json); RL_STEPS, MASTER_RL_STEPS and RL_SEEDS (default 3)
@@ -182,6 +188,11 @@ def main(argv):
     # agent_view: the agents' own episodes on train and val, then the two
     # VQA models (with and without the random agent's episodes).
     av_random = env("AV_RANDOM", "1") == "1"
+    # HELD_OUT_TRAIN_HOUSES=N: val stays unseen for the selection (the
+    # agent-view models train on train episodes and pick their epoch on the
+    # last N train houses; the selection refuses a VQA that picked it on val).
+    held_out = int(env("HELD_OUT_TRAIN_HOUSES", "0"))
+    vqa_held_out = [f"held_out_train_houses={held_out}"] if held_out else []
     av_agents = {"NMC (BC+A3C)": ["--master", f"{study}/rl/master.ckpt", "--subpolicies", sub_rl, "--model", "nmc"],
                  "PACMAN (BC+REINFORCE)": ["--pacman", f"{study}/rl/pacman.ckpt", "--model", "pacman"],
                  "random": ["--model", "random"]}
@@ -191,7 +202,7 @@ def main(argv):
         av_random and not done(f"{out}/vqa_agent_view_agents_only.ckpt"))
     traces = {"agents": [], "random": []}
     av_traces = []
-    for split in ("train", "val"):
+    for split in ("train",) if held_out else ("train", "val"):
         d = f"{out}/agent_view_{split}"
         for label, agent in av_agents.items():
             path = f"{d}/traces_{slug(label)}.json"
@@ -202,7 +213,7 @@ def main(argv):
     def vqa_model(ckpt, trace_files):  # train and evaluate one agent-view VQA model
         base = ckpt[:-len(".ckpt")]
         return [Run(ckpt + ".json", ["train", "vqa", "--out", ckpt, "--set", f"epochs={env('VQA_EPOCHS', '200')}"] +
-                    run_threads + ["--agent-view-ratio", env("AV_RATIO", "0"), "--agent-traces"] + trace_files),
+                    vqa_held_out + run_threads + ["--agent-view-ratio", env("AV_RATIO", "0"), "--agent-traces"] + trace_files),
                 Run(base + "_eval.json", ["eval", "vqa", "--checkpoint", ckpt, "--json", base + "_eval.json"],
                     stdout=base + "_eval.txt")]
 
@@ -234,8 +245,8 @@ def main(argv):
             s.nmc_run(["eval", "eqa"] + s.common + ["--split", "val", "--out", val] + th + flags + ["--label", label])
             s.say(f"val row '{label}'")
         with open(f"{out}/best.json.partial", "w") as f:
-            rc = subprocess.run([sys.executable, "scripts/best_row.py", f"{val}/table1.json", f"{val}/candidates.tsv",
-                                 study], stdout=f).returncode
+            rc = subprocess.run([sys.executable, "scripts/best_row.py"] + (["--clean-val"] if held_out else []) +
+                                [f"{val}/table1.json", f"{val}/candidates.tsv", study], stdout=f).returncode
         if rc != 0:
             sys.exit(rc)
         os.replace(f"{out}/best.json.partial", f"{out}/best.json")

@@ -13,6 +13,11 @@
 #   CNN_STEPS=50 VQA_EPOCHS=5 BC_EPOCHS=2 RL_STEPS=2000 MASTER_RL_STEPS=2000 \
 #     PACMAN_RL_STEPS=2000 RL_SEEDS=1 scripts/pipeline.sh tiny out/tiny
 # SUB_RL_SEEDS (default RL_SEEDS) sets the sub-policy runs per Fig. 3 curve.
+# SEED_SUBPOLICIES=1: every sub-policy seed chains its tasks as seed 1 does
+# (each run's own task still starts from BC), and the master's RL seed s runs
+# on seed s's sub-policies (default: every master seed on seed 1's).
+# VQA_SETS="key=value ..." adds settings to the VQA's training (e.g.
+# held_out_train_houses=N: docs/training.md, "Selecting on data nothing saw").
 # RANKS=N runs every training and evaluation command on N local ranks of a
 # group (nmc launch; docs/distributed.md), each with RANK_THREADS threads
 # (default: the cores over N); RL's effective batch is then N times
@@ -57,6 +62,8 @@ rl_seeds="${RL_SEEDS:-3}"                   # runs of the master's and PACMAN's 
 master_sets="${MASTER_SETS:-episodes_per_update=8 lr=1e-4}"
 pacman_sets="${PACMAN_SETS:-pacman_lr=1e-4}"
 sub_rl_seeds="${SUB_RL_SEEDS:-$rl_seeds}"   # runs per Fig. 3 curve (sub-policies)
+seed_subpolicies="${SEED_SUBPOLICIES:-0}"
+read -r -a vqa_sets <<< "${VQA_SETS:-}"
 
 data="$out/data"
 if [ -f "$data/dataset.json" ]; then
@@ -72,7 +79,7 @@ step "multitask CNN"
 "${grp[@]}" train cnn --data "$data" --out "$out/cnn.ckpt" --set "steps=$cnn_steps" ${rank_sets[@]+"${rank_sets[@]}"}
 step "VQA"
 "${grp[@]}" train vqa --data "$data" --cnn "$out/cnn.ckpt" --out "$out/vqa.ckpt" --set "epochs=$vqa_epochs" \
-  ${rank_sets[@]+"${rank_sets[@]}"}
+  ${vqa_sets[@]+"${vqa_sets[@]}"} ${rank_sets[@]+"${rank_sets[@]}"}
 $nmc eval vqa --data "$data" --cnn "$out/cnn.ckpt" --checkpoint "$out/vqa.ckpt" \
   --json "$out/vqa_eval.json" > "$out/vqa_eval.txt"
 
@@ -89,21 +96,24 @@ mkdir -p "$rl"
 # Seed 1 chains the tasks (exit-room from BC, find-room from that, ...), so
 # its last checkpoint holds all three fine-tuned sub-policies for NMC
 # (BC+A3C); every run's evaluation at step 0 is still its task's BC policy.
-chain="$out/subpolicies.ckpt"
+declare -A chain  # seed -> the checkpoint its next task starts from
 for task in exit-room find-room find-object; do
   for seed in $(seq 1 "$sub_rl_seeds"); do
     init="$out/subpolicies.ckpt"
-    [ "$seed" -ne 1 ] || init="$chain"
+    if [ "$seed" -eq 1 ] || [ "$seed_subpolicies" = 1 ]; then init="${chain[$seed]:-$out/subpolicies.ckpt}"; fi
     "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
       --init "$init" --out "$rl/sub_${task}_bc_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed" \
       ${rank_sets[@]+"${rank_sets[@]}"}
     "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model subpolicies --task "$task" \
       --out "$rl/sub_${task}_scratch_s$seed.ckpt" --set "env_steps=$rl_steps" "seed=$seed" \
       ${rank_sets[@]+"${rank_sets[@]}"}
+    chain[$seed]="$rl/sub_${task}_bc_s$seed.ckpt"
   done
-  chain="$rl/sub_${task}_bc_s1.ckpt"
 done
 sub_rl="$rl/sub_find-object_bc_s1.ckpt"
+sub_rl_of() {  # SEED: the sub-policies the master's RL seed runs on
+  if [ "$seed_subpolicies" = 1 ]; then echo "$rl/sub_find-object_bc_s$1.ckpt"; else echo "$sub_rl"; fi
+}
 
 step "reinforcement fine-tuning: master (on the fine-tuned sub-policies) and PACMAN's REINFORCE"
 # RL_SEEDS runs each; seed 1 is rl/master.ckpt and rl/pacman.ckpt, the
@@ -112,7 +122,7 @@ for seed in $(seq 1 "$rl_seeds"); do
   suffix=""
   [ "$seed" -eq 1 ] || suffix="_s$seed"
   "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model master --init "$out/master.ckpt" \
-    --subpolicies "$sub_rl" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
+    --subpolicies "$(sub_rl_of "$seed")" --vqa "$out/vqa.ckpt" --out "$rl/master$suffix.ckpt" \
     --set "env_steps=$master_rl_steps" "seed=$seed" $master_sets ${rank_sets[@]+"${rank_sets[@]}"}
   "${grp[@]}" train rl --data "$data" --cnn "$out/cnn.ckpt" --model pacman --init "$out/pacman.ckpt" \
     --vqa "$out/vqa.ckpt" --out "$rl/pacman$suffix.ckpt" --set "env_steps=$pacman_rl_steps" "seed=$seed" \
@@ -138,8 +148,8 @@ eqa=("${common[@]}" --vqa "$out/vqa.ckpt" --out "$out/eval")
 for seed in $(seq 2 "$rl_seeds"); do
   "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --pacman "$rl/pacman_s$seed.ckpt" --model pacman \
     --label "PACMAN (BC+REINFORCE) seed $seed"
-  "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$rl/master_s$seed.ckpt" --subpolicies "$sub_rl" \
-    --model nmc --label "NMC (BC+A3C) seed $seed"
+  "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$rl/master_s$seed.ckpt" \
+    --subpolicies "$(sub_rl_of "$seed")" --model nmc --label "NMC (BC+A3C) seed $seed"
 done
 "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --model random oracle | tee "$out/eval/table1.txt"
 

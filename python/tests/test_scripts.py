@@ -265,3 +265,32 @@ def test_check_results_fails_on_a_changed_default_naming_the_stage_and_field(tmp
     assert "stage 'bc pacman': field 'batch': recorded 20, today's code resolves 32" in out.stderr
     out = resolves({"batch": 20, "lr": 1e-3, "policy": {"hidden": 512, "image_dim": 512}})
     assert "field 'policy.hidden'" in out.stderr
+
+
+def test_best_row_with_clean_val_refuses_a_vqa_that_picked_its_epoch_on_val(tmp_path):
+    best_row = os.path.join(ROOT, "scripts", "best_row.py")
+    rows = {label: {"agent": agent, "T-30": {"accuracy": acc, "count": 10}, "T-50": {"accuracy": acc, "count": 10}}
+            for label, agent, acc in (("NMC (BC+A3C)", "nmc", 40.0), ("PACMAN (BC+REINFORCE)", "pacman", 30.0))}
+    (tmp_path / "eval_val").mkdir()
+    table = tmp_path / "eval_val" / "table1.json"
+    table.write_text(json.dumps({"split": "val", "rows": rows}))
+    clean, val_picked = tmp_path / "vqa_clean.ckpt", tmp_path / "vqa.ckpt"
+    (tmp_path / "vqa_clean.ckpt.json").write_text(json.dumps({"config": {"held_out_train_houses": 5}}))
+    (tmp_path / "vqa.ckpt.json").write_text(json.dumps({"config": {"epochs": 3}}))
+    cands = tmp_path / "candidates.tsv"
+
+    def run(vqa_nmc, vqa_pacman, *flags):
+        cands.write_text(f"NMC (BC+A3C)\t--vqa\t{vqa_nmc}\t--master\tm.ckpt\t--subpolicies\ts.ckpt\t--model\tnmc\n"
+                         f"PACMAN (BC+REINFORCE)\t--vqa\t{vqa_pacman}\t--pacman\tp.ckpt\t--model\tpacman\n")
+        return subprocess.run([sys.executable, best_row, *flags, str(table), str(cands), str(tmp_path)],
+                              capture_output=True, text=True)
+
+    out = run(clean, clean, "--clean-val")
+    assert out.returncode == 0, out.stderr
+    best = json.loads(out.stdout)
+    assert best["label"] == "NMC (BC+A3C)" and "clean-val" in best["chosen_by"]
+    out = run(clean, val_picked, "--clean-val")
+    assert out.returncode != 0 and "PACMAN (BC+REINFORCE)" in out.stderr and "picked its epoch on val" in out.stderr
+    out = run(clean, tmp_path / "none.ckpt", "--clean-val")
+    assert out.returncode != 0 and "none.ckpt.json" in out.stderr
+    assert run(val_picked, val_picked).returncode == 0  # without --clean-val, as before

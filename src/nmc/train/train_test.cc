@@ -17,6 +17,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -428,6 +429,52 @@ TEST_F(TrainTest, AgentViewVqaExamplesUseOnlyTheirSplitAndRefuseTestTraces) {
   ASSERT_EQ(sub.size(), 2);
   EXPECT_TRUE(sub.features[0].equal(ex.features[2]));
   EXPECT_EQ(sub.answers[1].item<int64_t>(), ex.answers[0].item<int64_t>());
+}
+
+// held_out_train_houses: the last train houses pick the epoch instead of
+// val, stay out of training, and agent traces of val questions (the best
+// row's selection) are refused.
+TEST_F(TrainTest, HeldOutTrainHousesPickTheEpochAndKeepValUnseen) {
+  const std::string dir = FreshDir("vqa_held_out");
+  nn::MultitaskCnn cnn = SmallEvalCnn();
+  std::vector<std::string> train_houses;
+  for (const sim::House& h : d().houses)
+    if (d().split_of.at(h.name) == eqa::Split::kTrain) train_houses.push_back(h.name);
+  ASSERT_GE(train_houses.size(), 2u);
+  const std::set<std::string> held = HeldOutTrainHouses(d(), 1);
+  EXPECT_EQ(held, std::set<std::string>{train_houses.back()});
+  EXPECT_TRUE(HeldOutTrainHouses(d(), 0).empty());
+  ExpectInputError([&] { HeldOutTrainHouses(d(), static_cast<int>(train_houses.size())); },
+                   {"held_out_train_houses", "no train house"});
+  int n_held = 0;
+  std::vector<task::Trace> train_traces, val_traces;
+  for (const eqa::QuestionRecord& r : d().questions) {
+    n_held += held.count(r.question.house) > 0;
+    task::Trace t;
+    t.question_id = r.question.id;
+    t.house = r.question.house;
+    t.poses = {r.path.poses[0]};
+    t.answer_poses = {r.path.poses[0]};
+    const eqa::Split split = d().SplitOf(r.question);
+    if (split == eqa::Split::kTrain) train_traces.push_back(t);
+    if (split == eqa::Split::kVal) val_traces.push_back(t);
+  }
+  ASSERT_GT(n_held, 0);
+  ASSERT_FALSE(val_traces.empty());
+  VqaTrainConfig c;
+  c.epochs = 1;
+  c.threads = TorchThreads();
+  c.held_out_train_houses = 1;
+  EXPECT_EQ(TrainVqa(d(), cnn, c, dir + "/vqa.ckpt", false, false).overall.count, n_held)
+      << "the epoch is picked on the held-out house's questions";
+  task::SaveTraces(dir + "/val.json", val_traces, d().checksum);
+  ExpectInputError([&] { TrainVqa(d(), cnn, c, dir + "/vqa_val.ckpt", false, false, "", nullptr, {dir + "/val.json"}); },
+                   {"val.json", "val questions", "held_out_train_houses"});
+  task::SaveTraces(dir + "/train.json", train_traces, d().checksum);
+  EXPECT_EQ(TrainVqa(d(), cnn, c, dir + "/vqa_av.ckpt", false, false, "", nullptr, {dir + "/train.json"})
+                .overall.count,
+            2 * n_held)
+      << "the held-out house's agent views join its expert views in validation";
 }
 
 // TrainVqa resumes from <ckpt>.last at its epoch and carries the history

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
+#include <tuple>
 
 #include "nmc/core/binary_io.h"
 #include "nmc/core/check.h"
@@ -30,7 +31,10 @@ const FieldTable<VqaTrainConfig>& VqaTrainConfigFields() {
           .Int("checkpoint_every", &C::checkpoint_every, 1, 1000000, "epochs between checkpoints")
           .Seed("seed", &C::seed, "initialisation and shuffling")
           .Bool("question_transforms", &C::question_transforms,
-                "EQA's question and image transforms (nn::VqaConfig)");
+                "EQA's question and image transforms (nn::VqaConfig)")
+          .Int("held_out_train_houses", &C::held_out_train_houses, 0, 1000000,
+               "> 0: the last N train houses pick the best epoch instead of val (kept out of "
+               "training; val stays unseen for the best row's selection); 0: val");
   return t;
 }
 Json VqaTrainConfigToJson(const VqaTrainConfig& c) { return VqaTrainConfigFields().ToJson(c); }
@@ -59,6 +63,7 @@ VqaExamples MakeVqaExamples(const eqa::Dataset& data, eqa::Split split, int fram
     }
     texts.push_back(r->question.text);
     ex.types.push_back(r->question.type);
+    ex.houses.push_back(r->question.house);
   }
   ex.features = n ? dist::FeaturesOver(group, features, queries).view({n, frames, -1})
                   : torch::zeros({0, frames, features->feature_dim()});
@@ -98,6 +103,7 @@ VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::
     for (int k = 0; k < frames; ++k) queries.push_back({w, t.answer_poses[std::max(0, len - frames + k)]});
     texts.push_back(r.question.text);
     ex.types.push_back(r.question.type);
+    ex.houses.push_back(r.question.house);
     answers.push_back(data.answers.Id(r.question.answer));
   }
   const int64_t n = static_cast<int64_t>(answers.size());
@@ -115,7 +121,10 @@ VqaExamples SubsetExamples(const VqaExamples& ex, const std::vector<int64_t>& ro
   out.tokens = ex.tokens.index_select(0, idx);
   out.lengths = ex.lengths.index_select(0, idx);
   out.answers = ex.answers.index_select(0, idx);
-  for (int64_t r : rows) out.types.push_back(ex.types[r]);
+  for (int64_t r : rows) {
+    out.types.push_back(ex.types[r]);
+    out.houses.push_back(ex.houses[r]);
+  }
   return out;
 }
 
@@ -134,6 +143,8 @@ VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b) {
   ex.answers = torch::cat({a.answers, b.answers});
   ex.types = a.types;
   ex.types.insert(ex.types.end(), b.types.begin(), b.types.end());
+  ex.houses = a.houses;
+  ex.houses.insert(ex.houses.end(), b.houses.begin(), b.houses.end());
   return ex;
 }
 
@@ -224,6 +235,24 @@ double VqaEpochLoss(nn::VqaModel& model, torch::optim::Adam& opt, const VqaExamp
 
 }  // namespace
 
+std::set<std::string> HeldOutTrainHouses(const eqa::Dataset& data, int n) {
+  std::vector<std::string> train;
+  for (const sim::House& h : data.houses)
+    if (data.split_of.at(h.name) == eqa::Split::kTrain) train.push_back(h.name);
+  if (n > 0 && n >= static_cast<int>(train.size()))
+    ThrowInputError("VQA training settings", "held_out_train_houses",
+                    std::to_string(n) + " would leave no train house: the dataset has " +
+                        std::to_string(train.size()));
+  return {train.end() - std::min<size_t>(n, train.size()), train.end()};
+}
+
+std::pair<VqaExamples, VqaExamples> PartitionByHouse(const VqaExamples& ex, const std::set<std::string>& houses) {
+  std::vector<int64_t> out, in;
+  for (int i = 0; i < ex.size(); ++i) (houses.count(ex.houses[i]) ? in : out).push_back(i);
+  auto subset = [&ex](const std::vector<int64_t>& rows) { return rows.empty() ? VqaExamples() : SubsetExamples(ex, rows); };
+  return {subset(out), subset(in)};
+}
+
 Json VqaInputs(const std::string& dataset_checksum, const std::string& cnn_path,
                const std::vector<std::string>& agent_traces, double agent_view_ratio) {
   Json inputs = RecordInputs(dataset_checksum, {{"cnn", cnn_path}});
@@ -248,8 +277,13 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   torch::manual_seed(cfg.seed);
   const env::Worlds worlds(data.houses, data.config.agent, cnn->config().image_size);
   agent::FeatureExtractor fx(cnn, cfg.threads);
+  const std::set<std::string> held_out = HeldOutTrainHouses(data, cfg.held_out_train_houses);
   VqaExamples train = MakeVqaExamples(data, eqa::Split::kTrain, cfg.frames, &fx, worlds, group);
-  VqaExamples val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
+  VqaExamples val;
+  if (held_out.empty())
+    val = MakeVqaExamples(data, eqa::Split::kVal, cfg.frames, &fx, worlds, group);
+  else
+    std::tie(train, val) = PartitionByHouse(train, held_out);
   VqaExamples agent_train, agent_val;
   for (size_t i = 0; i < agent_traces.size(); ++i) {
     const std::string& path = agent_traces[i];
@@ -262,8 +296,16 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
     if (AgentViewExamples(data, traces, eqa::Split::kTest, cfg.frames, &fx, worlds, path).size() > 0)
       ThrowInputError(path, "traces", "holds episodes of test questions: give traces of the train "
                                       "and val splits only (eval eqa --split train|val)");
-    agent_train = ConcatExamples(agent_train, AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path));
-    agent_val = ConcatExamples(agent_val, AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path));
+    const VqaExamples on_val = AgentViewExamples(data, traces, eqa::Split::kVal, cfg.frames, &fx, worlds, path);
+    if (!held_out.empty() && on_val.size() > 0)
+      ThrowInputError(path, "traces",
+                      "holds episodes of val questions, which held_out_train_houses keeps for the "
+                      "selection of the best row: give traces of the train split only (eval eqa --split train)");
+    VqaExamples on_train = AgentViewExamples(data, traces, eqa::Split::kTrain, cfg.frames, &fx, worlds, path);
+    VqaExamples on_held_out;
+    if (!held_out.empty()) std::tie(on_train, on_held_out) = PartitionByHouse(on_train, held_out);
+    agent_train = ConcatExamples(agent_train, on_train);
+    agent_val = ConcatExamples(agent_val, held_out.empty() ? on_val : on_held_out);
   }
   // At most agent_view_ratio agent-view examples per expert one (a draw
   // from the seed); 0: all of them.

@@ -4,7 +4,9 @@
 #define NMC_TRAIN_VQA_TRAIN_H_
 
 #include <map>
+#include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nmc/eqa/dataset.h"
@@ -28,6 +30,11 @@ struct VqaTrainConfig {
   int checkpoint_every = 5;  // epochs
   uint64_t seed = 1;
   bool question_transforms = false;  // nn::VqaConfig::question_transforms (EQA's)
+  // > 0: the last this many train houses (in the dataset's order) are held
+  // out of training and pick the best epoch instead of the val split, so
+  // that val stays unseen for the selection of a table's best row; agent
+  // traces must then come from the train split only. 0: val (EQA's).
+  int held_out_train_houses = 0;
 };
 const FieldTable<VqaTrainConfig>& VqaTrainConfigFields();
 Json VqaTrainConfigToJson(const VqaTrainConfig& c);
@@ -40,7 +47,8 @@ struct VqaExamples {
   torch::Tensor lengths;   // [N] int64
   torch::Tensor answers;   // [N] int64 (answer ids)
   std::vector<eqa::QuestionType> types;
-  int size() const { return static_cast<int>(answers.size(0)); }
+  std::vector<std::string> houses;  // each example's house
+  int size() const { return answers.defined() ? static_cast<int>(answers.size(0)) : 0; }
 };
 
 // Examples of the questions of `split`, with the last `frames` poses of
@@ -68,6 +76,12 @@ VqaExamples AgentViewExamples(const eqa::Dataset& data, const std::vector<task::
 VqaExamples SubsetExamples(const VqaExamples& ex, const std::vector<int64_t>& rows);
 // a's examples followed by b's (same frames and feature size).
 VqaExamples ConcatExamples(const VqaExamples& a, const VqaExamples& b);
+// The last `n` train houses of `data` in its order (none for n = 0); n
+// that would leave no train house throws InputError naming
+// held_out_train_houses.
+std::set<std::string> HeldOutTrainHouses(const eqa::Dataset& data, int n);
+// `ex` split into the examples outside `houses` and those inside.
+std::pair<VqaExamples, VqaExamples> PartitionByHouse(const VqaExamples& ex, const std::set<std::string>& houses);
 
 struct VqaScores {
   double accuracy = 0;
