@@ -13,49 +13,46 @@ namespace {
 
 py::tuple RectTuple(const sim::Rect& r) { return py::make_tuple(r.x0, r.z0, r.x1, r.z1); }
 
-py::list Rooms(const sim::House& h) {
+// A list of one dict per item of `items`, each with its "index" and the
+// fields `fill` sets.
+template <typename T, typename Fill>
+py::list DictList(const std::vector<T>& items, Fill fill) {
   py::list out;
-  for (size_t i = 0; i < h.rooms.size(); ++i) {
+  for (size_t i = 0; i < items.size(); ++i) {
     py::dict d;
     d["index"] = i;
-    d["type"] = sim::RoomTypeName(h.rooms[i].type);
-    d["cell"] = RectTuple(h.rooms[i].cell);
-    d["interior"] = RectTuple(h.Interior(static_cast<int>(i)));
+    fill(items[i], i, &d);
     out.append(d);
   }
   return out;
+}
+
+py::list Rooms(const sim::House& h) {
+  return DictList(h.rooms, [&h](const sim::Room& r, size_t i, py::dict* d) {
+    (*d)["type"] = sim::RoomTypeName(r.type);
+    (*d)["cell"] = RectTuple(r.cell);
+    (*d)["interior"] = RectTuple(h.Interior(static_cast<int>(i)));
+  });
 }
 
 py::list Doors(const sim::House& h) {
-  py::list out;
-  for (size_t i = 0; i < h.doors.size(); ++i) {
-    const sim::Door& door = h.doors[i];
-    py::dict d;
-    d["index"] = i;
-    d["rooms"] = py::make_tuple(door.room_a, door.room_b);
-    d["segment"] = py::make_tuple(door.x0, door.z0, door.x1, door.z1);
-    out.append(d);
-  }
-  return out;
+  return DictList(h.doors, [](const sim::Door& door, size_t, py::dict* d) {
+    (*d)["rooms"] = py::make_tuple(door.room_a, door.room_b);
+    (*d)["segment"] = py::make_tuple(door.x0, door.z0, door.x1, door.z1);
+  });
 }
 
 py::list Objects(const sim::House& h) {
-  py::list out;
-  for (size_t i = 0; i < h.objects.size(); ++i) {
-    const sim::Object& o = h.objects[i];
-    py::dict d;
-    d["index"] = i;
-    d["type"] = sim::ObjectCatalog()[o.type].name;
-    d["room"] = o.room;
-    d["position"] = py::make_tuple(o.x, o.base_y, o.z);
-    d["size"] = py::make_tuple(o.width_m, o.height_m, o.depth_m);
-    d["quarter_turns"] = o.quarter_turns;
-    d["color"] = sim::ColorName(o.color);
-    d["support"] = o.support;
-    d["footprint"] = RectTuple(o.Footprint());
-    out.append(d);
-  }
-  return out;
+  return DictList(h.objects, [](const sim::Object& o, size_t, py::dict* d) {
+    (*d)["type"] = sim::ObjectCatalog()[o.type].name;
+    (*d)["room"] = o.room;
+    (*d)["position"] = py::make_tuple(o.x, o.base_y, o.z);
+    (*d)["size"] = py::make_tuple(o.width_m, o.height_m, o.depth_m);
+    (*d)["quarter_turns"] = o.quarter_turns;
+    (*d)["color"] = sim::ColorName(o.color);
+    (*d)["support"] = o.support;
+    (*d)["footprint"] = RectTuple(o.Footprint());
+  });
 }
 
 }  // namespace

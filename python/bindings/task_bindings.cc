@@ -55,38 +55,25 @@ struct Batch {
   task::VectorBuffers buffers;
 };
 
+// A new array of `shape` as obs[name]; its data for the buffers.
+template <typename T>
+T* AddObs(py::dict* obs, const char* name, std::vector<py::ssize_t> shape) {
+  py::array_t<T> a(shape);
+  (*obs)[name] = a;
+  return a.mutable_data();
+}
+
 Batch MakeBatch(const task::TaskSet& set, int outputs, int n, int size) {
   Batch b;
   const py::ssize_t N = n, S = size;
-  if (outputs & render::kRgb) {
-    py::array_t<uint8_t> a({N, S, S, py::ssize_t{3}});
-    b.buffers.rgb = a.mutable_data();
-    b.obs["rgb"] = a;
-  }
-  if (outputs & render::kDepth) {
-    py::array_t<float> a({N, S, S});
-    b.buffers.depth = a.mutable_data();
-    b.obs["depth"] = a;
-  }
-  if (outputs & render::kSemantic) {
-    py::array_t<uint8_t> a({N, S, S});
-    b.buffers.semantic = a.mutable_data();
-    b.obs["semantic"] = a;
-  }
-  if (outputs & render::kInstance) {
-    py::array_t<uint16_t> a({N, S, S});
-    b.buffers.instance = a.mutable_data();
-    b.obs["instance"] = a;
-  }
-  if (set.kind == task::TaskKind::kEqa) {
-    py::array_t<int32_t> a({N, py::ssize_t{set.max_tokens}});
-    b.buffers.tokens = a.mutable_data();
-    b.obs["question"] = a;
-  } else {
-    py::array_t<int32_t> a(N);
-    b.buffers.subgoal = a.mutable_data();
-    b.obs["subgoal"] = a;
-  }
+  if (outputs & render::kRgb) b.buffers.rgb = AddObs<uint8_t>(&b.obs, "rgb", {N, S, S, 3});
+  if (outputs & render::kDepth) b.buffers.depth = AddObs<float>(&b.obs, "depth", {N, S, S});
+  if (outputs & render::kSemantic) b.buffers.semantic = AddObs<uint8_t>(&b.obs, "semantic", {N, S, S});
+  if (outputs & render::kInstance) b.buffers.instance = AddObs<uint16_t>(&b.obs, "instance", {N, S, S});
+  if (set.kind == task::TaskKind::kEqa)
+    b.buffers.tokens = AddObs<int32_t>(&b.obs, "question", {N, py::ssize_t{set.max_tokens}});
+  else
+    b.buffers.subgoal = AddObs<int32_t>(&b.obs, "subgoal", {N});
   b.reward = py::array_t<double>(N);
   b.terminated = py::array_t<uint8_t>(N);
   b.truncated = py::array_t<uint8_t>(N);

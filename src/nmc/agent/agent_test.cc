@@ -26,10 +26,8 @@
 namespace nmc::agent {
 namespace {
 
-using nn::testing::ExpectInputError;
-using nn::testing::SmallEvalCnn;
-using nn::testing::TorchThreads;
-using sim::testing::MakeObject;
+using namespace nn::testing;
+using namespace sim::testing;
 
 // Hand-made worlds: a room with a red fridge and a sofa, and the two-room
 // house with a table.

@@ -22,10 +22,7 @@ namespace {
 using sim::House;
 using sim::Object;
 using sim::RoomType;
-using sim::testing::EmptyHouse;
-using sim::testing::MakeDoor;
-using sim::testing::MakeObject;
-using sim::testing::TwoRooms;
+using namespace sim::testing;
 
 // Colour indices in ColorName's order (types.h).
 constexpr int kBlue = 1;

@@ -29,12 +29,8 @@
 namespace nmc::eval {
 namespace {
 
-using nn::testing::ExpectInputError;
-using nn::testing::SmallEvalCnn;
-using nn::testing::TorchThreads;
-using agent::testing::CalibratedCnn;
-using agent::testing::CorridorDataset;
-using agent::testing::SmallPolicy;
+using namespace nn::testing;
+using namespace agent::testing;
 using agent::DecisionBatch;
 using agent::ExecutorConfig;
 using agent::RunEpisodes;

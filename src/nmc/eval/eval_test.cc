@@ -28,8 +28,8 @@ namespace nmc::eval {
 namespace {
 
 namespace fs = std::filesystem;
-using nn::testing::ExpectInputError;
-using sim::testing::MakeObject;
+using namespace nn::testing;
+using namespace sim::testing;
 using task::Average;
 using task::EpisodeColumn;
 using task::EpisodeColumnFromJson;

@@ -36,11 +36,8 @@ namespace nmc::eval {
 namespace {
 
 namespace fs = std::filesystem;
-using nn::testing::ExpectInputError;
-using nn::testing::SmallEvalCnn;
-using nn::testing::TorchThreads;
-using agent::testing::CorridorDataset;
-using agent::testing::SmallPolicy;
+using namespace nn::testing;
+using namespace agent::testing;
 using agent::DecisionBatch;
 using agent::ExecutorConfig;
 using agent::RunEpisodes;

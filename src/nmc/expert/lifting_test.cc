@@ -21,9 +21,7 @@ namespace {
 using sim::House;
 using sim::Pose;
 using sim::RoomType;
-using sim::testing::EmptyHouse;
-using sim::testing::MakeDoor;
-using sim::testing::MakeObject;
+using namespace sim::testing;
 
 constexpr int kEast = 0;
 constexpr int kWest = 20;

@@ -39,16 +39,12 @@
 namespace nmc::nn {
 namespace {
 
-using nn::testing::AnyTensorDiffers;
-using nn::testing::ExpectInputError;
-using nn::testing::ExpectSameTensors;
-using nn::testing::SmallVqa;
-using nn::testing::Tensors;
+using namespace nn::testing;
 
 namespace fs = std::filesystem;
 namespace F = torch::nn::functional;
 
-using nmc::testing::WriteBytes;
+using namespace nmc::testing;
 
 std::string FreshDir(const std::string& name) { return nmc::testing::FreshDir("nmc_nn_test", name); }
 

@@ -14,19 +14,19 @@ namespace {
 const std::vector<double> kR = {1, 0, 2};
 const std::vector<double> kV = {0.5, 1.0, 1.5};
 
+// `got` equals `want` to 1e-12, element by element.
+void ExpectNear(const std::vector<double>& got, const std::vector<double>& want) {
+  ASSERT_EQ(got.size(), want.size());
+  for (size_t t = 0; t < want.size(); ++t) EXPECT_NEAR(got[t], want[t], 1e-12) << "t=" << t;
+}
+
 TEST(TaskAdvantageTest, DiscountedReturnsByHand) {
   // Terminal: R2 = 2, R1 = 0 + 0.9 * 2 = 1.8, R0 = 1 + 0.9 * 1.8 = 2.62.
   const std::vector<double> r = DiscountedReturns(kR, 0.9);
-  ASSERT_EQ(r.size(), 3u);
-  EXPECT_NEAR(r[0], 2.62, 1e-12);
-  EXPECT_NEAR(r[1], 1.8, 1e-12);
-  EXPECT_NEAR(r[2], 2.0, 1e-12);
+  ExpectNear(r, {2.62, 1.8, 2.0});
   // Bootstrap 10: R2 = 2 + 9 = 11, R1 = 0 + 9.9 = 9.9, R0 = 1 + 8.91 = 9.91.
   const std::vector<double> b = DiscountedReturns(kR, 0.9, 10.0);
-  ASSERT_EQ(b.size(), 3u);
-  EXPECT_NEAR(b[0], 9.91, 1e-12);
-  EXPECT_NEAR(b[1], 9.9, 1e-12);
-  EXPECT_NEAR(b[2], 11.0, 1e-12);
+  ExpectNear(b, {9.91, 9.9, 11.0});
   // gamma = 1: plain suffix sums.
   EXPECT_EQ(DiscountedReturns({1, 2, 3, 4}, 1.0), (std::vector<double>{10, 9, 7, 4}));
   EXPECT_TRUE(DiscountedReturns({}, 0.9, 5.0).empty());
@@ -43,14 +43,8 @@ TEST(TaskAdvantageTest, GaeByHandTerminal) {
   // returns = A + v = [2.4112, 1.71, 2.0]
   std::vector<double> ret;
   const std::vector<double> a = Gae(kR, kV, 0.0, 0.9, 0.8, &ret);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 1.9112, 1e-12);
-  EXPECT_NEAR(a[1], 0.71, 1e-12);
-  EXPECT_NEAR(a[2], 0.5, 1e-12);
-  ASSERT_EQ(ret.size(), 3u);
-  EXPECT_NEAR(ret[0], 2.4112, 1e-12);
-  EXPECT_NEAR(ret[1], 1.71, 1e-12);
-  EXPECT_NEAR(ret[2], 2.0, 1e-12);
+  ExpectNear(a, {1.9112, 0.71, 0.5});
+  ExpectNear(ret, {2.4112, 1.71, 2.0});
   // Without the returns pointer the advantages are the same.
   EXPECT_EQ(Gae(kR, kV, 0.0, 0.9, 0.8), a);
 }
@@ -63,14 +57,8 @@ TEST(TaskAdvantageTest, GaeByHandBootstrapped) {
   // A0 = 1.4  + 0.72 * 2.006 = 2.84432
   std::vector<double> ret = {99};  // overwritten
   const std::vector<double> a = Gae(kR, kV, 2.0, 0.9, 0.8, &ret);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 2.84432, 1e-12);
-  EXPECT_NEAR(a[1], 2.006, 1e-12);
-  EXPECT_NEAR(a[2], 2.3, 1e-12);
-  ASSERT_EQ(ret.size(), 3u);
-  EXPECT_NEAR(ret[0], 3.34432, 1e-12);
-  EXPECT_NEAR(ret[1], 3.006, 1e-12);
-  EXPECT_NEAR(ret[2], 3.8, 1e-12);
+  ExpectNear(a, {2.84432, 2.006, 2.3});
+  ExpectNear(ret, {3.34432, 3.006, 3.8});
 }
 
 TEST(TaskAdvantageTest, GaeLambdaOneIsReturnsMinusValues) {
@@ -91,10 +79,7 @@ TEST(TaskAdvantageTest, GaeLambdaOneIsReturnsMinusValues) {
 TEST(TaskAdvantageTest, GaeLambdaZeroIsOneStepTdErrors) {
   // delta_t = r_t + 0.9 * v_{t+1} - v_t with v_3 = 2: [1.4, 0.35, 2.3].
   const std::vector<double> a = Gae(kR, kV, 2.0, 0.9, 0.0);
-  ASSERT_EQ(a.size(), 3u);
-  EXPECT_NEAR(a[0], 1.4, 1e-12);
-  EXPECT_NEAR(a[1], 0.35, 1e-12);
-  EXPECT_NEAR(a[2], 2.3, 1e-12);
+  ExpectNear(a, {1.4, 0.35, 2.3});
   EXPECT_THROW(Gae({1, 2}, {1}, 0, 0.9, 0.9), InternalError);
 }
 
@@ -114,12 +99,8 @@ TEST(TaskAdvantageTest, SegmentGaeAcrossAnEpisodeBoundaryByHand) {
   const std::vector<double> a = SegmentGae(r, v, ends, 3.0, 0.9, 0.8, &ret);
   const std::vector<double> want = {1.9112, 0.71, 0.5, 1.596, 1.3};
   const std::vector<double> want_ret = {2.4112, 1.71, 2.0, 1.796, 1.7};
-  ASSERT_EQ(a.size(), 5u);
-  ASSERT_EQ(ret.size(), 5u);
-  for (size_t t = 0; t < 5; ++t) {
-    EXPECT_NEAR(a[t], want[t], 1e-12) << "t=" << t;
-    EXPECT_NEAR(ret[t], want_ret[t], 1e-12) << "t=" << t;
-  }
+  ExpectNear(a, want);
+  ExpectNear(ret, want_ret);
   // A segment that ends with its episode takes nothing from the bootstrap.
   EXPECT_EQ(SegmentGae(kR, kV, {false, false, true}, 123.0, 0.9, 0.8), Gae(kR, kV, 0.0, 0.9, 0.8));
   // Without ends it is Gae with the bootstrap.

@@ -30,9 +30,7 @@ namespace {
 using sim::House;
 using sim::Pose;
 using sim::RoomType;
-using sim::testing::EmptyHouse;
-using sim::testing::MakeDoor;
-using sim::testing::MakeObject;
+using namespace sim::testing;
 
 constexpr int kEast = 0;    // +x
 constexpr int kSouth = 10;  // +z

@@ -35,14 +35,13 @@
 namespace nmc::train {
 namespace {
 
-using nn::testing::ExpectInputError;
+using namespace nn::testing;
 using agent::LoadPolicy;
 using agent::LoadVqa;
 using agent::PolicyBundle;
 using agent::VqaBundle;
 using agent::FeatureExtractor;
-using agent::testing::CalibratedCnn;
-using agent::testing::CorridorDataset;
+using namespace agent::testing;
 
 std::string Scratch(const std::string& name) { return nmc::testing::FreshDir("nmc_rl_test", name); }
 

@@ -54,13 +54,10 @@ using agent::LoadCnn;
 using agent::LoadVqa;
 using agent::VqaBundle;
 
-using nn::testing::ExpectInputError;
-using nn::testing::Tensors;
-using nn::testing::SmallEvalCnn;
-using nn::testing::TorchThreads;
+using namespace nn::testing;
 
 namespace fs = std::filesystem;
-using sim::testing::MakeObject;
+using namespace sim::testing;
 
 fs::path ScratchRoot() { return nmc::testing::ScratchRoot("nmc_train_test"); }
 std::string FreshDir(const std::string& name) {
