@@ -66,7 +66,7 @@ DATA_SIZED = {"policy.image_dim", "policy.master_question.vocab_size",
 # Fields added to a settings table after some records were made, each with
 # the value that computes what the code before it did: a record without the
 # field matches today's only where today's resolves to that value.
-ADDED = {"policy.sense_blocked": False, "held_out_train_houses": 0}
+ADDED = {"policy.sense_blocked": False, "held_out_train_houses": 0, "question_only": False}
 
 
 def differences(recorded, today, prefix=""):

@@ -82,6 +82,10 @@ step "VQA"
   ${vqa_sets[@]+"${vqa_sets[@]}"} ${rank_sets[@]+"${rank_sets[@]}"}
 $nmc eval vqa --data "$data" --cnn "$out/cnn.ckpt" --checkpoint "$out/vqa.ckpt" \
   --json "$out/vqa_eval.json" > "$out/vqa_eval.txt"
+# The learned question-only baseline: the same model and training on the
+# question alone (its frames replaced by zeros), a Table 1 row below.
+"${grp[@]}" train vqa --data "$data" --cnn "$out/cnn.ckpt" --out "$out/vqa_question_only.ckpt" \
+  --set "epochs=$vqa_epochs" question_only=true ${vqa_sets[@]+"${vqa_sets[@]}"} ${rank_sets[@]+"${rank_sets[@]}"}
 
 bc_all=(${bc_sets[@]+"${bc_sets[@]}"} ${rank_sets[@]+"${rank_sets[@]}"})
 for model in master subpolicies pacman; do
@@ -151,6 +155,8 @@ for seed in $(seq 2 "$rl_seeds"); do
   "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --master "$rl/master_s$seed.ckpt" \
     --subpolicies "$(sub_rl_of "$seed")" --model nmc --label "NMC (BC+A3C) seed $seed"
 done
+"${grp[@]}" eval eqa "${common[@]}" --vqa "$out/vqa_question_only.ckpt" --out "$out/eval" \
+  ${eval_threads[@]+"${eval_threads[@]}"} --model random --label "question-only (learned)"
 "${grp[@]}" eval eqa "${eqa[@]}" ${eval_threads[@]+"${eval_threads[@]}"} --model random oracle | tee "$out/eval/table1.txt"
 
 step "Fig. 3"

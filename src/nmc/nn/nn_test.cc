@@ -544,5 +544,29 @@ TEST_F(NnTest, VqaQuestionTransforms) {
   EXPECT_FALSE(torch::allclose(tr->Forward(feats, tokens, lengths).logits, a.logits));
 }
 
+// The learned question-only baseline: the same model, its answers the same
+// whatever the frames; an older checkpoint's config loads without it.
+TEST_F(NnTest, VqaQuestionOnlyIgnoresTheFrames) {
+  VqaConfig c = SmallVqa(20, 48, 7, 0.5);
+  c.question_only = true;
+  VqaModel blind(c);
+  EXPECT_EQ(blind->parameters().size(), VqaModel(SmallVqa(20, 48, 7, 0.5))->parameters().size());
+  Json old = VqaConfigToJson(c);
+  EXPECT_TRUE(VqaConfigFromJson(JsonReader(old, "vqa")).question_only);
+  old.erase("question_only");
+  EXPECT_FALSE(VqaConfigFromJson(JsonReader(old, "vqa")).question_only);
+  const torch::Tensor tokens = torch::randint(1, 20, {3, 6}, torch::kLong);
+  const torch::Tensor lengths = torch::full({3}, 6, torch::kLong);
+  torch::NoGradGuard no_grad;
+  blind->eval();
+  const torch::Tensor a = blind->Forward(torch::rand({3, 5, 48}), tokens, lengths).logits;
+  EXPECT_TRUE(torch::equal(a, blind->Forward(torch::rand({3, 5, 48}), tokens, lengths).logits));
+  c.question_only = false;
+  VqaModel sighted(c);
+  sighted->eval();
+  EXPECT_FALSE(torch::equal(sighted->Forward(torch::rand({3, 5, 48}), tokens, lengths).logits,
+                            sighted->Forward(torch::rand({3, 5, 48}), tokens, lengths).logits));
+}
+
 }  // namespace
 }  // namespace nmc::nn

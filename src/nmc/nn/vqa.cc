@@ -49,6 +49,8 @@ const FieldTable<VqaConfig>& VqaConfigFields() {
           .Required()
           .Bool("question_transforms", &C::question_transforms,
                 "EQA's question and image transforms (off in older checkpoints)")
+          .Bool("question_only", &C::question_only,
+                "the learned question-only baseline: frames replaced by zeros (off in older checkpoints)")
           // A checkpoint's config holds the VQA's vocabulary and answers too.
           .Ignore("vocab")
           .Ignore("answers")
@@ -80,7 +82,8 @@ VqaOutputs VqaModelImpl::Forward(const torch::Tensor& features,
                                  const torch::Tensor& tokens,
                                  const torch::Tensor& lengths) {
   const torch::Tensor q = question_->Forward(tokens, lengths);            // [B, H]
-  const torch::Tensor img = image_drop_->forward(torch::relu(image_fc_->forward(features)));  // [B, K, H]
+  const torch::Tensor seen = config_.question_only ? torch::zeros_like(features) : features;
+  const torch::Tensor img = image_drop_->forward(torch::relu(image_fc_->forward(seen)));  // [B, K, H]
   const bool tr = config_.question_transforms;
   const double p = config_.dropout;
   const bool training = is_training();

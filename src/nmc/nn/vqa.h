@@ -49,6 +49,10 @@ struct VqaConfig {
   // before the attention, dropout after its tanh, and dropout on the answer
   // MLP's input. Off in checkpoints without the field.
   bool question_transforms = false;
+  // The learned question-only baseline: the frames are replaced by zeros,
+  // in training and when answering, so the answer depends on the question
+  // alone (the same model otherwise). Off in checkpoints without the field.
+  bool question_only = false;
 };
 const FieldTable<QuestionEncoderConfig>& QuestionEncoderConfigFields();
 const FieldTable<VqaConfig>& VqaConfigFields();

@@ -32,6 +32,8 @@ const FieldTable<VqaTrainConfig>& VqaTrainConfigFields() {
           .Seed("seed", &C::seed, "initialisation and shuffling")
           .Bool("question_transforms", &C::question_transforms,
                 "EQA's question and image transforms (nn::VqaConfig)")
+          .Bool("question_only", &C::question_only,
+                "train the learned question-only baseline (nn::VqaConfig::question_only: frames replaced by zeros)")
           .Int("held_out_train_houses", &C::held_out_train_houses, 0, 1000000,
                "> 0: the last N train houses pick the best epoch instead of val (kept out of "
                "training; val stays unseen for the best row's selection); 0: val");
@@ -332,6 +334,7 @@ VqaReport TrainVqa(const eqa::Dataset& data, nn::MultitaskCnn cnn,
   mc.frames = cfg.frames;
   mc.num_answers = data.answers.size();
   mc.question_transforms = cfg.question_transforms;
+  mc.question_only = cfg.question_only;
   nn::VqaModel model(mc);
   torch::optim::Adam opt(model->parameters(), torch::optim::AdamOptions(cfg.lr));
   // Periodic (resumable) state lives in <ckpt>.last; the best epoch in ckpt.

@@ -30,6 +30,7 @@ struct VqaTrainConfig {
   int checkpoint_every = 5;  // epochs
   uint64_t seed = 1;
   bool question_transforms = false;  // nn::VqaConfig::question_transforms (EQA's)
+  bool question_only = false;        // nn::VqaConfig::question_only (the learned baseline)
   // > 0: the last this many train houses (in the dataset's order) are held
   // out of training and pick the best epoch instead of the val split, so
   // that val stays unseen for the selection of a table's best row; agent
