@@ -170,6 +170,14 @@ std::vector<OutputLock> ClaimOutputs(const std::vector<FileFlag>& inputs,
   return locks;
 }
 
+CLI::Option* AddDataFlag(CLI::App* cmd, std::string* data, const std::string& help) {
+  return cmd->add_option("--data", *data, help)->required();
+}
+
+CLI::Option* AddCnnFlag(CLI::App* cmd, std::string* cnn, const std::string& help) {
+  return cmd->add_option("--cnn", *cnn, help)->capture_default_str();
+}
+
 std::vector<OutputLock> ClaimOutputDir(const std::vector<FileFlag>& inputs, const FileFlag& dir) {
   namespace fs = std::filesystem;
   std::error_code ec;

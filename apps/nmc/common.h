@@ -42,6 +42,13 @@ CLI::Validator TableRange(const FieldTable<T>& table, const std::string& key) {
   return CLI::Range(lo, hi);
 }
 
+// The --data flag of a command that reads a dataset (required).
+CLI::Option* AddDataFlag(CLI::App* cmd, std::string* data, const std::string& help = "dataset directory");
+// The --cnn flag: the frozen feature extractor's checkpoint (its default is
+// the string's value).
+CLI::Option* AddCnnFlag(CLI::App* cmd, std::string* cnn,
+                        const std::string& help = "CNN checkpoint (frozen feature extractor)");
+
 // Adds --config and --set to `cmd`.
 void AddSettingsFlags(CLI::App* cmd, SettingsFlags* flags);
 // Defaults, then the config file, then each --set in order. Throws

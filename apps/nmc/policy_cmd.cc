@@ -51,7 +51,7 @@ struct EvalFlags {
 };
 
 void AddEvalFlags(CLI::App* cmd, EvalFlags* f, bool vqa, bool master, bool sub, bool pacman) {
-  cmd->add_option("--data", f->data, "dataset directory")->required();
+  AddDataFlag(cmd, &f->data);
   f->given["cnn"] = cmd->add_option("--cnn", f->cnn, "CNN checkpoint")->capture_default_str();
   if (vqa) f->given["vqa"] = cmd->add_option("--vqa", f->vqa, "VQA checkpoint")->capture_default_str();
   if (master)
@@ -128,8 +128,8 @@ void RegisterTrainBc(CLI::App* trn) {
   auto model = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto preset = std::make_shared<std::string>("cpu");
-  cmd->add_option("--data", *data, "dataset directory")->required();
-  cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+  AddDataFlag(cmd, data.get());
+  AddCnnFlag(cmd, cnn.get());
   cmd->add_option("--model", *model, "master | subpolicies | pacman")->required();
   cmd->add_option("--out", *out, "checkpoint path (default out/<model>.ckpt)");
   cmd->add_option("--preset", *preset, "model sizes: cpu (hidden 256) | paper (hidden 1024)")
@@ -177,8 +177,8 @@ void RegisterTrainRl(CLI::App* trn) {
   auto task_name = std::make_shared<std::string>();
   auto in = std::make_shared<train::RlInputs>();
   auto out = std::make_shared<std::string>();
-  cmd->add_option("--data", *data, "dataset directory")->required();
-  cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+  AddDataFlag(cmd, data.get());
+  AddCnnFlag(cmd, cnn.get());
   cmd->add_option("--model", *model, "subpolicies | master | pacman")->required();
   cmd->add_option("--task", *task_name, "sub-policies: exit-room | find-room | find-object");
   cmd->add_option("--init", in->init,
@@ -244,8 +244,8 @@ void RegisterTrainDagger(CLI::App* trn) {
   auto out = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();
   auto fresh = std::make_shared<bool>(false);
-  cmd->add_option("--data", *data, "dataset directory")->required();
-  cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+  AddDataFlag(cmd, data.get());
+  AddCnnFlag(cmd, cnn.get());
   auto subpolicies = std::make_shared<std::string>();
   cmd->add_option("--model", *model, "subpolicies | master | pacman")->capture_default_str();
   cmd->add_option("--init", *init, "the behaviour-cloned model to start from")->required();

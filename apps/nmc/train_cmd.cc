@@ -130,7 +130,7 @@ void RegisterTrainCnn(CLI::App* trn) {
   auto* cmd = trn->add_subcommand("cnn", "pretrain the multitask CNN on rendered frames of the train houses");
   auto data = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>("out/cnn.ckpt");
-  cmd->add_option("--data", *data, "dataset directory")->required();
+  AddDataFlag(cmd, data.get());
   cmd->add_option("--out", *out, "checkpoint path")->capture_default_str();
   const auto tf = AddTrainFlags(cmd, "override a setting, e.g. --set steps=500 (nmc settings show CnnTrainConfig)",
                                 "start over even if the checkpoint exists (default: resume)");
@@ -169,7 +169,7 @@ void RegisterEvalCnn(CLI::App* evl) {
   auto data = std::make_shared<std::string>();
   auto ckpt = std::make_shared<std::string>("out/cnn.ckpt");
   auto png = std::make_shared<std::string>("out/cnn_predictions.png");
-  cmd->add_option("--data", *data, "dataset directory")->required();
+  AddDataFlag(cmd, data.get());
   cmd->add_option("--checkpoint", *ckpt, "CNN checkpoint")->capture_default_str();
   cmd->add_option("--out", *png, "side-by-side PNG")->capture_default_str();
   cmd->callback([=] {
@@ -193,8 +193,8 @@ void RegisterTrainVqa(CLI::App* trn) {
   auto data = std::make_shared<std::string>();
   auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
   auto out = std::make_shared<std::string>("out/vqa.ckpt");
-  cmd->add_option("--data", *data, "dataset directory")->required();
-  cmd->add_option("--cnn", *cnn, "CNN checkpoint (frozen feature extractor)")->capture_default_str();
+  AddDataFlag(cmd, data.get());
+  AddCnnFlag(cmd, cnn.get());
   cmd->add_option("--out", *out, "checkpoint path (best val epoch)")->capture_default_str();
   const auto tf = AddTrainFlags(cmd, "override a setting, e.g. --set epochs=20 (nmc settings show VqaTrainConfig)",
                                 "start over (default: resume from <out>.last)");
@@ -254,8 +254,8 @@ void RegisterEvalVqa(CLI::App* evl) {
   auto cnn = std::make_shared<std::string>("out/cnn.ckpt");
   auto ckpt = std::make_shared<std::string>("out/vqa.ckpt");
   auto json = std::make_shared<std::string>();
-  cmd->add_option("--data", *data, "dataset directory")->required();
-  cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
+  AddDataFlag(cmd, data.get());
+  AddCnnFlag(cmd, cnn.get(), "CNN checkpoint");
   cmd->add_option("--checkpoint", *ckpt, "VQA checkpoint")->capture_default_str();
   cmd->add_option("--json", *json, "also write the report as JSON here");
   cmd->callback([=] {
@@ -305,8 +305,8 @@ void RegisterFeatureBench(CLI::App* bench) {
     auto updates = std::make_shared<int>(8);
     auto init = std::make_shared<std::string>();
     auto sets = std::make_shared<std::vector<std::string>>();
-    cmd->add_option("--data", *data, "dataset directory")->required();
-    cmd->add_option("--cnn", *cnn, "CNN checkpoint")->capture_default_str();
+    AddDataFlag(cmd, data.get());
+    AddCnnFlag(cmd, cnn.get(), "CNN checkpoint");
     cmd->add_option("--updates", *updates, "timed updates (after one warm-up)")->capture_default_str()->check(CLI::Range(1, 100000));
     cmd->add_option("--init", *init, "sub-policies checkpoint to start from (BC: the BC+A3C workload; "
                                      "default: from scratch, whose episodes are short)");
@@ -355,7 +355,7 @@ void RegisterFeatureBench(CLI::App* bench) {
   auto data = std::make_shared<std::string>();
   auto cnn = std::make_shared<std::string>();
   auto seconds = std::make_shared<double>(2.0);
-  cmd->add_option("--data", *data, "dataset directory")->required();
+  AddDataFlag(cmd, data.get());
   cmd->add_option("--cnn", *cnn, "CNN checkpoint (default: an untrained 64x64 CNN; same cost)");
   cmd->add_option("--seconds", *seconds, "time per measurement")->capture_default_str()->check(CLI::Range(0.01, 3600.0));
   cmd->callback([=] {
