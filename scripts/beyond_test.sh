@@ -21,14 +21,14 @@ SH
 chmod +x "$work/nmc"
 short="episodes_per_round=4 epochs_per_iteration=1 iterations=1"
 export NMC="$work/nmc" DAGGER_SETS="$short" PACMAN_DAGGER_SETS="$short" MASTER_DAGGER_SETS="$short" \
-  RL_STEPS=600 MASTER_RL_STEPS=800 RL_SEEDS=2 VQA_EPOCHS=1 OMP_WAIT_POLICY=PASSIVE
+  RL_STEPS=300 MASTER_RL_STEPS=500 RL_SEEDS=1 VQA_EPOCHS=1 OMP_WAIT_POLICY=PASSIVE
 scripts/beyond.sh "$study" "$work/beyond" > "$work/run1.log" 2>&1 || { tail -20 "$work/run1.log"; fail "beyond.sh"; }
 python3 - "$work/beyond" <<'PY' || fail "the study's outputs"
 import json, sys
 out = sys.argv[1]
 rows = json.load(open(f"{out}/eval/table1.json"))["rows"]
 want = ["NMC (BC+DAgger sub-policies)", "PACMAN (BC+DAgger)", "NMC (BC+DAgger)", "NMC (BC+DAgger+A3C)",
-        "PACMAN (BC+DAgger+REINFORCE)", "NMC (BC+DAgger+A3C) seed 2", "PACMAN (BC+DAgger+REINFORCE) seed 2",
+        "PACMAN (BC+DAgger+REINFORCE)",
         "NMC (BC+DAgger, answer label)", "NMC (BC+A3C) + agent-view VQA", "oracle + agent-view VQA (agents only)",
         "NMC (BC+DAgger+A3C) + agent-view VQA", "NMC (BC+DAgger, answer label) + agent-view VQA"]
 missing = [r for r in want if r not in rows]

@@ -56,13 +56,15 @@ if(NMC_BUILD_TESTS)
   add_test(NAME pipeline.regression COMMAND ${PROJECT_SOURCE_DIR}/scripts/pipeline_regression.sh)
   set_tests_properties(pipeline.regression PROPERTIES LABELS integration TIMEOUT 900
                        ENVIRONMENT "NMC=$<TARGET_FILE:nmc>;NMC_REGRESSION_DIR=${CMAKE_BINARY_DIR}/pipeline_regression"
-                       FIXTURES_SETUP tiny_study)
+                       FIXTURES_SETUP tiny_study COST 1000)
   # scripts/beyond.sh's declarative list on the tiny study the guard leaves
-  # (short budgets, about 4 minutes).
+  # (short budgets, about 3 minutes).
   add_test(NAME study.beyond COMMAND ${PROJECT_SOURCE_DIR}/scripts/beyond_test.sh $<TARGET_FILE:nmc>
            ${CMAKE_BINARY_DIR}/pipeline_regression/tiny)
+  # The two run one after the other, so a clean build's ctest (which has no
+  # timings yet) starts them first (COST) rather than last.
   set_tests_properties(study.beyond PROPERTIES LABELS integration TIMEOUT 900 FIXTURES_REQUIRED tiny_study
-                       ENVIRONMENT "BEYOND_WORK=${CMAKE_BINARY_DIR}/beyond_test")
+                       ENVIRONMENT "BEYOND_WORK=${CMAKE_BINARY_DIR}/beyond_test" COST 900)
 endif()
 
 if(NMC_BUILD_TESTS)
