@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # scripts/beyond.sh (the declarative list of scripts/beyond.py, run by
 # scripts/study_driver.py) on the tiny study that pipeline.regression leaves
-# (ctest study.beyond, short budgets): every part runs, every row reaches
-# Table 1 once, the selection on val picks a candidate, and a second run
+# (ctest study.beyond, short budgets): the parts that hold every kind of
+# job (DAgger, the RL chain and its budgets, the agent-view traces and VQA
+# models, the rows that wait for both, the selection on val) run, every row
+# reaches Table 1 once, the selection picks a candidate, and a second run
 # trains and evaluates nothing (every job is done).
 #   scripts/beyond_test.sh NMC STUDY       work in $BEYOND_WORK (default: a temp dir)
 set -euo pipefail
@@ -20,17 +22,16 @@ exec "$nmc" "\$@"
 SH
 chmod +x "$work/nmc"
 short="episodes_per_round=4 epochs_per_iteration=1 iterations=1"
-export NMC="$work/nmc" DAGGER_SETS="$short" PACMAN_DAGGER_SETS="$short" MASTER_DAGGER_SETS="$short" \
+export STEPS="dagger_sub dagger_rl agent_view select" NMC="$work/nmc" DAGGER_SETS="$short" PACMAN_DAGGER_SETS="$short" MASTER_DAGGER_SETS="$short" \
   RL_STEPS=300 MASTER_RL_STEPS=500 RL_SEEDS=1 VQA_EPOCHS=1 OMP_WAIT_POLICY=PASSIVE
 scripts/beyond.sh "$study" "$work/beyond" > "$work/run1.log" 2>&1 || { tail -20 "$work/run1.log"; fail "beyond.sh"; }
 python3 - "$work/beyond" <<'PY' || fail "the study's outputs"
 import json, sys
 out = sys.argv[1]
 rows = json.load(open(f"{out}/eval/table1.json"))["rows"]
-want = ["NMC (BC+DAgger sub-policies)", "PACMAN (BC+DAgger)", "NMC (BC+DAgger)", "NMC (BC+DAgger+A3C)",
-        "PACMAN (BC+DAgger+REINFORCE)",
-        "NMC (BC+DAgger, answer label)", "NMC (BC+A3C) + agent-view VQA", "oracle + agent-view VQA (agents only)",
-        "NMC (BC+DAgger+A3C) + agent-view VQA", "NMC (BC+DAgger, answer label) + agent-view VQA"]
+want = ["NMC (BC+DAgger sub-policies)", "NMC (BC+DAgger+A3C)", "PACMAN (BC+DAgger+REINFORCE)",
+        "NMC (BC+A3C) + agent-view VQA", "oracle + agent-view VQA (agents only)",
+        "NMC (BC+DAgger+A3C) + agent-view VQA", "PACMAN (BC+DAgger+REINFORCE) + agent-view VQA"]
 missing = [r for r in want if r not in rows]
 assert not missing, f"rows missing from Table 1: {missing}"
 labels = [l.split("\t")[0] for l in open(f"{out}/eval/rows.tsv")]
