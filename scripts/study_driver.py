@@ -73,7 +73,6 @@ class Run:
     """An nmc command with the study's common flags (unless `creates` exists)."""
     creates: str
     args: List[Value]
-    common: bool = True
     stdout: Optional[str] = None  # a file for its output
     quiet: bool = True            # without `stdout`: its output discarded (else shown)
 
@@ -199,7 +198,7 @@ class Study:
             if os.path.isfile(job.creates):
                 return
             args = resolve(job.args)
-            self.nmc_run(args[:2] + (self.common if job.common else []) + args[2:], stdout=job.stdout,
+            self.nmc_run(args[:2] + self.common + args[2:], stdout=job.stdout,
                          quiet=job.quiet)
         elif isinstance(job, Row):
             flags = resolve(job.flags)
